@@ -1,0 +1,154 @@
+//! Constants and arithmetic: every number is finite, every name defined
+//! before use.
+
+use std::collections::HashMap;
+
+use super::{Cx, unknown};
+use crate::diag::{Diagnostic, Span};
+use crate::limits;
+use crate::syntax::ast::{self, BinOp, Expr, Item};
+
+/// The constants in scope, by name: value and where defined.
+pub(crate) struct Scope<'a> {
+    pub(crate) consts: &'a HashMap<String, (f64, Span)>,
+}
+
+/// Evaluates the `const` items in order. A constant may use the ones above it.
+pub(crate) fn collect(cx: &mut Cx, def: &ast::ControllerDef) -> HashMap<String, (f64, Span)> {
+    let mut consts: HashMap<String, (f64, Span)> = HashMap::new();
+    let mut broken: HashMap<String, Span> = HashMap::new();
+    let mut count = 0;
+    for item in &def.items {
+        let Item::Const { name, value, .. } = item else {
+            continue;
+        };
+        count += 1;
+        if count == limits::MAX_CONSTS + 1 {
+            cx.error(Diagnostic::error(
+                name.span,
+                format!("more than {} constants", limits::MAX_CONSTS),
+                "one too many",
+            ));
+        }
+        if let Some((_, first)) = consts.get(&name.name) {
+            cx.error(
+                Diagnostic::error(
+                    name.span,
+                    format!("constant `{}` is defined twice", name.name),
+                    "defined again here",
+                )
+                .with_label(*first, "first defined here"),
+            );
+            continue;
+        }
+        let later: Vec<(&str, Span)> = later_consts(def, name);
+        let v = Scope { consts: &consts }.eval_with(cx, value, &broken, &later);
+        match v {
+            Some(v) => {
+                consts.insert(name.name.clone(), (v, name.span));
+            }
+            None => {
+                broken.insert(name.name.clone(), name.span);
+            }
+        }
+    }
+    consts
+}
+
+fn later_consts<'a>(def: &'a ast::ControllerDef, current: &ast::Ident) -> Vec<(&'a str, Span)> {
+    def.items
+        .iter()
+        .filter_map(|i| match i {
+            Item::Const { name, .. } if name.span.start > current.span.start => {
+                Some((name.name.as_str(), name.span))
+            }
+            _ => None,
+        })
+        .collect()
+}
+
+impl Scope<'_> {
+    /// Evaluates `e`, reporting what is wrong with it; `None` if anything is.
+    pub(crate) fn eval(&self, cx: &mut Cx, e: &Expr) -> Option<f64> {
+        self.eval_with(cx, e, &HashMap::new(), &[])
+    }
+
+    fn eval_with(
+        &self,
+        cx: &mut Cx,
+        e: &Expr,
+        broken: &HashMap<String, Span>,
+        later: &[(&str, Span)],
+    ) -> Option<f64> {
+        let v = match e {
+            Expr::Number { text, span } => {
+                let clean: String = text.chars().filter(|&c| c != '_').collect();
+                match clean.parse::<f64>() {
+                    Ok(v) if v.is_finite() => v,
+                    _ => {
+                        cx.error(Diagnostic::error(
+                            *span,
+                            format!("number `{text}` overflows"),
+                            "too large for a 64-bit float",
+                        ));
+                        return None;
+                    }
+                }
+            }
+            Expr::Name(id) => {
+                if let Some((v, _)) = self.consts.get(&id.name) {
+                    *v
+                } else if broken.contains_key(&id.name) {
+                    return None; // already reported where it was defined
+                } else if let Some((_, at)) = later.iter().find(|(n, _)| *n == id.name) {
+                    cx.error(
+                        Diagnostic::error(
+                            id.span,
+                            format!("constant `{}` is used before it is defined", id.name),
+                            "used here",
+                        )
+                        .with_label(*at, "defined later here"),
+                    );
+                    return None;
+                } else {
+                    cx.error(unknown(
+                        id,
+                        "constant",
+                        self.consts.keys().map(String::as_str),
+                    ));
+                    return None;
+                }
+            }
+            Expr::Neg { operand, .. } => -self.eval_with(cx, operand, broken, later)?,
+            Expr::Binary { op, lhs, rhs, span } => {
+                let a = self.eval_with(cx, lhs, broken, later);
+                let b = self.eval_with(cx, rhs, broken, later);
+                let (a, b) = (a?, b?);
+                if *op == BinOp::Div && b == 0.0 {
+                    cx.error(Diagnostic::error(
+                        rhs.span(),
+                        "division by zero",
+                        "this is zero",
+                    ));
+                    return None;
+                }
+                let v = match op {
+                    BinOp::Add => a + b,
+                    BinOp::Sub => a - b,
+                    BinOp::Mul => a * b,
+                    BinOp::Div => a / b,
+                };
+                if !v.is_finite() {
+                    cx.error(Diagnostic::error(
+                        *span,
+                        "arithmetic overflows",
+                        "the result is too large for a 64-bit float",
+                    ));
+                    return None;
+                }
+                v
+            }
+        };
+        Some(v)
+    }
+}

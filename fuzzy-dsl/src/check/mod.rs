@@ -1,0 +1,333 @@
+//! The check pass: from the syntax tree to the checked IR, collecting every
+//! problem at once.
+//!
+//! Stages, each adding to one list of diagnostics: constants ([`consts`]),
+//! variables and their terms ([`vars`]), settings and defaults, then rules
+//! ([`rules`]). A stage that meets a broken item skips what depends on it
+//! instead of reporting the same problem twice.
+
+mod consts;
+mod rules;
+mod vars;
+
+use std::collections::HashMap;
+
+use crate::diag::{Diagnostic, Diagnostics, Span};
+use crate::ir;
+use crate::syntax::ast::{self, Item};
+
+/// The result of checking: the IR when there is no error, and every
+/// diagnostic (warnings too) in source order.
+#[derive(Debug, Clone)]
+pub struct Checked {
+    /// The controller, if there was no error.
+    pub controller: Option<ir::Controller>,
+    /// Every error and warning.
+    pub diagnostics: Diagnostics,
+}
+
+/// Parses and checks `source` in one go.
+pub fn compile(source: &str) -> Checked {
+    match crate::syntax::parse(source) {
+        Ok(ast) => check(&ast),
+        Err(diagnostics) => Checked {
+            controller: None,
+            diagnostics,
+        },
+    }
+}
+
+/// Checks a parsed controller.
+pub fn check(def: &ast::ControllerDef) -> Checked {
+    let mut cx = Cx::default();
+    let consts = consts::collect(&mut cx, def);
+    let scope = consts::Scope { consts: &consts };
+    let (inputs, outputs) = vars::collect(&mut cx, def, &scope);
+    let settings = settings(&mut cx, def);
+    let mut outputs = outputs;
+    defaults_and_tolerances(&mut cx, def, &scope, &mut outputs);
+    let rules = rules::collect(&mut cx, def, &inputs, &outputs);
+
+    let diagnostics = cx.diags.sorted();
+    let controller = (!diagnostics.has_errors()).then(|| ir::Controller {
+        name: def.name.name.clone(),
+        inputs: inputs.into_iter().flatten().collect(),
+        outputs: outputs.into_iter().flatten().collect(),
+        rules,
+        and: settings.and,
+        strategy: settings.strategy,
+    });
+    Checked {
+        controller,
+        diagnostics,
+    }
+}
+
+/// The checker's shared state.
+#[derive(Default)]
+pub(crate) struct Cx {
+    pub(crate) diags: Diagnostics,
+}
+
+impl Cx {
+    pub(crate) fn error(&mut self, d: Diagnostic) {
+        debug_assert!(d.is_error());
+        self.diags.push(d);
+    }
+
+    pub(crate) fn warn(&mut self, d: Diagnostic) {
+        self.diags.push(d);
+    }
+
+    /// Reports `name` defined twice; returns whether it was new.
+    pub(crate) fn unique<'a>(
+        &mut self,
+        seen: &mut HashMap<&'a str, Span>,
+        what: &str,
+        id: &'a ast::Ident,
+    ) -> bool {
+        if let Some(first) = seen.get(id.name.as_str()) {
+            self.error(
+                Diagnostic::error(
+                    id.span,
+                    format!("{what} `{}` is defined twice", id.name),
+                    "defined again here",
+                )
+                .with_label(*first, "first defined here"),
+            );
+            false
+        } else {
+            seen.insert(&id.name, id.span);
+            true
+        }
+    }
+}
+
+struct Settings {
+    and: ir::And,
+    strategy: Option<ir::Strategy>,
+}
+
+fn settings(cx: &mut Cx, def: &ast::ControllerDef) -> Settings {
+    let mut out = Settings {
+        and: ir::And::Min,
+        strategy: None,
+    };
+    let mut seen: HashMap<&str, Span> = HashMap::new();
+    for item in &def.items {
+        let Item::Setting { key, value, .. } = item else {
+            continue;
+        };
+        if !cx.unique(&mut seen, "setting", key) {
+            continue;
+        }
+        match key.name.as_str() {
+            "and" => match value.name.as_str() {
+                "min" => out.and = ir::And::Min,
+                "product" | "prod" => out.and = ir::And::Product,
+                other => cx.error(
+                    Diagnostic::error(value.span, format!("unknown AND operator `{other}`"), "expected `min` or `product`")
+                        .with_note("`and = min;` takes the smaller degree, as the paper's (11); `and = product;` multiplies them"),
+                ),
+            },
+            "strategy" => match value.name.as_str() {
+                "inline" => out.strategy = Some(ir::Strategy::Inline),
+                "table" => out.strategy = Some(ir::Strategy::Table),
+                other => cx.error(Diagnostic::error(
+                    value.span,
+                    format!("unknown strategy `{other}`"),
+                    "expected `inline` or `table`",
+                )),
+            },
+            other => cx.error(
+                Diagnostic::error(key.span, format!("unknown setting `{other}`"), "not a setting")
+                    .with_note("settings are `and = min | product;` and `strategy = inline | table;`"),
+            ),
+        }
+    }
+    out
+}
+
+fn defaults_and_tolerances(
+    cx: &mut Cx,
+    def: &ast::ControllerDef,
+    scope: &consts::Scope<'_>,
+    outputs: &mut [Option<ir::Output>],
+) {
+    let index: HashMap<&str, usize> = def
+        .items
+        .iter()
+        .filter_map(|i| {
+            if let Item::Output(o) = i {
+                Some(o)
+            } else {
+                None
+            }
+        })
+        .enumerate()
+        .map(|(k, o)| (o.name.name.as_str(), k))
+        .collect();
+    let mut given: HashMap<usize, Span> = HashMap::new();
+    let mut tolerance_given: HashMap<Option<usize>, Span> = HashMap::new();
+    let mut global_tolerance = None;
+    for item in &def.items {
+        match item {
+            Item::Default {
+                names,
+                values,
+                span,
+            } => {
+                if names.len() != values.len() {
+                    cx.error(
+                        Diagnostic::error(
+                            *span,
+                            format!(
+                                "`default` names {} outputs but gives {} values",
+                                names.len(),
+                                values.len()
+                            ),
+                            "count these",
+                        )
+                        .with_note(
+                            "write one value per output: `default (v_l, v_r) = (0.0, 0.0);`",
+                        ),
+                    );
+                }
+                for (name, value) in names.iter().zip(values) {
+                    let Some(v) = scope.eval(cx, value) else {
+                        continue;
+                    };
+                    let Some(&k) = index.get(name.name.as_str()) else {
+                        cx.error(unknown(name, "output", index.keys().copied()));
+                        continue;
+                    };
+                    if let Some(first) = given.get(&k) {
+                        cx.error(
+                            Diagnostic::error(
+                                name.span,
+                                format!("output `{}` has two defaults", name.name),
+                                "second default",
+                            )
+                            .with_label(*first, "first default"),
+                        );
+                        continue;
+                    }
+                    given.insert(k, name.span);
+                    if let Some(o) = &mut outputs[k] {
+                        o.default = v;
+                        vars::check_output_value(cx, o, v, value.span(), "the default");
+                    }
+                }
+            }
+            Item::Tolerance {
+                output,
+                value,
+                span,
+            } => {
+                let Some(v) = scope.eval(cx, value) else {
+                    continue;
+                };
+                if v <= 0.0 {
+                    cx.error(Diagnostic::error(
+                        value.span(),
+                        "a tolerance must be above zero",
+                        "not above zero",
+                    ));
+                    continue;
+                }
+                let k = match output {
+                    None => None,
+                    Some(name) => match index.get(name.name.as_str()) {
+                        Some(&k) => Some(k),
+                        None => {
+                            cx.error(unknown(name, "output", index.keys().copied()));
+                            continue;
+                        }
+                    },
+                };
+                if let Some(first) = tolerance_given.insert(k, *span) {
+                    cx.error(
+                        Diagnostic::error(*span, "tolerance given twice", "second")
+                            .with_label(first, "first"),
+                    );
+                    continue;
+                }
+                match k {
+                    None => global_tolerance = Some(v),
+                    Some(k) => {
+                        if let Some(o) = &mut outputs[k] {
+                            o.tolerance = v;
+                        }
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+    for (k, o) in outputs.iter_mut().enumerate() {
+        let Some(o) = o else { continue };
+        if !tolerance_given.contains_key(&Some(k)) {
+            if let Some(t) = global_tolerance {
+                o.tolerance = t;
+            }
+        }
+        if !given.contains_key(&k) {
+            cx.error(
+                Diagnostic::error(o.span, format!("output `{}` has no default", o.name), "declared here")
+                    .with_note(format!(
+                        "add `default {} = 0.0;` (or another value): it is returned where no rule fires",
+                        o.name
+                    )),
+            );
+        }
+    }
+}
+
+/// "unknown X `name`", with the known names listed and the closest suggested.
+pub(crate) fn unknown<'a>(
+    id: &ast::Ident,
+    what: &str,
+    known: impl Iterator<Item = &'a str>,
+) -> Diagnostic {
+    let mut known: Vec<&str> = known.collect();
+    known.sort();
+    let mut d = Diagnostic::error(
+        id.span,
+        format!("unknown {what} `{}`", id.name),
+        format!("no {what} is called this"),
+    );
+    if let Some(best) = known
+        .iter()
+        .map(|k| (edit_distance(k, &id.name), *k))
+        .filter(|(d, k)| *d <= 2.max(k.len() / 3))
+        .min()
+    {
+        d = d.with_note(format!("did you mean `{}`?", best.1));
+    }
+    if known.is_empty() {
+        d.with_note(format!("no {what} is declared"))
+    } else {
+        d.with_note(format!(
+            "{what}s here: {}",
+            known
+                .iter()
+                .map(|k| format!("`{k}`"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ))
+    }
+}
+
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut prev: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut cur = vec![i + 1];
+        for (j, cb) in b.iter().enumerate() {
+            let sub = prev[j] + usize::from(ca != *cb);
+            cur.push(sub.min(prev[j + 1] + 1).min(cur[j] + 1));
+        }
+        prev = cur;
+    }
+    prev[b.len()]
+}

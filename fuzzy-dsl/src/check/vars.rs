@@ -1,0 +1,411 @@
+//! Inputs, outputs and their terms.
+
+use std::collections::HashMap;
+
+use super::Cx;
+use super::consts::Scope;
+use crate::diag::{Diagnostic, Span};
+use crate::ir::{self, Carrier, Shape};
+use crate::limits;
+use crate::syntax::ast::{self, Item};
+
+/// Checks every input and output. Each comes back even when broken (with
+/// placeholders where a part was wrong) so that later stages can resolve
+/// names without repeating errors; the IR is only built when there is none.
+pub(crate) fn collect(
+    cx: &mut Cx,
+    def: &ast::ControllerDef,
+    scope: &Scope<'_>,
+) -> (Vec<Option<ir::Input>>, Vec<Option<ir::Output>>) {
+    let mut names: HashMap<&str, Span> = HashMap::new();
+    let mut inputs = Vec::new();
+    let mut outputs = Vec::new();
+    for item in &def.items {
+        match item {
+            Item::Input(i) => {
+                cx.unique(&mut names, "variable", &i.name);
+                if inputs.len() == limits::MAX_INPUTS {
+                    cx.error(Diagnostic::error(
+                        i.name.span,
+                        format!("more than {} inputs", limits::MAX_INPUTS),
+                        "one too many",
+                    ));
+                }
+                inputs.push(Some(input(cx, i, scope)));
+            }
+            Item::Output(o) => {
+                cx.unique(&mut names, "variable", &o.name);
+                if outputs.len() == limits::MAX_OUTPUTS {
+                    cx.error(Diagnostic::error(
+                        o.name.span,
+                        format!("more than {} outputs", limits::MAX_OUTPUTS),
+                        "one too many",
+                    ));
+                }
+                outputs.push(Some(output(cx, o, scope)));
+            }
+            _ => {}
+        }
+    }
+    if inputs.is_empty() {
+        cx.error(Diagnostic::error(def.name.span, "the controller has no input", "this controller").with_note(
+            "declare one: `input e: i16 mm in -1000.0 ..= 1000.0 { N = ramp(0.0, -150.0) ... }`",
+        ));
+    }
+    if outputs.is_empty() {
+        cx.error(
+            Diagnostic::error(
+                def.name.span,
+                "the controller has no output",
+                "this controller",
+            )
+            .with_note("declare one: `output v: i16 mm/s { L = 100.0 M = 200.0 H = 300.0 }`"),
+        );
+    }
+    (inputs, outputs)
+}
+
+fn carrier(cx: &mut Cx, id: &ast::Ident) -> Option<Carrier> {
+    let c = Carrier::from_name(&id.name);
+    if c.is_none() {
+        cx.error(
+            Diagnostic::error(id.span, format!("unknown carrier type `{}`", id.name), "not an integer carrier type")
+                .with_note("the carrier is the integer type of the variable in MCU code: one of i8, i16, i32, u8, u16, u32"),
+        );
+    }
+    c
+}
+
+fn range(cx: &mut Cx, r: &ast::Range, scope: &Scope<'_>) -> Option<(f64, f64)> {
+    let lo = scope.eval(cx, &r.lo);
+    let hi = scope.eval(cx, &r.hi);
+    let (lo, hi) = (lo?, hi?);
+    if lo >= hi {
+        cx.error(
+            Diagnostic::error(
+                r.span,
+                format!("empty range: {lo} ..= {hi}"),
+                "the lower end is not below the upper end",
+            )
+            .with_note("write the range as `lo ..= hi` with lo < hi"),
+        );
+        return None;
+    }
+    Some((lo, hi))
+}
+
+fn check_fits(cx: &mut Cx, c: Carrier, carrier_span: Span, lo: f64, hi: f64, span: Span) {
+    if lo.round() < c.min() as f64 || hi.round() > c.max() as f64 {
+        let better = Carrier::ALL
+            .into_iter()
+            .find(|k| lo.round() >= k.min() as f64 && hi.round() <= k.max() as f64)
+            .map(|k| format!("`{}` holds it", k.name()))
+            .unwrap_or_else(|| "no carrier holds it: scale the unit".to_string());
+        cx.error(
+            Diagnostic::error(
+                carrier_span,
+                format!("carrier type `{}` is too small for {lo} ..= {hi}", c.name()),
+                format!("`{}` holds {} ..= {}", c.name(), c.min(), c.max()),
+            )
+            .with_label(span, "this needs a wider type")
+            .with_note(better),
+        );
+    }
+}
+
+fn input(cx: &mut Cx, i: &ast::InputDef, scope: &Scope<'_>) -> ir::Input {
+    let errors_before = cx.diags.len();
+    let c = carrier(cx, &i.carrier);
+    let r = range(cx, &i.range, scope);
+    if let (Some(c), Some((lo, hi))) = (c, r) {
+        check_fits(cx, c, i.carrier.span, lo, hi, i.range.span);
+    }
+    if i.terms.is_empty() {
+        cx.error(Diagnostic::error(
+            i.name.span,
+            format!("input `{}` has no terms", i.name.name),
+            "declared here",
+        ));
+    }
+    if i.terms.len() > limits::MAX_TERMS {
+        cx.error(Diagnostic::error(
+            i.terms[limits::MAX_TERMS].span,
+            format!(
+                "input `{}` has {} terms; the limit is {}",
+                i.name.name,
+                i.terms.len(),
+                limits::MAX_TERMS
+            ),
+            "one too many",
+        ));
+    }
+    let mut seen = HashMap::new();
+    let mut terms = Vec::new();
+    for t in &i.terms {
+        cx.unique(&mut seen, "term", &t.name);
+        let shape = shape(cx, t, scope).unwrap_or(Shape::Rectangle { a: 0.0, b: 0.0 });
+        terms.push(ir::Term {
+            name: t.name.name.clone(),
+            shape,
+            span: t.span,
+        });
+    }
+    let (lo, hi) = r.unwrap_or((0.0, 1.0));
+    let input = ir::Input {
+        name: i.name.name.clone(),
+        carrier: c.unwrap_or(Carrier::I32),
+        unit: i.unit.as_ref().map(|u| u.text.clone()),
+        lo,
+        hi,
+        terms,
+        span: i.span,
+    };
+    if cx.diags.len() == errors_before {
+        coverage(cx, &input, i);
+    }
+    input
+}
+
+fn shape(cx: &mut Cx, t: &ast::TermDef, scope: &Scope<'_>) -> Option<Shape> {
+    let arity = match t.shape.name.as_str() {
+        "tri" | "triangle" => 3,
+        "trap" | "trapezoid" => 4,
+        "ramp" | "rect" | "rectangle" => 2,
+        other => {
+            cx.error(
+                Diagnostic::error(t.shape.span, format!("unknown shape `{other}`"), "not a shape").with_note(
+                    "shapes: tri(a, b, c), trap(a, b, c, d), ramp(from, to) for shoulders, rect(a, b)",
+                ),
+            );
+            return None;
+        }
+    };
+    if t.args.len() != arity {
+        cx.error(Diagnostic::error(
+            t.span,
+            format!(
+                "`{}` takes {arity} arguments, not {}",
+                t.shape.name,
+                t.args.len()
+            ),
+            format!("expected {arity} arguments"),
+        ));
+        return None;
+    }
+    let vals: Vec<Option<f64>> = t.args.iter().map(|e| scope.eval(cx, e)).collect();
+    let v: Vec<f64> = vals.into_iter().collect::<Option<_>>()?;
+    let ordered = |cx: &mut Cx, strict_ends: bool| {
+        for k in 1..v.len() {
+            if v[k] < v[k - 1] {
+                cx.error(
+                    Diagnostic::error(
+                        t.args[k].span(),
+                        format!(
+                            "breakpoints of `{}` are out of order: {} comes after {}",
+                            t.name.name,
+                            v[k],
+                            v[k - 1]
+                        ),
+                        "smaller than the one before",
+                    )
+                    .with_label(t.args[k - 1].span(), "this one")
+                    .with_note(format!(
+                        "`{}` takes its breakpoints in increasing order",
+                        t.shape.name
+                    )),
+                );
+                return false;
+            }
+        }
+        if strict_ends && v[0] == v[v.len() - 1] {
+            cx.error(Diagnostic::error(
+                t.span,
+                format!("term `{}` has zero width", t.name.name),
+                "all breakpoints are equal",
+            ));
+            return false;
+        }
+        true
+    };
+    Some(match arity {
+        3 => {
+            ordered(cx, true).then_some(())?;
+            Shape::Triangle {
+                a: v[0],
+                b: v[1],
+                c: v[2],
+            }
+        }
+        4 => {
+            ordered(cx, true).then_some(())?;
+            Shape::Trapezoid {
+                a: v[0],
+                b: v[1],
+                c: v[2],
+                d: v[3],
+            }
+        }
+        _ if t.shape.name == "ramp" => {
+            if v[0] == v[1] {
+                cx.error(
+                    Diagnostic::error(
+                        t.span,
+                        format!("ramp `{}` has zero width", t.name.name),
+                        "from == to",
+                    )
+                    .with_note(
+                        "a ramp goes from degree 0 at `from` to 1 at `to`; they must differ",
+                    ),
+                );
+                return None;
+            }
+            Shape::Ramp {
+                from: v[0],
+                to: v[1],
+            }
+        }
+        _ => {
+            ordered(cx, true).then_some(())?;
+            Shape::Rectangle { a: v[0], b: v[1] }
+        }
+    })
+}
+
+/// Warns about parts of the range where no term is above zero: there no rule
+/// fires and the outputs fall back to their defaults.
+fn coverage(cx: &mut Cx, input: &ir::Input, def: &ast::InputDef) {
+    let max_degree = |x: f64| {
+        input
+            .terms
+            .iter()
+            .map(|t| t.shape.degree(x))
+            .fold(0.0, f64::max)
+    };
+    let pts = input.breakpoints();
+    // Between two breakpoints every degree is linear, so the maximum is zero
+    // on the open interval exactly when it is zero at the midpoint.
+    let mut gaps: Vec<(f64, f64)> = Vec::new();
+    let mut add = |a: f64, b: f64| match gaps.last_mut() {
+        Some(last) if last.1 == a => last.1 = b,
+        _ => gaps.push((a, b)),
+    };
+    for (k, &p) in pts.iter().enumerate() {
+        if max_degree(p) == 0.0 {
+            add(p, p);
+        }
+        if let Some(&q) = pts.get(k + 1) {
+            if max_degree((p + q) / 2.0) == 0.0 {
+                add(p, q);
+            }
+        }
+    }
+    for (a, b) in gaps {
+        let (what, label) = if a == b {
+            (
+                format!("at {a}", a = a),
+                format!("no term of `{}` is above zero at {a}", input.name),
+            )
+        } else {
+            (
+                format!("on {a} ..= {b}"),
+                format!("no term of `{}` is above zero on {a} ..= {b}", input.name),
+            )
+        };
+        cx.warn(
+            Diagnostic::warning(
+                def.range.span,
+                format!("input `{}` has no term above zero {what}", input.name),
+                label,
+            )
+            .with_note("no rule fires there, so every output falls back to its default"),
+        );
+    }
+}
+
+fn output(cx: &mut Cx, o: &ast::OutputDef, scope: &Scope<'_>) -> ir::Output {
+    let c = carrier(cx, &o.carrier);
+    let r = o.range.as_ref().and_then(|r| range(cx, r, scope));
+    if let (Some(c), Some((lo, hi)), Some(rd)) = (c, r, o.range.as_ref()) {
+        check_fits(cx, c, o.carrier.span, lo, hi, rd.span);
+    }
+    if o.terms.is_empty() {
+        cx.error(Diagnostic::error(
+            o.name.span,
+            format!("output `{}` has no terms", o.name.name),
+            "declared here",
+        ));
+    }
+    if o.terms.len() > limits::MAX_TERMS {
+        cx.error(Diagnostic::error(
+            o.terms[limits::MAX_TERMS].span,
+            format!(
+                "output `{}` has {} terms; the limit is {}",
+                o.name.name,
+                o.terms.len(),
+                limits::MAX_TERMS
+            ),
+            "one too many",
+        ));
+    }
+    let mut out = ir::Output {
+        name: o.name.name.clone(),
+        carrier: c.unwrap_or(Carrier::I32),
+        unit: o.unit.as_ref().map(|u| u.text.clone()),
+        range: r,
+        terms: Vec::new(),
+        default: 0.0,
+        tolerance: 0.5,
+        span: o.span,
+    };
+    let carrier_known = c.is_some();
+    let mut seen = HashMap::new();
+    for s in &o.terms {
+        cx.unique(&mut seen, "term", &s.name);
+        let v = scope.eval(cx, &s.value);
+        if let (Some(v), true) = (v, carrier_known) {
+            check_output_value(
+                cx,
+                &out,
+                v,
+                s.value.span(),
+                &format!("singleton `{}`", s.name.name),
+            );
+        }
+        out.terms.push(ir::Singleton {
+            name: s.name.name.clone(),
+            value: v.unwrap_or(0.0),
+            span: s.span,
+        });
+    }
+    out
+}
+
+/// Checks that a value of output `o` (a singleton, the default) lies in its
+/// declared range and fits its carrier.
+pub(crate) fn check_output_value(cx: &mut Cx, o: &ir::Output, v: f64, span: Span, what: &str) {
+    if let Some((lo, hi)) = o.range {
+        if v < lo || v > hi {
+            cx.error(Diagnostic::error(
+                span,
+                format!(
+                    "{what} = {v} is outside the range of `{}` ({lo} ..= {hi})",
+                    o.name
+                ),
+                "outside the output's range",
+            ));
+            return;
+        }
+    }
+    let c = o.carrier;
+    if v.round() < c.min() as f64 || v.round() > c.max() as f64 {
+        cx.error(Diagnostic::error(
+            span,
+            format!(
+                "{what} = {v} does not fit `{}`'s carrier type `{}`",
+                o.name,
+                c.name()
+            ),
+            format!("`{}` holds {} ..= {}", c.name(), c.min(), c.max()),
+        ));
+    }
+}

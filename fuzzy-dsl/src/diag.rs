@@ -1,0 +1,226 @@
+//! Diagnostics: cheap values collected by every stage, rendered once.
+//!
+//! The check pass never stops at the first problem: it collects all of them
+//! into a [`Diagnostics`] list. The CLI renders them with colour; tests and
+//! the proc macro render them as plain text with [`Diagnostic::render`].
+
+use std::fmt;
+
+/// A byte range in the source text.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, PartialOrd, Ord)]
+pub struct Span {
+    /// First byte.
+    pub start: usize,
+    /// One past the last byte.
+    pub end: usize,
+}
+
+impl Span {
+    /// The span from `start` to `end`.
+    pub fn new(start: usize, end: usize) -> Self {
+        Span { start, end }
+    }
+
+    /// The smallest span covering both.
+    pub fn to(self, other: Span) -> Span {
+        Span::new(self.start.min(other.start), self.end.max(other.end))
+    }
+}
+
+/// How bad a diagnostic is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Severity {
+    /// The controller still compiles, but something is likely wrong.
+    Warning,
+    /// The controller cannot be compiled.
+    Error,
+}
+
+/// A span with a message, pointing at part of the source.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Label {
+    /// Where.
+    pub span: Span,
+    /// What to say there.
+    pub message: String,
+}
+
+/// One problem found in a controller.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Diagnostic {
+    /// Error or warning.
+    pub severity: Severity,
+    /// The headline.
+    pub message: String,
+    /// The main place, with its label.
+    pub primary: Label,
+    /// Other places that explain the problem (e.g. a first definition).
+    pub secondary: Vec<Label>,
+    /// Notes and hints, printed after the snippet.
+    pub notes: Vec<String>,
+}
+
+impl Diagnostic {
+    /// An error at `span`.
+    pub fn error(span: Span, message: impl Into<String>, label: impl Into<String>) -> Self {
+        Self::new(Severity::Error, span, message, label)
+    }
+
+    /// A warning at `span`.
+    pub fn warning(span: Span, message: impl Into<String>, label: impl Into<String>) -> Self {
+        Self::new(Severity::Warning, span, message, label)
+    }
+
+    fn new(
+        severity: Severity,
+        span: Span,
+        message: impl Into<String>,
+        label: impl Into<String>,
+    ) -> Self {
+        Diagnostic {
+            severity,
+            message: message.into(),
+            primary: Label {
+                span,
+                message: label.into(),
+            },
+            secondary: Vec::new(),
+            notes: Vec::new(),
+        }
+    }
+
+    /// Adds a secondary label.
+    pub fn with_label(mut self, span: Span, message: impl Into<String>) -> Self {
+        self.secondary.push(Label {
+            span,
+            message: message.into(),
+        });
+        self
+    }
+
+    /// Adds a note.
+    pub fn with_note(mut self, note: impl Into<String>) -> Self {
+        self.notes.push(note.into());
+        self
+    }
+
+    /// Whether this is an error.
+    pub fn is_error(&self) -> bool {
+        self.severity == Severity::Error
+    }
+
+    /// The 1-based line and column (in characters) where the diagnostic starts.
+    pub fn line_col(&self, source: &str) -> (usize, usize) {
+        line_col(source, self.primary.span.start)
+    }
+
+    /// Renders the diagnostic with a source snippet, as `fuzzyc check` shows it.
+    /// `file` names the source in the header line (`file:line:col`).
+    pub fn render(&self, file: &str, source: &str, color: bool) -> String {
+        use ariadne::{Config, IndexType, Label as ALabel, Report, ReportKind, Source};
+        let kind = match self.severity {
+            Severity::Error => ReportKind::Error,
+            Severity::Warning => ReportKind::Warning,
+        };
+        let clamp = |s: Span| {
+            let end = s.end.min(source.len());
+            s.start.min(end)..end
+        };
+        let (line, col) = self.line_col(source);
+        let mut report = Report::build(kind, (file, clamp(self.primary.span)))
+            .with_config(
+                Config::default()
+                    .with_color(color)
+                    .with_index_type(IndexType::Byte),
+            )
+            .with_message(format!("{file}:{line}:{col}: {}", self.message))
+            .with_label(
+                ALabel::new((file, clamp(self.primary.span)))
+                    .with_message(&self.primary.message)
+                    .with_order(0),
+            );
+        for (i, l) in self.secondary.iter().enumerate() {
+            report = report.with_label(
+                ALabel::new((file, clamp(l.span)))
+                    .with_message(&l.message)
+                    .with_order(i as i32 + 1),
+            );
+        }
+        for n in &self.notes {
+            report = report.with_note(n);
+        }
+        let mut out = Vec::new();
+        // Writing into a Vec cannot fail.
+        let _ = report
+            .finish()
+            .write((file, Source::from(source)), &mut out);
+        String::from_utf8_lossy(&out).into_owned()
+    }
+}
+
+impl fmt::Display for Diagnostic {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let kind = match self.severity {
+            Severity::Error => "error",
+            Severity::Warning => "warning",
+        };
+        write!(f, "{kind}: {}", self.message)
+    }
+}
+
+/// The 1-based line and column (in characters) of byte `offset`.
+pub fn line_col(source: &str, offset: usize) -> (usize, usize) {
+    let offset = offset.min(source.len());
+    let before = &source[..source.floor_char_boundary(offset)];
+    let line = before.matches('\n').count() + 1;
+    let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    (line, col)
+}
+
+/// Every diagnostic a stage found, in source order.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Diagnostics(pub Vec<Diagnostic>);
+
+impl Diagnostics {
+    /// Adds one.
+    pub fn push(&mut self, d: Diagnostic) {
+        self.0.push(d);
+    }
+
+    /// Whether any is an error.
+    pub fn has_errors(&self) -> bool {
+        self.0.iter().any(Diagnostic::is_error)
+    }
+
+    /// The errors and warnings, sorted by position (errors first on a tie).
+    pub fn sorted(mut self) -> Self {
+        self.0.sort_by(|a, b| {
+            (a.primary.span.start, std::cmp::Reverse(a.severity))
+                .cmp(&(b.primary.span.start, std::cmp::Reverse(b.severity)))
+        });
+        self
+    }
+
+    /// Renders them all, one after another.
+    pub fn render(&self, file: &str, source: &str, color: bool) -> String {
+        self.0
+            .iter()
+            .map(|d| d.render(file, source, color))
+            .collect()
+    }
+
+    /// Iterates over them.
+    pub fn iter(&self) -> std::slice::Iter<'_, Diagnostic> {
+        self.0.iter()
+    }
+
+    /// How many there are.
+    pub fn len(&self) -> usize {
+        self.0.len()
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.0.is_empty()
+    }
+}

@@ -1,0 +1,6 @@
+//! Parsing: `.fz` text to the syntax tree ([`ast`]), with spans.
+
+pub mod ast;
+mod parse;
+
+pub use parse::parse;

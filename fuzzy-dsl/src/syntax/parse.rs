@@ -1,0 +1,445 @@
+//! pest grammar to AST.
+
+use pest::Parser as _;
+use pest::iterators::Pair;
+
+use super::ast::*;
+use crate::diag::{Diagnostic, Diagnostics, Span};
+use crate::limits;
+
+#[derive(pest_derive::Parser)]
+#[grammar = "syntax/grammar.pest"]
+struct FzParser;
+
+/// Parses one controller. On a syntax error, returns that one error (the
+/// parser cannot recover past it); the check pass then finds the rest.
+pub fn parse(source: &str) -> Result<ControllerDef, Diagnostics> {
+    if source.len() > limits::MAX_SOURCE_BYTES {
+        return Err(Diagnostics(vec![
+            Diagnostic::error(
+                Span::new(0, 0),
+                format!(
+                    "the source is {} bytes long; the limit is {} bytes",
+                    source.len(),
+                    limits::MAX_SOURCE_BYTES
+                ),
+                "file starts here",
+            )
+            .with_note("split the controller, or raise fuzzy_dsl::limits::MAX_SOURCE_BYTES"),
+        ]));
+    }
+    if let Some(d) = check_nesting(source) {
+        return Err(Diagnostics(vec![d]));
+    }
+    let mut pairs =
+        FzParser::parse(Rule::file, source).map_err(|e| Diagnostics(vec![syntax_error(e)]))?;
+    let file = pairs.next().expect("grammar: file");
+    let controller = file.into_inner().next().expect("grammar: controller");
+    Ok(controller_def(controller))
+}
+
+/// Rejects brackets nested deeper than the limit before pest recurses into them.
+fn check_nesting(source: &str) -> Option<Diagnostic> {
+    let bytes = source.as_bytes();
+    let mut depth = 0usize;
+    let mut i = 0;
+    while i < bytes.len() {
+        match bytes[i] {
+            b'/' if bytes.get(i + 1) == Some(&b'/') => {
+                while i < bytes.len() && bytes[i] != b'\n' {
+                    i += 1;
+                }
+            }
+            b'/' if bytes.get(i + 1) == Some(&b'*') => {
+                i += 2;
+                while i < bytes.len() && !(bytes[i] == b'*' && bytes.get(i + 1) == Some(&b'/')) {
+                    i += 1;
+                }
+                i += 1;
+            }
+            b'(' | b'{' | b'[' => {
+                depth += 1;
+                if depth > limits::MAX_NESTING {
+                    return Some(
+                        Diagnostic::error(
+                            Span::new(i, i + 1),
+                            format!("brackets nested more than {} deep", limits::MAX_NESTING),
+                            "this one is too deep",
+                        )
+                        .with_note("simplify the expression, or name parts of it with `const`"),
+                    );
+                }
+            }
+            b')' | b'}' | b']' => depth = depth.saturating_sub(1),
+            _ => {}
+        }
+        i += 1;
+    }
+    None
+}
+
+fn rule_name(rule: &Rule) -> String {
+    match rule {
+        Rule::EOI => "end of input",
+        Rule::ident => "a name",
+        Rule::number => "a number",
+        Rule::expr | Rule::product | Rule::unary => "a number or constant",
+        Rule::add_op => "`+` or `-`",
+        Rule::mul_op => "`*` or `/`",
+        Rule::neg => "`-`",
+        Rule::kw_controller => "`controller`",
+        Rule::kw_const => "`const`",
+        Rule::kw_input => "`input`",
+        Rule::kw_output => "`output`",
+        Rule::kw_in => "`in`",
+        Rule::kw_default => "`default`",
+        Rule::kw_tolerance => "`tolerance`",
+        Rule::kw_rules => "`rules`",
+        Rule::kw_by => "`by`",
+        Rule::kw_if => "`if`",
+        Rule::kw_is => "`is`",
+        Rule::kw_and => "`and`",
+        Rule::kw_then => "`then`",
+        Rule::const_item
+        | Rule::input_item
+        | Rule::output_item
+        | Rule::default_item
+        | Rule::tolerance_item
+        | Rule::rules_item
+        | Rule::if_rule
+        | Rule::setting => {
+            "an item (`const`, `input`, `output`, `default`, `rules`, `if`, `and = ...`)"
+        }
+        Rule::range => "a range `lo ..= hi`",
+        Rule::unit | Rule::unit_atom => "a unit",
+        Rule::unit_op => "`/` or `*`",
+        Rule::term_def => "a term `NAME = shape(...)`",
+        Rule::args => "arguments",
+        Rule::singleton => "a singleton `NAME = value`",
+        Rule::default_tuple | Rule::default_one => "outputs and values",
+        Rule::outputs_head => "an output or `(outputs, ...)`",
+        Rule::table_header => "column labels",
+        Rule::table_row => "a row `TERM: cells`",
+        Rule::cell => "a cell",
+        Rule::condition => "a condition `input is TERM`",
+        Rule::conclusion => "a conclusion `output is TERM`",
+        Rule::file | Rule::controller => "a controller",
+        Rule::atom => "a number, constant or `(`",
+        Rule::item => "an item",
+        Rule::WHITESPACE | Rule::COMMENT | Rule::ident_char => "",
+    }
+    .to_string()
+}
+
+fn syntax_error(e: pest::error::Error<Rule>) -> Diagnostic {
+    use pest::error::{ErrorVariant, InputLocation};
+    let span = match e.location {
+        InputLocation::Pos(p) => Span::new(p, p + 1),
+        InputLocation::Span((a, b)) => Span::new(a, b),
+    };
+    let expected = match &e.variant {
+        ErrorVariant::ParsingError { positives, .. } => {
+            let mut names: Vec<String> = positives
+                .iter()
+                .map(rule_name)
+                .filter(|n| !n.is_empty())
+                .collect();
+            names.sort();
+            names.dedup();
+            match names.len() {
+                0 => "something else".to_string(),
+                1 => names.remove(0),
+                _ => {
+                    let last = names.pop().unwrap_or_default();
+                    format!("{} or {}", names.join(", "), last)
+                }
+            }
+        }
+        ErrorVariant::CustomError { message } => message.clone(),
+    };
+    Diagnostic::error(
+        span,
+        format!("syntax error: expected {expected}"),
+        format!("expected {expected}"),
+    )
+}
+
+fn span_of(p: &Pair<'_, Rule>) -> Span {
+    let s = p.as_span();
+    Span::new(s.start(), s.end())
+}
+
+fn ident(p: Pair<'_, Rule>) -> Ident {
+    debug_assert_eq!(p.as_rule(), Rule::ident);
+    Ident {
+        name: p.as_str().to_string(),
+        span: span_of(&p),
+    }
+}
+
+fn controller_def(p: Pair<'_, Rule>) -> ControllerDef {
+    let span = span_of(&p);
+    let mut inner = p
+        .into_inner()
+        .filter(|p| p.as_rule() != Rule::kw_controller);
+    let name = ident(inner.next().expect("grammar: controller name"));
+    let items = inner.map(item).collect();
+    ControllerDef { name, items, span }
+}
+
+/// The inner pairs of `p`, without keywords.
+fn parts(p: Pair<'_, Rule>) -> impl Iterator<Item = Pair<'_, Rule>> {
+    p.into_inner().filter(|p| !is_keyword(p.as_rule()))
+}
+
+fn is_keyword(r: Rule) -> bool {
+    matches!(
+        r,
+        Rule::kw_controller
+            | Rule::kw_const
+            | Rule::kw_input
+            | Rule::kw_output
+            | Rule::kw_in
+            | Rule::kw_default
+            | Rule::kw_tolerance
+            | Rule::kw_rules
+            | Rule::kw_by
+            | Rule::kw_if
+            | Rule::kw_is
+            | Rule::kw_and
+            | Rule::kw_then
+    )
+}
+
+fn item(p: Pair<'_, Rule>) -> Item {
+    let span = span_of(&p);
+    match p.as_rule() {
+        Rule::const_item => {
+            let mut it = parts(p);
+            let name = ident(it.next().expect("const name"));
+            let value = expr(it.next().expect("const value"));
+            Item::Const { name, value, span }
+        }
+        Rule::input_item => {
+            let mut it = parts(p).peekable();
+            let name = ident(it.next().expect("input name"));
+            let carrier = ident(it.next().expect("input carrier"));
+            let unit = it.next_if(|p| p.as_rule() == Rule::unit).map(unit);
+            let range = range(it.next().expect("input range"));
+            let terms = it.map(term_def).collect();
+            Item::Input(InputDef {
+                name,
+                carrier,
+                unit,
+                range,
+                terms,
+                span,
+            })
+        }
+        Rule::output_item => {
+            let mut it = parts(p).peekable();
+            let name = ident(it.next().expect("output name"));
+            let carrier = ident(it.next().expect("output carrier"));
+            let unit = it.next_if(|p| p.as_rule() == Rule::unit).map(unit);
+            let range = it.next_if(|p| p.as_rule() == Rule::range).map(range);
+            let terms = it
+                .map(|s| {
+                    let span = span_of(&s);
+                    let mut i = s.into_inner();
+                    let name = ident(i.next().expect("singleton name"));
+                    let value = expr(i.next().expect("singleton value"));
+                    SingletonDef { name, value, span }
+                })
+                .collect();
+            Item::Output(OutputDef {
+                name,
+                carrier,
+                unit,
+                range,
+                terms,
+                span,
+            })
+        }
+        Rule::default_item => {
+            let body = parts(p).next().expect("default body");
+            let (mut names, mut values) = (Vec::new(), Vec::new());
+            for q in body.into_inner() {
+                match q.as_rule() {
+                    Rule::ident => names.push(ident(q)),
+                    _ => values.push(expr(q)),
+                }
+            }
+            Item::Default {
+                names,
+                values,
+                span,
+            }
+        }
+        Rule::tolerance_item => {
+            let mut it = parts(p).peekable();
+            let output = it.next_if(|p| p.as_rule() == Rule::ident).map(ident);
+            let value = expr(it.next().expect("tolerance value"));
+            Item::Tolerance {
+                output,
+                value,
+                span,
+            }
+        }
+        Rule::setting => {
+            let mut it = p.into_inner();
+            let key = ident(it.next().expect("setting key"));
+            let value = ident(it.next().expect("setting value"));
+            Item::Setting { key, value, span }
+        }
+        Rule::rules_item => Item::Table(table(p)),
+        Rule::if_rule => {
+            let mut conditions = Vec::new();
+            let mut conclusions = Vec::new();
+            for q in parts(p) {
+                let is_cond = q.as_rule() == Rule::condition;
+                let span = span_of(&q);
+                let mut i = parts(q);
+                let var = ident(i.next().expect("clause var"));
+                let term = ident(i.next().expect("clause term"));
+                let c = Clause { var, term, span };
+                if is_cond {
+                    conditions.push(c)
+                } else {
+                    conclusions.push(c)
+                }
+            }
+            Item::Rule(IfRule {
+                conditions,
+                conclusions,
+                span,
+            })
+        }
+        r => unreachable!("grammar: unexpected item {r:?}"),
+    }
+}
+
+fn table(p: Pair<'_, Rule>) -> Table {
+    let span = span_of(&p);
+    let mut it = parts(p);
+    let head = it.next().expect("table head");
+    let outputs_span = span_of(&head);
+    let outputs = head.into_inner().map(ident).collect();
+    let mut by = Vec::new();
+    let mut header = Vec::new();
+    let mut header_span = Span::default();
+    let mut rows = Vec::new();
+    for q in it {
+        match q.as_rule() {
+            Rule::ident => by.push(ident(q)),
+            Rule::table_header => {
+                header_span = span_of(&q);
+                header = q.into_inner().map(ident).collect();
+            }
+            Rule::table_row => {
+                let span = span_of(&q);
+                let mut i = q.into_inner();
+                let label = ident(i.next().expect("row label"));
+                let cells = i
+                    .map(|c| Cell {
+                        span: span_of(&c),
+                        parts: c.into_inner().map(ident).collect(),
+                    })
+                    .collect();
+                rows.push(TableRow { label, cells, span });
+            }
+            r => unreachable!("grammar: unexpected in table {r:?}"),
+        }
+    }
+    Table {
+        outputs,
+        outputs_span,
+        by,
+        header,
+        header_span,
+        rows,
+        span,
+    }
+}
+
+fn unit(p: Pair<'_, Rule>) -> Unit {
+    let span = span_of(&p);
+    let text = p.as_str().chars().filter(|c| !c.is_whitespace()).collect();
+    Unit { text, span }
+}
+
+fn range(p: Pair<'_, Rule>) -> Range {
+    let span = span_of(&p);
+    let mut it = p.into_inner();
+    let lo = expr(it.next().expect("range lo"));
+    let hi = expr(it.next().expect("range hi"));
+    Range { lo, hi, span }
+}
+
+fn term_def(p: Pair<'_, Rule>) -> TermDef {
+    let span = span_of(&p);
+    let mut it = p.into_inner();
+    let name = ident(it.next().expect("term name"));
+    let shape = ident(it.next().expect("shape name"));
+    let args = it
+        .next()
+        .map(|a| a.into_inner().map(expr).collect())
+        .unwrap_or_default();
+    TermDef {
+        name,
+        shape,
+        args,
+        span,
+    }
+}
+
+fn expr(p: Pair<'_, Rule>) -> Expr {
+    match p.as_rule() {
+        Rule::expr | Rule::product => {
+            let mut it = p.into_inner();
+            let mut lhs = expr(it.next().expect("operand"));
+            while let Some(op) = it.next() {
+                let rhs = expr(it.next().expect("operand"));
+                let op = match op.as_str() {
+                    "+" => BinOp::Add,
+                    "-" => BinOp::Sub,
+                    "*" => BinOp::Mul,
+                    _ => BinOp::Div,
+                };
+                let span = lhs.span().to(rhs.span());
+                lhs = Expr::Binary {
+                    op,
+                    lhs: Box::new(lhs),
+                    rhs: Box::new(rhs),
+                    span,
+                };
+            }
+            lhs
+        }
+        Rule::unary => {
+            let span = span_of(&p);
+            let mut negs = Vec::new();
+            let mut atom = None;
+            for q in p.into_inner() {
+                if q.as_rule() == Rule::neg {
+                    negs.push(span_of(&q).start);
+                } else {
+                    atom = Some(expr(q));
+                }
+            }
+            let mut e = atom.expect("grammar: unary operand");
+            for start in negs.into_iter().rev() {
+                e = Expr::Neg {
+                    operand: Box::new(e),
+                    span: Span::new(start, span.end),
+                };
+            }
+            e
+        }
+        Rule::number => Expr::Number {
+            text: p.as_str().to_string(),
+            span: span_of(&p),
+        },
+        Rule::ident => Expr::Name(ident(p)),
+        r => unreachable!("grammar: unexpected in expression {r:?}"),
+    }
+}

@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# Installs what the test suite needs on a fresh Debian machine, then runs it.
+# Usage: scripts/test.sh            (from anywhere inside the repository)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+need_apt=()
+command -v fuzzylite >/dev/null 2>&1 || need_apt+=(fuzzylite libfuzzylite-dev)
+if [ ${#need_apt[@]} -gt 0 ]; then
+  echo "==> installing Debian packages: ${need_apt[*]}"
+  if [ "$(id -u)" -ne 0 ]; then SUDO=sudo; else SUDO=; fi
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${need_apt[@]}"
+fi
+
+echo "==> rust targets"
+rustup target add thumbv6m-none-eabi thumbv7em-none-eabihf >/dev/null
+
+echo "==> cargo test"
+cargo test --workspace --all-features 2>&1 | tee /tmp/fuzzy-test.log
+echo "==> no_std builds of the runtime"
+cargo build -q -p fuzzy-runtime --target thumbv6m-none-eabi
+cargo build -q -p fuzzy-runtime --target thumbv7em-none-eabihf

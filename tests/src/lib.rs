@@ -1,0 +1,1 @@
+//! Cross-crate golden tests of the fuzzy toolchain: see the files under `tests/`.
