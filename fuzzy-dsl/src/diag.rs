@@ -122,9 +122,10 @@ impl Diagnostic {
             Severity::Error => ReportKind::Error,
             Severity::Warning => ReportKind::Warning,
         };
+        // Spans from the parser may end inside a multi-byte character.
         let clamp = |s: Span| {
-            let end = s.end.min(source.len());
-            s.start.min(end)..end
+            let end = source.ceil_char_boundary(s.end.min(source.len()));
+            source.floor_char_boundary(s.start.min(end))..end
         };
         let (line, col) = self.line_col(source);
         let mut report = Report::build(kind, (file, clamp(self.primary.span)))

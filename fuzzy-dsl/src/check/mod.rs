@@ -266,10 +266,10 @@ fn defaults_and_tolerances(
     }
     for (k, o) in outputs.iter_mut().enumerate() {
         let Some(o) = o else { continue };
-        if !tolerance_given.contains_key(&Some(k)) {
-            if let Some(t) = global_tolerance {
-                o.tolerance = t;
-            }
+        if !tolerance_given.contains_key(&Some(k))
+            && let Some(t) = global_tolerance
+        {
+            o.tolerance = t;
         }
         if !given.contains_key(&k) {
             cx.error(
@@ -289,12 +289,23 @@ pub(crate) fn unknown<'a>(
     what: &str,
     known: impl Iterator<Item = &'a str>,
 ) -> Diagnostic {
+    unknown_of(id, what, None, known)
+}
+
+/// As [`unknown`], for a name that belongs to `owner` (a term of an input).
+pub(crate) fn unknown_of<'a>(
+    id: &ast::Ident,
+    what: &str,
+    owner: Option<&str>,
+    known: impl Iterator<Item = &'a str>,
+) -> Diagnostic {
     let mut known: Vec<&str> = known.collect();
     known.sort();
+    let of = owner.map(|o| format!(" of {o}")).unwrap_or_default();
     let mut d = Diagnostic::error(
         id.span,
-        format!("unknown {what} `{}`", id.name),
-        format!("no {what} is called this"),
+        format!("unknown {what} `{}`{of}", id.name),
+        format!("no {what}{of} is called this"),
     );
     if let Some(best) = known
         .iter()
@@ -305,10 +316,10 @@ pub(crate) fn unknown<'a>(
         d = d.with_note(format!("did you mean `{}`?", best.1));
     }
     if known.is_empty() {
-        d.with_note(format!("no {what} is declared"))
+        d.with_note(format!("no {what}{of} is declared"))
     } else {
         d.with_note(format!(
-            "{what}s here: {}",
+            "{what}s{of}: {}",
             known
                 .iter()
                 .map(|k| format!("`{k}`"))

@@ -2,7 +2,7 @@
 
 use std::collections::HashMap;
 
-use super::{Cx, unknown};
+use super::{Cx, unknown, unknown_of};
 use crate::diag::{Diagnostic, Span};
 use crate::ir;
 use crate::limits;
@@ -66,9 +66,10 @@ impl Names<'_> {
         let i = self.inputs[input].as_ref()?;
         let k = i.terms.iter().position(|t| t.name == id.name);
         if k.is_none() {
-            cx.error(unknown(
+            cx.error(unknown_of(
                 id,
-                &format!("term of input `{}`", i.name),
+                "term",
+                Some(&format!("input `{}`", i.name)),
                 i.terms.iter().map(|t| t.name.as_str()),
             ));
         }
@@ -79,9 +80,10 @@ impl Names<'_> {
         let o = self.outputs[output].as_ref()?;
         let k = o.terms.iter().position(|t| t.name == id.name);
         if k.is_none() {
-            cx.error(unknown(
+            cx.error(unknown_of(
                 id,
-                &format!("term of output `{}`", o.name),
+                "term",
+                Some(&format!("output `{}`", o.name)),
                 o.terms.iter().map(|t| t.name.as_str()),
             ));
         }
@@ -231,9 +233,10 @@ fn table(cx: &mut Cx, names: &Names<'_>, t: &ast::Table, rules: &mut Vec<ir::Rul
         let row_term = names.input_term(cx, row_input, &row.label);
         if row.cells.len() != columns.len() {
             let want = columns.len();
+            let cells_span = row.cells.iter().fold(row.label.span, |s, c| s.to(c.span));
             cx.error(
                 Diagnostic::error(
-                    row.span,
+                    cells_span,
                     format!(
                         "row `{}` has {} cells; the table has {want} columns",
                         row.label.name,
@@ -524,7 +527,7 @@ fn if_rule(cx: &mut Cx, names: &Names<'_>, r: &ast::IfRule) -> Option<ir::Rule> 
             None => ok = false,
         }
     }
-    ok.then(|| ir::Rule {
+    ok.then_some(ir::Rule {
         antecedent,
         consequent,
         span: r.span,

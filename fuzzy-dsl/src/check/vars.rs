@@ -206,9 +206,9 @@ fn shape(cx: &mut Cx, t: &ast::TermDef, scope: &Scope<'_>) -> Option<Shape> {
                             v[k],
                             v[k - 1]
                         ),
-                        "smaller than the one before",
+                        format!("{} is below {}", v[k], v[k - 1]),
                     )
-                    .with_label(t.args[k - 1].span(), "this one")
+                    .with_label(t.args[k - 1].span(), "the breakpoint before it")
                     .with_note(format!(
                         "`{}` takes its breakpoints in increasing order",
                         t.shape.name
@@ -293,10 +293,10 @@ fn coverage(cx: &mut Cx, input: &ir::Input, def: &ast::InputDef) {
         if max_degree(p) == 0.0 {
             add(p, p);
         }
-        if let Some(&q) = pts.get(k + 1) {
-            if max_degree((p + q) / 2.0) == 0.0 {
-                add(p, q);
-            }
+        if let Some(&q) = pts.get(k + 1)
+            && max_degree((p + q) / 2.0) == 0.0
+        {
+            add(p, q);
         }
     }
     for (a, b) in gaps {
@@ -383,18 +383,18 @@ fn output(cx: &mut Cx, o: &ast::OutputDef, scope: &Scope<'_>) -> ir::Output {
 /// Checks that a value of output `o` (a singleton, the default) lies in its
 /// declared range and fits its carrier.
 pub(crate) fn check_output_value(cx: &mut Cx, o: &ir::Output, v: f64, span: Span, what: &str) {
-    if let Some((lo, hi)) = o.range {
-        if v < lo || v > hi {
-            cx.error(Diagnostic::error(
-                span,
-                format!(
-                    "{what} = {v} is outside the range of `{}` ({lo} ..= {hi})",
-                    o.name
-                ),
-                "outside the output's range",
-            ));
-            return;
-        }
+    if let Some((lo, hi)) = o.range
+        && (v < lo || v > hi)
+    {
+        cx.error(Diagnostic::error(
+            span,
+            format!(
+                "{what} = {v} is outside the range of `{}` ({lo} ..= {hi})",
+                o.name
+            ),
+            "outside the output's range",
+        ));
+        return;
     }
     let c = o.carrier;
     if v.round() < c.min() as f64 || v.round() > c.max() as f64 {

@@ -84,8 +84,8 @@ fn rule_name(rule: &Rule) -> String {
         Rule::ident => "a name",
         Rule::number => "a number",
         Rule::expr | Rule::product | Rule::unary => "a number or constant",
-        Rule::add_op => "`+` or `-`",
-        Rule::mul_op => "`*` or `/`",
+        Rule::add_op => "an operator",
+        Rule::mul_op => "an operator",
         Rule::neg => "`-`",
         Rule::kw_controller => "`controller`",
         Rule::kw_const => "`const`",
@@ -124,6 +124,8 @@ fn rule_name(rule: &Rule) -> String {
         Rule::condition => "a condition `input is TERM`",
         Rule::conclusion => "a conclusion `output is TERM`",
         Rule::file | Rule::controller => "a controller",
+        Rule::range_op => "`..=`",
+        Rule::semi => "`;`",
         Rule::atom => "a number, constant or `(`",
         Rule::item => "an item",
         Rule::WHITESPACE | Rule::COMMENT | Rule::ident_char => "",
@@ -164,9 +166,10 @@ fn syntax_error(e: pest::error::Error<Rule>) -> Diagnostic {
     )
 }
 
+/// The pair's span, without the whitespace pest lets trail after it.
 fn span_of(p: &Pair<'_, Rule>) -> Span {
     let s = p.as_span();
-    Span::new(s.start(), s.end())
+    Span::new(s.start(), s.start() + p.as_str().trim_end().len())
 }
 
 fn ident(p: Pair<'_, Rule>) -> Ident {
@@ -215,7 +218,7 @@ fn item(p: Pair<'_, Rule>) -> Item {
     let span = span_of(&p);
     match p.as_rule() {
         Rule::const_item => {
-            let mut it = parts(p);
+            let mut it = parts(p).filter(|q| q.as_rule() != Rule::semi);
             let name = ident(it.next().expect("const name"));
             let value = expr(it.next().expect("const value"));
             Item::Const { name, value, span }
@@ -369,7 +372,7 @@ fn unit(p: Pair<'_, Rule>) -> Unit {
 
 fn range(p: Pair<'_, Rule>) -> Range {
     let span = span_of(&p);
-    let mut it = p.into_inner();
+    let mut it = p.into_inner().filter(|q| q.as_rule() != Rule::range_op);
     let lo = expr(it.next().expect("range lo"));
     let hi = expr(it.next().expect("range hi"));
     Range { lo, hi, span }
