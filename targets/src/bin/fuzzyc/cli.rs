@@ -1,0 +1,94 @@
+//! Command-line interface definition.
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+
+/// Check, evaluate and compile fuzzy controllers written in `.fz`.
+///
+/// A `.fz` file describes a zero-order Sugeno controller: inputs with
+/// membership terms, singleton outputs and a rule table. `fuzzyc` checks it,
+/// evaluates it with the reference interpreter, and compiles it for
+/// microcontrollers and for peers such as fuzzylite.
+#[derive(Debug, Parser)]
+#[command(name = "fuzzyc", version, propagate_version = true)]
+#[command(after_help = "Examples:
+  fuzzyc check examples/p3dx.fz
+  fuzzyc eval examples/p3dx.fz --at e=120,de=-30 --explain
+  fuzzyc eval examples/p3dx.fz --grid 21 > surface.csv
+  fuzzyc build examples/p3dx.fz --target fll -o out/")]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Check a controller and print every error and warning.
+    ///
+    /// Exits with 1 if there is an error, 0 if there are only warnings.
+    Check(CheckArgs),
+    /// Evaluate a controller with the reference interpreter.
+    ///
+    /// `--at` evaluates one point (add `--explain` for the degrees of every
+    /// term and the strength of every rule); `--grid N` prints the control
+    /// surface on an N×N grid over the inputs' ranges as CSV.
+    Eval(EvalArgs),
+    /// Compile a controller for a target.
+    Build(BuildArgs),
+}
+
+/// `fuzzyc check`
+#[derive(Debug, Args)]
+pub struct CheckArgs {
+    /// The `.fz` file.
+    pub file: PathBuf,
+}
+
+/// `fuzzyc eval`
+#[derive(Debug, Args)]
+#[command(group(clap::ArgGroup::new("mode").required(true).args(["at", "grid"])))]
+pub struct EvalArgs {
+    /// The `.fz` file.
+    pub file: PathBuf,
+    /// Input values, as `name=value` pairs separated by commas: `e=12,de=-3`.
+    #[arg(long, value_name = "NAME=VALUE,...", allow_hyphen_values = true)]
+    pub at: Option<String>,
+    /// With `--at`: show each term's degree and each rule's strength.
+    #[arg(long, requires = "at")]
+    pub explain: bool,
+    /// Print the outputs on an N×N grid (N points for one input) as CSV.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(2..=2001))]
+    pub grid: Option<u32>,
+}
+
+/// `fuzzyc build`
+#[derive(Debug, Args)]
+pub struct BuildArgs {
+    /// The `.fz` file.
+    pub file: PathBuf,
+    /// What to generate.
+    #[arg(long, value_enum)]
+    pub target: Target,
+    /// Directory to write into (created if missing); standard output if absent.
+    #[arg(short, long, value_name = "DIR")]
+    pub output: Option<PathBuf>,
+}
+
+/// A code-generation target.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Target {
+    /// fuzzylite's FLL language, for evaluation by a peer.
+    Fll,
+}
+
+impl Target {
+    /// The file extension of what the target writes.
+    pub fn extension(self) -> &'static str {
+        match self {
+            Target::Fll => "fll",
+        }
+    }
+}

@@ -1,0 +1,144 @@
+//! The `fuzzyc` command as a user runs it: exit codes, output, messages.
+
+use std::process::{Command, Output};
+
+fn fuzzyc(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_fuzzyc"))
+        .args(args)
+        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
+        .env("NO_COLOR", "1")
+        .output()
+        .expect("run fuzzyc")
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+#[test]
+fn check_accepts_the_paper() {
+    let o = fuzzyc(&["check", "examples/p3dx.fz"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("controller `p3dx` is valid: 2 inputs, 2 outputs, 9 rules, 0 warnings")
+    );
+}
+
+#[test]
+fn check_reports_every_error_with_file_line_col_and_exits_1() {
+    let o = fuzzyc(&["check", "fuzzy-dsl/tests/diagnostics/many_errors.fz"]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = stderr(&o);
+    for at in [
+        "many_errors.fz:3:14:",
+        "many_errors.fz:3:81:",
+        "many_errors.fz:6:69:",
+        "many_errors.fz:10:20:",
+        "many_errors.fz:12:9:",
+    ] {
+        assert!(err.contains(at), "missing {at} in\n{err}");
+    }
+    assert!(err.contains("error: the controller has 5 errors"), "{err}");
+}
+
+#[test]
+fn check_exits_0_with_warnings_only() {
+    let o = fuzzyc(&["check", "fuzzy-dsl/tests/diagnostics/unused_input.fz"]);
+    assert_eq!(o.status.code(), Some(0));
+    assert!(stderr(&o).contains("2 warnings"), "{}", stderr(&o));
+}
+
+#[test]
+fn eval_on_the_path_gives_the_m_singleton() {
+    let o = fuzzyc(&["eval", "examples/p3dx.fz", "--at", "e=0,de=0"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert_eq!(stdout(&o), "v_l = 200 mm/s\nv_r = 200 mm/s\n");
+}
+
+#[test]
+fn eval_explain_names_the_rules_that_fired() {
+    let o = fuzzyc(&[
+        "eval",
+        "examples/p3dx.fz",
+        "--at",
+        "e=75,de=-200",
+        "--explain",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let out = stdout(&o);
+    // e = 75: Z = P = 0.5; de = -200: N = 1. (de=N, e=Z) = LH and (de=N, e=P) = LM fire at 0.5.
+    assert!(
+        out.contains("z = 0.5      if de is N and e is Z then v_l is L, v_r is H"),
+        "{out}"
+    );
+    assert!(
+        out.contains("z = 0.5      if de is N and e is P then v_l is L, v_r is M"),
+        "{out}"
+    );
+    assert!(out.contains("v_l = 100 mm/s"), "{out}");
+    assert!(out.contains("v_r = 250 mm/s"), "{out}");
+}
+
+#[test]
+fn eval_grid_is_csv_over_the_ranges() {
+    let o = fuzzyc(&["eval", "examples/p3dx.fz", "--grid", "5"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let out = stdout(&o);
+    let lines: Vec<&str> = out.lines().collect();
+    assert_eq!(lines[0], "e,de,v_l,v_r");
+    assert_eq!(lines.len(), 1 + 25);
+    assert!(lines.contains(&"0,0,200,200"));
+    assert!(lines.contains(&"-1000,-500,300,100"));
+}
+
+#[test]
+fn eval_rejects_bad_points_clearly() {
+    let o = fuzzyc(&["eval", "examples/p3dx.fz", "--at", "e=1,x=2"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("no input is called `x` (inputs: e, de)"),
+        "{}",
+        stderr(&o)
+    );
+    let o = fuzzyc(&["eval", "examples/p3dx.fz", "--at", "e=1"]);
+    assert!(
+        stderr(&o).contains("no value for input de"),
+        "{}",
+        stderr(&o)
+    );
+    let o = fuzzyc(&["eval", "examples/p3dx.fz", "--at", "e=abc,de=0"]);
+    assert!(
+        stderr(&o).contains("`abc` is not a number"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn a_missing_file_is_an_error_not_a_panic() {
+    let o = fuzzyc(&["check", "no/such/file.fz"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("no/such/file.fz"), "{}", stderr(&o));
+}
+
+#[test]
+fn build_fll_writes_a_file() {
+    let dir = std::env::temp_dir().join(format!("fuzzyc-fll-{}", std::process::id()));
+    let o = fuzzyc(&[
+        "build",
+        "examples/p3dx.fz",
+        "--target",
+        "fll",
+        "-o",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let text = std::fs::read_to_string(dir.join("p3dx.fll")).expect("p3dx.fll written");
+    assert!(text.contains("Engine: p3dx"), "{text}");
+    assert!(text.contains("InputVariable: e"), "{text}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
