@@ -1,0 +1,18 @@
+//! The `no_std` runtime shared by generated fuzzy controllers and the robot loop.
+//!
+//! - [`controller`]: the [`Controller`] trait generated code implements.
+//! - [`p2os`]: the Pioneer protocol, sans-IO (codec, decoder, link state machine).
+//! - [`path`]: path errors e (mm) for circles, ellipses and polylines, and e′.
+//! - [`kinematics`]: the differential-drive model (6).
+//! - [`control`]: the path-following step tying them together.
+//!
+//! With the `std` feature: `host` (TCP and serial adapters) and `sim`
+//! (a virtual Pioneer 3-DX speaking P2OS).
+#![cfg_attr(not(feature = "std"), no_std)]
+#![forbid(unsafe_code)]
+#![deny(missing_docs)]
+
+pub mod controller;
+pub mod p2os;
+
+pub use controller::Controller;

@@ -1,0 +1,485 @@
+//! Published byte vectors, hand-derived VEL2 and command vectors, and SIPs
+//! laid out by hand.
+
+use crate::p2os::*;
+
+/// The public vectors of P2OS.md, with the command each one is.
+const PUBLISHED: &[(&[u8], Command<'static>)] = &[
+    (&[0xFA, 0xFB, 0x03, 0x00, 0x00, 0x00], Command::SYNC0),
+    (&[0xFA, 0xFB, 0x03, 0x00, 0x00, 0x00], Command::Pulse),
+    (&[0xFA, 0xFB, 0x03, 0x01, 0x00, 0x01], Command::Sync1),
+    (&[0xFA, 0xFB, 0x03, 0x02, 0x00, 0x02], Command::Sync2),
+    (
+        &[0xFA, 0xFB, 0x06, 0x01, 0x3B, 0x01, 0x00, 0x02, 0x3B],
+        Command::Open,
+    ),
+    (
+        &[0xFA, 0xFB, 0x06, 0x02, 0x3B, 0x01, 0x00, 0x03, 0x3B],
+        Command::Close,
+    ),
+    (
+        &[0xFA, 0xFB, 0x06, 0x04, 0x3B, 0x00, 0x00, 0x04, 0x3B],
+        Command::Enable(false),
+    ),
+    (&[0xFA, 0xFB, 0x03, 0x1D, 0x00, 0x1D], Command::Stop),
+    (&[0xFA, 0xFB, 0x03, 0x37, 0x00, 0x37], Command::EStop),
+    (
+        &[0xFA, 0xFB, 0x06, 0x05, 0x3B, 0xE8, 0x03, 0xED, 0x3E],
+        Command::SetA(1000),
+    ),
+    (
+        &[0xFA, 0xFB, 0x06, 0x05, 0x1B, 0xE8, 0x03, 0xED, 0x1E],
+        Command::SetA(-1000),
+    ),
+];
+
+/// Vectors derived by hand for the rest of the command table. Each
+/// checksum is the sum of big-endian words over number and argument:
+const DERIVED: &[(&[u8], Command<'static>)] = &[
+    // ENABLE 1: 04 3B | 01 00 → 0x043B + 0x0100 = 0x053B.
+    (
+        &[0xFA, 0xFB, 0x06, 0x04, 0x3B, 0x01, 0x00, 0x05, 0x3B],
+        Command::Enable(true),
+    ),
+    // SETV 2200 = 0x0898: 06 3B | 98 08 → 0x063B + 0x9808 = 0x9E43.
+    (
+        &[0xFA, 0xFB, 0x06, 0x06, 0x3B, 0x98, 0x08, 0x9E, 0x43],
+        Command::SetV(2200),
+    ),
+    // SETO: single byte 07 → 0x0007.
+    (&[0xFA, 0xFB, 0x03, 0x07, 0x00, 0x07], Command::SetO),
+    // MOVE −500 = magnitude 0x01F4: 08 1B | F4 01 → 0x081B + 0xF401 = 0xFC1C.
+    (
+        &[0xFA, 0xFB, 0x06, 0x08, 0x1B, 0xF4, 0x01, 0xFC, 0x1C],
+        Command::Move(-500),
+    ),
+    // ROTATE 45 = 0x2D: 09 3B | 2D 00 → 0x093B + 0x2D00 = 0x363B.
+    (
+        &[0xFA, 0xFB, 0x06, 0x09, 0x3B, 0x2D, 0x00, 0x36, 0x3B],
+        Command::Rotate(45),
+    ),
+    // SETRV 500 = 0x01F4: 0A 3B | F4 01 → 0x0A3B + 0xF401 = 0xFE3C.
+    (
+        &[0xFA, 0xFB, 0x06, 0x0A, 0x3B, 0xF4, 0x01, 0xFE, 0x3C],
+        Command::SetRV(500),
+    ),
+    // VEL 300 = 0x012C: 0B 3B | 2C 01 → 0x0B3B + 0x2C01 = 0x373C.
+    (
+        &[0xFA, 0xFB, 0x06, 0x0B, 0x3B, 0x2C, 0x01, 0x37, 0x3C],
+        Command::Vel(300),
+    ),
+    // HEAD 90 = 0x5A: 0C 3B | 5A 00 → 0x0C3B + 0x5A00 = 0x663B.
+    (
+        &[0xFA, 0xFB, 0x06, 0x0C, 0x3B, 0x5A, 0x00, 0x66, 0x3B],
+        Command::Head(90),
+    ),
+    // DHEAD −10: 0D 1B | 0A 00 → 0x0D1B + 0x0A00 = 0x171B.
+    (
+        &[0xFA, 0xFB, 0x06, 0x0D, 0x1B, 0x0A, 0x00, 0x17, 0x1B],
+        Command::DHead(-10),
+    ),
+    // CONFIG 1: 12 3B | 01 00 → 0x123B + 0x0100 = 0x133B.
+    (
+        &[0xFA, 0xFB, 0x06, 0x12, 0x3B, 0x01, 0x00, 0x13, 0x3B],
+        Command::Config,
+    ),
+    // ENCODER 2: 13 3B | 02 00 → 0x133B + 0x0200 = 0x153B.
+    (
+        &[0xFA, 0xFB, 0x06, 0x13, 0x3B, 0x02, 0x00, 0x15, 0x3B],
+        Command::Encoder(2),
+    ),
+    // RVEL −30 = magnitude 0x1E: 15 1B | 1E 00 → 0x151B + 0x1E00 = 0x331B.
+    (
+        &[0xFA, 0xFB, 0x06, 0x15, 0x1B, 0x1E, 0x00, 0x33, 0x1B],
+        Command::RVel(-30),
+    ),
+    // SETRA 100 = 0x64: 17 3B | 64 00 → 0x173B + 0x6400 = 0x7B3B.
+    (
+        &[0xFA, 0xFB, 0x06, 0x17, 0x3B, 0x64, 0x00, 0x7B, 0x3B],
+        Command::SetRA(100),
+    ),
+    // SONAR 0: 1C 3B | 00 00 → 0x1C3B.
+    (
+        &[0xFA, 0xFB, 0x06, 0x1C, 0x3B, 0x00, 0x00, 0x1C, 0x3B],
+        Command::Sonar(false),
+    ),
+];
+
+fn check_vector(bytes: &[u8], cmd: Command<'_>) {
+    let mut buf = [0u8; 16];
+    let n = cmd.encode(&mut buf).unwrap();
+    assert_eq!(&buf[..n], bytes, "encoding {cmd:?}");
+    let packet = Packet::parse(bytes).unwrap();
+    let decoded = Command::decode(packet).unwrap();
+    assert_eq!(decoded.wire(), cmd.wire(), "decoding {bytes:02X?}");
+    // The stream decoder yields the same packet.
+    let mut dec = Decoder::new();
+    let mut input = bytes;
+    assert_eq!(dec.decode(&mut input, 0), Some(Ok(packet)));
+    assert!(input.is_empty());
+}
+
+#[test]
+fn published_vectors_encode_and_decode_byte_for_byte() {
+    for &(bytes, cmd) in PUBLISHED {
+        check_vector(bytes, cmd);
+    }
+}
+
+#[test]
+fn derived_vectors_encode_and_decode_byte_for_byte() {
+    for &(bytes, cmd) in DERIVED {
+        check_vector(bytes, cmd);
+    }
+}
+
+#[test]
+fn decode_distinguishes_sync_from_open_and_close() {
+    let p = |b: &'static [u8]| Command::decode(Packet::parse(b).unwrap()).unwrap();
+    assert_eq!(p(PUBLISHED[2].0), Command::Sync1);
+    assert_eq!(p(PUBLISHED[4].0), Command::Open);
+    assert_eq!(p(PUBLISHED[3].0), Command::Sync2);
+    assert_eq!(p(PUBLISHED[5].0), Command::Close);
+}
+
+#[test]
+fn vel2_200_300() {
+    // 200 / 20 = 10 = 0x0A left, 300 / 20 = 15 = 0x0F right.
+    // 0x0A0F = 2575 ≥ 0 → 3B 0F 0A. Checksum: 0x203B + 0x0F0A = 0x2F45.
+    let v = Vel2::from_mm_s(200, 300, 20);
+    assert_eq!(
+        v,
+        Vel2 {
+            left: 10,
+            right: 15
+        }
+    );
+    assert_eq!(v.to_arg(), 0x0A0F);
+    let mut buf = [0; 9];
+    let n = Command::Vel2(v).encode(&mut buf).unwrap();
+    assert_eq!(
+        &buf[..n],
+        &[0xFA, 0xFB, 0x06, 0x20, 0x3B, 0x0F, 0x0A, 0x2F, 0x45]
+    );
+    assert_eq!(
+        Command::decode(Packet::parse(&buf[..n]).unwrap()),
+        Ok(Command::Vel2(v))
+    );
+}
+
+#[test]
+fn vel2_minus_200_300() {
+    // −200 / 20 = −10 → byte 0xF6 left; 15 → 0x0F right. Bit pattern
+    // 0xF60F read as i16 = 0xF60F − 0x10000 = −2545: negative, so 1B and
+    // the magnitude 2545 = 0x09F1 → 1B F1 09.
+    // Checksum: 0x201B + 0xF109 = 0x11124 → 0x1124.
+    let v = Vel2::from_mm_s(-200, 300, 20);
+    assert_eq!(
+        v,
+        Vel2 {
+            left: -10,
+            right: 15
+        }
+    );
+    assert_eq!(v.to_arg(), -2545);
+    let mut buf = [0; 9];
+    let n = Command::Vel2(v).encode(&mut buf).unwrap();
+    assert_eq!(
+        &buf[..n],
+        &[0xFA, 0xFB, 0x06, 0x20, 0x1B, 0xF1, 0x09, 0x11, 0x24]
+    );
+    assert_eq!(
+        Command::decode(Packet::parse(&buf[..n]).unwrap()),
+        Ok(Command::Vel2(v))
+    );
+}
+
+#[test]
+fn vel2_3000_minus_3000_saturates() {
+    // 3000 / 20 = 150 → saturates to 127 = 0x7F; −150 → −128 = 0x80.
+    // 0x7F80 = 32640 ≥ 0 → 3B 80 7F. Checksum: 0x203B + 0x807F = 0xA0BA.
+    let v = Vel2::from_mm_s(3000, -3000, 20);
+    assert_eq!(
+        v,
+        Vel2 {
+            left: 127,
+            right: -128
+        }
+    );
+    let mut buf = [0; 9];
+    let n = Command::Vel2(v).encode(&mut buf).unwrap();
+    assert_eq!(
+        &buf[..n],
+        &[0xFA, 0xFB, 0x06, 0x20, 0x3B, 0x80, 0x7F, 0xA0, 0xBA]
+    );
+}
+
+#[test]
+fn vel2_rounds_to_nearest_and_avoids_the_borrow() {
+    // 29 / 20 = 1.45 → 1; 30 / 20 = 1.5 → 2; −30 → −2; −29 → −1.
+    assert_eq!(Vel2::from_mm_s(29, 30, 20), Vel2 { left: 1, right: 2 });
+    assert_eq!(
+        Vel2::from_mm_s(-30, -29, 20),
+        Vel2 {
+            left: -2,
+            right: -1
+        }
+    );
+    // Left +1, right −1: pattern 0x01FF = 511, not 1·256 − 1 = 255.
+    assert_eq!(Vel2 { left: 1, right: -1 }.to_arg(), 0x01FF);
+    assert_eq!(Vel2::from_arg(0x01FF), Vel2 { left: 1, right: -1 });
+    // Both backwards: −1, −1 → 0xFFFF = −1 → sent as 1B 01 00.
+    assert_eq!(
+        Vel2 {
+            left: -1,
+            right: -1
+        }
+        .to_arg(),
+        -1
+    );
+    assert_eq!(
+        Vel2::from_arg(-1),
+        Vel2 {
+            left: -1,
+            right: -1
+        }
+    );
+    assert_eq!(
+        Vel2 {
+            left: -10,
+            right: 15
+        }
+        .to_mm_s(20),
+        (-200, 300)
+    );
+}
+
+#[test]
+fn string_argument() {
+    // 50 2B 02 'h' 'i': 0x502B + 0x0268 = 0x5293, then 0x69 XORed into the
+    // low byte: 0x52FA. count = 5 + 2 = 7.
+    let cmd = Command::Other {
+        number: 0x50,
+        arg: Arg::Str(b"hi"),
+    };
+    let mut buf = [0; 16];
+    let n = cmd.encode(&mut buf).unwrap();
+    assert_eq!(
+        &buf[..n],
+        &[0xFA, 0xFB, 0x07, 0x50, 0x2B, 0x02, 0x68, 0x69, 0x52, 0xFA]
+    );
+    assert_eq!(Command::decode(Packet::parse(&buf[..n]).unwrap()), Ok(cmd));
+}
+
+#[test]
+fn encoders_report_small_buffers_and_bad_args() {
+    let mut buf = [0; 8];
+    assert_eq!(
+        Command::Vel(1).encode(&mut buf),
+        Err(EncodeError::BufferTooSmall { needed: 9 })
+    );
+    assert_eq!(Command::Stop.encode(&mut buf), Ok(6));
+    let mut big = [0; 16];
+    let too_big = Command::Other {
+        number: 99,
+        arg: Arg::Int(70_000),
+    };
+    assert_eq!(
+        too_big.encode(&mut big),
+        Err(EncodeError::ArgOutOfRange { value: 70_000 })
+    );
+    let long = [b'x'; 200];
+    let cmd = Command::Other {
+        number: 99,
+        arg: Arg::Str(&long[..195]),
+    };
+    assert!(matches!(
+        cmd.encode(&mut [0; 256]),
+        Err(EncodeError::PacketTooLong { .. })
+    ));
+}
+
+#[test]
+fn command_decode_errors() {
+    // ENABLE without its argument.
+    let p = Packet::new(4, &[]);
+    assert_eq!(Command::decode(p), Err(CommandError::MissingArg));
+    // An unknown argument type byte.
+    assert_eq!(
+        Command::decode(Packet::new(11, &[0x44, 0, 0])),
+        Err(CommandError::BadArg)
+    );
+    // VEL 40000 does not fit i16.
+    assert_eq!(
+        Command::decode(Packet::new(11, &[0x3B, 0x40, 0x9C])),
+        Err(CommandError::ArgOutOfRange { value: 40000 })
+    );
+}
+
+/// A SIP laid out byte by byte.
+const SIP_BASE: [u8; 26] = [
+    0x64, 0x00, // XPOS 100
+    0xFF, 0x7F, // YPOS 0x7FFF
+    0x00, 0x04, // THPOS 1024
+    0xC8, 0x00, // L VEL 200
+    0x38, 0xFF, // R VEL −200
+    0x7D, // BATTERY 12.5 V
+    0x01, 0x03, // STALL: left stalled; high byte 0x03: right stalled, front bumper 0
+    0xFB, 0xFF, // CONTROL −5
+    0x21, 0x00, // FLAGS: motors on, e-stop
+    0x2D, // COMPASS 45 → 90°
+    0x02, // two readings
+    0x03, 0xDC, 0x05, // sonar 3: 1500
+    0x0F, 0x88, 0x13, // sonar 15: 5000
+    0x01, // GRIP_STATE (first optional field)
+];
+
+#[test]
+fn sip_laid_out_by_hand() {
+    let sip = Sip::decode(Packet::new(0x33, &SIP_BASE)).unwrap();
+    assert!(sip.moving);
+    assert_eq!((sip.x, sip.y, sip.th), (100, 0x7FFF, 1024));
+    assert_eq!((sip.left_vel, sip.right_vel), (200, -200));
+    assert_eq!(sip.battery_volts(), 12.5);
+    assert!(sip.left_stalled() && sip.right_stalled());
+    assert_eq!((sip.front_bumpers(), sip.rear_bumpers()), (0b1, 0));
+    assert_eq!(sip.control, -5);
+    assert!(sip.motors_enabled() && sip.estop());
+    assert_eq!(sip.compass_deg(), 90);
+    assert_eq!(sip.sonar.len(), 2);
+    let r: [SonarReading; 2] = [sip.sonar.get(0).unwrap(), sip.sonar.get(1).unwrap()];
+    assert_eq!(
+        r,
+        [
+            SonarReading {
+                number: 3,
+                range: 1500
+            },
+            SonarReading {
+                number: 15,
+                range: 5000
+            }
+        ]
+    );
+    assert_eq!(sip.tail.grip_state, Some(1));
+    assert_eq!(sip.tail.anport, None);
+    assert_eq!(sip.tail.present(), 1);
+}
+
+#[test]
+fn sip_without_tail_and_with_cut_tails() {
+    // Ends right after the readings.
+    let sip = Sip::decode(Packet::new(0x32, &SIP_BASE[..25])).unwrap();
+    assert!(!sip.moving);
+    assert_eq!(sip.tail, SipTail::default());
+    // The tail through BATTERYX10 1258 = 0x04EA, then CHARGESTATE 2.
+    let mut p = [0u8; 40];
+    p[..26].copy_from_slice(&SIP_BASE);
+    p[26..34].copy_from_slice(&[0x02, 0x80, 0x0F, 0xF0, 0xEA, 0x04, 0x02, 0x10]);
+    let sip = Sip::decode(Packet::new(0x32, &p[..32])).unwrap();
+    assert_eq!(sip.tail.battery_x10, Some(1258));
+    assert_eq!(sip.tail.digout, Some(0xF0));
+    assert_eq!(sip.tail.charge_state, None);
+    assert_eq!(sip.tail.present(), 6);
+    let sip = Sip::decode(Packet::new(0x32, &p[..33])).unwrap();
+    assert_eq!(sip.tail.charge_state, Some(2));
+    // One byte of ROTVEL: cut inside a field.
+    assert_eq!(
+        Sip::decode(Packet::new(0x32, &p[..34])),
+        Err(SipError::Truncated { field: "rot_vel" })
+    );
+}
+
+#[test]
+fn sip_errors() {
+    assert_eq!(
+        Sip::decode(Packet::new(0x90, &SIP_BASE)),
+        Err(SipError::NotASip { kind: 0x90 })
+    );
+    assert_eq!(
+        Sip::decode(Packet::new(0x32, &SIP_BASE[..10])),
+        Err(SipError::Truncated { field: "BATTERY" })
+    );
+    // Count says two readings, only one and a third are there.
+    assert_eq!(
+        Sip::decode(Packet::new(0x32, &SIP_BASE[..23])),
+        Err(SipError::Truncated {
+            field: "sonar readings"
+        })
+    );
+}
+
+#[test]
+fn sync2_reply_by_hand() {
+    let payload = b"AMRISim\0Pioneer\0p3dx\0";
+    let r = Sync2Reply::decode(Packet::new(2, payload)).unwrap();
+    assert_eq!(
+        (r.name, r.class, r.subclass),
+        ("AMRISim", "Pioneer", "p3dx")
+    );
+    assert_eq!(
+        Sync2Reply::decode(Packet::new(2, b"AMRISim\0Pioneer\0p3dx")),
+        Err(ReplyError::Malformed { field: "subclass" })
+    );
+    let mut buf = [0; 64];
+    let n = r.encode(&mut buf).unwrap();
+    assert_eq!(&buf[4..n - 2], payload);
+}
+
+#[test]
+fn encoder_reply_by_hand() {
+    // left = −2 (FE FF FF FF), right = 0x01020304 (04 03 02 01).
+    let payload = [0xFE, 0xFF, 0xFF, 0xFF, 0x04, 0x03, 0x02, 0x01];
+    let r = EncoderReply::decode(Packet::new(0x90, &payload)).unwrap();
+    assert_eq!(
+        r,
+        EncoderReply {
+            left: -2,
+            right: 0x0102_0304
+        }
+    );
+    assert_eq!(
+        EncoderReply::decode(Packet::new(0x90, &payload[..7])),
+        Err(ReplyError::Malformed { field: "right" })
+    );
+}
+
+#[test]
+fn config_reply_strings_only_and_full() {
+    let r = ConfigReply::decode(Packet::new(0x20, b"Pioneer\0p3dx\0SN123\0\x01\x02")).unwrap();
+    assert_eq!(
+        (r.robot_type, r.subtype, r.serial),
+        ("Pioneer", "p3dx", "SN123")
+    );
+    assert_eq!(r.limits, None);
+    assert_eq!(r.rest, &[1, 2]);
+
+    let limits = ConfigLimits {
+        rot_vel_top: 500,
+        trans_vel_top: 2200,
+        name: "robbie",
+        sip_cycle_ms: 100,
+        watchdog_ms: 2000,
+        rot_vel_max: 300,
+        trans_vel_max: 1800,
+        trans_accel: 250,
+        trans_decel: 350,
+        ..ConfigLimits::default()
+    };
+    let full = ConfigReply {
+        robot_type: "Pioneer",
+        subtype: "p3dx",
+        serial: "SN1",
+        limits: Some(limits),
+        rest: &[9, 9],
+    };
+    let mut buf = [0; 200];
+    let n = full.encode(&mut buf).unwrap();
+    let packet = Packet::parse(&buf[..n]).unwrap();
+    // Hand check of the layout: after "Pioneer\0p3dx\0SN1\0" (17 bytes)
+    // come FourMots (1) and RotVelTop 500 = F4 01.
+    assert_eq!(&packet.payload()[17..20], &[0x00, 0xF4, 0x01]);
+    // then TransVelTop 2200 = 98 08.
+    assert_eq!(&packet.payload()[20..22], &[0x98, 0x08]);
+    assert_eq!(ConfigReply::decode(packet), Ok(full));
+}
