@@ -14,3 +14,16 @@
 #![deny(missing_docs)]
 
 pub mod fll;
+pub mod lower;
+pub mod names;
+pub mod rust_fixed;
+pub mod rust_float;
+
+/// Formats generated Rust with prettyplease.
+pub fn format_rust(tokens: proc_macro2::TokenStream) -> String {
+    match syn::parse2::<syn::File>(tokens.clone()) {
+        Ok(file) => prettyplease::unparse(&file),
+        // Generated code always parses; keep the raw tokens rather than lose them.
+        Err(_) => tokens.to_string(),
+    }
+}

@@ -1,0 +1,262 @@
+//! The worst-case error of a plan against the reference interpreter.
+//!
+//! - **Exhaustive** when the integer input domain has at most
+//!   [`super::LowerOptions::max_exhaustive`] points: every point is evaluated.
+//! - **Sampled** otherwise: on each axis a set of *special* values — the
+//!   domain's ends, every breakpoint of every term rounded down and up and
+//!   ±2 units around it, and (table strategy) every grid node and sub-cell
+//!   centre likewise — combined as a Cartesian product (or, if that has more
+//!   than 2²⁰ points, 2²⁰ seeded random picks from it), plus
+//!   [`super::LowerOptions::samples`] seeded uniform random points. It is a
+//!   lower bound on the true maximum; the seed and counts are recorded.
+
+use std::fmt;
+
+use fuzzy_dsl::ir::Controller;
+
+use super::{LowerOptions, Plan};
+
+/// The worst error on one output.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct OutputError {
+    /// Largest |plan − interpreter|, in output units.
+    pub max: f64,
+    /// An input where it occurs.
+    pub at: Vec<i64>,
+}
+
+/// How the error was measured.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub enum Method {
+    /// Not measured.
+    #[default]
+    None,
+    /// Every point of the integer input domain.
+    Exhaustive,
+    /// Special points and random points, see the module docs.
+    Sampled {
+        /// Points of the special set evaluated.
+        special: u64,
+        /// Uniform random points evaluated.
+        random: u64,
+        /// The random generator's seed.
+        seed: u64,
+    },
+}
+
+impl fmt::Display for Method {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Method::None => write!(f, "not measured"),
+            Method::Exhaustive => write!(f, "exhaustive over every integer input"),
+            Method::Sampled {
+                special,
+                random,
+                seed,
+            } => write!(
+                f,
+                "sampled: {special} points at the domain ends, breakpoints (±2) and grid \
+                 nodes and centres, and {random} uniform random points (xorshift seed {seed:#x}); \
+                 a lower bound on the true maximum"
+            ),
+        }
+    }
+}
+
+/// The measured error of a plan.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Bound {
+    /// Per output, in order.
+    pub errors: Vec<OutputError>,
+    /// How it was measured.
+    pub method: Method,
+    /// Points evaluated.
+    pub points: u64,
+}
+
+impl Bound {
+    /// The largest error over all outputs.
+    pub fn max(&self) -> f64 {
+        self.errors.iter().map(|e| e.max).fold(0.0, f64::max)
+    }
+}
+
+/// A seeded xorshift64* generator.
+pub(crate) struct Rng(u64);
+
+impl Rng {
+    pub(crate) fn new(seed: u64) -> Rng {
+        Rng(seed | 1)
+    }
+    pub(crate) fn next(&mut self) -> u64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
+    }
+    pub(crate) fn range(&mut self, lo: i64, hi: i64) -> i64 {
+        let n = (hi - lo) as u64 + 1;
+        lo + (self.next() % n) as i64
+    }
+}
+
+/// Evaluates points and keeps the worst per output, without allocating.
+pub(crate) struct Tracker<'a> {
+    c: &'a Controller,
+    plan: &'a Plan,
+    xf: Vec<f64>,
+    reference: Vec<f64>,
+    got: Vec<i64>,
+    scratch: Vec<i64>,
+    pub(crate) errors: Vec<OutputError>,
+    pub(crate) points: u64,
+}
+
+impl<'a> Tracker<'a> {
+    pub(crate) fn new(c: &'a Controller, plan: &'a Plan) -> Tracker<'a> {
+        let n = plan.outputs.len();
+        Tracker {
+            c,
+            plan,
+            xf: vec![0.0; plan.inputs.len()],
+            reference: vec![0.0; n],
+            got: vec![0; n],
+            scratch: Vec::with_capacity(plan.program.ops.len()),
+            errors: vec![OutputError::default(); n],
+            points: 0,
+        }
+    }
+
+    /// Evaluates at `x`; with `cached`, takes the interpreter's values from it.
+    #[inline]
+    pub(crate) fn point(&mut self, x: &[i64], cached: Option<&[f64]>) {
+        self.plan.eval_into(x, &mut self.scratch, &mut self.got);
+        let r = match cached {
+            Some(r) => r,
+            None => {
+                for (f, &v) in self.xf.iter_mut().zip(x) {
+                    *f = v as f64;
+                }
+                self.c.eval_into(&self.xf, &mut self.reference);
+                &self.reference
+            }
+        };
+        for k in 0..self.got.len() {
+            let e = (self.got[k] as f64 - r[k]).abs();
+            if e > self.errors[k].max || self.errors[k].at.is_empty() {
+                self.errors[k].max = e;
+                self.errors[k].at = x.to_vec();
+            }
+        }
+        self.points += 1;
+    }
+}
+
+/// Calls `f` at every point of `dom` (odometer order, first input fastest).
+pub(crate) fn for_each_point(dom: &[(i64, i64)], mut f: impl FnMut(&[i64])) {
+    let mut x: Vec<i64> = dom.iter().map(|d| d.0).collect();
+    loop {
+        f(&x);
+        let mut k = 0;
+        loop {
+            if k == x.len() {
+                return;
+            }
+            if x[k] < dom[k].1 {
+                x[k] += 1;
+                break;
+            }
+            x[k] = dom[k].0;
+            k += 1;
+        }
+    }
+}
+
+/// Points of the domain.
+pub(crate) fn domain_points(plan: &Plan) -> u128 {
+    plan.inputs
+        .iter()
+        .map(|i| (i.hi - i.lo) as u128 + 1)
+        .product()
+}
+
+/// Measures `plan` against `c`: exhaustively if the domain is small enough,
+/// else by the sampled method with `extra` special values per axis.
+pub fn measure(c: &Controller, plan: &Plan, extra: &[Vec<f64>], opts: &LowerOptions) -> Bound {
+    let dom: Vec<(i64, i64)> = plan.inputs.iter().map(|i| (i.lo, i.hi)).collect();
+    let mut t = Tracker::new(c, plan);
+    if domain_points(plan) <= opts.max_exhaustive as u128 {
+        for_each_point(&dom, |x| t.point(x, None));
+        return Bound {
+            errors: t.errors,
+            method: Method::Exhaustive,
+            points: t.points,
+        };
+    }
+    let axes = special_values(c, &dom, extra);
+    let mut rng = Rng::new(opts.seed);
+    let combos: u128 = axes.iter().map(|a| a.len() as u128).product();
+    let mut x = vec![0i64; dom.len()];
+    if combos <= 1 << 20 {
+        let idx: Vec<(i64, i64)> = axes.iter().map(|a| (0, a.len() as i64 - 1)).collect();
+        for_each_point(&idx, |i| {
+            for k in 0..i.len() {
+                x[k] = axes[k][i[k] as usize];
+            }
+            t.point(&x, None);
+        });
+    } else {
+        for _ in 0..1 << 20 {
+            for k in 0..x.len() {
+                x[k] = axes[k][rng.range(0, axes[k].len() as i64 - 1) as usize];
+            }
+            t.point(&x, None);
+        }
+    }
+    let special = t.points;
+    for _ in 0..opts.samples {
+        for k in 0..x.len() {
+            x[k] = rng.range(dom[k].0, dom[k].1);
+        }
+        t.point(&x, None);
+    }
+    Bound {
+        errors: t.errors,
+        method: Method::Sampled {
+            special,
+            random: opts.samples,
+            seed: opts.seed,
+        },
+        points: t.points,
+    }
+}
+
+/// The special values of each axis, sorted and within the domain.
+fn special_values(c: &Controller, dom: &[(i64, i64)], extra: &[Vec<f64>]) -> Vec<Vec<i64>> {
+    dom.iter()
+        .enumerate()
+        .map(|(k, &(lo, hi))| {
+            let mut v = vec![lo, hi];
+            let mut centres: Vec<f64> = c.inputs[k]
+                .terms
+                .iter()
+                .flat_map(|t| t.shape.breakpoints())
+                .collect();
+            if let Some(e) = extra.get(k) {
+                centres.extend(e);
+            }
+            for b in centres {
+                if !b.is_finite() {
+                    continue;
+                }
+                let f = b.floor().clamp(lo as f64, hi as f64) as i64;
+                for d in -2..=3 {
+                    v.push((f + d).clamp(lo, hi));
+                }
+            }
+            v.sort_unstable();
+            v.dedup();
+            v
+        })
+        .collect()
+}

@@ -1,0 +1,336 @@
+//! Lowering to fixed point: from a checked controller to a [`Plan`], pure
+//! data that fully describes an integer computation, with its measured error.
+//!
+//! A plan is a straight-line [`ops::Program`] (no branch, no loop) over
+//! integers whose every intermediate is proven to fit its type, plus the
+//! tables it reads. [`Plan::eval`] is the bit-exact model of what the emitted
+//! code computes; the emitters print the program.
+//!
+//! Inputs are integers in their declared units and carrier types, clamped to
+//! the declared range; outputs are integers in the output's carrier type.
+//! Two strategies ([`Strategy`]): *inline* (membership, strengths, one
+//! rounded division per output) and *table* (an interpolated control surface).
+//!
+//! The worst-case error against the interpreter is measured over the whole
+//! integer input domain when it has at most [`LowerOptions::max_exhaustive`]
+//! points, otherwise by the sampling method of [`bound`]; a plan whose error
+//! exceeds an output's tolerance is refused with [`LowerError::Tolerance`].
+
+use std::fmt;
+
+pub use fuzzy_dsl::ir::Strategy;
+use fuzzy_dsl::ir::{Carrier, Controller};
+
+pub mod bound;
+mod inline;
+pub mod ops;
+pub mod table;
+
+pub use bound::{Bound, Method, OutputError};
+pub use ops::{Op, OpCounts, Program, Table, Ty};
+pub use table::{EntryFormat, Grid, table_tradeoff};
+
+/// How to lower.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LowerOptions {
+    /// The strategy; `None` takes the controller's, else inline.
+    pub strategy: Option<Strategy>,
+    /// Table strategy: sub-cells per breakpoint cell on every axis (a power
+    /// of two); `None` chooses the fewest bytes that meet the tolerance.
+    pub density: Option<u32>,
+    /// Overrides every output's declared tolerance, in output units.
+    pub tolerance: Option<f64>,
+    /// Largest domain (points) measured exhaustively.
+    pub max_exhaustive: u64,
+    /// Random points of the sampled method.
+    pub samples: u64,
+    /// Seed of the sampled method.
+    pub seed: u64,
+}
+
+impl Default for LowerOptions {
+    fn default() -> Self {
+        LowerOptions {
+            strategy: None,
+            density: None,
+            tolerance: None,
+            max_exhaustive: 1 << 24,
+            samples: 1 << 20,
+            seed: 0x5eed_f00d,
+        }
+    }
+}
+
+/// An input of a plan.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlanInput {
+    /// Its name.
+    pub name: String,
+    /// Its carrier type.
+    pub carrier: Carrier,
+    /// Smallest integer of the declared range (smaller inputs are clamped).
+    pub lo: i64,
+    /// Largest integer of the declared range.
+    pub hi: i64,
+}
+
+/// An output of a plan.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlanOutput {
+    /// Its name.
+    pub name: String,
+    /// Its carrier type.
+    pub carrier: Carrier,
+    /// The largest error allowed, in output units.
+    pub tolerance: f64,
+}
+
+/// A fixed-point plan: what the generated code computes, and how well.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plan {
+    /// The controller's name.
+    pub name: String,
+    /// The strategy.
+    pub strategy: Strategy,
+    /// The inputs, in declaration order.
+    pub inputs: Vec<PlanInput>,
+    /// The outputs, in declaration order.
+    pub outputs: Vec<PlanOutput>,
+    /// The integer computation.
+    pub program: Program,
+    /// The table grid, for the table strategy.
+    pub grid: Option<Grid>,
+    /// The measured worst-case error.
+    pub bound: Bound,
+    /// One line on the scales and structure chosen.
+    pub summary: String,
+}
+
+impl Plan {
+    /// Evaluates at `inputs` (one per input, in carrier units; missing ones
+    /// count as 0): exactly what the generated code returns.
+    pub fn eval(&self, inputs: &[i64]) -> Vec<i64> {
+        let mut out = vec![0; self.outputs.len()];
+        let mut scratch = Vec::new();
+        self.eval_into(inputs, &mut scratch, &mut out);
+        out
+    }
+
+    /// As [`Plan::eval`], into `out` with `scratch` reused between calls.
+    pub fn eval_into(&self, inputs: &[i64], scratch: &mut Vec<i64>, out: &mut [i64]) {
+        let mut x = [0i64; fuzzy_dsl::limits::MAX_INPUTS];
+        for (k, i) in self.inputs.iter().enumerate() {
+            let v = inputs.get(k).copied().unwrap_or(0);
+            x[k] = v.clamp(i.carrier.min(), i.carrier.max());
+        }
+        self.program
+            .eval_into(&x[..self.inputs.len()], scratch, out);
+    }
+
+    /// Bytes of tables.
+    pub fn table_bytes(&self) -> usize {
+        self.program.table_bytes()
+    }
+
+    /// Operations per evaluation.
+    pub fn ops(&self) -> OpCounts {
+        self.program.counts()
+    }
+}
+
+/// Why a controller could not be lowered.
+#[derive(Debug, Clone, PartialEq)]
+pub enum LowerError {
+    /// The controller needs something this lowering does not do.
+    Unsupported(String),
+    /// A value does not fit its carrier type.
+    Range(String),
+    /// An intermediate could not be proven to fit 64 bits.
+    Overflow(String),
+    /// The measured error exceeds an output's tolerance.
+    Tolerance {
+        /// The strategy.
+        strategy: Strategy,
+        /// The output.
+        output: String,
+        /// The worst error found.
+        error: f64,
+        /// The tolerance.
+        tolerance: f64,
+        /// The input where it occurs.
+        at: Vec<i64>,
+        /// How the error was measured.
+        method: String,
+    },
+}
+
+impl fmt::Display for LowerError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            LowerError::Unsupported(s) => write!(f, "unsupported: {s}"),
+            LowerError::Range(s) => write!(f, "out of range: {s}"),
+            LowerError::Overflow(s) => write!(f, "cannot prove overflow-free: {s}"),
+            LowerError::Tolerance {
+                strategy,
+                output,
+                error,
+                tolerance,
+                at,
+                method,
+            } => write!(
+                f,
+                "{strategy:?} code is off by {error:.4} on `{output}` at {at:?}, \
+                 above its tolerance {tolerance} ({method})"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for LowerError {}
+
+/// Slack for the interpreter's own `f64` rounding when comparing with a
+/// tolerance.
+pub const TOLERANCE_SLACK: f64 = 1e-9;
+
+/// Whether the terms of `i` sum to 1 over its whole range (checked at every
+/// breakpoint and between: the sum is piecewise linear).
+pub fn strong_partition(i: &fuzzy_dsl::ir::Input) -> bool {
+    if i.terms.iter().any(|t| t.shape.is_discontinuous()) {
+        return false;
+    }
+    let mut xs: Vec<f64> = i.breakpoints();
+    for t in &i.terms {
+        xs.extend(t.shape.breakpoints());
+    }
+    xs.retain(|x| *x >= i.lo && *x <= i.hi);
+    xs.sort_by(f64::total_cmp);
+    xs.dedup();
+    let mids: Vec<f64> = xs.windows(2).map(|w| (w[0] + w[1]) / 2.0).collect();
+    xs.iter().chain(&mids).all(|&x| {
+        let s: f64 = i.terms.iter().map(|t| t.shape.degree(x)).sum();
+        (s - 1.0).abs() < 1e-9
+    })
+}
+
+/// Whether the rules naming output `o` each test every input and together
+/// cover every combination of terms (`unique`: each exactly once).
+pub(crate) fn full_grid(c: &Controller, o: usize, unique: bool) -> bool {
+    let n = c.inputs.len();
+    let mut seen = std::collections::HashMap::new();
+    for r in &c.rules {
+        if !r.consequent.iter().any(|&(oo, _)| oo == o) {
+            continue;
+        }
+        if r.antecedent.len() != n {
+            return false;
+        }
+        let mut key = vec![0; n];
+        for &(i, t) in &r.antecedent {
+            key[i] = t;
+        }
+        *seen.entry(key).or_insert(0usize) += 1;
+    }
+    let cells: usize = c.inputs.iter().map(|i| i.terms.len()).product();
+    seen.len() == cells && (!unique || seen.values().all(|&k| k == 1))
+}
+
+/// The integer input domain: each input's declared range within its carrier.
+pub(crate) fn domain(c: &Controller) -> Result<Vec<(i64, i64)>, LowerError> {
+    c.inputs
+        .iter()
+        .map(|i| {
+            let lo = (i.lo.ceil() as i64).max(i.carrier.min());
+            let hi = (i.hi.floor() as i64).min(i.carrier.max());
+            if lo > hi {
+                Err(LowerError::Range(format!(
+                    "input `{}`: no {} value in {}..={}",
+                    i.name,
+                    i.carrier.name(),
+                    i.lo,
+                    i.hi
+                )))
+            } else {
+                Ok((lo, hi))
+            }
+        })
+        .collect()
+}
+
+/// Lowers `c` to a fixed-point plan and measures its error; fails if the
+/// error exceeds an output's tolerance.
+pub fn lower(c: &Controller, opts: &LowerOptions) -> Result<Plan, LowerError> {
+    let strategy = opts.strategy.or(c.strategy).unwrap_or(Strategy::Inline);
+    let plan = match strategy {
+        Strategy::Inline => {
+            let dom = domain(c)?;
+            let (program, summary) = inline::lower(c, &dom)?;
+            let mut plan = skeleton(c, opts, strategy, program, None, summary)?;
+            plan.bound = bound::measure(c, &plan, &[], opts);
+            plan
+        }
+        Strategy::Table => table::lower(c, opts)?,
+    };
+    check_tolerance(&plan)?;
+    Ok(plan)
+}
+
+/// Fails with [`LowerError::Tolerance`] if any output's error exceeds its
+/// tolerance.
+pub fn check_tolerance(plan: &Plan) -> Result<(), LowerError> {
+    for (o, e) in plan.outputs.iter().zip(&plan.bound.errors) {
+        if e.max > o.tolerance + TOLERANCE_SLACK {
+            return Err(LowerError::Tolerance {
+                strategy: plan.strategy,
+                output: o.name.clone(),
+                error: e.max,
+                tolerance: o.tolerance,
+                at: e.at.clone(),
+                method: plan.bound.method.to_string(),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// A plan with `program` and an empty bound.
+pub(crate) fn skeleton(
+    c: &Controller,
+    opts: &LowerOptions,
+    strategy: Strategy,
+    program: Program,
+    grid: Option<Grid>,
+    summary: String,
+) -> Result<Plan, LowerError> {
+    let dom = domain(c)?;
+    Ok(Plan {
+        name: c.name.clone(),
+        strategy,
+        inputs: c
+            .inputs
+            .iter()
+            .zip(&dom)
+            .map(|(i, &(lo, hi))| PlanInput {
+                name: i.name.clone(),
+                carrier: i.carrier,
+                lo,
+                hi,
+            })
+            .collect(),
+        outputs: c
+            .outputs
+            .iter()
+            .map(|o| PlanOutput {
+                name: o.name.clone(),
+                carrier: o.carrier,
+                tolerance: opts.tolerance.unwrap_or(o.tolerance),
+            })
+            .collect(),
+        program,
+        grid,
+        bound: Bound::default(),
+        summary,
+    })
+}
+
+#[cfg(test)]
+mod tests;

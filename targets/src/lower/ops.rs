@@ -1,0 +1,634 @@
+//! A straight-line integer program: what fixed-point code computes.
+//!
+//! Every value is produced by one [`Op`] from earlier values, so a program is
+//! a list evaluated in order with no control flow. The builder tracks each
+//! value's interval and gives it the narrowest [`Ty`] that holds it, which
+//! proves every operation overflow-free, every divisor positive and every
+//! table index in bounds before any code is printed.
+
+use std::fmt;
+
+/// An integer type of a value or a table entry.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Ty {
+    /// `u8`
+    U8,
+    /// `i8`
+    I8,
+    /// `u16`
+    U16,
+    /// `i16`
+    I16,
+    /// `u32`
+    U32,
+    /// `i32`
+    I32,
+    /// `i64`
+    I64,
+}
+
+impl Ty {
+    /// The Rust (and `<stdint.h>` stem) name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Ty::U8 => "u8",
+            Ty::I8 => "i8",
+            Ty::U16 => "u16",
+            Ty::I16 => "i16",
+            Ty::U32 => "u32",
+            Ty::I32 => "i32",
+            Ty::I64 => "i64",
+        }
+    }
+
+    /// The smallest and largest value it holds.
+    pub fn range(self) -> (i64, i64) {
+        match self {
+            Ty::U8 => (0, u8::MAX as i64),
+            Ty::I8 => (i8::MIN as i64, i8::MAX as i64),
+            Ty::U16 => (0, u16::MAX as i64),
+            Ty::I16 => (i16::MIN as i64, i16::MAX as i64),
+            Ty::U32 => (0, u32::MAX as i64),
+            Ty::I32 => (i32::MIN as i64, i32::MAX as i64),
+            Ty::I64 => (i64::MIN, i64::MAX),
+        }
+    }
+
+    /// Bytes of storage.
+    pub fn bytes(self) -> usize {
+        match self {
+            Ty::U8 | Ty::I8 => 1,
+            Ty::U16 | Ty::I16 => 2,
+            Ty::U32 | Ty::I32 => 4,
+            Ty::I64 => 8,
+        }
+    }
+
+    /// Whether every value of `other` fits in `self`.
+    pub fn holds(self, other: Ty) -> bool {
+        let (a, b) = self.range();
+        let (c, d) = other.range();
+        a <= c && d <= b
+    }
+
+    /// The narrowest signed arithmetic type (`i16`, `i32`, `i64`) holding
+    /// `lo..=hi`, if any.
+    pub fn arith_for(lo: i64, hi: i64) -> Option<Ty> {
+        [Ty::I16, Ty::I32, Ty::I64].into_iter().find(|t| {
+            let (a, b) = t.range();
+            a <= lo && hi <= b
+        })
+    }
+
+    /// The narrowest arithmetic type holding every value of each of `tys`.
+    pub fn common(tys: &[Ty]) -> Ty {
+        [Ty::I16, Ty::I32, Ty::I64]
+            .into_iter()
+            .find(|w| tys.iter().all(|t| w.holds(*t)))
+            .unwrap_or(Ty::I64)
+    }
+}
+
+impl From<fuzzy_dsl::ir::Carrier> for Ty {
+    fn from(c: fuzzy_dsl::ir::Carrier) -> Ty {
+        use fuzzy_dsl::ir::Carrier;
+        match c {
+            Carrier::I8 => Ty::I8,
+            Carrier::U8 => Ty::U8,
+            Carrier::I16 => Ty::I16,
+            Carrier::U16 => Ty::U16,
+            Carrier::I32 => Ty::I32,
+            Carrier::U32 => Ty::U32,
+        }
+    }
+}
+
+/// The index of a value in [`Program::ops`].
+pub type V = usize;
+
+/// One operation; operands are earlier values.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Op {
+    /// Input number `k`, in its carrier type.
+    Input(usize),
+    /// A constant.
+    Const(i64),
+    /// `a + b`
+    Add(V, V),
+    /// `a - b`
+    Sub(V, V),
+    /// `a * b`
+    Mul(V, V),
+    /// `a >> s`, arithmetic (rounds toward −∞).
+    Shr(V, u32),
+    /// `a / b` rounded toward zero; `b` is proven positive.
+    Div(V, V),
+    /// `min(a, b)`
+    Min(V, V),
+    /// `max(a, b)`
+    Max(V, V),
+    /// `clamp(a, lo, hi)`
+    Clamp(V, i64, i64),
+    /// `1` if `a >= b`, else `0` (a comparison, not a branch).
+    Ge(V, V),
+    /// `a` where `c` is 1, `b` where it is 0, by masks.
+    Select(V, V, V),
+    /// Entry `i` of table `t`; `i` is proven in bounds.
+    Load(usize, V),
+}
+
+/// How many of each kind of operation one evaluation performs.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct OpCounts {
+    /// Additions and subtractions.
+    pub adds: usize,
+    /// Multiplications.
+    pub muls: usize,
+    /// Shifts.
+    pub shifts: usize,
+    /// Divisions (by a value known only at run time).
+    pub divs: usize,
+    /// Minimum, maximum, clamp, comparison and mask selection.
+    pub compares: usize,
+    /// Table reads.
+    pub reads: usize,
+}
+
+impl fmt::Display for OpCounts {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{} add/sub, {} mul, {} shift, {} div, {} min/max/compare/select, {} table reads",
+            self.adds, self.muls, self.shifts, self.divs, self.compares, self.reads
+        )
+    }
+}
+
+/// A lookup table of integers.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Table {
+    /// A name for it, a valid identifier in `SCREAMING_SNAKE_CASE`.
+    pub name: String,
+    /// The entry type.
+    pub ty: Ty,
+    /// The entries (each fits `ty`).
+    pub data: Vec<i64>,
+    /// What it holds, for documentation.
+    pub doc: String,
+}
+
+impl Table {
+    /// Its size in bytes.
+    pub fn bytes(&self) -> usize {
+        self.ty.bytes() * self.data.len()
+    }
+}
+
+/// A straight-line integer program with its value types and tables.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct Program {
+    /// The operations, in evaluation order.
+    pub ops: Vec<Op>,
+    /// The type of each value (holds its interval).
+    pub tys: Vec<Ty>,
+    /// The interval of each value.
+    pub ranges: Vec<(i64, i64)>,
+    /// The tables that [`Op::Load`] reads.
+    pub tables: Vec<Table>,
+    /// The value of each output, in order.
+    pub outputs: Vec<V>,
+}
+
+/// An operation whose result does not fit 64 bits, or that could fail.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Unprovable(pub String);
+
+/// Builds a [`Program`], folding constants and proving ranges as it goes.
+#[derive(Debug, Default)]
+pub struct Builder {
+    p: Program,
+    err: Option<Unprovable>,
+}
+
+fn div_range(a: (i64, i64), b: (i64, i64)) -> (i64, i64) {
+    let c = [a.0 / b.0, a.0 / b.1, a.1 / b.0, a.1 / b.1];
+    (*c.iter().min().unwrap(), *c.iter().max().unwrap())
+}
+
+impl Builder {
+    /// An empty program.
+    pub fn new() -> Builder {
+        Builder::default()
+    }
+
+    fn push(&mut self, op: Op, lo: i128, hi: i128, ty: Option<Ty>) -> V {
+        let (lo, hi) = if lo < i64::MIN as i128 || hi > i64::MAX as i128 {
+            if self.err.is_none() {
+                self.err = Some(Unprovable(format!("{op:?} may exceed 64 bits")));
+            }
+            (0, 0)
+        } else {
+            (lo as i64, hi as i64)
+        };
+        let ty = ty.unwrap_or_else(|| Ty::arith_for(lo, hi).unwrap_or(Ty::I64));
+        self.p.ops.push(op);
+        self.p.tys.push(ty);
+        self.p.ranges.push((lo, hi));
+        self.p.ops.len() - 1
+    }
+
+    fn fail(&mut self, why: String) {
+        if self.err.is_none() {
+            self.err = Some(Unprovable(why));
+        }
+    }
+
+    /// The interval of `v`.
+    pub fn range(&self, v: V) -> (i64, i64) {
+        self.p.ranges[v]
+    }
+
+    fn konst(&self, v: V) -> Option<i64> {
+        match self.p.ops[v] {
+            Op::Const(c) => Some(c),
+            _ => None,
+        }
+    }
+
+    /// Input `k`, of carrier type `ty`.
+    pub fn input(&mut self, k: usize, ty: Ty) -> V {
+        let (lo, hi) = ty.range();
+        self.push(Op::Input(k), lo as i128, hi as i128, Some(ty))
+    }
+
+    /// A constant.
+    pub fn c(&mut self, c: i64) -> V {
+        self.push(Op::Const(c), c as i128, c as i128, None)
+    }
+
+    /// `a + b`
+    pub fn add(&mut self, a: V, b: V) -> V {
+        match (self.konst(a), self.konst(b)) {
+            (Some(0), _) => return b,
+            (_, Some(0)) => return a,
+            (Some(x), Some(y)) => return self.c(x + y),
+            _ => {}
+        }
+        let (ra, rb) = (self.range(a), self.range(b));
+        self.push(
+            Op::Add(a, b),
+            ra.0 as i128 + rb.0 as i128,
+            ra.1 as i128 + rb.1 as i128,
+            None,
+        )
+    }
+
+    /// `a - b`
+    pub fn sub(&mut self, a: V, b: V) -> V {
+        match (self.konst(a), self.konst(b)) {
+            (_, Some(0)) => return a,
+            (Some(x), Some(y)) => return self.c(x - y),
+            _ => {}
+        }
+        let (ra, rb) = (self.range(a), self.range(b));
+        self.push(
+            Op::Sub(a, b),
+            ra.0 as i128 - rb.1 as i128,
+            ra.1 as i128 - rb.0 as i128,
+            None,
+        )
+    }
+
+    /// `a * b`
+    pub fn mul(&mut self, a: V, b: V) -> V {
+        match (self.konst(a), self.konst(b)) {
+            (Some(1), _) => return b,
+            (_, Some(1)) => return a,
+            (Some(0), _) | (_, Some(0)) => return self.c(0),
+            (Some(x), Some(y)) => return self.c(x * y),
+            _ => {}
+        }
+        let (ra, rb) = (self.range(a), self.range(b));
+        let c = [
+            ra.0 as i128 * rb.0 as i128,
+            ra.0 as i128 * rb.1 as i128,
+            ra.1 as i128 * rb.0 as i128,
+            ra.1 as i128 * rb.1 as i128,
+        ];
+        let (lo, hi) = (*c.iter().min().unwrap(), *c.iter().max().unwrap());
+        // Keep the constant on the right: it prints as a literal.
+        let op = if self.konst(a).is_some() {
+            Op::Mul(b, a)
+        } else {
+            Op::Mul(a, b)
+        };
+        self.push(op, lo, hi, None)
+    }
+
+    /// `a * c` for a constant `c`.
+    pub fn mulc(&mut self, a: V, c: i64) -> V {
+        let c = self.c(c);
+        self.mul(a, c)
+    }
+
+    /// `a + c` for a constant `c`.
+    pub fn addc(&mut self, a: V, c: i64) -> V {
+        let c = self.c(c);
+        self.add(a, c)
+    }
+
+    /// `a >> s`
+    pub fn shr(&mut self, a: V, s: u32) -> V {
+        if s == 0 {
+            return a;
+        }
+        if let Some(x) = self.konst(a) {
+            return self.c(x >> s);
+        }
+        let r = self.range(a);
+        self.push(Op::Shr(a, s), (r.0 >> s) as i128, (r.1 >> s) as i128, None)
+    }
+
+    /// `a / b`, `b` proven positive.
+    pub fn div(&mut self, a: V, b: V) -> V {
+        let (ra, rb) = (self.range(a), self.range(b));
+        if rb.0 <= 0 {
+            self.fail(format!("divisor may be {}", rb.0));
+            return a;
+        }
+        if let Some(1) = self.konst(b) {
+            return a;
+        }
+        let (lo, hi) = div_range(ra, rb);
+        self.push(Op::Div(a, b), lo as i128, hi as i128, None)
+    }
+
+    /// `min(a, b)`
+    pub fn min(&mut self, a: V, b: V) -> V {
+        let (ra, rb) = (self.range(a), self.range(b));
+        if ra.1 <= rb.0 {
+            return a;
+        }
+        if rb.1 <= ra.0 {
+            return b;
+        }
+        let (a, b) = if self.konst(a).is_some() {
+            (b, a)
+        } else {
+            (a, b)
+        };
+        self.push(
+            Op::Min(a, b),
+            ra.0.min(rb.0) as i128,
+            ra.1.min(rb.1) as i128,
+            None,
+        )
+    }
+
+    /// `max(a, b)`
+    pub fn max(&mut self, a: V, b: V) -> V {
+        let (ra, rb) = (self.range(a), self.range(b));
+        if ra.0 >= rb.1 {
+            return a;
+        }
+        if rb.0 >= ra.1 {
+            return b;
+        }
+        let (a, b) = if self.konst(a).is_some() {
+            (b, a)
+        } else {
+            (a, b)
+        };
+        self.push(
+            Op::Max(a, b),
+            ra.0.max(rb.0) as i128,
+            ra.1.max(rb.1) as i128,
+            None,
+        )
+    }
+
+    /// `clamp(a, lo, hi)`
+    pub fn clamp(&mut self, a: V, lo: i64, hi: i64) -> V {
+        let r = self.range(a);
+        if lo <= r.0 && r.1 <= hi {
+            return a;
+        }
+        if r.0 >= hi {
+            return self.c(hi);
+        }
+        if r.1 <= lo {
+            return self.c(lo);
+        }
+        if r.0 >= lo {
+            let h = self.c(hi);
+            return self.min(a, h);
+        }
+        if r.1 <= hi {
+            let l = self.c(lo);
+            return self.max(a, l);
+        }
+        self.push(Op::Clamp(a, lo, hi), lo as i128, hi as i128, None)
+    }
+
+    /// `1` if `a >= b` else `0`.
+    pub fn ge(&mut self, a: V, b: V) -> V {
+        let (ra, rb) = (self.range(a), self.range(b));
+        if ra.0 >= rb.1 {
+            return self.c(1);
+        }
+        if ra.1 < rb.0 {
+            return self.c(0);
+        }
+        self.push(Op::Ge(a, b), 0, 1, None)
+    }
+
+    /// `a` where `c` (0 or 1) is 1, else `b`.
+    pub fn select(&mut self, c: V, a: V, b: V) -> V {
+        let rc = self.range(c);
+        if rc.0 < 0 || rc.1 > 1 {
+            self.fail("a selector outside 0..=1".into());
+        }
+        match self.konst(c) {
+            Some(1) => return a,
+            Some(0) => return b,
+            _ => {}
+        }
+        let (ra, rb) = (self.range(a), self.range(b));
+        self.push(
+            Op::Select(c, a, b),
+            ra.0.min(rb.0) as i128,
+            ra.1.max(rb.1) as i128,
+            None,
+        )
+    }
+
+    /// Adds a table; returns its number.
+    pub fn table(&mut self, t: Table) -> usize {
+        let (lo, hi) = t.ty.range();
+        if t.data.iter().any(|&d| d < lo || d > hi) {
+            self.fail(format!(
+                "table {} has an entry outside {}",
+                t.name,
+                t.ty.name()
+            ));
+        }
+        self.p.tables.push(t);
+        self.p.tables.len() - 1
+    }
+
+    /// Entry `i` of table `t`.
+    pub fn load(&mut self, t: usize, i: V) -> V {
+        let r = self.range(i);
+        let len = self.p.tables[t].data.len() as i64;
+        if r.0 < 0 || r.1 >= len {
+            self.fail(format!("index {r:?} outside table of {len}"));
+        }
+        let d = &self.p.tables[t].data;
+        let lo = *d.iter().min().unwrap_or(&0);
+        let hi = *d.iter().max().unwrap_or(&0);
+        let ty = self.p.tables[t].ty;
+        self.push(Op::Load(t, i), lo as i128, hi as i128, Some(ty))
+    }
+
+    /// Finishes with `outputs`, each of which must fit its carrier.
+    pub fn finish(mut self, outputs: Vec<(V, Ty)>) -> Result<Program, Unprovable> {
+        for &(v, ty) in &outputs {
+            let (lo, hi) = self.range(v);
+            let (a, b) = ty.range();
+            if lo < a || hi > b {
+                self.fail(format!("output range {lo}..={hi} exceeds {}", ty.name()));
+            }
+        }
+        if let Some(e) = self.err {
+            return Err(e);
+        }
+        self.p.outputs = outputs.into_iter().map(|(v, _)| v).collect();
+        Ok(self.p.without_dead_values())
+    }
+}
+
+impl Op {
+    /// The values it reads.
+    pub fn operands(&self) -> Vec<V> {
+        match *self {
+            Op::Input(_) | Op::Const(_) => vec![],
+            Op::Shr(a, _) | Op::Clamp(a, _, _) | Op::Load(_, a) => vec![a],
+            Op::Add(a, b)
+            | Op::Sub(a, b)
+            | Op::Mul(a, b)
+            | Op::Div(a, b)
+            | Op::Min(a, b)
+            | Op::Max(a, b)
+            | Op::Ge(a, b) => vec![a, b],
+            Op::Select(c, a, b) => vec![c, a, b],
+        }
+    }
+
+    fn renumber(&self, m: &[V]) -> Op {
+        match *self {
+            Op::Input(k) => Op::Input(k),
+            Op::Const(c) => Op::Const(c),
+            Op::Add(a, b) => Op::Add(m[a], m[b]),
+            Op::Sub(a, b) => Op::Sub(m[a], m[b]),
+            Op::Mul(a, b) => Op::Mul(m[a], m[b]),
+            Op::Shr(a, s) => Op::Shr(m[a], s),
+            Op::Div(a, b) => Op::Div(m[a], m[b]),
+            Op::Min(a, b) => Op::Min(m[a], m[b]),
+            Op::Max(a, b) => Op::Max(m[a], m[b]),
+            Op::Clamp(a, lo, hi) => Op::Clamp(m[a], lo, hi),
+            Op::Ge(a, b) => Op::Ge(m[a], m[b]),
+            Op::Select(c, a, b) => Op::Select(m[c], m[a], m[b]),
+            Op::Load(t, i) => Op::Load(t, m[i]),
+        }
+    }
+}
+
+impl Program {
+    /// Evaluates into `out` using `vals` as scratch (resized once): the exact
+    /// model of the generated code.
+    pub fn eval_into(&self, inputs: &[i64], vals: &mut Vec<i64>, out: &mut [i64]) {
+        vals.resize(self.ops.len(), 0);
+        for k in 0..self.ops.len() {
+            let x = match self.ops[k] {
+                Op::Input(i) => inputs[i],
+                Op::Const(c) => c,
+                Op::Add(a, b) => vals[a] + vals[b],
+                Op::Sub(a, b) => vals[a] - vals[b],
+                Op::Mul(a, b) => vals[a] * vals[b],
+                Op::Shr(a, s) => vals[a] >> s,
+                Op::Div(a, b) => vals[a] / vals[b],
+                Op::Min(a, b) => vals[a].min(vals[b]),
+                Op::Max(a, b) => vals[a].max(vals[b]),
+                Op::Clamp(a, lo, hi) => vals[a].clamp(lo, hi),
+                Op::Ge(a, b) => (vals[a] >= vals[b]) as i64,
+                Op::Select(c, a, b) => {
+                    let m = -vals[c];
+                    (vals[a] & m) | (vals[b] & !m)
+                }
+                Op::Load(t, i) => self.tables[t].data[vals[i] as usize],
+            };
+            vals[k] = x;
+        }
+        for (o, &v) in out.iter_mut().zip(&self.outputs) {
+            *o = vals[v];
+        }
+    }
+
+    /// Counts the operations of one evaluation (constants and inputs are free).
+    pub fn counts(&self) -> OpCounts {
+        let mut c = OpCounts::default();
+        for op in &self.ops {
+            match op {
+                Op::Input(_) | Op::Const(_) => {}
+                Op::Add(..) | Op::Sub(..) => c.adds += 1,
+                Op::Mul(..) => c.muls += 1,
+                Op::Shr(..) => c.shifts += 1,
+                Op::Div(..) => c.divs += 1,
+                Op::Min(..) | Op::Max(..) | Op::Clamp(..) | Op::Ge(..) | Op::Select(..) => {
+                    c.compares += 1
+                }
+                Op::Load(..) => c.reads += 1,
+            }
+        }
+        c
+    }
+
+    /// The same program without the values no output depends on.
+    fn without_dead_values(self) -> Program {
+        let n = self.ops.len();
+        let mut live = vec![false; n];
+        for &o in &self.outputs {
+            live[o] = true;
+        }
+        for k in (0..n).rev() {
+            if live[k] {
+                for a in self.ops[k].operands() {
+                    live[a] = true;
+                }
+            }
+        }
+        let mut map = vec![0; n];
+        let mut p = Program {
+            ops: vec![],
+            tys: vec![],
+            ranges: vec![],
+            tables: self.tables,
+            outputs: vec![],
+        };
+        for k in 0..n {
+            if live[k] {
+                map[k] = p.ops.len();
+                p.ops.push(self.ops[k].renumber(&map));
+                p.tys.push(self.tys[k]);
+                p.ranges.push(self.ranges[k]);
+            }
+        }
+        p.outputs = self.outputs.iter().map(|&o| map[o]).collect();
+        p
+    }
+
+    /// Bytes of all tables.
+    pub fn table_bytes(&self) -> usize {
+        self.tables.iter().map(Table::bytes).sum()
+    }
+}

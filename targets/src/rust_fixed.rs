@@ -1,0 +1,1 @@
+//! The fixed-point Rust back end (in progress).
