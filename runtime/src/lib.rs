@@ -3,8 +3,8 @@
 //! - [`controller`]: the [`Controller`] trait generated code implements.
 //! - [`p2os`]: the Pioneer protocol, sans-IO (codec, decoder, link state machine).
 //! - [`path`]: path errors e (mm) for circles, ellipses and polylines, and e′.
-//! - [`kinematics`]: the differential-drive model (6).
-//! - [`control`]: the path-following step tying them together.
+//! - `kinematics`: the differential-drive model (6).
+//! - `control`: the path-following step tying them together.
 //!
 //! With the `std` feature: `host` (TCP and serial adapters) and `sim`
 //! (a virtual Pioneer 3-DX speaking P2OS).
@@ -14,5 +14,6 @@
 
 pub mod controller;
 pub mod p2os;
+pub mod path;
 
 pub use controller::Controller;
