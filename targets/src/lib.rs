@@ -13,6 +13,7 @@
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
+pub mod c;
 pub mod fll;
 pub mod lower;
 pub mod names;
