@@ -3,7 +3,7 @@
 //! - [`controller`]: the [`Controller`] trait generated code implements.
 //! - [`p2os`]: the Pioneer protocol, sans-IO (codec, decoder, link state machine).
 //! - [`path`]: path errors e (mm) for circles, ellipses and polylines, and e′.
-//! - `kinematics`: the differential-drive model (6).
+//! - [`kinematics`]: the differential-drive model (6).
 //! - `control`: the path-following step tying them together.
 //!
 //! With the `std` feature: `host` (TCP and serial adapters) and `sim`
@@ -13,6 +13,7 @@
 #![deny(missing_docs)]
 
 pub mod controller;
+pub mod kinematics;
 pub mod p2os;
 pub mod path;
 
