@@ -35,8 +35,8 @@ pub use table::{EntryFormat, Grid, table_tradeoff};
 pub struct LowerOptions {
     /// The strategy; `None` takes the controller's, else inline.
     pub strategy: Option<Strategy>,
-    /// Table strategy: sub-cells per breakpoint cell on every axis (a power
-    /// of two); `None` chooses the fewest bytes that meet the tolerance.
+    /// Table strategy: sub-cells per breakpoint cell on every axis; `None`
+    /// chooses the fewest bytes that meet the tolerance.
     pub density: Option<u32>,
     /// Overrides every output's declared tolerance, in output units.
     pub tolerance: Option<f64>,

@@ -121,6 +121,10 @@ pub enum Op {
     Mul(V, V),
     /// `a >> s`, arithmetic (rounds toward −∞).
     Shr(V, u32),
+    /// `a >> b` for a value `b` proven in `0..bits`.
+    ShrV(V, V),
+    /// `a & m` for a constant `m >= 0`.
+    AndC(V, i64),
     /// `a / b` rounded toward zero; `b` is proven positive.
     Div(V, V),
     /// `min(a, b)`
@@ -349,6 +353,25 @@ impl Builder {
         self.push(Op::Shr(a, s), (r.0 >> s) as i128, (r.1 >> s) as i128, None)
     }
 
+    /// `a >> b`, `b` proven in `0..bits` of `a`'s type.
+    pub fn shrv(&mut self, a: V, b: V) -> V {
+        let (ra, rb) = (self.range(a), self.range(b));
+        if rb.0 < 0 || rb.1 >= 16 {
+            self.fail(format!("shift amount {rb:?}"));
+            return a;
+        }
+        let c = [ra.0 >> rb.0, ra.0 >> rb.1, ra.1 >> rb.0, ra.1 >> rb.1];
+        let (lo, hi) = (*c.iter().min().unwrap(), *c.iter().max().unwrap());
+        self.push(Op::ShrV(a, b), lo as i128, hi as i128, None)
+    }
+
+    /// `a & m` for a constant `m >= 0`.
+    pub fn andc(&mut self, a: V, m: i64) -> V {
+        let r = self.range(a);
+        let hi = if r.0 >= 0 { r.1.min(m) } else { m };
+        self.push(Op::AndC(a, m), 0, hi as i128, None)
+    }
+
     /// `a / b`, `b` proven positive.
     pub fn div(&mut self, a: V, b: V) -> V {
         let (ra, rb) = (self.range(a), self.range(b));
@@ -512,7 +535,8 @@ impl Op {
     pub fn operands(&self) -> Vec<V> {
         match *self {
             Op::Input(_) | Op::Const(_) => vec![],
-            Op::Shr(a, _) | Op::Clamp(a, _, _) | Op::Load(_, a) => vec![a],
+            Op::Shr(a, _) | Op::Clamp(a, _, _) | Op::Load(_, a) | Op::AndC(a, _) => vec![a],
+            Op::ShrV(a, b) => vec![a, b],
             Op::Add(a, b)
             | Op::Sub(a, b)
             | Op::Mul(a, b)
@@ -532,6 +556,8 @@ impl Op {
             Op::Sub(a, b) => Op::Sub(m[a], m[b]),
             Op::Mul(a, b) => Op::Mul(m[a], m[b]),
             Op::Shr(a, s) => Op::Shr(m[a], s),
+            Op::ShrV(a, b) => Op::ShrV(m[a], m[b]),
+            Op::AndC(a, c) => Op::AndC(m[a], c),
             Op::Div(a, b) => Op::Div(m[a], m[b]),
             Op::Min(a, b) => Op::Min(m[a], m[b]),
             Op::Max(a, b) => Op::Max(m[a], m[b]),
@@ -556,6 +582,8 @@ impl Program {
                 Op::Sub(a, b) => vals[a] - vals[b],
                 Op::Mul(a, b) => vals[a] * vals[b],
                 Op::Shr(a, s) => vals[a] >> s,
+                Op::ShrV(a, b) => vals[a] >> vals[b],
+                Op::AndC(a, m) => vals[a] & m,
                 Op::Div(a, b) => vals[a] / vals[b],
                 Op::Min(a, b) => vals[a].min(vals[b]),
                 Op::Max(a, b) => vals[a].max(vals[b]),
@@ -582,7 +610,8 @@ impl Program {
                 Op::Input(_) | Op::Const(_) => {}
                 Op::Add(..) | Op::Sub(..) => c.adds += 1,
                 Op::Mul(..) => c.muls += 1,
-                Op::Shr(..) => c.shifts += 1,
+                Op::Shr(..) | Op::ShrV(..) => c.shifts += 1,
+                Op::AndC(..) => c.adds += 1,
                 Op::Div(..) => c.divs += 1,
                 Op::Min(..) | Op::Max(..) | Op::Clamp(..) | Op::Ge(..) | Op::Select(..) => {
                     c.compares += 1
