@@ -4,7 +4,7 @@
 //! - [`p2os`]: the Pioneer protocol, sans-IO (codec, decoder, link state machine).
 //! - [`path`]: path errors e (mm) for circles, ellipses and polylines, and e′.
 //! - [`kinematics`]: the differential-drive model (6).
-//! - `control`: the path-following step tying them together.
+//! - [`control`]: the path-following step tying them together ([`control::PathFollower`]).
 //!
 //! With the `std` feature: `host` (TCP and serial adapters) and `sim`
 //! (a virtual Pioneer 3-DX speaking P2OS).
@@ -12,6 +12,7 @@
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
+pub mod control;
 pub mod controller;
 pub mod kinematics;
 pub mod p2os;
