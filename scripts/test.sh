@@ -6,6 +6,8 @@ cd "$(dirname "$0")/.."
 
 need_apt=()
 command -v fuzzylite >/dev/null 2>&1 || need_apt+=(fuzzylite libfuzzylite-dev)
+command -v cc >/dev/null 2>&1 || need_apt+=(gcc)
+command -v avr-gcc >/dev/null 2>&1 || need_apt+=(gcc-avr avr-libc)
 if [ ${#need_apt[@]} -gt 0 ]; then
   echo "==> installing Debian packages: ${need_apt[*]}"
   if [ "$(id -u)" -ne 0 ]; then SUDO=sudo; else SUDO=; fi
