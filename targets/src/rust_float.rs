@@ -211,6 +211,7 @@ pub fn tokens(c: &Controller, opts: &FloatOptions) -> TokenStream {
          reference interpreter (checked by the golden tests).",
         c.name
     );
+    let eval_doc: Vec<String> = eval_doc.lines().map(str::to_string).collect();
     let inputs_doc = format!(" The inputs of `{}`, in their declared units.", c.name);
     let outputs_doc = format!(" The outputs of `{}`, in their declared units.", c.name);
     quote! {
@@ -226,7 +227,7 @@ pub fn tokens(c: &Controller, opts: &FloatOptions) -> TokenStream {
             #( #[doc = #out_docs] pub #out_names: #fty, )*
         }
 
-        #[doc = #eval_doc]
+        #(#[doc = #eval_doc])*
         #[must_use]
         #[allow(clippy::excessive_precision, clippy::unreadable_literal)]
         pub fn eval(inputs: Inputs) -> Outputs {

@@ -16,7 +16,8 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
   fuzzyc check examples/p3dx.fz
   fuzzyc eval examples/p3dx.fz --at e=120,de=-30 --explain
   fuzzyc eval examples/p3dx.fz --grid 21 > surface.csv
-  fuzzyc build examples/p3dx.fz --target fll -o out/")]
+  fuzzyc build examples/p3dx.fz --target fll -o out/
+  fuzzyc build examples/p3dx.fz --target c --strategy table -o out/")]
 pub struct Cli {
     /// What to do.
     #[command(subcommand)]
@@ -72,9 +73,21 @@ pub struct BuildArgs {
     /// What to generate.
     #[arg(long, value_enum)]
     pub target: Target,
+    /// Fixed-point strategy for `c` (and `rust-fixed`): the `.fz`'s `strategy`, else inline.
+    #[arg(long, value_enum)]
+    pub strategy: Option<StrategyArg>,
     /// Directory to write into (created if missing); standard output if absent.
     #[arg(short, long, value_name = "DIR")]
     pub output: Option<PathBuf>,
+}
+
+/// A fixed-point strategy.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum StrategyArg {
+    /// Membership, rule strengths and one division per output.
+    Inline,
+    /// An interpolated control surface computed at build time.
+    Table,
 }
 
 /// A code-generation target.
@@ -82,13 +95,8 @@ pub struct BuildArgs {
 pub enum Target {
     /// fuzzylite's FLL language, for evaluation by a peer.
     Fll,
-}
-
-impl Target {
-    /// The file extension of what the target writes.
-    pub fn extension(self) -> &'static str {
-        match self {
-            Target::Fll => "fll",
-        }
-    }
+    /// C99 fixed point: a header and a source (`NAME.h`, `NAME.c`).
+    C,
+    /// Rust, `f32`, `core` only.
+    RustFloat,
 }
