@@ -226,9 +226,10 @@ fn facts(plan: &Plan) -> String {
             o.name, e.max, e.at, o.tolerance
         );
     }
+    let _ = writeln!(s);
     let _ = writeln!(
         s,
-        "measured {}, {} points.",
+        "Measured {}, {} points.",
         plan.bound.method, plan.bound.points
     );
     let _ = writeln!(s);
@@ -444,9 +445,8 @@ mod tests {
             String::from_utf8_lossy(&out.stderr)
         );
         // No panic path survives optimisation in a no_std library.
-        let lib = format!(
-            "#![no_std]\n#![deny(warnings)]\npub mod generated {{ include!(\"generated.rs\"); }}\n"
-        );
+        let lib =
+            "#![no_std]\n#![deny(warnings)]\npub mod generated { include!(\"generated.rs\"); }\n";
         std::fs::write(dir.join("lib.rs"), lib).unwrap();
         let out = Command::new(&rustc)
             .args([
@@ -474,6 +474,27 @@ mod tests {
         let ir = std::fs::read_to_string(dir.join("lib.ll")).unwrap();
         assert!(ir.contains("define"), "the library has code");
         assert!(!ir.contains("panic"), "a panic path is left");
+        // Clippy, where installed, finds nothing either.
+        if let Ok(out) = Command::new("clippy-driver")
+            .args([
+                "--edition",
+                "2024",
+                "-D",
+                "warnings",
+                "--emit",
+                "metadata",
+                "-o",
+            ])
+            .arg(dir.join("clippy.rmeta"))
+            .arg(dir.join("main.rs"))
+            .output()
+        {
+            assert!(
+                out.status.success(),
+                "clippy: {}",
+                String::from_utf8_lossy(&out.stderr)
+            );
+        }
         let run = Command::new(&bin).output().unwrap();
         assert!(run.status.success());
         let text = String::from_utf8(run.stdout).unwrap();

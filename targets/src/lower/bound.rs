@@ -141,11 +141,11 @@ impl<'a> Tracker<'a> {
                 &self.reference
             }
         };
-        for k in 0..self.got.len() {
-            let e = (self.got[k] as f64 - r[k]).abs();
-            if e > self.errors[k].max || self.errors[k].at.is_empty() {
-                self.errors[k].max = e;
-                self.errors[k].at = x.to_vec();
+        for ((g, r), err) in self.got.iter().zip(r).zip(&mut self.errors) {
+            let e = (*g as f64 - r).abs();
+            if e > err.max || err.at.is_empty() {
+                err.max = e;
+                err.at = x.to_vec();
             }
         }
         self.points += 1;

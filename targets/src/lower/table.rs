@@ -160,10 +160,10 @@ fn formats(vals: &[f64]) -> Vec<EntryFormat> {
             ((lo - offset as f64) * k).round() >= tmin as f64
                 && ((hi - offset as f64) * k).round() <= tmax as f64
         };
-        if let Some(shift) = (0..12).rev().find(|&s| fits(s)) {
-            if out.iter().all(|f: &EntryFormat| f.ty.bytes() != ty.bytes()) {
-                out.push(EntryFormat { ty, offset, shift });
-            }
+        if let Some(shift) = (0..12).rev().find(|&s| fits(s))
+            && out.iter().all(|f: &EntryFormat| f.ty.bytes() != ty.bytes())
+        {
+            out.push(EntryFormat { ty, offset, shift });
         }
     }
     out

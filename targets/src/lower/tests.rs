@@ -60,3 +60,154 @@ fn table_p3dx_meets_six_in_a_kib() {
         println!("density {d}: {b} bytes, max error {e:.3}");
     }
 }
+
+#[test]
+fn sampled_method_finds_a_planted_worst_case() {
+    let c = p3dx();
+    let opts = LowerOptions {
+        strategy: Some(Strategy::Table),
+        density: Some(4),
+        tolerance: Some(100.0),
+        ..Default::default()
+    };
+    let mut plan = lower(&c, &opts).unwrap();
+    // Plant a defect at one interior node of the first output's table.
+    let t = plan
+        .program
+        .tables
+        .iter()
+        .position(|t| t.name == "V_L_TABLE")
+        .unwrap();
+    let mid = plan.program.tables[t].data.len() / 2 + 3;
+    plan.program.tables[t].data[mid] += 60;
+    let exhaustive = bound::measure(&c, &plan, &[], &opts);
+    assert_eq!(exhaustive.method, Method::Exhaustive);
+    let grid = plan.grid.clone().unwrap();
+    let extra: Vec<Vec<f64>> = grid.axes.iter().map(|a| a.nodes.clone()).collect();
+    let sampled_opts = LowerOptions {
+        max_exhaustive: 0,
+        samples: 1000,
+        ..opts.clone()
+    };
+    let sampled = bound::measure(&c, &plan, &extra, &sampled_opts);
+    assert!(matches!(sampled.method, Method::Sampled { .. }));
+    assert!(exhaustive.errors[0].max > 40.0, "{exhaustive:?}");
+    assert!(
+        (sampled.errors[0].max - exhaustive.errors[0].max).abs() < 1e-9,
+        "{sampled:?} vs {exhaustive:?}"
+    );
+    assert!(sampled.points < exhaustive.points / 10);
+}
+
+const PRODUCT: &str = r#"
+controller prod {
+    input a: i16 in -300.0 ..= 300.0 { N = ramp(0.0, -120.0) Z = tri(-120.0, 0.0, 120.0) P = ramp(0.0, 120.0) }
+    input b: i8 in -100.0 ..= 100.0 { N = ramp(10.0, -70.0) P = ramp(-70.0, 10.0) }
+    output y: i16 { L = -40.0 M = 10.0 H = 75.0 }
+    default y = 0.0;
+    and = product;
+    rules y by b, a {
+           N  Z  P
+        N: L  M  H
+        P: M  H  L
+    }
+}
+"#;
+
+#[test]
+fn product_over_strong_partitions_needs_no_division() {
+    let c = compile(PRODUCT);
+    assert!(c.inputs.iter().all(strong_partition));
+    let plan = lower(&c, &LowerOptions::default()).unwrap();
+    assert_eq!(plan.ops().divs, 0, "{}", plan.summary);
+    assert_eq!(plan.bound.method, Method::Exhaustive);
+    assert!(
+        plan.bound.max() <= 0.5 + TOLERANCE_SLACK,
+        "{:?}",
+        plan.bound
+    );
+}
+
+#[test]
+fn default_where_no_rule_fires() {
+    let c = compile(
+        r#"
+        controller gap {
+            input x: i16 in -100.0 ..= 100.0 { L = tri(-90.0, -60.0, -30.0) H = tri(30.5, 60.0, 90.25) }
+            output y: u8 { A = 20.0 B = 180.5 }
+            default y = 7.0;
+            tolerance = 0.6;
+            rules y by x { L: A  H: B }
+        }
+    "#,
+    );
+    let plan = lower(&c, &LowerOptions::default()).unwrap();
+    assert_eq!(plan.eval(&[0]), vec![7]);
+    assert_eq!(plan.eval(&[-60]), vec![20]);
+    assert_eq!(plan.eval(&[60]), vec![181]);
+    assert!(plan.bound.max() <= 0.6, "{:?} {}", plan.bound, plan.summary);
+    assert_eq!(plan.ops().divs, 1);
+}
+
+#[test]
+fn one_input_table_and_too_many_inputs() {
+    let c = compile(
+        r#"
+        controller one {
+            input x: i16 in -500.0 ..= 500.0 { N = ramp(0.0, -200.0) Z = tri(-200.0, 0.0, 200.0) P = ramp(0.0, 200.0) }
+            output y: i16 { L = -1000.0 H = 1000.0 M = 0.0 }
+            default y = 0.0;
+            tolerance = 2.0;
+            rules y by x { N: L  Z: M  P: H }
+        }
+    "#,
+    );
+    let opts = LowerOptions {
+        strategy: Some(Strategy::Table),
+        ..Default::default()
+    };
+    let plan = lower(&c, &opts).unwrap();
+    assert!(plan.bound.max() <= 2.0);
+    assert_eq!(plan.ops().reads, 2);
+    let three = compile(
+        r#"
+        controller three {
+            input a: i8 in 0.0 ..= 10.0 { L = ramp(10.0, 0.0) H = ramp(0.0, 10.0) }
+            input b: i8 in 0.0 ..= 10.0 { L = ramp(10.0, 0.0) H = ramp(0.0, 10.0) }
+            input c: i8 in 0.0 ..= 10.0 { L = ramp(10.0, 0.0) H = ramp(0.0, 10.0) }
+            output y: i8 { L = 0.0 H = 10.0 }
+            default y = 0.0;
+            if a is L and b is L and c is L then y is L;
+            if a is H then y is H;
+        }
+    "#,
+    );
+    assert!(matches!(
+        lower(&three, &opts),
+        Err(LowerError::Unsupported(_))
+    ));
+    assert!(lower(&three, &LowerOptions::default()).is_ok());
+}
+
+#[test]
+fn a_coarse_table_fails_its_tolerance() {
+    let c = p3dx();
+    let opts = LowerOptions {
+        strategy: Some(Strategy::Table),
+        density: Some(2),
+        tolerance: Some(6.0),
+        ..Default::default()
+    };
+    match lower(&c, &opts) {
+        Err(LowerError::Tolerance {
+            error,
+            tolerance,
+            at,
+            ..
+        }) => {
+            assert!(error > tolerance);
+            assert_eq!(at.len(), 2);
+        }
+        other => panic!("expected a tolerance error, got {other:?}"),
+    }
+}
