@@ -8,14 +8,18 @@
 //!
 //! With the `std` feature: `host` (TCP and serial adapters) and `sim`
 //! (a virtual Pioneer 3-DX speaking P2OS).
-#![cfg_attr(not(feature = "std"), no_std)]
+#![cfg_attr(not(any(feature = "std", test)), no_std)]
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
 pub mod control;
 pub mod controller;
+#[cfg(feature = "std")]
+pub mod host;
 pub mod kinematics;
 pub mod p2os;
 pub mod path;
+#[cfg(feature = "std")]
+pub mod sim;
 
 pub use controller::Controller;

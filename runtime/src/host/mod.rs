@@ -1,0 +1,176 @@
+//! Host adapters (`std`): a [`Driver`] runs the sans-IO [`Decoder`] and
+//! [`Link`] over any byte stream with a read timeout — a TCP socket
+//! ([`connect_tcp`], default 127.0.0.1:8101) or a serial port
+//! ([`open_serial`], 9600 or 38400 baud).
+
+mod transport;
+
+use std::fmt;
+use std::io::{self, ErrorKind, Read, Write};
+use std::time::{Duration, Instant};
+use std::vec::Vec;
+
+pub use transport::{DEFAULT_TCP_ADDR, READ_TIMEOUT, SERIAL_BAUDS, connect_tcp, open_serial};
+
+use crate::p2os::{Command, Decoder, Link, LinkConfig, LinkError, LinkEvent, LinkState, Packet};
+
+/// Why the driver stopped.
+#[derive(Debug)]
+pub enum HostError {
+    /// Reading or writing the transport failed.
+    Io(io::Error),
+    /// The link refused a command.
+    Link(LinkError),
+    /// The handshake failed too often.
+    GaveUp,
+    /// The link did not open in time.
+    Timeout,
+    /// The transport closed.
+    Disconnected,
+}
+
+impl fmt::Display for HostError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Io(e) => write!(f, "I/O error: {e}"),
+            Self::Link(e) => write!(f, "link: {e}"),
+            Self::GaveUp => f.write_str("the robot did not complete the handshake"),
+            Self::Timeout => f.write_str("timed out waiting for the robot"),
+            Self::Disconnected => f.write_str("the robot closed the connection"),
+        }
+    }
+}
+
+impl std::error::Error for HostError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            Self::Io(e) => Some(e),
+            Self::Link(e) => Some(e),
+            _ => None,
+        }
+    }
+}
+
+impl From<io::Error> for HostError {
+    fn from(e: io::Error) -> Self {
+        Self::Io(e)
+    }
+}
+
+impl From<LinkError> for HostError {
+    fn from(e: LinkError) -> Self {
+        Self::Link(e)
+    }
+}
+
+/// Drives a P2OS [`Link`] over a transport: reads bytes into the
+/// [`Decoder`], hands packets to the link (and to the caller), writes what
+/// the link asks for. The clock is milliseconds since the driver was made.
+#[derive(Debug)]
+pub struct Driver<T> {
+    io: T,
+    decoder: Decoder,
+    link: Link,
+    epoch: Instant,
+    out: [u8; 64],
+}
+
+impl<T: Read + Write> Driver<T> {
+    /// A driver over `io`, which should have a short read timeout
+    /// ([`READ_TIMEOUT`]) so [`Driver::pump`] returns regularly.
+    pub fn new(io: T, config: LinkConfig) -> Self {
+        Self {
+            io,
+            decoder: Decoder::new(),
+            link: Link::new(config),
+            epoch: Instant::now(),
+            out: [0; 64],
+        }
+    }
+
+    /// Milliseconds since the driver was made.
+    pub fn now_ms(&self) -> u32 {
+        self.epoch.elapsed().as_millis() as u32
+    }
+
+    /// The link state machine.
+    pub fn link(&self) -> &Link {
+        &self.link
+    }
+
+    /// The decoder (for its counters).
+    pub fn decoder(&self) -> &Decoder {
+        &self.decoder
+    }
+
+    /// The transport.
+    pub fn transport(&mut self) -> &mut T {
+        &mut self.io
+    }
+
+    /// Starts the handshake and pumps until the link is open.
+    pub fn connect(&mut self, timeout: Duration) -> Result<(), HostError> {
+        let now = self.now_ms();
+        let o = self.link.start(now, &mut self.out)?;
+        self.io.write_all(&self.out[..o.len])?;
+        let deadline = Instant::now() + timeout;
+        loop {
+            self.pump(|_| {})?;
+            match self.link.state() {
+                LinkState::Open => return Ok(()),
+                LinkState::Failed => return Err(HostError::GaveUp),
+                _ if Instant::now() >= deadline => return Err(HostError::Timeout),
+                _ => {}
+            }
+        }
+    }
+
+    /// Reads what arrived (waiting at most the transport's read timeout),
+    /// hands every packet to the link and then to `on_packet`, lets the
+    /// link keep time (PULSE, watchdog) and writes its bytes. Returns the
+    /// link's events.
+    pub fn pump(
+        &mut self,
+        mut on_packet: impl FnMut(Packet<'_>),
+    ) -> Result<Vec<LinkEvent>, HostError> {
+        let mut events = Vec::new();
+        let mut buf = [0u8; 512];
+        let n = match self.io.read(&mut buf) {
+            Ok(0) => return Err(HostError::Disconnected),
+            Ok(n) => n,
+            Err(e) if matches!(e.kind(), ErrorKind::WouldBlock | ErrorKind::TimedOut) => 0,
+            Err(e) => return Err(e.into()),
+        };
+        let now = self.now_ms();
+        let mut rest = &buf[..n];
+        while let Some(r) = self.decoder.decode(&mut rest, now) {
+            let Ok(packet) = r else { continue };
+            let o = self.link.on_packet(&packet, now, &mut self.out)?;
+            self.io.write_all(&self.out[..o.len])?;
+            events.extend(o.event);
+            on_packet(packet);
+        }
+        let o = self.link.poll(now, &mut self.out)?;
+        self.io.write_all(&self.out[..o.len])?;
+        events.extend(o.event);
+        Ok(events)
+    }
+
+    /// Sends a command through the link (so PULSE timing and the watchdog
+    /// see it).
+    pub fn send(&mut self, cmd: &Command<'_>) -> Result<(), HostError> {
+        let now = self.now_ms();
+        let n = self.link.command(cmd, now, &mut self.out)?;
+        self.io.write_all(&self.out[..n])?;
+        Ok(())
+    }
+
+    /// Leaves: ENABLE 0, CLOSE.
+    pub fn close(&mut self) -> Result<(), HostError> {
+        let now = self.now_ms();
+        let o = self.link.leave(now, &mut self.out)?;
+        self.io.write_all(&self.out[..o.len])?;
+        self.io.flush()?;
+        Ok(())
+    }
+}
