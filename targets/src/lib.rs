@@ -14,6 +14,7 @@
 #![deny(missing_docs)]
 
 pub mod c;
+pub mod expand;
 pub mod fll;
 pub mod lower;
 pub mod names;

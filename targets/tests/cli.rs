@@ -146,12 +146,25 @@ fn build_fll_writes_a_file() {
 #[test]
 fn build_c_writes_header_and_source_with_the_bound() {
     let dir = std::env::temp_dir().join(format!("fuzzyc-c-{}", std::process::id()));
-    let o = fuzzyc(&["build", "examples/p3dx.fz", "--target", "c", "--strategy", "inline", "-o", dir.to_str().unwrap()]);
+    let o = fuzzyc(&[
+        "build",
+        "examples/p3dx.fz",
+        "--target",
+        "c",
+        "--strategy",
+        "inline",
+        "-o",
+        dir.to_str().unwrap(),
+    ]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let h = std::fs::read_to_string(dir.join("p3dx.h")).expect("p3dx.h written");
     assert!(h.contains("p3dx_outputs p3dx_eval(p3dx_inputs in);"), "{h}");
     assert!(h.contains("exhaustive over every integer input"), "{h}");
-    assert!(std::fs::read_to_string(dir.join("p3dx.c")).unwrap().contains("p3dx_eval(p3dx_inputs in)"));
+    assert!(
+        std::fs::read_to_string(dir.join("p3dx.c"))
+            .unwrap()
+            .contains("p3dx_eval(p3dx_inputs in)")
+    );
     assert!(stderr(&o).contains("worst-case error"), "{}", stderr(&o));
     let _ = std::fs::remove_dir_all(&dir);
 }

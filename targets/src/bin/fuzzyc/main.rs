@@ -42,11 +42,23 @@ fn build(args: &cli::BuildArgs) -> Result<ExitCode, load::Failure> {
                 cli::StrategyArg::Inline => Strategy::Inline,
                 cli::StrategyArg::Table => Strategy::Table,
             });
-            eprintln!("lowering `{}` to fixed point and measuring its error ...", c.name);
-            let plan = lower::lower(&c, &LowerOptions { strategy, ..LowerOptions::default() })
-                .map_err(|e| load::Failure::Usage(format!("{}: {e}", args.file.display())))?;
+            eprintln!(
+                "lowering `{}` to fixed point and measuring its error ...",
+                c.name
+            );
+            let plan = lower::lower(
+                &c,
+                &LowerOptions {
+                    strategy,
+                    ..LowerOptions::default()
+                },
+            )
+            .map_err(|e| load::Failure::Usage(format!("{}: {e}", args.file.display())))?;
             for (o, e) in plan.outputs.iter().zip(&plan.bound.errors) {
-                eprintln!("  {}: worst-case error {:.3} ({})", o.name, e.max, plan.bound.method);
+                eprintln!(
+                    "  {}: worst-case error {:.3} ({})",
+                    o.name, e.max, plan.bound.method
+                );
             }
             let files = fuzzy_targets::c::emit(&plan, &args.file.display().to_string());
             load::write_output(out, &files.header_name, &files.header)?;

@@ -1,0 +1,11 @@
+//! trybuild UI tests of the `fuzzy!` macro: `ui/ok` must build and run,
+//! `ui/err` must fail with the `.stderr` beside each file (the caret under
+//! the offending token). Regenerate after a deliberate change with
+//! `TRYBUILD=overwrite cargo test -p fuzzy-tests --test ui` and review the diff.
+
+#[test]
+fn ui() {
+    let t = trybuild::TestCases::new();
+    t.pass("ui/ok/*.rs");
+    t.compile_fail("ui/err/*.rs");
+}
