@@ -1,6 +1,6 @@
 //! The checked intermediate representation.
 //!
-//! Only [`crate::check`] builds these values (the structs are
+//! Only [`crate::check()`] builds these values (the structs are
 //! `#[non_exhaustive]`), so a back end that takes a [`Controller`] knows every
 //! name is resolved, every number finite and every shape well formed.
 

@@ -1,9 +1,9 @@
 //! The check pass: from the syntax tree to the checked IR, collecting every
 //! problem at once.
 //!
-//! Stages, each adding to one list of diagnostics: constants ([`consts`]),
-//! variables and their terms ([`vars`]), settings and defaults, then rules
-//! ([`rules`]). A stage that meets a broken item skips what depends on it
+//! Stages, each adding to one list of diagnostics: constants (`consts`),
+//! variables and their terms (`vars`), settings and defaults, then rules
+//! (`rules`). A stage that meets a broken item skips what depends on it
 //! instead of reporting the same problem twice.
 
 mod consts;
