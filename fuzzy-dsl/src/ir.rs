@@ -307,7 +307,7 @@ pub struct Output {
 }
 
 /// How rule antecedents are combined.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum And {
     /// `min`, as the paper's (11).
     Min,
@@ -316,7 +316,7 @@ pub enum And {
 }
 
 /// How the fixed-point back end should evaluate, when the `.fz` says.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Strategy {
     /// Membership, rule strengths and one division per output.
     Inline,
