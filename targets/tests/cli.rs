@@ -168,3 +168,136 @@ fn build_c_writes_header_and_source_with_the_bound() {
     assert!(stderr(&o).contains("worst-case error"), "{}", stderr(&o));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn report_compares_both_strategies_with_the_tradeoff() {
+    let o = fuzzyc(&["report", "examples/p3dx.fz", "--densities", "2,6"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert!(out.contains("| inline | 0.500, 0.500 |"), "{out}");
+    assert!(out.contains("| table |"), "{out}");
+    assert!(out.contains("exhaustive over every integer input"), "{out}");
+    let rows: Vec<&str> = out
+        .lines()
+        .filter(|l| l.starts_with("| 2 |") || l.starts_with("| 6 |"))
+        .collect();
+    assert_eq!(rows.len(), 2, "{out}");
+}
+
+#[test]
+fn build_rust_fixed_writes_documented_code() {
+    let o = fuzzyc(&[
+        "build",
+        "examples/p3dx.fz",
+        "--target",
+        "rust-fixed",
+        "--strategy",
+        "table",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert!(
+        out.contains("pub fn eval(inputs: Inputs) -> Outputs"),
+        "{out}"
+    );
+    assert!(
+        !out.contains("if ") && !out.contains("match "),
+        "branch in the fixed-point code:\n{out}"
+    );
+}
+
+#[test]
+fn p2os_decode_reads_hex_lines_and_flags_bad_checksums() {
+    let dir = std::env::temp_dir().join(format!("fuzzyc-p2os-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("capture.txt");
+    // P2OS.md's vectors: STOP, SETA -1000; then STOP with its low checksum byte wrong.
+    std::fs::write(
+        &file,
+        "FA FB 03 1D 00 1D\nFA FB 06 05 1B E8 03 ED 1E  # SETA -1000\n\nFA FB 03 1D 00 1E\n",
+    )
+    .unwrap();
+    let o = fuzzyc(&["p2os", "decode", file.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let lines: Vec<String> = stdout(&o).lines().map(str::to_string).collect();
+    assert_eq!(lines.len(), 3, "{lines:?}");
+    assert!(
+        lines[0].starts_with("STOP") && lines[0].contains("checksum ok"),
+        "{lines:?}"
+    );
+    assert!(lines[1].contains("SETA -1000"), "{lines:?}");
+    assert!(lines[2].contains("checksum BAD"), "{lines:?}");
+    assert!(stderr(&o).contains("3 packets, 1 with a bad checksum"));
+    // The same bytes as a raw capture, with garbage in front.
+    let raw = dir.join("capture.bin");
+    std::fs::write(&raw, [0x42, 0xFA, 0xFB, 0x03, 0x1D, 0x00, 0x1D]).unwrap();
+    let o = fuzzyc(&["p2os", "decode", "--raw", raw.to_str().unwrap()]);
+    let out = stdout(&o);
+    assert!(
+        out.contains("(1 byte between packets skipped)") && out.contains("STOP"),
+        "{out}"
+    );
+    // Not hex: a clear error with the line number.
+    std::fs::write(&file, "FA FB\nZZ\n").unwrap();
+    let o = fuzzyc(&["p2os", "decode", file.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("line 2"), "{}", stderr(&o));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn robot_refuses_bad_arguments_clearly() {
+    let o = fuzzyc(&["robot", "--tcp", "127.0.0.1:0", "--room", "5000"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("--room: expected 2 numbers"),
+        "{}",
+        stderr(&o)
+    );
+    let o = fuzzyc(&["robot", "--tcp", "not-an-address"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("cannot listen on not-an-address"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn robot_serves_p2os_over_tcp() {
+    use std::io::{Read, Write};
+    // Find a free port, then let the robot take it.
+    let port = std::net::TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port();
+    let addr = format!("127.0.0.1:{port}");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_fuzzyc"))
+        .args(["robot", "--tcp", &addr])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(10);
+    let mut stream = loop {
+        match std::net::TcpStream::connect(&addr) {
+            Ok(s) => break s,
+            Err(_) if std::time::Instant::now() < deadline => {
+                std::thread::sleep(std::time::Duration::from_millis(50))
+            }
+            Err(e) => panic!("robot did not listen: {e}"),
+        }
+    };
+    stream
+        .set_read_timeout(Some(std::time::Duration::from_secs(3)))
+        .unwrap();
+    // SYNC0 is echoed (P2OS.md: FA FB 03 00 00 00).
+    stream
+        .write_all(&[0xFA, 0xFB, 0x03, 0x00, 0x00, 0x00])
+        .unwrap();
+    let mut reply = [0u8; 6];
+    stream.read_exact(&mut reply).unwrap();
+    let _ = child.kill();
+    let _ = child.wait();
+    assert_eq!(reply, [0xFA, 0xFB, 0x03, 0x00, 0x00, 0x00]);
+}

@@ -17,7 +17,10 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
   fuzzyc eval examples/p3dx.fz --at e=120,de=-30 --explain
   fuzzyc eval examples/p3dx.fz --grid 21 > surface.csv
   fuzzyc build examples/p3dx.fz --target fll -o out/
-  fuzzyc build examples/p3dx.fz --target c --strategy table -o out/")]
+  fuzzyc build examples/p3dx.fz --target c --strategy table -o out/
+  fuzzyc report examples/p3dx.fz
+  fuzzyc p2os decode capture.txt
+  fuzzyc robot --tcp 127.0.0.1:8101")]
 pub struct Cli {
     /// What to do.
     #[command(subcommand)]
@@ -39,6 +42,65 @@ pub enum Command {
     Eval(EvalArgs),
     /// Compile a controller for a target.
     Build(BuildArgs),
+    /// Compare the fixed-point strategies: error bound, table bytes, operations.
+    Report(ReportArgs),
+    /// Tools for the P2OS protocol of Pioneer robots.
+    #[command(subcommand)]
+    P2os(P2osCommand),
+    /// Serve a virtual Pioneer 3-DX over TCP, as the Pioneer simulators do.
+    ///
+    /// It answers the P2OS connection sequence, sends a SIP every 100 ms after
+    /// OPEN, obeys VEL, RVEL, VEL2, STOP, ESTOP, ENABLE, SETO and PULSE, and
+    /// stops its wheels after 2 s of silence. One client at a time.
+    Robot(RobotArgs),
+}
+
+/// `fuzzyc report`
+#[derive(Debug, Args)]
+pub struct ReportArgs {
+    /// The `.fz` file.
+    pub file: PathBuf,
+    /// Table densities (sub-cells per breakpoint cell) for the trade-off table.
+    #[arg(long, value_delimiter = ',', default_values_t = [2u32, 4, 6, 8, 16])]
+    pub densities: Vec<u32>,
+}
+
+/// `fuzzyc p2os ...`
+#[derive(Debug, Subcommand)]
+pub enum P2osCommand {
+    /// Decode packets: hex, one packet a line (`FA FB 03 1D 00 1D`), or a raw
+    /// capture with `--raw`; prints each packet's type, fields and checksum.
+    Decode(P2osDecodeArgs),
+}
+
+/// `fuzzyc p2os decode`
+#[derive(Debug, Args)]
+pub struct P2osDecodeArgs {
+    /// The capture; standard input if absent or `-`.
+    pub file: Option<PathBuf>,
+    /// The input is raw bytes as read from the serial line, not hex text.
+    #[arg(long)]
+    pub raw: bool,
+}
+
+/// `fuzzyc robot`
+#[derive(Debug, Args)]
+pub struct RobotArgs {
+    /// Address to listen on (loopback by default, port 8101 as the Pioneer simulators).
+    #[arg(long, default_value = "127.0.0.1:8101", value_name = "HOST:PORT")]
+    pub tcp: String,
+    /// The rectangular room, `WIDTH,HEIGHT` in mm (the sonars see its walls).
+    #[arg(long, value_name = "W,H", allow_hyphen_values = true)]
+    pub room: Option<String>,
+    /// Start pose `x,y,theta`: mm, mm, degrees from the x-axis (P2OS convention).
+    #[arg(long, value_name = "X,Y,THETA", allow_hyphen_values = true)]
+    pub start: Option<String>,
+    /// Add seeded wheel-speed noise.
+    #[arg(long, value_name = "SEED")]
+    pub noise_seed: Option<u64>,
+    /// Standard deviation of that noise, mm/s.
+    #[arg(long, default_value_t = 5.0, value_name = "MM_S")]
+    pub noise_mm_s: f32,
 }
 
 /// `fuzzyc check`
@@ -99,4 +161,6 @@ pub enum Target {
     C,
     /// Rust, `f32`, `core` only.
     RustFloat,
+    /// Rust fixed point: branch-free, panic-free, `core` only.
+    RustFixed,
 }

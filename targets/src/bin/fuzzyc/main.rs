@@ -3,6 +3,9 @@
 mod cli;
 mod eval;
 mod load;
+mod p2os;
+mod report;
+mod robot;
 
 use std::process::ExitCode;
 
@@ -14,6 +17,9 @@ fn main() -> ExitCode {
         cli::Command::Check(args) => load::check(&args),
         cli::Command::Eval(args) => eval::run(&args),
         cli::Command::Build(args) => build(&args),
+        cli::Command::Report(args) => report::run(&args),
+        cli::Command::P2os(cli::P2osCommand::Decode(args)) => p2os::decode(&args),
+        cli::Command::Robot(args) => robot::run(&args),
     };
     match result {
         Ok(code) => code,
@@ -37,7 +43,7 @@ fn build(args: &cli::BuildArgs) -> Result<ExitCode, load::Failure> {
             let text = fuzzy_targets::rust_float::emit(&c, &Default::default());
             load::write_output(out, &format!("{name}_float.rs"), &text)?
         }
-        cli::Target::C => {
+        cli::Target::C | cli::Target::RustFixed => {
             let strategy = args.strategy.map(|s| match s {
                 cli::StrategyArg::Inline => Strategy::Inline,
                 cli::StrategyArg::Table => Strategy::Table,
@@ -60,9 +66,15 @@ fn build(args: &cli::BuildArgs) -> Result<ExitCode, load::Failure> {
                     o.name, e.max, plan.bound.method
                 );
             }
-            let files = fuzzy_targets::c::emit(&plan, &args.file.display().to_string());
-            load::write_output(out, &files.header_name, &files.header)?;
-            load::write_output(out, &files.source_name, &files.source)?;
+            if args.target == cli::Target::RustFixed {
+                let text = fuzzy_targets::rust_fixed::emit(&plan, &Default::default())
+                    .map_err(|e| load::Failure::Usage(e.to_string()))?;
+                load::write_output(out, &format!("{name}_fixed.rs"), &text)?;
+            } else {
+                let files = fuzzy_targets::c::emit(&plan, &args.file.display().to_string());
+                load::write_output(out, &files.header_name, &files.header)?;
+                load::write_output(out, &files.source_name, &files.source)?;
+            }
         }
     }
     Ok(ExitCode::SUCCESS)
