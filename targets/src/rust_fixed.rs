@@ -51,13 +51,11 @@ impl std::fmt::Display for EmitError {
 
 impl std::error::Error for EmitError {}
 
+/// A field name, made by the namer every Rust back end shares.
 fn ident(name: &str) -> Result<String, EmitError> {
-    if syn::parse_str::<syn::Ident>(name).is_ok() {
-        return Ok(name.to_string());
-    }
-    let raw = format!("r#{name}");
-    syn::parse_str::<syn::Ident>(&raw)
-        .map(|_| raw)
+    let id = crate::names::rust_snake(name);
+    syn::parse_str::<syn::Ident>(&id)
+        .map(|_| id)
         .map_err(|_| EmitError::Name(name.to_string()))
 }
 
