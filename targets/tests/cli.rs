@@ -301,3 +301,47 @@ fn robot_serves_p2os_over_tcp() {
     let _ = child.wait();
     assert_eq!(reply, [0xFA, 0xFB, 0x03, 0x00, 0x00, 0x00]);
 }
+
+#[test]
+fn robot_serves_p2os_on_a_pty() {
+    use std::io::{BufRead, Read, Write};
+    let mut child = Command::new(env!("CARGO_BIN_EXE_fuzzyc"))
+        .args(["robot", "--pty"])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // If the robot never answers, killing it ends the reads below with an error.
+    let pid = child.id().to_string();
+    std::thread::spawn(move || {
+        std::thread::sleep(std::time::Duration::from_secs(15));
+        let _ = Command::new("kill").arg(&pid).status();
+    });
+    let mut line = String::new();
+    std::io::BufReader::new(child.stderr.take().unwrap())
+        .read_line(&mut line)
+        .unwrap();
+    let path = line
+        .split(" on ")
+        .nth(1)
+        .and_then(|s| s.split(' ').next())
+        .expect("device path printed")
+        .to_string();
+    let mut port = std::fs::OpenOptions::new()
+        .read(true)
+        .write(true)
+        .open(&path)
+        .unwrap();
+    // SYNC0 then SYNC1 are echoed (P2OS.md: FA FB 03 00 00 00, FA FB 03 01 00 01).
+    port.write_all(&[0xFA, 0xFB, 0x03, 0x00, 0x00, 0x00])
+        .unwrap();
+    let mut reply = [0u8; 6];
+    port.read_exact(&mut reply).unwrap();
+    port.write_all(&[0xFA, 0xFB, 0x03, 0x01, 0x00, 0x01])
+        .unwrap();
+    let mut reply1 = [0u8; 6];
+    port.read_exact(&mut reply1).unwrap();
+    let _ = child.kill();
+    let _ = child.wait();
+    assert_eq!(reply, [0xFA, 0xFB, 0x03, 0x00, 0x00, 0x00]);
+    assert_eq!(reply1, [0xFA, 0xFB, 0x03, 0x01, 0x00, 0x01]);
+}

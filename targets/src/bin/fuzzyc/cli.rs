@@ -89,6 +89,9 @@ pub struct RobotArgs {
     /// Address to listen on (loopback by default, port 8101 as the Pioneer simulators).
     #[arg(long, default_value = "127.0.0.1:8101", value_name = "HOST:PORT")]
     pub tcp: String,
+    /// Serve on a new pseudo-terminal instead of TCP; its device path is printed.
+    #[arg(long, conflicts_with = "tcp")]
+    pub pty: bool,
     /// The rectangular room, `WIDTH,HEIGHT` in mm (the sonars see its walls).
     #[arg(long, value_name = "W,H", allow_hyphen_values = true)]
     pub room: Option<String>,

@@ -4,7 +4,7 @@
 use std::process::ExitCode;
 
 use fuzzy_runtime::kinematics::Pose;
-use fuzzy_runtime::sim::{SimConfig, serve_tcp};
+use fuzzy_runtime::sim::{SimConfig, VirtualRobot, serve_tcp};
 
 use crate::cli::RobotArgs;
 use crate::load::Failure;
@@ -52,6 +52,9 @@ pub fn run(args: &RobotArgs) -> Result<ExitCode, Failure> {
         config.noise.seed = seed;
         config.noise.wheel_sigma_mm_s = args.noise_mm_s;
     }
+    if args.pty {
+        return serve_pty(config);
+    }
     let server = serve_tcp(args.tcp.as_str(), config.clone())
         .map_err(|e| Failure::Usage(format!("cannot listen on {}: {e}", args.tcp)))?;
     eprintln!(
@@ -63,5 +66,60 @@ pub fn run(args: &RobotArgs) -> Result<ExitCode, Failure> {
         config.start.y,
     );
     server.wait();
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Serves the robot on a new pseudo-terminal: a serial client opens the
+/// printed device as it would the robot's RS-232 port.
+fn serve_pty(config: SimConfig) -> Result<ExitCode, Failure> {
+    use std::io::{Read, Write};
+    use std::sync::mpsc;
+    use std::time::{Duration, Instant};
+
+    use nix::pty::openpty;
+    use nix::sys::termios::{SetArg, cfmakeraw, tcgetattr, tcsetattr};
+
+    let fail = |what: &str, e: nix::Error| Failure::Usage(format!("cannot {what}: {e}"));
+    let pty = openpty(None, None).map_err(|e| fail("open a pseudo-terminal", e))?;
+    // Raw mode on the client's side: no echo, no line editing, 8-bit bytes.
+    let mut t = tcgetattr(&pty.slave).map_err(|e| fail("read the terminal settings", e))?;
+    cfmakeraw(&mut t);
+    tcsetattr(&pty.slave, SetArg::TCSANOW, &t).map_err(|e| fail("set raw mode", e))?;
+    let path = nix::unistd::ttyname(&pty.slave).map_err(|e| fail("name the pseudo-terminal", e))?;
+    eprintln!(
+        "virtual Pioneer 3-DX on {} (open it as a serial port, any baud rate); Ctrl-C stops it",
+        path.display()
+    );
+    // Keep the client side open ourselves, so the master never sees a hang-up
+    // between clients.
+    let _slave = pty.slave;
+    let mut master = std::fs::File::from(pty.master);
+    let mut reader = master
+        .try_clone()
+        .map_err(|e| Failure::Io(path.clone(), e))?;
+    let (tx, rx) = mpsc::channel::<Vec<u8>>();
+    std::thread::spawn(move || {
+        let mut buf = [0u8; 256];
+        while let Ok(n) = reader.read(&mut buf) {
+            if n == 0 || tx.send(buf[..n].to_vec()).is_err() {
+                break;
+            }
+        }
+    });
+    let mut robot = VirtualRobot::new(config);
+    let start = Instant::now();
+    loop {
+        match rx.recv_timeout(Duration::from_millis(10)) {
+            Ok(bytes) => robot.feed(&bytes),
+            Err(mpsc::RecvTimeoutError::Timeout) => {}
+            Err(mpsc::RecvTimeoutError::Disconnected) => break,
+        }
+        let out = robot.tick(start.elapsed().as_millis() as u32);
+        if !out.is_empty() {
+            master
+                .write_all(&out)
+                .map_err(|e| Failure::Io(path.clone(), e))?;
+        }
+    }
     Ok(ExitCode::SUCCESS)
 }
