@@ -20,6 +20,11 @@ rustup target add thumbv6m-none-eabi thumbv7em-none-eabihf >/dev/null
 
 echo "==> cargo test"
 cargo test --workspace --all-features 2>&1 | tee /tmp/fuzzy-test.log
+echo "==> fuzzing the P2OS decoder for 20 s (cargo-fuzz, nightly)"
+rustup toolchain list | grep -q '^nightly' || rustup toolchain install nightly --profile minimal
+command -v cargo-fuzz >/dev/null 2>&1 || cargo install cargo-fuzz --locked
+(cd runtime && cargo +nightly fuzz run decoder -- -max_total_time=20 2>&1 | tail -n 1)
+
 echo "==> no_std builds of the runtime"
 cargo build -q -p fuzzy-runtime --target thumbv6m-none-eabi
 cargo build -q -p fuzzy-runtime --target thumbv7em-none-eabihf
