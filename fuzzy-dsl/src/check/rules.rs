@@ -206,8 +206,10 @@ fn table(cx: &mut Cx, names: &Names<'_>, t: &ast::Table, rules: &mut Vec<ir::Rul
             }
             let mut seen = HashMap::new();
             for h in &t.header {
-                cx.unique(&mut seen, "column", h);
-                columns.push(names.input_term(cx, col, h));
+                // A repeated column is reported once; its cells are skipped.
+                let first = cx.unique(&mut seen, "column", h);
+                let term = names.input_term(cx, col, h);
+                columns.push(if first { term } else { None });
             }
             missing(cx, names, col, &t.header, t.header_span, "columns");
         }
@@ -229,7 +231,9 @@ fn table(cx: &mut Cx, names: &Names<'_>, t: &ast::Table, rules: &mut Vec<ir::Rul
     let mut seen = HashMap::new();
     let row_labels: Vec<ast::Ident> = t.rows.iter().map(|r| r.label.clone()).collect();
     for row in &t.rows {
-        cx.unique(&mut seen, "row", &row.label);
+        if !cx.unique(&mut seen, "row", &row.label) {
+            continue; // reported once; its cells would only repeat it
+        }
         let row_term = names.input_term(cx, row_input, &row.label);
         if row.cells.len() != columns.len() {
             let want = columns.len();

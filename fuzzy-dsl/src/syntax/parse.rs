@@ -31,14 +31,15 @@ pub fn parse(source: &str) -> Result<ControllerDef, Diagnostics> {
     if let Some(d) = check_nesting(source) {
         return Err(Diagnostics(vec![d]));
     }
-    let mut pairs =
-        FzParser::parse(Rule::file, source).map_err(|e| Diagnostics(vec![syntax_error(e)]))?;
+    let mut pairs = FzParser::parse(Rule::file, source)
+        .map_err(|e| Diagnostics(vec![syntax_error(e, source.len())]))?;
     let file = pairs.next().expect("grammar: file");
     let controller = file.into_inner().next().expect("grammar: controller");
     Ok(controller_def(controller))
 }
 
-/// Rejects brackets nested deeper than the limit before pest recurses into them.
+/// Rejects brackets nested deeper than the limit before pest recurses into
+/// them, and block comments that are never closed.
 fn check_nesting(source: &str) -> Option<Diagnostic> {
     let bytes = source.as_bytes();
     let mut depth = 0usize;
@@ -51,9 +52,20 @@ fn check_nesting(source: &str) -> Option<Diagnostic> {
                 }
             }
             b'/' if bytes.get(i + 1) == Some(&b'*') => {
+                let start = i;
                 i += 2;
                 while i < bytes.len() && !(bytes[i] == b'*' && bytes.get(i + 1) == Some(&b'/')) {
                     i += 1;
+                }
+                if i >= bytes.len() {
+                    return Some(
+                        Diagnostic::error(
+                            Span::new(start, start + 2),
+                            "this block comment is never closed",
+                            "opened here",
+                        )
+                        .with_note("close it with `*/`"),
+                    );
                 }
                 i += 1;
             }
@@ -133,10 +145,11 @@ fn rule_name(rule: &Rule) -> String {
     .to_string()
 }
 
-fn syntax_error(e: pest::error::Error<Rule>) -> Diagnostic {
+fn syntax_error(e: pest::error::Error<Rule>, len: usize) -> Diagnostic {
     use pest::error::{ErrorVariant, InputLocation};
     let span = match e.location {
-        InputLocation::Pos(p) => Span::new(p, p + 1),
+        // At the end of the input there is no character to point at.
+        InputLocation::Pos(p) => Span::new(p.min(len), (p + 1).min(len)),
         InputLocation::Span((a, b)) => Span::new(a, b),
     };
     let expected = match &e.variant {
