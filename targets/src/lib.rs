@@ -10,6 +10,9 @@
 //!        ├──► rust_float
 //!        └──► fll (fuzzylite)
 //! ```
+//!
+//! Around them: [`sim`], the closed-loop simulator of the paper's Section 6
+//! (the runtime's path follower on the model (6)).
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
@@ -18,8 +21,10 @@ pub mod expand;
 pub mod fll;
 pub mod lower;
 pub mod names;
+pub mod plot;
 pub mod rust_fixed;
 pub mod rust_float;
+pub mod sim;
 
 /// Formats generated Rust with prettyplease.
 pub fn format_rust(tokens: proc_macro2::TokenStream) -> String {

@@ -345,3 +345,59 @@ fn robot_serves_p2os_on_a_pty() {
     assert_eq!(reply, [0xFA, 0xFB, 0x03, 0x00, 0x00, 0x00]);
     assert_eq!(reply1, [0xFA, 0xFB, 0x03, 0x01, 0x00, 0x01]);
 }
+
+#[test]
+fn sim_follows_a_circle_and_writes_its_log_and_plot() {
+    let out = std::env::temp_dir().join(format!("fuzzy-sim-{}", std::process::id()));
+    let o = fuzzyc(&[
+        "sim",
+        "examples/p3dx-corrected.fz",
+        "--path",
+        "circle:0,0,1500",
+        "--start",
+        "2000,0,90",
+        "--seconds",
+        "60",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(
+        text.contains("settling time") && text.contains("RMS |e| settled"),
+        "{text}"
+    );
+    let csv = std::fs::read_to_string(out.join("trace.csv")).unwrap();
+    // 60 s at 10 Hz, plus the first step and the header.
+    assert_eq!(csv.lines().count(), 602);
+    assert!(csv.starts_with("t_s,x_mm,y_mm,"));
+    let svg = std::fs::read_to_string(out.join("trajectory.svg")).unwrap();
+    assert!(svg.contains("target path"));
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+#[test]
+fn sim_explains_bad_paths_and_numbers() {
+    for (args, needle) in [
+        (vec!["--path", "circle:0,0"], "expected 3 numbers"),
+        (vec!["--path", "hexagon:1,2"], "unknown path kind `hexagon`"),
+        (
+            vec!["--path", "polyline:no/such.csv"],
+            "cannot read `no/such.csv`",
+        ),
+        (
+            vec!["--path", "circle:0,0,1000", "--start", "1,2,x"],
+            "`x` is not a number",
+        ),
+        (
+            vec!["--path", "circle:0,0,1000", "--seconds", "-3"],
+            "--seconds: expected a duration",
+        ),
+    ] {
+        let mut a = vec!["sim", "examples/p3dx.fz"];
+        a.extend(args);
+        let o = fuzzyc(&a);
+        assert_eq!(o.status.code(), Some(2), "{a:?}");
+        assert!(stderr(&o).contains(needle), "{a:?}: {}", stderr(&o));
+    }
+}

@@ -53,6 +53,18 @@ pub enum Command {
     /// OPEN, obeys VEL, RVEL, VEL2, STOP, ESTOP, ENABLE, SETO and PULSE, and
     /// stops its wheels after 2 s of silence. One client at a time.
     Robot(RobotArgs),
+    /// Simulate the closed loop on a path: CSV log, SVG plot, metrics.
+    ///
+    /// The paper's Section 6: every 100 ms the runtime's path follower
+    /// computes e and e′ and the controller's wheel speeds; VEL2 quantises
+    /// them to 20 mm/s, the wheels follow within the P3-DX's acceleration
+    /// limits and the model (6) moves the robot in 10 ms steps.
+    Sim(crate::sim::SimArgs),
+    /// Reproduce the paper's Figs. 7-10 and write the metrics table.
+    ///
+    /// Runs Table 1 as printed and the corrected table on the four paths,
+    /// the circles with every backend, and writes SVGs and `paper.md`.
+    Paper(crate::paper::PaperArgs),
 }
 
 /// `fuzzyc report`

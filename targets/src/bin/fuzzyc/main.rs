@@ -4,8 +4,10 @@ mod cli;
 mod eval;
 mod load;
 mod p2os;
+mod paper;
 mod report;
 mod robot;
+mod sim;
 
 use std::process::ExitCode;
 
@@ -20,6 +22,8 @@ fn main() -> ExitCode {
         cli::Command::Report(args) => report::run(&args),
         cli::Command::P2os(cli::P2osCommand::Decode(args)) => p2os::decode(&args),
         cli::Command::Robot(args) => robot::run(&args),
+        cli::Command::Sim(args) => sim::run(&args),
+        cli::Command::Paper(args) => paper::run(&args),
     };
     match result {
         Ok(code) => code,
