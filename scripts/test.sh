@@ -8,15 +8,18 @@ need_apt=()
 command -v fuzzylite >/dev/null 2>&1 || need_apt+=(fuzzylite libfuzzylite-dev)
 command -v cc >/dev/null 2>&1 || need_apt+=(gcc)
 command -v avr-gcc >/dev/null 2>&1 || need_apt+=(gcc-avr avr-libc)
+command -v qemu-system-arm >/dev/null 2>&1 || need_apt+=(qemu-system-arm)
+command -v simavr >/dev/null 2>&1 || need_apt+=(simavr)
+[ -f /usr/include/simavr/sim_avr.h ] || need_apt+=(libsimavr-dev)
 if [ ${#need_apt[@]} -gt 0 ]; then
   echo "==> installing Debian packages: ${need_apt[*]}"
   if [ "$(id -u)" -ne 0 ]; then SUDO=sudo; else SUDO=; fi
   $SUDO apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${need_apt[@]}"
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${need_apt[@]}"
 fi
 
 echo "==> rust targets"
-rustup target add thumbv6m-none-eabi thumbv7em-none-eabihf >/dev/null
+rustup target add thumbv6m-none-eabi thumbv7m-none-eabi thumbv7em-none-eabihf >/dev/null
 
 echo "==> cargo test"
 cargo test --workspace --all-features 2>&1 | tee /tmp/fuzzy-test.log

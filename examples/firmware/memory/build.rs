@@ -1,0 +1,20 @@
+//! Puts the memory map of the machine the target runs on (`memory.x`) where
+//! cortex-m-rt's `link.x` finds it: the LM3S6965 for thumbv7m, the nRF51822
+//! of the micro:bit for thumbv6m.
+
+use std::path::PathBuf;
+
+fn main() {
+    let target = std::env::var("TARGET").unwrap_or_default();
+    let memory: &[u8] = match target.as_str() {
+        "thumbv7m-none-eabi" => include_bytes!("lm3s6965.x"),
+        "thumbv6m-none-eabi" => include_bytes!("nrf51822.x"),
+        other => {
+            panic!("no memory map for target `{other}` (thumbv7m-none-eabi or thumbv6m-none-eabi)")
+        }
+    };
+    let out = PathBuf::from(std::env::var("OUT_DIR").unwrap());
+    std::fs::write(out.join("memory.x"), memory).unwrap();
+    println!("cargo:rustc-link-search={}", out.display());
+    println!("cargo:rerun-if-changed=../memory");
+}

@@ -1,0 +1,6 @@
+/* Texas Instruments LM3S6965 (Cortex-M3), as qemu's lm3s6965evb models it. */
+MEMORY
+{
+  FLASH : ORIGIN = 0x00000000, LENGTH = 256K
+  RAM   : ORIGIN = 0x20000000, LENGTH = 64K
+}
