@@ -12,11 +12,13 @@
 //! ```
 //!
 //! Around them: [`sim`], the closed-loop simulator of the paper's Section 6
-//! (the runtime's path follower on the model (6)).
+//! (the runtime's path follower on the model (6)), [`plot`] for its figures,
+//! and [`drive`], the same loop against a robot over P2OS.
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
 pub mod c;
+pub mod drive;
 pub mod expand;
 pub mod fll;
 pub mod lower;

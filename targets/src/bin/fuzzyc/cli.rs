@@ -65,6 +65,11 @@ pub enum Command {
     /// Runs Table 1 as printed and the corrected table on the four paths,
     /// the circles with every backend, and writes SVGs and `paper.md`.
     Paper(crate::paper::PaperArgs),
+    /// Follow a path with a robot over TCP or a serial port.
+    ///
+    /// The runtime's loop (P2OS driver and path follower) against a real
+    /// Pioneer or `fuzzyc robot`: a live status line, a CSV log and a plot.
+    Drive(crate::drive::DriveArgs),
 }
 
 /// `fuzzyc report`

@@ -1,6 +1,7 @@
 //! `fuzzyc`: check, evaluate and compile `.fz` fuzzy controllers.
 
 mod cli;
+mod drive;
 mod eval;
 mod load;
 mod p2os;
@@ -24,6 +25,7 @@ fn main() -> ExitCode {
         cli::Command::Robot(args) => robot::run(&args),
         cli::Command::Sim(args) => sim::run(&args),
         cli::Command::Paper(args) => paper::run(&args),
+        cli::Command::Drive(args) => drive::run(&args),
     };
     match result {
         Ok(code) => code,
