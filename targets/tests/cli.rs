@@ -401,3 +401,30 @@ fn sim_explains_bad_paths_and_numbers() {
         assert!(stderr(&o).contains(needle), "{a:?}: {}", stderr(&o));
     }
 }
+
+#[test]
+fn plot_writes_memberships_and_surfaces_with_their_error() {
+    let out = std::env::temp_dir().join(format!("fuzzy-plot-{}", std::process::id()));
+    let o = fuzzyc(&[
+        "plot",
+        "examples/p3dx.fz",
+        "--strategy",
+        "inline",
+        "--grid",
+        "11",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    for f in [
+        "e-membership",
+        "de-membership",
+        "v_l-surface",
+        "v_r-surface",
+    ] {
+        let svg = std::fs::read_to_string(out.join(format!("p3dx-{f}.svg"))).unwrap();
+        assert!(svg.contains("<svg"), "{f}");
+    }
+    assert!(stdout(&o).contains("v_l: worst error of the inline fixed point on the 11×11 grid"));
+    let _ = std::fs::remove_dir_all(&out);
+}

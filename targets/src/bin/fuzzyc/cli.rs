@@ -70,6 +70,11 @@ pub enum Command {
     /// The runtime's loop (P2OS driver and path follower) against a real
     /// Pioneer or `fuzzyc robot`: a live status line, a CSV log and a plot.
     Drive(crate::drive::DriveArgs),
+    /// Draw membership functions and control surfaces as SVG.
+    ///
+    /// Each input's terms, and each output's surface from the interpreter
+    /// beside the fixed-point code's, with a map of the error.
+    Plot(crate::plot::PlotArgs),
 }
 
 /// `fuzzyc report`

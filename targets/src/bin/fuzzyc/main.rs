@@ -6,6 +6,7 @@ mod eval;
 mod load;
 mod p2os;
 mod paper;
+mod plot;
 mod report;
 mod robot;
 mod sim;
@@ -26,6 +27,7 @@ fn main() -> ExitCode {
         cli::Command::Sim(args) => sim::run(&args),
         cli::Command::Paper(args) => paper::run(&args),
         cli::Command::Drive(args) => drive::run(&args),
+        cli::Command::Plot(args) => plot::run(&args),
     };
     match result {
         Ok(code) => code,
