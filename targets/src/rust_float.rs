@@ -40,12 +40,12 @@ fn lit(v: f64) -> Literal {
 }
 
 /// The degree of one term of a clamped input `x`, as an expression.
-fn degree(x: &Ident, shape: &Shape) -> TokenStream {
+fn degree(x: &Ident, shape: &Shape, fty: &TokenStream) -> TokenStream {
     // A rising side from `a` (0) to `b` (1); vertical when a == b.
     let rise = |a: f64, b: f64| {
         if a == b {
             let a = lit(a);
-            quote! { (if #x < #a { 0.0 } else { 1.0 }) }
+            quote! { (if #x < #a { 0.0 as #fty } else { 1.0 }) }
         } else {
             let (a, r) = (lit(a), lit(1.0 / (b - a)));
             quote! { ((#x - #a) * #r) }
@@ -54,7 +54,7 @@ fn degree(x: &Ident, shape: &Shape) -> TokenStream {
     let fall = |c: f64, d: f64| {
         if c == d {
             let d = lit(d);
-            quote! { (if #x > #d { 0.0 } else { 1.0 }) }
+            quote! { (if #x > #d { 0.0 as #fty } else { 1.0 }) }
         } else {
             let (d, r) = (lit(d), lit(1.0 / (d - c)));
             quote! { ((#d - #x) * #r) }
@@ -79,7 +79,7 @@ fn degree(x: &Ident, shape: &Shape) -> TokenStream {
         }
         Shape::Rectangle { a, b } => {
             let (a, b) = (lit(a), lit(b));
-            quote! { (if #x >= #a && #x <= #b { 1.0 } else { 0.0 }) }
+            quote! { (if #x >= #a && #x <= #b { 1.0 as #fty } else { 0.0 }) }
         }
     }
 }
@@ -150,7 +150,7 @@ pub fn tokens(c: &Controller, opts: &FloatOptions) -> TokenStream {
         body.extend(quote! { let #x = inputs.#x.max(#lo).min(#hi); });
         for (t, term) in i.terms.iter().enumerate() {
             let d = ident(&format!("d{k}_{t}"));
-            let expr = degree(x, &term.shape);
+            let expr = degree(x, &term.shape, &fty);
             body.extend(quote! { let #d: #fty = #expr; });
         }
     }

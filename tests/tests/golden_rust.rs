@@ -1,8 +1,11 @@
-//! The generated Rust, through the macro, against the plan and the
-//! interpreter: the fixed-point `eval` equals `Plan::eval` bit for bit and
-//! stays within its stated bound of the interpreter, which the test
-//! recomputes; the float `eval` is within 1e-5 relative.
+//! The generated Rust, through the macro, for every controller under
+//! `examples/` and both strategies: the fixed-point code equals `Plan::eval`
+//! bit for bit, and the largest error of the generated code against the
+//! interpreter, recomputed here over every integer input of the declared
+//! ranges, is exactly the bound the plan states. The float code is within
+//! 1e-5 relative of the interpreter.
 
+use fuzzy_runtime::Controller as _;
 use fuzzy_targets::lower::{self, LowerOptions, Strategy};
 
 fuzzy_macros::fuzzy!(
@@ -15,42 +18,51 @@ fuzzy_macros::fuzzy!(
     strategy = table,
     module = p3dx_table
 );
+fuzzy_macros::fuzzy!(
+    file = "../examples/p3dx-5x5.fz",
+    strategy = inline,
+    module = fine_inline
+);
+fuzzy_macros::fuzzy!(
+    file = "../examples/p3dx-5x5.fz",
+    strategy = table,
+    module = fine_table
+);
+fuzzy_macros::fuzzy!(
+    file = "../examples/avoid.fz",
+    strategy = inline,
+    module = avoid_inline
+);
+fuzzy_macros::fuzzy!(
+    file = "../examples/avoid.fz",
+    strategy = table,
+    module = avoid_table
+);
+fuzzy_macros::fuzzy!(
+    file = "../examples/p3dx-corrected.fz",
+    strategy = inline,
+    module = fixed_inline
+);
+fuzzy_macros::fuzzy!(
+    file = "../examples/p3dx-corrected.fz",
+    strategy = table,
+    module = fixed_table
+);
 
-fn paper() -> fuzzy_dsl::ir::Controller {
-    fuzzy_dsl::compile(include_str!("../../examples/p3dx.fz"))
+/// The examples this file covers; a new `.fz` under `examples/` must be added.
+const COVERED: [&str; 4] = ["avoid.fz", "p3dx-5x5.fz", "p3dx-corrected.fz", "p3dx.fz"];
+
+fn controller(file: &str) -> fuzzy_dsl::ir::Controller {
+    let path = format!("{}/../examples/{file}", env!("CARGO_MANIFEST_DIR"));
+    fuzzy_dsl::compile(&std::fs::read_to_string(path).unwrap())
         .controller
         .unwrap()
 }
 
-/// Every 7th integer of each range, the range ends and a few values beyond.
-fn points() -> Vec<(i16, i16)> {
-    let axis = |lo: i16, hi: i16| -> Vec<i16> {
-        let mut v: Vec<i16> = (lo..=hi).step_by(7).collect();
-        v.extend([
-            lo,
-            hi,
-            lo - 300,
-            hi + 300,
-            i16::MIN,
-            i16::MAX,
-            -150,
-            150,
-            -100,
-            100,
-            0,
-            1,
-            -1,
-        ]);
-        v
-    };
-    let (es, ds) = (axis(-1000, 1000), axis(-500, 500));
-    es.iter()
-        .flat_map(|&e| ds.iter().map(move |&d| (e, d)))
-        .collect()
-}
-
-fn check(strategy: Strategy, eval: impl Fn(i16, i16) -> (i16, i16)) {
-    let c = paper();
+/// Checks one generated evaluator (through the runtime trait, inputs in
+/// range) against the plan and the interpreter over the whole domain.
+fn check(file: &str, strategy: Strategy, mut generated: impl FnMut([i32; 2]) -> [i32; 2]) {
+    let c = controller(file);
     let plan = lower::lower(
         &c,
         &LowerOptions {
@@ -59,70 +71,148 @@ fn check(strategy: Strategy, eval: impl Fn(i16, i16) -> (i16, i16)) {
         },
     )
     .unwrap();
-    let mut worst = [0.0f64; 2];
-    for (e, d) in points() {
-        let (l, r) = eval(e, d);
-        assert_eq!(
-            vec![l as i64, r as i64],
-            plan.eval(&[e as i64, d as i64]),
-            "at e={e}, de={d}"
-        );
-        let want = c.eval(&[e as f64, d as f64]);
-        for (k, got) in [l, r].into_iter().enumerate() {
-            worst[k] = worst[k].max((got as f64 - want[k]).abs());
+    assert_eq!(
+        plan.bound.method,
+        lower::Method::Exhaustive,
+        "{file}: the domain is small enough to be exhaustive"
+    );
+    let axis = |k: usize| c.inputs[k].lo.ceil() as i32..=c.inputs[k].hi.floor() as i32;
+    let mut worst = vec![0.0f64; c.outputs.len()];
+    let mut want = vec![0.0; c.outputs.len()];
+    let mut plan_out = vec![0i64; c.outputs.len()];
+    let mut scratch = Vec::new();
+    for x in axis(0) {
+        for y in axis(1) {
+            let got = generated([x, y]);
+            plan.eval_into(&[x as i64, y as i64], &mut scratch, &mut plan_out);
+            assert_eq!(
+                got.map(i64::from).to_vec(),
+                plan_out,
+                "{file} {strategy:?} at ({x}, {y}): code differs from plan"
+            );
+            c.eval_into(&[x as f64, y as f64], &mut want);
+            for k in 0..worst.len() {
+                worst[k] = worst[k].max((got[k] as f64 - want[k]).abs());
+            }
         }
     }
-    for (w, e) in worst.iter().zip(&plan.bound.errors) {
+    for (k, (w, e)) in worst.iter().zip(&plan.bound.errors).enumerate() {
         assert!(
-            *w <= e.max + 1e-9,
-            "{strategy:?}: {w} above the bound {}",
+            (w - e.max).abs() < 1e-9,
+            "{file} {strategy:?} output {k}: true maximum {w}, stated {}",
             e.max
         );
+        assert!(
+            *w <= c.outputs[k].tolerance + 1e-9,
+            "{file} {strategy:?} output {k}: {w} over the tolerance"
+        );
     }
-    println!(
-        "{strategy:?}: max error on the grid {worst:?}, stated {:?}",
-        plan.bound.errors.iter().map(|e| e.max).collect::<Vec<_>>()
+    println!("{file} {strategy:?}: exhaustive maximum error {worst:?} equals the stated bound");
+}
+
+#[test]
+fn every_example_is_covered() {
+    let mut found: Vec<String> =
+        std::fs::read_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/../examples"))
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .filter(|n| n.ends_with(".fz"))
+            .collect();
+    found.sort();
+    assert_eq!(
+        found, COVERED,
+        "add every example to the fuzzy! calls of this file"
     );
 }
 
 #[test]
-fn fixed_inline_equals_the_plan_within_its_bound() {
-    check(Strategy::Inline, |e, de| {
-        let o = p3dx_inline::eval(p3dx_inline::Inputs { e, de });
-        (o.v_l, o.v_r)
+fn p3dx_inline() {
+    check("p3dx.fz", Strategy::Inline, |x| p3dx_inline::Fixed.eval(x));
+}
+
+#[test]
+fn p3dx_table() {
+    check("p3dx.fz", Strategy::Table, |x| p3dx_table::Fixed.eval(x));
+}
+
+#[test]
+fn p3dx_5x5_inline() {
+    check("p3dx-5x5.fz", Strategy::Inline, |x| {
+        fine_inline::Fixed.eval(x)
     });
 }
 
 #[test]
-fn fixed_table_equals_the_plan_within_its_bound() {
-    check(Strategy::Table, |e, de| {
-        let o = p3dx_table::eval(p3dx_table::Inputs { e, de });
-        (o.v_l, o.v_r)
+fn p3dx_5x5_table() {
+    check("p3dx-5x5.fz", Strategy::Table, |x| {
+        fine_table::Fixed.eval(x)
     });
 }
 
 #[test]
-fn float_is_within_1e_5_relative() {
-    let c = paper();
-    for (e, d) in points() {
-        let o = p3dx_inline::float::eval(p3dx_inline::float::Inputs {
-            e: e as f32,
-            de: d as f32,
-        });
-        let want = c.eval(&[e as f64, d as f64]);
-        for (got, want) in [o.v_l, o.v_r].into_iter().zip(want) {
-            let rel = (got as f64 - want).abs() / want.abs().max(1.0);
-            assert!(rel < 1e-5, "at e={e}, de={d}: {got} vs {want}");
+fn p3dx_corrected_inline() {
+    check("p3dx-corrected.fz", Strategy::Inline, |x| {
+        fixed_inline::Fixed.eval(x)
+    });
+}
+
+#[test]
+fn p3dx_corrected_table() {
+    check("p3dx-corrected.fz", Strategy::Table, |x| {
+        fixed_table::Fixed.eval(x)
+    });
+}
+
+#[test]
+fn avoid_inline() {
+    check("avoid.fz", Strategy::Inline, |x| {
+        avoid_inline::Fixed.eval(x)
+    });
+}
+
+#[test]
+fn avoid_table() {
+    check("avoid.fz", Strategy::Table, |x| avoid_table::Fixed.eval(x));
+}
+
+/// Float code: within 1e-5 relative of the interpreter on a grid.
+fn check_float(file: &str, float: impl Fn(f32, f32) -> [f32; 2]) {
+    let c = controller(file);
+    for i in 0..=60 {
+        for j in 0..=60 {
+            let x = c.inputs[0].lo + (c.inputs[0].hi - c.inputs[0].lo) * (i as f64 / 50.0 - 0.1);
+            let y = c.inputs[1].lo + (c.inputs[1].hi - c.inputs[1].lo) * (j as f64 / 50.0 - 0.1);
+            let want = c.eval(&[x, y]);
+            for (got, want) in float(x as f32, y as f32).into_iter().zip(want) {
+                let rel = (got as f64 - want).abs() / want.abs().max(1.0);
+                assert!(rel < 1e-5, "{file} at ({x}, {y}): {got} vs {want}");
+            }
         }
     }
 }
 
 #[test]
-fn the_controller_trait_drives_both() {
-    use fuzzy_runtime::Controller;
-    let mut fixed = p3dx_table::Fixed;
-    let mut float = p3dx_inline::Float;
-    // Saturated inputs: e far outside, de far inside: clamped to e = 1000 (P), de = -500 (N): LM.
-    assert_eq!(fixed.eval([1_000_000, -1_000_000]), [100, 200]);
-    assert_eq!(float.eval([1_000_000, -1_000_000]), [100, 200]);
+fn float_is_within_1e_5_relative() {
+    check_float("p3dx.fz", |e, de| {
+        let o = p3dx_inline::float::eval(p3dx_inline::float::Inputs { e, de });
+        [o.v_l, o.v_r]
+    });
+    check_float("p3dx-5x5.fz", |e, de| {
+        let o = fine_inline::float::eval(fine_inline::float::Inputs { e, de });
+        [o.v_l, o.v_r]
+    });
+    check_float("avoid.fz", |front, side| {
+        let o = avoid_inline::float::eval(avoid_inline::float::Inputs { front, side });
+        [o.speed, o.turn]
+    });
+}
+
+#[test]
+fn the_controller_trait_saturates_to_the_carriers() {
+    // e far outside, de far below: clamped to e = 1000 (P), de = -500 (N): LM.
+    assert_eq!(p3dx_table::Fixed.eval([1_000_000, -1_000_000]), [100, 200]);
+    assert_eq!(p3dx_inline::Float.eval([1_000_000, -1_000_000]), [100, 200]);
+    // The struct API agrees.
+    let o = p3dx_inline::eval(p3dx_inline::Inputs { e: 0, de: 0 });
+    assert_eq!((o.v_l, o.v_r), (200, 200));
 }

@@ -88,19 +88,16 @@ fn frames(bytes: &[u8]) -> Vec<Frame<'_>> {
     let mut out = Vec::new();
     let (mut i, mut skipped) = (0, 0);
     while i < bytes.len() {
-        if bytes[i] == 0xFA && bytes.get(i + 1) == Some(&0xFB) {
-            if let Some(&count) = bytes.get(i + 2) {
-                let end = i + 3 + count as usize;
-                if count >= 3 && end <= bytes.len() {
-                    if skipped > 0 {
-                        out.push(Frame::Garbage(skipped));
-                        skipped = 0;
-                    }
-                    out.push(Frame::Packet(&bytes[i..end]));
-                    i = end;
-                    continue;
-                }
+        let count = bytes.get(i + 2).copied().unwrap_or(0);
+        let end = i + 3 + count as usize;
+        if bytes[i] == 0xFA && bytes.get(i + 1) == Some(&0xFB) && count >= 3 && end <= bytes.len() {
+            if skipped > 0 {
+                out.push(Frame::Garbage(skipped));
+                skipped = 0;
             }
+            out.push(Frame::Packet(&bytes[i..end]));
+            i = end;
+            continue;
         }
         skipped += 1;
         i += 1;
