@@ -55,6 +55,10 @@ pub struct Faults {
     pub drop_byte: f32,
     /// Probability that a byte has one bit flipped.
     pub corrupt_byte: f32,
+    /// Probability that a whole write (one tick's bytes: usually one
+    /// packet) is corrupted, every byte with one bit flipped, as a burst of
+    /// line noise: 0.1 corrupts about 10% of the bytes and of the packets.
+    pub corrupt_burst: f32,
     /// Latency added to every byte, ms.
     pub delay_ms: u32,
 }

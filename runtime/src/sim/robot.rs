@@ -183,11 +183,12 @@ impl VirtualRobot {
     fn faults(&mut self, out: Vec<u8>, now_ms: u32) -> Vec<u8> {
         let f = self.config.faults;
         let release = now_ms.wrapping_add(f.delay_ms);
+        let burst = !out.is_empty() && self.rng.chance(f.corrupt_burst);
         for b in out {
             if self.rng.chance(f.drop_byte) {
                 continue;
             }
-            let b = if self.rng.chance(f.corrupt_byte) {
+            let b = if burst || self.rng.chance(f.corrupt_byte) {
                 b ^ (1 << (self.rng.next_u64() % 8))
             } else {
                 b

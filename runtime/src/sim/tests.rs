@@ -303,6 +303,7 @@ fn corrupted_and_dropped_bytes_are_survived() {
         faults: Faults {
             drop_byte: 0.002,
             corrupt_byte: 0.002,
+            corrupt_burst: 0.0,
             delay_ms: 30,
         },
         ..SimConfig::default()

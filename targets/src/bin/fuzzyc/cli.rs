@@ -126,6 +126,19 @@ pub struct RobotArgs {
     /// Standard deviation of that noise, mm/s.
     #[arg(long, default_value_t = 5.0, value_name = "MM_S")]
     pub noise_mm_s: f32,
+    /// Fault injection: the probability that each byte sent is dropped.
+    #[arg(long, default_value_t = 0.0, value_name = "P")]
+    pub drop: f32,
+    /// Fault injection: the probability that each byte sent has a bit flipped.
+    #[arg(long, default_value_t = 0.0, value_name = "P")]
+    pub corrupt: f32,
+    /// Fault injection: the probability that a whole packet sent is corrupted
+    /// (every byte with a bit flipped), as a burst of line noise.
+    #[arg(long, default_value_t = 0.0, value_name = "P")]
+    pub corrupt_packets: f32,
+    /// Fault injection: latency added to every byte sent, ms.
+    #[arg(long, default_value_t = 0, value_name = "MS")]
+    pub delay_ms: u32,
 }
 
 /// `fuzzyc check`

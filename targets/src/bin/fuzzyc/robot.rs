@@ -52,6 +52,21 @@ pub fn run(args: &RobotArgs) -> Result<ExitCode, Failure> {
         config.noise.seed = seed;
         config.noise.wheel_sigma_mm_s = args.noise_mm_s;
     }
+    for (p, what) in [
+        (args.drop, "--drop"),
+        (args.corrupt, "--corrupt"),
+        (args.corrupt_packets, "--corrupt-packets"),
+    ] {
+        if !(0.0..=1.0).contains(&p) {
+            return Err(Failure::Usage(format!(
+                "{what}: {p} is not a probability (0 to 1)"
+            )));
+        }
+    }
+    config.faults.drop_byte = args.drop;
+    config.faults.corrupt_byte = args.corrupt;
+    config.faults.corrupt_burst = args.corrupt_packets;
+    config.faults.delay_ms = args.delay_ms;
     if args.pty {
         return serve_pty(config);
     }
