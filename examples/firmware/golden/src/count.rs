@@ -27,10 +27,12 @@ pub extern "C" fn fuzzy_mark_start() {
     cortex_m::asm::nop();
 }
 
-/// Marks the end of a measured interval.
+/// Marks the end of a measured interval (two nops: a body unlike the
+/// start marker's, so the linker keeps two functions).
 #[unsafe(no_mangle)]
 #[inline(never)]
 pub extern "C" fn fuzzy_mark_end() {
+    cortex_m::asm::nop();
     cortex_m::asm::nop();
 }
 
