@@ -29,5 +29,18 @@ command -v cargo-fuzz >/dev/null 2>&1 || cargo install cargo-fuzz --locked
 (cd runtime && cargo +nightly fuzz run decoder -- -max_total_time=20 2>&1 | tail -n 1)
 
 echo "==> no_std builds of the runtime"
-cargo build -q -p fuzzy-runtime --target thumbv6m-none-eabi
-cargo build -q -p fuzzy-runtime --target thumbv7em-none-eabihf
+cargo build -q -p fuzzy-runtime --no-default-features --target thumbv6m-none-eabi
+cargo build -q -p fuzzy-runtime --no-default-features --target thumbv7em-none-eabihf
+
+echo "==> firmware with the paper's controller links with no panic path (thumbv6m, thumbv7em)"
+for t in thumbv6m-none-eabi thumbv7em-none-eabihf; do
+  cargo build -q --release --manifest-path examples/nopanic/Cargo.toml --target "$t"
+done
+# The check itself must be able to fail: a deliberate panic path must not link.
+if cargo build -q --release --manifest-path examples/nopanic/Cargo.toml --target thumbv6m-none-eabi \
+     --features deliberate-panic 2>/tmp/fuzzy-nopanic.log; then
+  echo "a deliberate panic path linked: the no-panic check is broken" >&2
+  exit 1
+fi
+grep -q "undefined symbol: fuzzy_generated_code_can_panic" /tmp/fuzzy-nopanic.log
+echo "no panic path in the generated code; the deliberate one fails the link as it must"
