@@ -46,6 +46,10 @@ fn grid(c: &fuzzy_dsl::ir::Controller, n: usize) -> Vec<Vec<i64>> {
                 i.carrier.min(),
                 i.carrier.max(),
             ]);
+            // Every value is one the carrier type can hold.
+            for x in &mut v {
+                *x = (*x).clamp(i.carrier.min(), i.carrier.max());
+            }
             v.sort_unstable();
             v.dedup();
             v
