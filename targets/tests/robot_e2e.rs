@@ -26,19 +26,24 @@ impl Drop for Robot {
     }
 }
 
+/// Starts `fuzzyc robot` on a port the system picks, and reads which.
 fn robot(extra: &[&str]) -> Robot {
-    let port = std::net::TcpListener::bind("127.0.0.1:0")
-        .unwrap()
-        .local_addr()
-        .unwrap()
-        .port();
-    let addr = format!("127.0.0.1:{port}");
-    let child = Command::new(env!("CARGO_BIN_EXE_fuzzyc"))
-        .args(["robot", "--tcp", &addr])
+    use std::io::BufRead;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_fuzzyc"))
+        .args(["robot", "--tcp", "127.0.0.1:0"])
         .args(extra)
-        .stderr(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
+    let mut line = String::new();
+    std::io::BufReader::new(child.stderr.take().unwrap())
+        .read_line(&mut line)
+        .unwrap();
+    let addr = line
+        .split_whitespace()
+        .find(|w| w.starts_with("127.0.0.1:"))
+        .unwrap_or_else(|| panic!("no address in `{line}`"))
+        .to_string();
     Robot { child, addr }
 }
 
