@@ -1,5 +1,7 @@
 //! The `fuzzyc` command as a user runs it: exit codes, output, messages.
 
+mod support;
+
 use std::process::{Command, Output};
 
 fn fuzzyc(args: &[&str]) -> Output {
@@ -265,23 +267,8 @@ fn robot_refuses_bad_arguments_clearly() {
 
 #[test]
 fn robot_serves_p2os_over_tcp() {
-    use std::io::BufRead;
     use std::io::{Read, Write};
-    // Port 0: the system picks a free port and the robot prints it.
-    let mut child = Command::new(env!("CARGO_BIN_EXE_fuzzyc"))
-        .args(["robot", "--tcp", "127.0.0.1:0"])
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    let mut line = String::new();
-    std::io::BufReader::new(child.stderr.take().unwrap())
-        .read_line(&mut line)
-        .unwrap();
-    let addr = line
-        .split_whitespace()
-        .find(|w| w.starts_with("127.0.0.1:"))
-        .unwrap_or_else(|| panic!("no address in `{line}`"))
-        .to_string();
+    let (mut child, addr) = support::spawn_robot(&[]);
     let deadline = std::time::Instant::now() + std::time::Duration::from_secs(10);
     let mut stream = loop {
         match std::net::TcpStream::connect(&addr) {

@@ -2,7 +2,8 @@
 //! circle as the pure simulation does, and a robot that dies mid-run ends
 //! it with a clear message and a non-zero exit code. Every wait is bounded.
 
-use std::io::{BufRead, BufReader};
+mod support;
+
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus, Stdio};
 use std::time::{Duration, Instant};
@@ -22,20 +23,7 @@ struct Robot {
 
 impl Robot {
     fn start() -> Robot {
-        let mut child = Command::new(env!("CARGO_BIN_EXE_fuzzyc"))
-            .args(["robot", "--tcp", "127.0.0.1:0"])
-            .stderr(Stdio::piped())
-            .stdout(Stdio::null())
-            .spawn()
-            .expect("start fuzzyc robot");
-        let mut line = String::new();
-        let stderr = child.stderr.take().unwrap();
-        BufReader::new(stderr).read_line(&mut line).unwrap();
-        let addr = line
-            .split_whitespace()
-            .find(|w| w.starts_with("127.0.0.1:"))
-            .unwrap_or_else(|| panic!("no address in `{line}`"))
-            .to_string();
+        let (child, addr) = support::spawn_robot(&[]);
         Robot { child, addr }
     }
 

@@ -5,6 +5,8 @@
 //! dropped; when SIPs stop, the client's watchdog
 //! stops the robot within 0.6 s.
 
+mod support;
+
 use std::process::{Child, Command};
 use std::time::{Duration, Instant};
 
@@ -26,24 +28,8 @@ impl Drop for Robot {
     }
 }
 
-/// Starts `fuzzyc robot` on a port the system picks, and reads which.
 fn robot(extra: &[&str]) -> Robot {
-    use std::io::BufRead;
-    let mut child = Command::new(env!("CARGO_BIN_EXE_fuzzyc"))
-        .args(["robot", "--tcp", "127.0.0.1:0"])
-        .args(extra)
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    let mut line = String::new();
-    std::io::BufReader::new(child.stderr.take().unwrap())
-        .read_line(&mut line)
-        .unwrap();
-    let addr = line
-        .split_whitespace()
-        .find(|w| w.starts_with("127.0.0.1:"))
-        .unwrap_or_else(|| panic!("no address in `{line}`"))
-        .to_string();
+    let (child, addr) = support::spawn_robot(extra);
     Robot { child, addr }
 }
 
