@@ -229,106 +229,17 @@ pub fn emit(plan: &Plan, source_file: &str) -> CFiles {
         }
     }
     let _ = writeln!(s, "{outputs_t} {base}_eval({inputs_t} in)\n{{");
-    let v = |k: usize| format!("v{k}");
+    let e = Emitter { p, upper: &upper };
     for (k, op) in p.ops.iter().enumerate() {
-        let t = p.tys[k];
-        let ct = cty(t);
-        let r = |a: usize| p.ranges[a];
+        if matches!(op, Op::Const(_)) {
+            continue; // written where it is used
+        }
+        let t = store(p.ranges[k]);
         let expr = match *op {
-            Op::Input(i) => format!("({ct})in.{}", names::c_snake(&plan.inputs[i].name)),
-            Op::Const(c) => konst(c, t),
-            Op::Add(a, b) | Op::Sub(a, b) | Op::Mul(a, b) | Op::Div(a, b) => {
-                let w = cty(Ty::common(&[t, p.tys[a], p.tys[b]]));
-                let sym = match op {
-                    Op::Add(..) => "+",
-                    Op::Sub(..) => "-",
-                    Op::Mul(..) => "*",
-                    _ => "/",
-                };
-                format!("({ct})(({w}){} {sym} ({w}){})", v(a), v(b))
-            }
-            Op::Shr(a, sh) => {
-                let wt = Ty::common(&[t, p.tys[a]]);
-                let w = cty(wt);
-                match byte_shift(wt, t, r(a), sh) {
-                    // A 32-bit shift by a constant is a loop of four-byte
-                    // shifts on 8-bit MCUs: shift whole bytes first (register
-                    // moves), the rest in 16 bits. Equal, as both round to −∞.
-                    Some(k) if k == sh => format!("({ct})(int16_t)(({w}){} >> {k})", v(a)),
-                    Some(k) => format!("({ct})((int16_t)(({w}){} >> {k}) >> {})", v(a), sh - k),
-                    None => format!("({ct})(({w}){} >> {sh})", v(a)),
-                }
-            }
-            Op::ShrV(a, b) => {
-                let w = cty(Ty::common(&[t, p.tys[a]]));
-                let max = r(b).1;
-                if pow2_shift(r(a), r(b)) {
-                    // a >> s == (a · 2^(max − s)) >> max for 0 <= a: a
-                    // multiply by a power of two from a table, where a shift
-                    // by a variable would loop s times on AVR.
-                    format!(
-                        "({ct})((uint16_t)((uint16_t){} * {upper}_READ_2({upper}_POW2, {max} - {})) >> {max})",
-                        v(a),
-                        v(b)
-                    )
-                } else {
-                    format!("({ct})(({w}){} >> {})", v(a), v(b))
-                }
-            }
-            Op::AndC(a, m) => {
-                let wt = Ty::common(&[t, p.tys[a]]);
-                format!("({ct})(({}){} & {})", cty(wt), v(a), konst(m, wt))
-            }
-            Op::Min(a, b) | Op::Max(a, b) | Op::Ge(a, b) => {
-                // d = a - b in a type that holds it; m = all ones where d < 0.
-                let (ra, rb) = (r(a), r(b));
-                let dt = wide(ra.0 - rb.1, ra.1 - rb.0);
-                let (w, sh) = (cty(dt), bits(dt) - 1);
-                let _ = writeln!(
-                    s,
-                    "    const {w} d{k} = ({w})(({w}){} - ({w}){});",
-                    v(a),
-                    v(b)
-                );
-                match op {
-                    Op::Min(..) => format!("({ct})(({w}){} + (d{k} & (d{k} >> {sh})))", v(b)),
-                    Op::Max(..) => format!("({ct})(({w}){} - (d{k} & (d{k} >> {sh})))", v(a)),
-                    _ => format!("({ct})(1 + (d{k} >> {sh}))"),
-                }
-            }
-            Op::Clamp(a, lo, hi) => {
-                // n = min(a, hi), then max(n, lo), each by a sign mask, in one
-                // type that holds a, the bounds and the differences.
-                let ra = r(a);
-                let w_t = wide(
-                    (ra.0 - hi).min(ra.0.min(hi) - lo).min(ra.0).min(lo),
-                    (ra.1 - lo).max(ra.1).max(hi),
-                );
-                let (w, sh) = (cty(w_t), bits(w_t) - 1);
-                let (hi_c, lo_c) = (konst(hi, w_t), konst(lo, w_t));
-                let _ = writeln!(s, "    const {w} h{k} = ({w})(({w}){} - {hi_c});", v(a));
-                let _ = writeln!(
-                    s,
-                    "    const {w} l{k} = ({w})({hi_c} + (h{k} & (h{k} >> {sh})) - {lo_c});"
-                );
-                format!("({ct})({lo_c} + (l{k} & ~(l{k} >> {sh})))")
-            }
-            Op::Select(c, a, b) => {
-                let w = cty(Ty::common(&[t, p.tys[a], p.tys[b]]));
-                let _ = writeln!(s, "    const {w} m{k} = ({w})-({w}){};", v(c));
-                format!("({ct})((({w}){} & m{k}) | (({w}){} & ~m{k}))", v(a), v(b))
-            }
-            Op::Load(tab, i) => {
-                let table = &p.tables[tab];
-                format!(
-                    "({ct}){upper}_READ_{}({upper}_{}, {})",
-                    table.ty.bytes(),
-                    table.name,
-                    v(i)
-                )
-            }
+            Op::Input(i) => format!("({})in.{}", cty(t), names::c_snake(&plan.inputs[i].name)),
+            _ => e.expr(&mut s, k, t),
         };
-        let _ = writeln!(s, "    const {ct} {} = {expr};", v(k));
+        let _ = writeln!(s, "    const {} {} = {expr};", cty(t), v(k));
     }
     let _ = writeln!(s, "    {outputs_t} out;");
     for (o, &val) in plan.outputs.iter().zip(&p.outputs) {
@@ -337,7 +248,7 @@ pub fn emit(plan: &Plan, source_file: &str) -> CFiles {
             "    out.{} = ({}){};",
             names::c_snake(&o.name),
             cty(o.carrier.into()),
-            v(val)
+            e.val(val)
         );
     }
     let _ = writeln!(s, "    return out;\n}}");
@@ -346,6 +257,375 @@ pub fn emit(plan: &Plan, source_file: &str) -> CFiles {
         header: h,
         source_name: format!("{base}.c"),
         source: s,
+    }
+}
+
+fn v(k: usize) -> String {
+    format!("v{k}")
+}
+
+/// The narrowest `<stdint.h>` type that stores `r`: bytes where they fit,
+/// which is what an 8-bit MCU computes fastest.
+fn store(r: (i64, i64)) -> Ty {
+    [Ty::U8, Ty::I8, Ty::I16, Ty::U16, Ty::I32, Ty::U32]
+        .into_iter()
+        .find(|t| {
+            let (a, b) = t.range();
+            a <= r.0 && r.1 <= b
+        })
+        .unwrap_or(Ty::I64)
+}
+
+fn within(r: (i64, i64), t: Ty) -> bool {
+    let (a, b) = t.range();
+    a <= r.0 && r.1 <= b
+}
+
+/// The type to compute an operation in whose operands and result lie in
+/// `rs`: `int16_t` if it holds them all, else `uint16_t` (16 bits still,
+/// the result exact because it fits), else `int32_t`, else `int64_t`.
+/// Never narrower than 16 bits: a product of two `uint8_t` is an `int`,
+/// which overflows at 16 bits.
+fn arith(rs: &[(i64, i64)]) -> Ty {
+    [Ty::I16, Ty::U16, Ty::I32]
+        .into_iter()
+        .find(|&t| rs.iter().all(|&r| within(r, t)))
+        .unwrap_or(Ty::I64)
+}
+
+/// Prints the expressions of a program; `upper` prefixes its names.
+struct Emitter<'a> {
+    p: &'a crate::lower::Program,
+    upper: &'a str,
+}
+
+impl Emitter<'_> {
+    fn r(&self, a: usize) -> (i64, i64) {
+        self.p.ranges[a]
+    }
+
+    /// Value `a` as an operand: a literal for a constant, else its name.
+    fn val(&self, a: usize) -> String {
+        match self.p.ops[a] {
+            Op::Const(c) => konst(c, store((c, c))),
+            _ => v(a),
+        }
+    }
+
+    /// Value `a` cast to `w`.
+    fn as_(&self, a: usize, w: Ty) -> String {
+        match self.p.ops[a] {
+            Op::Const(c) => konst(c, w),
+            _ => format!("({}){}", cty(w), v(a)),
+        }
+    }
+
+    /// `min(a, c)` (`is_min`) or `max(a, c)` for a constant `c` by a sign
+    /// mask, prelude lines into `s` named after `k`; `a` is `ea` with
+    /// interval `ra`. In 16 bits whenever `a` fits them: where `a − c` may
+    /// not, `a < c` is read from the signs of `a` and of the wrapped
+    /// difference (for `c >= 0`, `a < c` iff either is negative; for
+    /// `c < 0`, iff both are).
+    fn min_max_const(
+        &self,
+        s: &mut String,
+        k: &str,
+        ea: &str,
+        ra: (i64, i64),
+        c: i64,
+        is_min: bool,
+    ) -> String {
+        let dt = wide(ra.0 - c, ra.1 - c);
+        if dt == Ty::I16 || !within(ra, Ty::I16) {
+            let (w, sh) = (cty(dt), bits(dt) - 1);
+            let cc = konst(c, dt);
+            let _ = writeln!(s, "    const {w} d{k} = ({w})(({w}){ea} - {cc});");
+            return if is_min {
+                format!("({cc} + (d{k} & (d{k} >> {sh})))")
+            } else {
+                format!("({cc} + (d{k} & ~(d{k} >> {sh})))")
+            };
+        }
+        let _ = writeln!(
+            s,
+            "    const int16_t d{k} = (int16_t)((uint16_t){ea} - (uint16_t){c});"
+        );
+        let join = if c >= 0 { "|" } else { "&" };
+        let _ = writeln!(
+            s,
+            "    const int16_t n{k} = (int16_t)(((int16_t){ea} {join} d{k}) >> 15);"
+        );
+        let keep = if is_min { "" } else { "~" };
+        format!("(int16_t)((uint16_t){c} + (uint16_t)(d{k} & {keep}n{k}))")
+    }
+
+    /// The expression of value `k`, stored as `t`; helper lines into `s`.
+    fn expr(&self, s: &mut String, k: usize, t: Ty) -> String {
+        let ct = cty(t);
+        let p = self.p;
+        let upper = self.upper;
+        let rk = self.r(k);
+        match p.ops[k] {
+            Op::Input(_) => unreachable!("inputs are printed by the caller"),
+            Op::Const(c) => konst(c, t),
+            Op::Add(a, b) | Op::Sub(a, b) | Op::Mul(a, b) | Op::Xor(a, b) => {
+                let mut w = arith(&[rk, self.r(a), self.r(b)]);
+                // A sum in 0..=65535 of 16-bit operands is exact in wrapping
+                // uint16_t arithmetic, whatever the operands' signs.
+                let sixteen = |r: (i64, i64)| r.0 >= i16::MIN as i64 && r.1 <= u16::MAX as i64;
+                if matches!(p.ops[k], Op::Add(..) | Op::Sub(..))
+                    && w != Ty::I16
+                    && within(rk, Ty::U16)
+                    && sixteen(self.r(a))
+                    && sixteen(self.r(b))
+                {
+                    w = Ty::U16;
+                }
+                let sym = match p.ops[k] {
+                    Op::Add(..) => "+",
+                    Op::Sub(..) => "-",
+                    Op::Mul(..) => "*",
+                    _ => "^",
+                };
+                format!("({ct})({} {sym} {})", self.as_(a, w), self.as_(b, w))
+            }
+            Op::Div(a, b) => {
+                // Operands are proven non-negative and positive: unsigned
+                // division, which avoids the sign fix-ups of signed division.
+                let w = if self.r(a).1 <= u16::MAX as i64 && self.r(b).1 <= u16::MAX as i64 {
+                    Ty::U16
+                } else if self.r(a).1 <= u32::MAX as i64 && self.r(b).1 <= u32::MAX as i64 {
+                    Ty::U32
+                } else {
+                    Ty::I64
+                };
+                format!("({ct})({} / {})", self.as_(a, w), self.as_(b, w))
+            }
+            Op::Shr(a, sh) => {
+                let ra = self.r(a);
+                if ra.0 >= 0 && ra.1 <= u16::MAX as i64 && (3..8).contains(&sh) {
+                    // avr-gcc loops over a 16-bit shift by 3 or more: shift
+                    // the two bytes separately (as named bytes, so that
+                    // nothing is widened to `int`) and join them.
+                    let _ = writeln!(
+                        s,
+                        "    const uint8_t h{k} = (uint8_t)({} >> 8);",
+                        self.val(a)
+                    );
+                    let _ = writeln!(s, "    const uint8_t l{k} = (uint8_t){};", self.val(a));
+                    let low = format!(
+                        "(uint8_t)((uint8_t)(h{k} << {}) | (uint8_t)(l{k} >> {sh}))",
+                        8 - sh
+                    );
+                    if rk.1 <= 255 {
+                        format!("({ct}){low}")
+                    } else {
+                        format!(
+                            "({ct})((uint16_t)((uint16_t)(uint8_t)(h{k} >> {sh}) << 8) | {low})"
+                        )
+                    }
+                } else if ra.0 >= 0 && ra.1 <= u16::MAX as i64 && sh == 8 {
+                    format!("({ct})(uint8_t)({} >> 8)", self.val(a))
+                } else if ra.0 >= 0 && ra.1 <= u16::MAX as i64 && (9..16).contains(&sh) {
+                    let _ = writeln!(
+                        s,
+                        "    const uint8_t h{k} = (uint8_t)({} >> 8);",
+                        self.val(a)
+                    );
+                    format!("({ct})(uint8_t)(h{k} >> {})", sh - 8)
+                } else {
+                    let wt = Ty::common(&[Ty::I16, store(ra), t]);
+                    let w = cty(wt);
+                    match byte_shift(wt, t, ra, sh) {
+                        // A 32-bit shift by a constant is a loop of four-byte
+                        // shifts on 8-bit MCUs: shift whole bytes first
+                        // (register moves), the rest in 16 bits. Equal, as
+                        // both round to −∞.
+                        Some(b) if b == sh => {
+                            format!("({ct})(int16_t)(({w}){} >> {b})", self.val(a))
+                        }
+                        Some(b) => {
+                            format!(
+                                "({ct})((int16_t)(({w}){} >> {b}) >> {})",
+                                self.val(a),
+                                sh - b
+                            )
+                        }
+                        None => format!("({ct})(({w}){} >> {sh})", self.val(a)),
+                    }
+                }
+            }
+            Op::ShrV(a, b) => {
+                let w = cty(Ty::common(&[Ty::I16, store(self.r(a)), t]));
+                let max = self.r(b).1;
+                if pow2_shift(self.r(a), self.r(b)) {
+                    // a >> s == (a · 2^(max − s)) >> max for 0 <= a: a
+                    // multiply by a power of two from a table, where a shift
+                    // by a variable would loop s times on AVR.
+                    format!(
+                        "({ct})((uint16_t)((uint16_t){} * {upper}_READ_2({upper}_POW2, {max} - {})) >> {max})",
+                        self.val(a),
+                        self.val(b)
+                    )
+                } else {
+                    format!("({ct})(({w}){} >> {})", self.val(a), self.val(b))
+                }
+            }
+            Op::AndC(a, m) => {
+                let w = arith(&[rk, self.r(a)]);
+                format!("({ct})({} & {})", self.as_(a, w), konst(m, w))
+            }
+            Op::Min(a, b) | Op::Max(a, b) if matches!(p.ops[b], Op::Const(_)) => {
+                let Op::Const(c) = p.ops[b] else {
+                    unreachable!()
+                };
+                let is_min = matches!(p.ops[k], Op::Min(..));
+                let e = self.min_max_const(s, &k.to_string(), &self.val(a), self.r(a), c, is_min);
+                format!("({ct}){e}")
+            }
+            Op::Min(a, b) | Op::Max(a, b) | Op::Ge(a, b)
+                if within(self.r(a), Ty::U8) && within(self.r(b), Ty::U8) =>
+            {
+                // Bytes: m = the high byte of a − b, all ones where a < b;
+                // then min = b ^ ((a ^ b) & m), max = a ^ ((a ^ b) & m).
+                let _ = writeln!(
+                    s,
+                    "    const uint8_t m{k} = (uint8_t)((uint16_t)((uint16_t){} - {}) >> 8);",
+                    self.val(a),
+                    self.val(b)
+                );
+                let (ea, eb) = (self.val(a), self.val(b));
+                match p.ops[k] {
+                    Op::Min(..) => format!("({ct})({eb} ^ (({ea} ^ {eb}) & m{k}))"),
+                    Op::Max(..) => format!("({ct})({ea} ^ (({ea} ^ {eb}) & m{k}))"),
+                    _ => format!("({ct})(uint8_t)(1u + m{k})"),
+                }
+            }
+            Op::Min(a, b) | Op::Max(a, b) | Op::Ge(a, b) => {
+                // d = a - b in a type that holds it; m = all ones where d < 0.
+                let (ra, rb) = (self.r(a), self.r(b));
+                let dt = wide(ra.0 - rb.1, ra.1 - rb.0);
+                let (w, sh) = (cty(dt), bits(dt) - 1);
+                let _ = writeln!(
+                    s,
+                    "    const {w} d{k} = ({w})({} - {});",
+                    self.as_(a, dt),
+                    self.as_(b, dt)
+                );
+                match p.ops[k] {
+                    Op::Min(..) => format!("({ct})({} + (d{k} & (d{k} >> {sh})))", self.as_(b, dt)),
+                    Op::Max(..) => format!("({ct})({} - (d{k} & (d{k} >> {sh})))", self.as_(a, dt)),
+                    _ => format!("({ct})(1 + (d{k} >> {sh}))"),
+                }
+            }
+            Op::Clamp(a, lo, hi) => {
+                // min(a, hi), then max(·, lo), each by a sign mask.
+                let ra = self.r(a);
+                let n = self.min_max_const(s, &format!("{k}h"), &self.val(a), ra, hi, true);
+                let nt = store((ra.0.min(hi), hi));
+                let _ = writeln!(s, "    const {} h{k} = ({}){n};", cty(nt), cty(nt));
+                let e = self.min_max_const(
+                    s,
+                    &format!("{k}l"),
+                    &format!("h{k}"),
+                    (ra.0.min(hi), hi),
+                    lo,
+                    false,
+                );
+                format!("({ct}){e}")
+            }
+            Op::Select(c, a, b) => {
+                let w = store((
+                    self.r(a).0.min(self.r(b).0).min(0),
+                    self.r(a).1.max(self.r(b).1).max(1),
+                ));
+                let w = if w == Ty::U8 || w == Ty::I8 {
+                    w
+                } else {
+                    Ty::common(&[Ty::I16, w])
+                };
+                let cw = cty(w);
+                let _ = writeln!(s, "    const {cw} m{k} = ({cw})-{};", self.as_(c, w));
+                // b ^ ((a ^ b) & m): a where the mask is all ones.
+                let (ea, eb) = (self.as_(a, w), self.as_(b, w));
+                format!("({ct})({eb} ^ (({ea} ^ {eb}) & m{k}))")
+            }
+            Op::Load(tab, i) => {
+                let table = &p.tables[tab];
+                format!(
+                    "({ct}){upper}_READ_{}({upper}_{}, {})",
+                    table.ty.bytes(),
+                    table.name,
+                    self.val(i)
+                )
+            }
+            Op::Tri(n, hi, lo, one) => self.tri(n, hi, lo, one, t),
+        }
+    }
+
+    /// [`Op::Tri`]: bytes and weights below 256 in wrapping 16-bit
+    /// arithmetic (exact, as the result fits 16 bits), else exactly in a
+    /// type that holds every partial sum.
+    fn tri(&self, n: [usize; 3], hi: usize, lo: usize, one: i64, t: Ty) -> String {
+        let ct = cty(t);
+        let bytes = n.iter().all(|&x| within(self.r(x), Ty::U8))
+            && within(self.r(hi), Ty::U8)
+            && within(self.r(lo), Ty::U8)
+            && one <= 256
+            && one.count_ones() == 1;
+        let seg = n[1] == n[2];
+        if bytes {
+            // n0·(one − hi) + n1·(hi − lo) + n2·lo, each weight a byte
+            // (one − hi as (one − 1 − hi) + 1, the + 1 as + n0): three 8×8
+            // products, each of a different pair, so no compiler folds two
+            // into a 16-bit product.
+            let u = |x: usize| format!("(uint16_t){}", self.val(x));
+            let (h, l) = (self.val(hi), self.val(lo));
+            let e = if seg {
+                format!(
+                    "(uint16_t)({} * (uint8_t)({} - {h})) + (uint16_t)({} * {h}) + {}",
+                    u(n[0]),
+                    one - 1,
+                    u(n[1]),
+                    u(n[0])
+                )
+            } else {
+                format!(
+                    "(uint16_t)({} * (uint8_t)({} - {h})) + (uint16_t)({} * (uint8_t)({h} - {l})) + (uint16_t)({} * {l}) + {}",
+                    u(n[0]),
+                    one - 1,
+                    u(n[1]),
+                    u(n[2]),
+                    u(n[0])
+                )
+            };
+            return format!("({ct})(uint16_t)({e})");
+        }
+        let big = n
+            .iter()
+            .map(|&x| self.r(x).0.abs().max(self.r(x).1.abs()))
+            .max()
+            .unwrap_or(0);
+        let bound = big.saturating_mul(one + 2 * self.r(hi).1 + 2 * self.r(lo).1);
+        let w = wide(-bound, bound);
+        let mut e = format!(
+            "{} * {} + ({} - {}) * {}",
+            self.as_(n[0], w),
+            konst(one, w),
+            self.as_(n[1], w),
+            self.as_(n[0], w),
+            self.as_(hi, w)
+        );
+        if !seg {
+            let _ = write!(
+                e,
+                " + ({} - {}) * {}",
+                self.as_(n[2], w),
+                self.as_(n[1], w),
+                self.as_(lo, w)
+            );
+        }
+        format!("({ct})({e})")
     }
 }
 

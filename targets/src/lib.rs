@@ -13,19 +13,24 @@
 //!
 //! Around them: [`sim`], the closed-loop simulator of the paper's Section 6
 //! (the runtime's path follower on the model (6)), [`plot`] for its figures,
-//! and [`drive`], the same loop against a robot over P2OS.
+//! and [`drive`], the same loop against a robot over P2OS; these three, and
+//! the command, come with the `cli` feature (on by default; `fuzzy!` builds
+//! without it).
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
 pub mod c;
+#[cfg(feature = "cli")]
 pub mod drive;
 pub mod expand;
 pub mod fll;
 pub mod lower;
 pub mod names;
+#[cfg(feature = "cli")]
 pub mod plot;
 pub mod rust_fixed;
 pub mod rust_float;
+#[cfg(feature = "cli")]
 pub mod sim;
 
 /// Formats generated Rust with prettyplease.

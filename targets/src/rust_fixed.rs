@@ -185,6 +185,30 @@ impl Printer<'_> {
                 );
                 Self::cast(e, w, t)
             }
+            Op::Xor(a, b) => self.binary(a, b, t, "^"),
+            Op::Tri(n, hi, lo, one) => {
+                // Exact in a type that holds every partial sum.
+                let r = &self.plan.program.ranges;
+                let big = n
+                    .iter()
+                    .map(|&x| r[x].0.abs().max(r[x].1.abs()))
+                    .max()
+                    .unwrap_or(0);
+                let bound = big.saturating_mul(one + 2 * r[hi].1 + 2 * r[lo].1);
+                let w = Ty::arith_for(-bound, bound).unwrap_or(Ty::I64);
+                let o = |x: usize| self.operand(x, w);
+                let mut e = format!(
+                    "{} * {one} + ({} - {}) * {}",
+                    o(n[0]),
+                    o(n[1]),
+                    o(n[0]),
+                    o(hi)
+                );
+                if n[1] != n[2] {
+                    let _ = write!(e, " + ({} - {}) * {}", o(n[2]), o(n[1]), o(lo));
+                }
+                Self::cast(e, w, t)
+            }
             Op::Load(tb, i) => {
                 let table = &self.plan.program.tables[tb];
                 format!(

@@ -139,6 +139,15 @@ pub enum Op {
     Select(V, V, V),
     /// Entry `i` of table `t`; `i` is proven in bounds.
     Load(usize, V),
+    /// `a ^ b` for non-negative `a` and `b`.
+    Xor(V, V),
+    /// Interpolation on a triangle (or, with `n1 == n2`, a segment):
+    /// `n0·one + (n1 − n0)·hi + (n2 − n1)·lo`, where `0 <= lo <= hi <= one`
+    /// is proven (`hi`/`lo` are the `max`/`min` of one pair, or `lo == hi`).
+    /// It is the convex combination `n0·(one − hi) + n1·(hi − lo) + n2·lo`
+    /// of the three entries, so its interval is theirs times `one`, which
+    /// lets code compute it in 16 bits with wrapping arithmetic.
+    Tri([V; 3], V, V, i64),
 }
 
 /// How many of each kind of operation one evaluation performs.
@@ -485,6 +494,53 @@ impl Builder {
         )
     }
 
+    /// `a ^ b`, both proven non-negative.
+    pub fn xor(&mut self, a: V, b: V) -> V {
+        let (ra, rb) = (self.range(a), self.range(b));
+        if ra.0 < 0 || rb.0 < 0 {
+            self.fail(format!("xor of {ra:?} and {rb:?}"));
+            return a;
+        }
+        if let (Some(x), Some(y)) = (self.konst(a), self.konst(b)) {
+            return self.c(x ^ y);
+        }
+        let top = ra.1.max(rb.1);
+        let hi = if top == 0 {
+            0
+        } else {
+            (1i64 << (64 - top.leading_zeros())) - 1
+        };
+        self.push(Op::Xor(a, b), 0, hi as i128, None)
+    }
+
+    /// Whether `lo <= hi` is proven: the same value, disjoint intervals, or
+    /// the `min` and `max` of the same pair.
+    fn ordered(&self, lo: V, hi: V) -> bool {
+        if lo == hi || self.range(lo).1 <= self.range(hi).0 {
+            return true;
+        }
+        match (&self.p.ops[lo], &self.p.ops[hi]) {
+            (Op::Min(a, b), Op::Max(c, d)) => (a, b) == (c, d) || (a, b) == (d, c),
+            _ => false,
+        }
+    }
+
+    /// `n0·one + (n1 − n0)·hi + (n2 − n1)·lo` ([`Op::Tri`]), with
+    /// `0 <= lo <= hi <= one` proven.
+    pub fn tri(&mut self, n: [V; 3], hi: V, lo: V, one: i64) -> V {
+        let (rh, rl) = (self.range(hi), self.range(lo));
+        if rl.0 < 0 || rh.1 > one || !self.ordered(lo, hi) {
+            self.fail(format!(
+                "interpolation weights {rl:?} <= {rh:?} within 0..={one} not proven"
+            ));
+            return n[0];
+        }
+        let n_lo = n.iter().map(|&v| self.range(v).0).min().unwrap_or(0);
+        let n_hi = n.iter().map(|&v| self.range(v).1).max().unwrap_or(0);
+        let (a, b) = (n_lo as i128 * one as i128, n_hi as i128 * one as i128);
+        self.push(Op::Tri(n, hi, lo, one), a.min(b), a.max(b), None)
+    }
+
     /// Adds a table; returns its number.
     pub fn table(&mut self, t: Table) -> usize {
         let (lo, hi) = t.ty.range();
@@ -545,6 +601,8 @@ impl Op {
             | Op::Max(a, b)
             | Op::Ge(a, b) => vec![a, b],
             Op::Select(c, a, b) => vec![c, a, b],
+            Op::Xor(a, b) => vec![a, b],
+            Op::Tri(n, hi, lo, _) => vec![n[0], n[1], n[2], hi, lo],
         }
     }
 
@@ -565,6 +623,8 @@ impl Op {
             Op::Ge(a, b) => Op::Ge(m[a], m[b]),
             Op::Select(c, a, b) => Op::Select(m[c], m[a], m[b]),
             Op::Load(t, i) => Op::Load(t, m[i]),
+            Op::Xor(a, b) => Op::Xor(m[a], m[b]),
+            Op::Tri(n, hi, lo, one) => Op::Tri(n.map(|x| m[x]), m[hi], m[lo], one),
         }
     }
 }
@@ -594,6 +654,11 @@ impl Program {
                     (vals[a] & m) | (vals[b] & !m)
                 }
                 Op::Load(t, i) => self.tables[t].data[vals[i] as usize],
+                Op::Xor(a, b) => vals[a] ^ vals[b],
+                Op::Tri(n, hi, lo, one) => {
+                    let (n0, n1, n2) = (vals[n[0]], vals[n[1]], vals[n[2]]);
+                    n0 * one + (n1 - n0) * vals[hi] + (n2 - n1) * vals[lo]
+                }
             };
             vals[k] = x;
         }
@@ -617,6 +682,13 @@ impl Program {
                     c.compares += 1
                 }
                 Op::Load(..) => c.reads += 1,
+                Op::Xor(..) => c.adds += 1,
+                // Two products per edge of the triangle and their sum.
+                Op::Tri(n, ..) => {
+                    let edges = if n[1] == n[2] { 1 } else { 2 };
+                    c.muls += edges;
+                    c.adds += 2 * edges;
+                }
             }
         }
         c

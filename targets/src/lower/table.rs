@@ -1,17 +1,27 @@
-//! The table strategy: the control surface sampled at build time on a grid
-//! aligned with every breakpoint, read back by branch-free interpolation.
+//! The table strategy: the control surface sampled at build time on a grid,
+//! read back by branch-free interpolation, with every step sized for 8-bit
+//! MCUs: indices, fractions and weights are bytes, products are 8×8 bits.
 //!
 //! - Each axis runs from the input's outermost breakpoint to the other
 //!   (inputs beyond are clamped first: every shape is flat there); each cell
-//!   between two breakpoints is split into `density` sub-cells. An input maps to a grid coordinate with `F` fraction bits by one
-//!   multiply-shift (uniform cells) or a clamped sum of them (non-uniform).
+//!   between two breakpoints is split into `density` sub-cells.
+//! - Equal cells ([`AxisMap`]): the input maps to its grid coordinate (an
+//!   index byte and a fraction byte) by one 16-bit multiply and a shift,
+//!   `((clamp(x) − lo)·k) >> shift`. The scale is rounded down, so nodes sit
+//!   where that map puts them (within 1 % of the breakpoints'
+//!   subdivision), the last a little beyond the range: its entries are
+//!   extended from the range's end so the interpolation is exact there.
+//!   Unequal cells: a clamped 32-bit multiply-shift per breakpoint cell, nodes
+//!   on the breakpoints.
 //! - One input: linear interpolation between two entries.
 //! - Two inputs: each sub-cell is split into two triangles along one of its
-//!   diagonals, chosen at build time per sub-cell (one bit each) as the one
-//!   that fits the surface better, so that the kinks of min AND along the
-//!   diagonals of each breakpoint cell fall on triangle edges. With the split
-//!   mirrored to the main diagonal, the value is
-//!   `v00 + (vM − v00)·max(fx, fy) + (v11 − vM)·min(fx, fy)`: three reads.
+//!   diagonals, chosen at build time per sub-cell as the one that fits the
+//!   surface better, so that the kinks of min AND along the diagonals of each
+//!   breakpoint cell fall on triangle edges; one mask byte per sub-cell (bits
+//!   beyond [`MASK_SPLITS_UP_TO`] sub-cells). With the split mirrored to the
+//!   main diagonal (`fx ^ mask`), the value is the convex combination
+//!   `v00·(1 − max) + vM·(max − min) + v11·min` of three entries, with
+//!   `max`, `min` of `(fx, fy)` ([`super::ops::Op::Tri`]): three reads.
 //! - Entries are the narrowest type (`u8`, `i8`, `u16`, `i16`, `i32`) that
 //!   holds `(value − offset)·2^shift`, with the most fraction bits that fit.
 
@@ -44,6 +54,75 @@ pub struct Axis {
     pub breakpoints: Vec<f64>,
     /// Every node, in input units.
     pub nodes: Vec<f64>,
+    /// Uniform cells: the input's map to its grid coordinate.
+    pub map: Option<AxisMap>,
+}
+
+/// The map of an input `x` to its grid coordinate `g` (nodes at multiples
+/// of `2^FRAC_BITS`) for an axis of equal cells, one multiply and one shift:
+/// `g = ((clamp(x, lo, hi) − lo) · k + c) >> shift`, with `g` below
+/// `cells · 2^FRAC_BITS` for every `x`, so no clamp of `g` is needed.
+/// Node `j` sits where `g` reaches `j · 2^FRAC_BITS`; the offset `c`
+/// centres the rounding error of `k` on the inner breakpoints (one inner
+/// breakpoint falls exactly on its node).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct AxisMap {
+    /// Smallest integer mapped (smaller inputs are clamped to it).
+    pub lo: i64,
+    /// Largest integer mapped.
+    pub hi: i64,
+    /// The multiplier.
+    pub k: i64,
+    /// The offset added before the shift.
+    pub c: i64,
+    /// The shift.
+    pub shift: u32,
+}
+
+impl AxisMap {
+    /// The map for `cells` equal cells over `lo..=hi` whose inner cell
+    /// edges (in input units) are `inner`: in 16 bits when that keeps the
+    /// scale within 1 %, else in 32.
+    fn new(lo: i64, hi: i64, cells: i64, inner: &[(f64, i64)]) -> AxisMap {
+        let w = (hi - lo).max(1);
+        let top = cells << FRAC_BITS;
+        let pick = |limit: i64| {
+            (0..=40u32)
+                .rev()
+                .filter(|&s| (top << s) <= limit)
+                .map(|s| (s, ((top << s) - 1) / w))
+                .find(|&(_, k)| k >= 1)
+        };
+        // The last node must stay within half a cell of the range's end.
+        let covers = |(s, k): (u32, i64)| (w * k) >> s >= top - (1 << (FRAC_BITS - 1));
+        let narrow = pick(1 << 16).filter(|&(s, k)| k >= 100 && covers((s, k)));
+        let (shift, k) = narrow.or_else(|| pick(1 << 30)).unwrap_or((0, 1));
+        // Error of each inner edge (x, node) with c = 0, in units of g·2^shift.
+        let errs: Vec<f64> = inner
+            .iter()
+            .map(|&(x, j)| (x - lo as f64) * k as f64 - ((j << FRAC_BITS) << shift) as f64)
+            .collect();
+        let c = if errs.is_empty() {
+            0
+        } else {
+            let lo_e = errs.iter().copied().fold(f64::INFINITY, f64::min);
+            let hi_e = errs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            let room = (top << shift) - 1 - w * k;
+            (-(lo_e + hi_e) / 2.0).round().clamp(0.0, room as f64) as i64
+        };
+        AxisMap {
+            lo,
+            hi,
+            k,
+            c,
+            shift,
+        }
+    }
+
+    /// The input value where the coordinate reaches node `j`.
+    fn node(&self, j: i64) -> f64 {
+        self.lo as f64 + (((j << FRAC_BITS) << self.shift) - self.c) as f64 / self.k as f64
+    }
 }
 
 /// The grid of a table plan.
@@ -66,7 +145,7 @@ impl Grid {
     }
 }
 
-fn axis(i: &fuzzy_dsl::ir::Input, density: u32) -> Result<Axis, LowerError> {
+fn axis(i: &fuzzy_dsl::ir::Input, density: u32, dom: (i64, i64)) -> Result<Axis, LowerError> {
     let mut bp: Vec<f64> = i
         .terms
         .iter()
@@ -78,11 +157,32 @@ fn axis(i: &fuzzy_dsl::ir::Input, density: u32) -> Result<Axis, LowerError> {
     if bp.len() < 2 {
         bp = vec![i.lo, i.hi];
     }
-    if bp[0] >= bp[bp.len() - 1] {
+    let (first, last) = (bp[0], bp[bp.len() - 1]);
+    if first >= last {
         return Err(LowerError::Unsupported(format!(
             "input `{}` has an empty range",
             i.name
         )));
+    }
+    let widths: Vec<f64> = bp.windows(2).map(|w| w[1] - w[0]).collect();
+    let uniform = widths
+        .iter()
+        .all(|w| (w - widths[0]).abs() < 1e-9 * widths[0].abs().max(1.0));
+    let lo = (first.floor() as i64).max(dom.0);
+    let hi = (last.ceil() as i64).min(dom.1);
+    let cells = density as i64 * widths.len() as i64;
+    if uniform && hi > lo {
+        let inner: Vec<(f64, i64)> = bp[1..bp.len() - 1]
+            .iter()
+            .enumerate()
+            .map(|(j, &x)| (x, (j as i64 + 1) * density as i64))
+            .collect();
+        let map = AxisMap::new(lo, hi, cells, &inner);
+        return Ok(Axis {
+            breakpoints: bp,
+            nodes: (0..=cells).map(|j| map.node(j)).collect(),
+            map: Some(map),
+        });
     }
     let mut nodes = vec![];
     for w in bp.windows(2) {
@@ -90,10 +190,11 @@ fn axis(i: &fuzzy_dsl::ir::Input, density: u32) -> Result<Axis, LowerError> {
             nodes.push(w[0] + (w[1] - w[0]) * k as f64 / density as f64);
         }
     }
-    nodes.push(bp[bp.len() - 1]);
+    nodes.push(last);
     Ok(Axis {
         breakpoints: bp,
         nodes,
+        map: None,
     })
 }
 
@@ -179,27 +280,29 @@ fn coordinate(
     dom: (i64, i64),
 ) -> V {
     let x = b.input(k, i.carrier.into());
+    if let Some(m) = a.map {
+        // max(min(x, hi) − lo, 0)·k + c, then the shift: each step fits
+        // the input's own width.
+        let hi = b.c(m.hi);
+        let x = b.min(x, hi);
+        let lo = b.c(m.lo);
+        let u = b.sub(x, lo);
+        let zero = b.c(0);
+        let u = b.max(u, zero);
+        let p = b.mulc(u, m.k);
+        let p = b.addc(p, m.c);
+        return b.shr(p, m.shift);
+    }
     let first = a.breakpoints[0];
     let last = a.breakpoints[a.breakpoints.len() - 1];
     let lo = (first.floor() as i64).max(dom.0);
     let hi = (last.ceil() as i64).min(dom.1);
     let xc = b.clamp(x, lo, hi);
     let cell = (n as i64) << FRAC_BITS;
-    let widths: Vec<f64> = a.breakpoints.windows(2).map(|w| w[1] - w[0]).collect();
-    let uniform = widths
-        .iter()
-        .all(|w| (w - widths[0]).abs() < 1e-9 * widths[0].abs().max(1.0));
-    let pieces: Vec<(f64, f64, i64)> = if uniform {
-        vec![(first, widths[0], cell * widths.len() as i64)]
-    } else {
-        a.breakpoints
-            .windows(2)
-            .map(|w| (w[0], w[1] - w[0], cell))
-            .collect()
-    };
     let mut g: Option<V> = None;
-    for (p0, w, top) in pieces {
-        let per_unit = cell as f64 / w;
+    for w in a.breakpoints.windows(2) {
+        let (p0, width) = (w[0], w[1] - w[0]);
+        let per_unit = cell as f64 / width;
         let s = (14 - per_unit.log2().floor() as i32).clamp(1, 40) as u32;
         let scale = per_unit * (1u64 << s) as f64;
         let x0 = (p0.floor() as i64).max(lo);
@@ -210,13 +313,45 @@ fn coordinate(
         let t = b.mulc(t, k);
         let t = b.addc(t, c0);
         let t = b.shr(t, s);
-        let t = b.clamp(t, 0, top);
+        let t = b.clamp(t, 0, cell);
         g = Some(match g {
             None => t,
             Some(g) => b.add(g, t),
         });
     }
     g.expect("an axis has a cell")
+}
+
+/// Splits of sub-cells are read as one mask byte per sub-cell (0 or 255)
+/// up to this many sub-cells, as bits above.
+pub const MASK_SPLITS_UP_TO: usize = 256;
+
+/// Bytes of the split table for `flips`.
+fn split_bytes(flips: &[bool]) -> usize {
+    if flips.iter().all(|&f| f) || flips.iter().all(|&f| !f) {
+        0
+    } else if flips.len() <= MASK_SPLITS_UP_TO {
+        flips.len()
+    } else {
+        flips.len().div_ceil(8)
+    }
+}
+
+/// `f` mirrored (`one − f`, or `255 − f` by a mask when `f` is a byte)
+/// where `s` is 1; `mask` is `255·s` when it is at hand.
+fn mirror(b: &mut Builder, f: V, s: V, mask: Option<V>, one: i64) -> V {
+    let r = b.range(f);
+    if r.0 >= 0 && r.1 <= 255 {
+        let m = match mask {
+            Some(m) => m,
+            None => b.mulc(s, 255),
+        };
+        b.xor(f, m)
+    } else {
+        let onev = b.c(one);
+        let m = b.sub(onev, f);
+        b.select(s, m, f)
+    }
 }
 
 /// Builds the program for `density` with one entry format per output.
@@ -235,12 +370,14 @@ fn build(
     let mut frac = vec![];
     for (k, (i, a)) in c.inputs.iter().zip(ax).enumerate() {
         let g = coordinate(&mut b, k, i, a, n, dom[k]);
+        // The coordinate within the last cell at most: an index and a
+        // byte of fraction (at the very end, 255/256 of the last cell for
+        // all of it; the error bound counts it).
         let cells = a.nodes.len() as i64 - 1;
+        let last = b.c((cells << FRAC_BITS) - 1);
+        let g = b.min(g, last);
         let ii = b.shr(g, FRAC_BITS);
-        let top = b.c(cells - 1);
-        let ii = b.min(ii, top);
-        let base = b.mulc(ii, one);
-        let f = b.sub(g, base);
+        let f = b.andc(g, one - 1);
         idx.push(ii);
         frac.push(f);
     }
@@ -273,19 +410,30 @@ fn build(
         for (o, (&t, f)) in tables.iter().zip(fmts).enumerate() {
             let v0 = b.load(t, i0);
             let v1 = b.load(t, i1);
-            let d = b.sub(v1, v0);
-            let d = b.mul(d, frac[0]);
-            let v = b.mulc(v0, one);
-            let v = b.add(v, d);
+            let v = b.tri([v0, v1, v1], frac[0], frac[0], one);
             outs.push((finish(&mut b, v, f), c.outputs[o].carrier.into()));
         }
     } else {
         let nx = ax[0].nodes.len() as i64;
         let (ix, iy) = (idx[0], idx[1]);
-        let fl = if flips.iter().all(|&x| x) {
-            b.c(1)
+        let row = b.mulc(iy, nx - 1);
+        let cell = b.add(row, ix);
+        let base = b.add(cell, iy);
+        let (fl, mask) = if flips.iter().all(|&x| x) {
+            (b.c(1), Some(b.c(255)))
         } else if flips.iter().all(|&x| !x) {
-            b.c(0)
+            (b.c(0), Some(b.c(0)))
+        } else if flips.len() <= MASK_SPLITS_UP_TO {
+            let t = b.table(Table {
+                name: "SPLITS".into(),
+                ty: Ty::U8,
+                data: flips.iter().map(|&x| if x { 255 } else { 0 }).collect(),
+                doc: "one byte per sub-cell, row by row: 255 where it is split along \
+                      its anti-diagonal, else 0"
+                    .into(),
+            });
+            let m = b.load(t, cell);
+            (b.andc(m, 1), Some(m))
         } else {
             let mut bytes = vec![0i64; flips.len().div_ceil(8)];
             for (k, &x) in flips.iter().enumerate() {
@@ -299,43 +447,33 @@ fn build(
                       its anti-diagonal"
                     .into(),
             });
-            let cell = b.mulc(iy, nx - 1);
-            let cell = b.add(cell, ix);
             let byte = b.shr(cell, 3);
             let bits = b.load(t, byte);
             let bit = b.andc(cell, 7);
             let s = b.shrv(bits, bit);
-            b.andc(s, 1)
+            (b.andc(s, 1), None)
         };
-        let (fx, fy) = (frac[0], frac[1]);
-        let onev = b.c(one);
-        let mirrored = b.sub(onev, fx);
-        let fx = b.select(fl, mirrored, fx);
-        let c0 = b.add(ix, fl);
-        let c1 = b.addc(ix, 1);
-        let c1 = b.sub(c1, fl);
+        let fy = frac[1];
+        let fx = mirror(&mut b, frac[0], fl, mask, one);
+        // Corners of the triangle holding (fx, fy) after the mirror: (0, 0),
+        // then (1, 0) where fx >= fy else (0, 1), then (1, 1); in table
+        // indices with the mirror undone.
         let t = b.ge(fx, fy);
-        let row0 = b.mulc(iy, nx);
-        let row1 = b.addc(row0, nx);
-        let i00 = b.add(row0, c0);
-        let i11 = b.add(row1, c1);
-        let mc = b.select(t, c1, c0);
-        let tn = b.mulc(t, nx);
-        let mr = b.sub(row1, tn);
-        let im = b.add(mr, mc);
+        let i00 = b.add(base, fl);
+        let b11 = b.addc(base, nx + 1);
+        let i11 = b.sub(b11, fl);
+        let b10 = b.addc(base, 1);
+        let i10 = b.sub(b10, fl);
+        let b01 = b.addc(base, nx);
+        let i01 = b.add(b01, fl);
+        let im = b.select(t, i10, i01);
         let w1 = b.max(fx, fy);
         let w2 = b.min(fx, fy);
         for (o, (&tb, f)) in tables.iter().zip(fmts).enumerate() {
             let v00 = b.load(tb, i00);
-            let v11 = b.load(tb, i11);
             let vm = b.load(tb, im);
-            let d1 = b.sub(vm, v00);
-            let d1 = b.mul(d1, w1);
-            let d2 = b.sub(v11, vm);
-            let d2 = b.mul(d2, w2);
-            let v = b.mulc(v00, one);
-            let v = b.add(v, d1);
-            let v = b.add(v, d2);
+            let v11 = b.load(tb, i11);
+            let v = b.tri([v00, vm, v11], w1, w2, one);
             outs.push((finish(&mut b, v, f), c.outputs[o].carrier.into()));
         }
     }
@@ -359,10 +497,12 @@ struct Surface {
 }
 
 fn surface(c: &Controller, n: u32) -> Result<Surface, LowerError> {
+    let dom = super::domain(c)?;
     let axes: Vec<Axis> = c
         .inputs
         .iter()
-        .map(|i| axis(i, n))
+        .zip(&dom)
+        .map(|(i, &d)| axis(i, n, d))
         .collect::<Result<_, _>>()?;
     let total: usize = axes.iter().map(|a| a.nodes.len()).product();
     if total > 1 << 16 {
@@ -375,15 +515,59 @@ fn surface(c: &Controller, n: u32) -> Result<Surface, LowerError> {
     rev.reverse();
     // Row-major: the last input varies slowest.
     let mut x = vec![0.0; axes.len()];
+    // A uniform axis's first and last nodes may lie a little beyond the
+    // inputs the code maps (the scale is rounded, the offset centres it):
+    // sample there at the range's end, then extend the line to the node, so
+    // that the interpolation is exact at both ends of the range, where the
+    // shapes usually have a kink.
+    let ends: Vec<[Option<(f64, f64)>; 2]> = axes
+        .iter()
+        .map(|a| {
+            let Some(m) = a.map else {
+                return [None, None];
+            };
+            let n = a.nodes.len();
+            let (lo, hi) = (m.lo as f64, m.hi as f64);
+            let (n0, n1) = (a.nodes[0], a.nodes[1]);
+            let (prev, last) = (a.nodes[n - 2], a.nodes[n - 1]);
+            [
+                (n0 < lo && lo < n1).then_some((lo, (n1 - n0) / (n1 - lo))),
+                (last > hi && hi > prev).then_some((hi, (last - prev) / (hi - prev))),
+            ]
+        })
+        .collect();
     bound::for_each_point(&idx, |p| {
         for (k, a) in axes.iter().enumerate() {
-            x[k] = a.nodes[p[k] as usize];
+            let j = p[k] as usize;
+            x[k] = match ends[k] {
+                [Some((lo, _)), _] if j == 0 => lo,
+                [_, Some((hi, _))] if j == a.nodes.len() - 1 => hi,
+                _ => a.nodes[j],
+            };
         }
         c.eval_into(&x, &mut r);
         for (o, v) in vals.iter_mut().enumerate() {
             v.push(r[o]);
         }
     });
+    let mut stride = 1;
+    for (a, end) in axes.iter().zip(&ends) {
+        let n = a.nodes.len();
+        for v in vals.iter_mut() {
+            for k in 0..total {
+                let j = (k / stride) % n;
+                if let (0, [Some((_, ratio)), _]) = (j, end) {
+                    let next = v[k + stride];
+                    v[k] = next + (v[k] - next) * ratio;
+                }
+                if let (true, [_, Some((_, ratio))]) = (j == n - 1, end) {
+                    let prev = v[k - stride];
+                    v[k] = prev + (v[k] - prev) * ratio;
+                }
+            }
+        }
+        stride *= n;
+    }
     let flips = if axes.len() == 2 {
         splits(c, &axes, &vals)
     } else {
@@ -524,7 +708,7 @@ pub(super) fn lower(c: &Controller, opts: &LowerOptions) -> Result<Plan, LowerEr
             let f: Vec<EntryFormat> = per.iter().map(|p| p[w.min(p.len() - 1)]).collect();
             let nodes = s.vals[0].len();
             let bytes =
-                f.iter().map(|f| f.ty.bytes() * nodes).sum::<usize>() + s.flips.len().div_ceil(8);
+                f.iter().map(|f| f.ty.bytes() * nodes).sum::<usize>() + split_bytes(&s.flips);
             cands.push((bytes, surfaces.len(), f));
         }
         surfaces.push((n, s));
