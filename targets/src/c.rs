@@ -239,6 +239,11 @@ pub fn emit(plan: &Plan, source_file: &str) -> CFiles {
             Op::Input(i) => format!("({})in.{}", cty(t), names::c_snake(&plan.inputs[i].name)),
             _ => e.expr(&mut s, k, t),
         };
+        let cast = format!("({})", cty(t));
+        let expr = match expr.strip_prefix(&cast) {
+            Some(rest) if rest.starts_with(&cast) => rest.to_string(),
+            _ => expr,
+        };
         let _ = writeln!(s, "    const {} {} = {expr};", cty(t), v(k));
     }
     let _ = writeln!(s, "    {outputs_t} out;");
@@ -336,6 +341,15 @@ impl Emitter<'_> {
         is_min: bool,
     ) -> String {
         let dt = wide(ra.0 - c, ra.1 - c);
+        if c == 0 {
+            let (w, sh) = (cty(dt), bits(dt) - 1);
+            let _ = writeln!(s, "    const {w} d{k} = ({w}){ea};");
+            return if is_min {
+                format!("(d{k} & (d{k} >> {sh}))")
+            } else {
+                format!("(d{k} & ~(d{k} >> {sh}))")
+            };
+        }
         if dt == Ty::I16 || !within(ra, Ty::I16) {
             let (w, sh) = (cty(dt), bits(dt) - 1);
             let cc = konst(c, dt);
@@ -387,7 +401,13 @@ impl Emitter<'_> {
                     Op::Mul(..) => "*",
                     _ => "^",
                 };
-                format!("({ct})({} {sym} {})", self.as_(a, w), self.as_(b, w))
+                // x − (−c) reads better as x + c.
+                let (sym, eb) = match (sym, &p.ops[b]) {
+                    ("-", &Op::Const(c)) if c < 0 => ("+", konst(-c, w)),
+                    ("+", &Op::Const(c)) if c < 0 => ("-", konst(-c, w)),
+                    _ => (sym, self.as_(b, w)),
+                };
+                format!("({ct})({} {sym} {eb})", self.as_(a, w))
             }
             Op::Div(a, b) => {
                 // Operands are proven non-negative and positive: unsigned

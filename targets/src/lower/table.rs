@@ -60,11 +60,12 @@ pub struct Axis {
 
 /// The map of an input `x` to its grid coordinate `g` (nodes at multiples
 /// of `2^FRAC_BITS`) for an axis of equal cells, one multiply and one shift:
-/// `g = ((clamp(x, lo, hi) − lo) · k + c) >> shift`, with `g` below
+/// `g = ((clamp(x, lo, hi) − lo) · k) >> shift`, with `g` below
 /// `cells · 2^FRAC_BITS` for every `x`, so no clamp of `g` is needed.
-/// Node `j` sits where `g` reaches `j · 2^FRAC_BITS`; the offset `c`
-/// centres the rounding error of `k` on the inner breakpoints (one inner
-/// breakpoint falls exactly on its node).
+/// Node `j` sits where `g` reaches `j · 2^FRAC_BITS`. `lo` may lie a few
+/// units before the first breakpoint (every shape is flat there), chosen so
+/// that the rounding of `k` moves the inner breakpoints least from their
+/// nodes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct AxisMap {
     /// Smallest integer mapped (smaller inputs are clamped to it).
@@ -73,18 +74,16 @@ pub struct AxisMap {
     pub hi: i64,
     /// The multiplier.
     pub k: i64,
-    /// The offset added before the shift.
-    pub c: i64,
     /// The shift.
     pub shift: u32,
 }
 
 impl AxisMap {
-    /// The map for `cells` equal cells over `lo..=hi` whose inner cell
-    /// edges (in input units) are `inner`: in 16 bits when that keeps the
-    /// scale within 1 %, else in 32.
-    fn new(lo: i64, hi: i64, cells: i64, inner: &[(f64, i64)]) -> AxisMap {
-        let w = (hi - lo).max(1);
+    /// `(shift, k)` for `cells` equal cells over a width `w`: in 16 bits
+    /// when that keeps the scale within 1 % and the last node within half a
+    /// cell of the end, else in 32.
+    fn scale(w: i64, cells: i64) -> (u32, i64) {
+        let w = w.max(1);
         let top = cells << FRAC_BITS;
         let pick = |limit: i64| {
             (0..=40u32)
@@ -93,35 +92,41 @@ impl AxisMap {
                 .map(|s| (s, ((top << s) - 1) / w))
                 .find(|&(_, k)| k >= 1)
         };
-        // The last node must stay within half a cell of the range's end.
         let covers = |(s, k): (u32, i64)| (w * k) >> s >= top - (1 << (FRAC_BITS - 1));
         let narrow = pick(1 << 16).filter(|&(s, k)| k >= 100 && covers((s, k)));
-        let (shift, k) = narrow.or_else(|| pick(1 << 30)).unwrap_or((0, 1));
-        // Error of each inner edge (x, node) with c = 0, in units of g·2^shift.
-        let errs: Vec<f64> = inner
-            .iter()
-            .map(|&(x, j)| (x - lo as f64) * k as f64 - ((j << FRAC_BITS) << shift) as f64)
-            .collect();
-        let c = if errs.is_empty() {
-            0
-        } else {
-            let lo_e = errs.iter().copied().fold(f64::INFINITY, f64::min);
-            let hi_e = errs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-            let room = (top << shift) - 1 - w * k;
-            (-(lo_e + hi_e) / 2.0).round().clamp(0.0, room as f64) as i64
-        };
-        AxisMap {
-            lo,
-            hi,
-            k,
-            c,
-            shift,
+        narrow.or_else(|| pick(1 << 30)).unwrap_or((0, 1))
+    }
+
+    /// The map for `cells` equal cells from the first breakpoint `first`
+    /// (clamped inputs from `lo`) to `hi`, whose inner cell edges (input
+    /// units, node numbers) are `inner`; `floor` is the smallest integer the
+    /// map may start at.
+    fn new(first: f64, lo: i64, hi: i64, cells: i64, inner: &[(f64, i64)], floor: i64) -> AxisMap {
+        let cell = (hi as f64 - first) / cells as f64;
+        let reach = (cell.ceil() as i64).clamp(0, 64);
+        let mut best: Option<(f64, AxisMap)> = None;
+        for start in ((lo - reach).max(floor)..=lo).rev() {
+            let (shift, k) = Self::scale(hi - start, cells);
+            let m = AxisMap {
+                lo: start,
+                hi,
+                k,
+                shift,
+            };
+            let err = inner
+                .iter()
+                .map(|&(x, j)| (m.node(j) - x).abs())
+                .fold(0.0, f64::max);
+            if best.as_ref().is_none_or(|(e, _)| err < *e - 1e-9) {
+                best = Some((err, m));
+            }
         }
+        best.map(|(_, m)| m).expect("the range has a start")
     }
 
     /// The input value where the coordinate reaches node `j`.
     fn node(&self, j: i64) -> f64 {
-        self.lo as f64 + (((j << FRAC_BITS) << self.shift) - self.c) as f64 / self.k as f64
+        self.lo as f64 + ((j << FRAC_BITS) << self.shift) as f64 / self.k as f64
     }
 }
 
@@ -177,7 +182,8 @@ fn axis(i: &fuzzy_dsl::ir::Input, density: u32, dom: (i64, i64)) -> Result<Axis,
             .enumerate()
             .map(|(j, &x)| (x, (j as i64 + 1) * density as i64))
             .collect();
-        let map = AxisMap::new(lo, hi, cells, &inner);
+        let floor = (i.carrier.min()).max(i64::MIN / 4);
+        let map = AxisMap::new(first, lo, hi, cells, &inner, floor);
         return Ok(Axis {
             breakpoints: bp,
             nodes: (0..=cells).map(|j| map.node(j)).collect(),
@@ -281,8 +287,8 @@ fn coordinate(
 ) -> V {
     let x = b.input(k, i.carrier.into());
     if let Some(m) = a.map {
-        // max(min(x, hi) − lo, 0)·k + c, then the shift: each step fits
-        // the input's own width.
+        // max(min(x, hi) − lo, 0)·k, then the shift: each step fits the
+        // input's own width.
         let hi = b.c(m.hi);
         let x = b.min(x, hi);
         let lo = b.c(m.lo);
@@ -290,7 +296,6 @@ fn coordinate(
         let zero = b.c(0);
         let u = b.max(u, zero);
         let p = b.mulc(u, m.k);
-        let p = b.addc(p, m.c);
         return b.shr(p, m.shift);
     }
     let first = a.breakpoints[0];
