@@ -3,8 +3,8 @@
 //!
 //! It computes what the interpreter computes (clamp, degrees, min or product
 //! AND (11), weighted average (10), default where no rule fires), with
-//! reciprocals of the term widths folded in at build time so there is one
-//! division per output. The golden tests hold it to 1e-5 relative of the
+//! reciprocals of the term widths folded in at build time, and one division
+//! per distinct Σ zᵢ (outputs named by the same rules share it). The golden tests hold it to 1e-5 relative of the
 //! interpreter.
 
 use proc_macro2::{Ident, Literal, Span, TokenStream};
@@ -93,7 +93,17 @@ fn cost(c: &Controller) -> (usize, usize) {
         .map(|r| r.antecedent.len().saturating_sub(1))
         .sum();
     let sums: usize = c.rules.iter().map(|r| r.consequent.len() * 3).sum();
-    (terms * 4 + ands + sums, c.outputs.len())
+    let mut keys: Vec<Vec<usize>> = (0..c.outputs.len())
+        .map(|o| {
+            (0..c.rules.len())
+                .filter(|&r| c.rules[r].consequent.iter().any(|&(oo, _)| oo == o))
+                .collect()
+        })
+        .filter(|k: &Vec<usize>| !k.is_empty())
+        .collect();
+    keys.sort();
+    keys.dedup();
+    (terms * 4 + ands + sums, keys.len())
 }
 
 /// The items of the float evaluator: `Inputs`, `Outputs`, `eval`.
@@ -168,8 +178,11 @@ pub fn tokens(c: &Controller, opts: &FloatOptions) -> TokenStream {
         body.extend(quote! { let #z: #fty = #expr; });
     }
     let mut fields = TokenStream::new();
+    // Outputs whose rules are the same share Σ zᵢ: one division for them
+    // all (its reciprocal), then one product each.
+    let mut dens: Vec<(Vec<usize>, Ident)> = vec![];
     for (o, output) in c.outputs.iter().enumerate() {
-        let terms: Vec<(Ident, f64)> = c
+        let terms: Vec<(usize, f64)> = c
             .rules
             .iter()
             .enumerate()
@@ -177,7 +190,7 @@ pub fn tokens(c: &Controller, opts: &FloatOptions) -> TokenStream {
                 rule.consequent
                     .iter()
                     .find(|&&(oo, _)| oo == o)
-                    .map(|&(_, s)| (ident(&format!("z{r}")), output.terms[s].value))
+                    .map(|&(_, s)| (r, output.terms[s].value))
             })
             .collect();
         let name = &out_names[o];
@@ -186,17 +199,29 @@ pub fn tokens(c: &Controller, opts: &FloatOptions) -> TokenStream {
             fields.extend(quote! { #name: #default, });
             continue;
         }
-        let num = terms.iter().map(|(z, s)| {
-            let s = lit(*s);
+        let num = terms.iter().map(|&(r, s)| {
+            let (z, s) = (ident(&format!("z{r}")), lit(s));
             quote! { #z * #s }
         });
-        let den = terms.iter().map(|(z, _)| quote! { #z });
-        let (n, d) = (ident(&format!("num{o}")), ident(&format!("den{o}")));
-        body.extend(quote! {
-            let #n: #fty = #(#num)+*;
-            let #d: #fty = #(#den)+*;
-        });
-        fields.extend(quote! { #name: if #d > 0.0 { #n / #d } else { #default }, });
+        let n = ident(&format!("num{o}"));
+        body.extend(quote! { let #n: #fty = #(#num)+*; });
+        let key: Vec<usize> = terms.iter().map(|&(r, _)| r).collect();
+        let d = match dens.iter().find(|(k, _)| *k == key) {
+            Some((_, d)) => d.clone(),
+            None => {
+                let d = ident(&format!("den{o}"));
+                let inv = ident(&format!("inv{o}"));
+                let den = key.iter().map(|r| ident(&format!("z{r}")));
+                body.extend(quote! {
+                    let #d: #fty = #(#den)+*;
+                    let #inv: #fty = 1.0 / #d;
+                });
+                dens.push((key, d.clone()));
+                d
+            }
+        };
+        let inv = ident(&d.to_string().replacen("den", "inv", 1));
+        fields.extend(quote! { #name: if #d > 0.0 { #n * #inv } else { #default }, });
     }
     let (ops, divs) = cost(c);
     let and = match c.and {

@@ -299,7 +299,12 @@ impl FloatEval {
                 }
                 let num: f32 = terms.iter().map(|&(r, s)| z[r] * s).sum();
                 let den: f32 = terms.iter().map(|&(r, _)| z[r]).sum();
-                if den > 0.0 { num / den } else { *default }
+                // As the generated code: one reciprocal of Σ z, shared.
+                if den > 0.0 {
+                    num * (1.0 / den)
+                } else {
+                    *default
+                }
             })
             .collect()
     }
