@@ -33,6 +33,9 @@ cargo build -q -p fuzzy-runtime --no-default-features --target thumbv6m-none-eab
 cargo build -q -p fuzzy-runtime --no-default-features --target thumbv7em-none-eabihf
 
 echo "==> firmware with the paper's controller links with no panic path (thumbv6m, thumbv7em)"
+# Built in the firmware's target directory, which the emulator tests have
+# filled: the host side of fuzzy! is compiled once for both.
+export CARGO_TARGET_DIR=$PWD/examples/firmware/target
 for t in thumbv6m-none-eabi thumbv7em-none-eabihf; do
   cargo build -q --release --manifest-path examples/nopanic/Cargo.toml --target "$t"
 done

@@ -1,7 +1,7 @@
 //! trybuild UI tests of the `fuzzy!` macro: `ui/ok` must build and run,
 //! `ui/err` must fail with the `.stderr` beside each file (the caret under
 //! the offending token). Regenerate after a deliberate change with
-//! `TRYBUILD=overwrite cargo test -p fuzzy-tests --test ui` and review the diff.
+//! `TRYBUILD=overwrite cargo test -p fuzzy-macros --test ui` and review the diff.
 
 #[test]
 fn ui() {
