@@ -72,8 +72,14 @@ struct Printer<'a> {
 }
 
 impl Printer<'_> {
+    /// The type of value `v` in the generated code: its proven type widened
+    /// to `i32`, the word of the 32-bit MCUs and hosts this back end is for
+    /// (no sign or zero extension between operations; every value fits).
     fn ty(&self, v: usize) -> Ty {
-        self.plan.program.tys[v]
+        match self.plan.program.tys[v] {
+            Ty::U8 | Ty::I8 | Ty::U16 | Ty::I16 => Ty::I32,
+            t => t,
+        }
     }
 
     /// Value `v` as an operand of type `w`.
@@ -123,7 +129,10 @@ impl Printer<'_> {
     fn expr(&self, k: usize, fields: &[String]) -> String {
         let t = self.ty(k);
         match self.plan.program.ops[k] {
-            Op::Input(i) => format!("inputs.{}", fields[i]),
+            Op::Input(i) => {
+                let carrier = self.plan.program.tys[k];
+                Self::cast(format!("inputs.{}", fields[i]), carrier, t)
+            }
             Op::Const(c) => c.to_string(),
             Op::Add(a, b) => self.binary(a, b, t, "+"),
             Op::Sub(a, b) => self.binary(a, b, t, "-"),
@@ -211,11 +220,12 @@ impl Printer<'_> {
             }
             Op::Load(tb, i) => {
                 let table = &self.plan.program.tables[tb];
-                format!(
+                let e = format!(
                     "{}[(v{i} as usize).min({})]",
                     table.name,
                     table.data.len() - 1
-                )
+                );
+                Self::cast(e, table.ty, t)
             }
         }
     }
