@@ -18,21 +18,21 @@ if [ ${#need_apt[@]} -gt 0 ]; then
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${need_apt[@]}"
 fi
 
-echo "==> rust targets"
+echo "==> rust targets ($SECONDS s)"
 rustup target add thumbv6m-none-eabi thumbv7m-none-eabi thumbv7em-none-eabihf >/dev/null
 
-echo "==> cargo test"
+echo "==> cargo test ($SECONDS s)"
 cargo test --workspace --all-features 2>&1 | tee /tmp/fuzzy-test.log
-echo "==> fuzzing the P2OS decoder for 20 s (cargo-fuzz, nightly)"
+echo "==> fuzzing the P2OS decoder for 20 s (cargo-fuzz, nightly) ($SECONDS s)"
 rustup toolchain list | grep -q '^nightly' || rustup toolchain install nightly --profile minimal
 command -v cargo-fuzz >/dev/null 2>&1 || cargo install cargo-fuzz --locked
 (cd runtime && cargo +nightly fuzz run decoder -- -max_total_time=20 2>&1 | tail -n 1)
 
-echo "==> no_std builds of the runtime"
+echo "==> no_std builds of the runtime ($SECONDS s)"
 cargo build -q -p fuzzy-runtime --no-default-features --target thumbv6m-none-eabi
 cargo build -q -p fuzzy-runtime --no-default-features --target thumbv7em-none-eabihf
 
-echo "==> firmware with the paper's controller links with no panic path (thumbv6m, thumbv7em)"
+echo "==> firmware with the paper's controller links with no panic path (thumbv6m, thumbv7em) ($SECONDS s)"
 # Built in the firmware's target directory, which the emulator tests have
 # filled: the host side of fuzzy! is compiled once for both.
 export CARGO_TARGET_DIR=$PWD/examples/firmware/target

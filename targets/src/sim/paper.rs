@@ -448,8 +448,9 @@ pub fn markdown(r: &PaperReport) -> String {
         s,
         "\n## Fixed point against float on the Fig. 7 run\n\n\
          The largest distance between the fixed-point trajectory and the f32 \
-         one at the same control step, over the whole run (a test holds it \
-         under 10 mm):\n"
+         one at the same control step, over the whole run (a test holds the \
+         inline strategy under 10 mm, the table strategy with the corrected \
+         table under 20 mm):\n"
     );
     let _ = writeln!(s, "| table | backend | max distance (mm) |\n|---|---|---|");
     for (t, b, d) in &r.fixed_vs_float_mm {
