@@ -621,12 +621,7 @@ impl Emitter<'_> {
             };
             return format!("({ct})(uint16_t)({e})");
         }
-        let big = n
-            .iter()
-            .map(|&x| self.r(x).0.abs().max(self.r(x).1.abs()))
-            .max()
-            .unwrap_or(0);
-        let bound = big.saturating_mul(one + 2 * self.r(hi).1 + 2 * self.r(lo).1);
+        let bound = self.p.tri_term_bound(n, hi, lo, one);
         let w = wide(-bound, bound);
         let mut e = format!(
             "{} * {} + ({} - {}) * {}",

@@ -197,13 +197,7 @@ impl Printer<'_> {
             Op::Xor(a, b) => self.binary(a, b, t, "^"),
             Op::Tri(n, hi, lo, one) => {
                 // Exact in a type that holds every partial sum.
-                let r = &self.plan.program.ranges;
-                let big = n
-                    .iter()
-                    .map(|&x| r[x].0.abs().max(r[x].1.abs()))
-                    .max()
-                    .unwrap_or(0);
-                let bound = big.saturating_mul(one + 2 * r[hi].1 + 2 * r[lo].1);
+                let bound = self.plan.program.tri_term_bound(n, hi, lo, one);
                 let w = Ty::arith_for(-bound, bound).unwrap_or(Ty::I64);
                 let o = |x: usize| self.operand(x, w);
                 let mut e = format!(

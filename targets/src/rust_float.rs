@@ -4,8 +4,8 @@
 //! It computes what the interpreter computes (clamp, degrees, min or product
 //! AND (11), weighted average (10), default where no rule fires), with
 //! reciprocals of the term widths folded in at build time, and one division
-//! per distinct Σ zᵢ (outputs named by the same rules share it). The golden tests hold it to 1e-5 relative of the
-//! interpreter.
+//! per distinct Σ zᵢ (outputs named by the same rules share it). The golden
+//! tests hold it to 1e-5 relative of the interpreter.
 
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::quote;
@@ -94,16 +94,19 @@ fn cost(c: &Controller) -> (usize, usize) {
         .sum();
     let sums: usize = c.rules.iter().map(|r| r.consequent.len() * 3).sum();
     let mut keys: Vec<Vec<usize>> = (0..c.outputs.len())
-        .map(|o| {
-            (0..c.rules.len())
-                .filter(|&r| c.rules[r].consequent.iter().any(|&(oo, _)| oo == o))
-                .collect()
-        })
-        .filter(|k: &Vec<usize>| !k.is_empty())
+        .map(|o| rules_of(c, o))
+        .filter(|k| !k.is_empty())
         .collect();
     keys.sort();
     keys.dedup();
     (terms * 4 + ands + sums, keys.len())
+}
+
+/// The rules that name output `o`: its Σ zᵢ, shared by outputs with the same.
+fn rules_of(c: &Controller, o: usize) -> Vec<usize> {
+    (0..c.rules.len())
+        .filter(|&r| c.rules[r].consequent.iter().any(|&(oo, _)| oo == o))
+        .collect()
 }
 
 /// The items of the float evaluator: `Inputs`, `Outputs`, `eval`.
@@ -180,7 +183,7 @@ pub fn tokens(c: &Controller, opts: &FloatOptions) -> TokenStream {
     let mut fields = TokenStream::new();
     // Outputs whose rules are the same share Σ zᵢ: one division for them
     // all (its reciprocal), then one product each.
-    let mut dens: Vec<(Vec<usize>, Ident)> = vec![];
+    let mut dens: Vec<(Vec<usize>, Ident, Ident)> = vec![];
     for (o, output) in c.outputs.iter().enumerate() {
         let terms: Vec<(usize, f64)> = c
             .rules
@@ -205,9 +208,9 @@ pub fn tokens(c: &Controller, opts: &FloatOptions) -> TokenStream {
         });
         let n = ident(&format!("num{o}"));
         body.extend(quote! { let #n: #fty = #(#num)+*; });
-        let key: Vec<usize> = terms.iter().map(|&(r, _)| r).collect();
-        let d = match dens.iter().find(|(k, _)| *k == key) {
-            Some((_, d)) => d.clone(),
+        let key = rules_of(c, o);
+        let (d, inv) = match dens.iter().find(|(k, ..)| *k == key) {
+            Some((_, d, inv)) => (d.clone(), inv.clone()),
             None => {
                 let d = ident(&format!("den{o}"));
                 let inv = ident(&format!("inv{o}"));
@@ -216,11 +219,10 @@ pub fn tokens(c: &Controller, opts: &FloatOptions) -> TokenStream {
                     let #d: #fty = #(#den)+*;
                     let #inv: #fty = 1.0 / #d;
                 });
-                dens.push((key, d.clone()));
-                d
+                dens.push((key, d.clone(), inv.clone()));
+                (d, inv)
             }
         };
-        let inv = ident(&d.to_string().replacen("den", "inv", 1));
         fields.extend(quote! { #name: if #d > 0.0 { #n * #inv } else { #default }, });
     }
     let (ops, divs) = cost(c);

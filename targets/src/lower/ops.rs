@@ -728,6 +728,19 @@ impl Program {
         p
     }
 
+    /// A bound on the magnitude of every partial sum of the [`Op::Tri`]
+    /// `n0·one + (n1 − n0)·hi + (n2 − n1)·lo`, from the intervals alone: a
+    /// type holding `±bound` computes it exactly, term by term.
+    pub fn tri_term_bound(&self, n: [V; 3], hi: V, lo: V, one: i64) -> i64 {
+        let r = &self.ranges;
+        let big = n
+            .iter()
+            .map(|&x| r[x].0.abs().max(r[x].1.abs()))
+            .max()
+            .unwrap_or(0);
+        big.saturating_mul(one + 2 * r[hi].1 + 2 * r[lo].1)
+    }
+
     /// Bytes of all tables.
     pub fn table_bytes(&self) -> usize {
         self.tables.iter().map(Table::bytes).sum()

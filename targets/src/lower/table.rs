@@ -182,8 +182,7 @@ fn axis(i: &fuzzy_dsl::ir::Input, density: u32, dom: (i64, i64)) -> Result<Axis,
             .enumerate()
             .map(|(j, &x)| (x, (j as i64 + 1) * density as i64))
             .collect();
-        let floor = (i.carrier.min()).max(i64::MIN / 4);
-        let map = AxisMap::new(first, lo, hi, cells, &inner, floor);
+        let map = AxisMap::new(first, lo, hi, cells, &inner, i.carrier.min());
         return Ok(Axis {
             breakpoints: bp,
             nodes: (0..=cells).map(|j| map.node(j)).collect(),
@@ -516,37 +515,27 @@ fn surface(c: &Controller, n: u32) -> Result<Surface, LowerError> {
     let mut vals = vec![Vec::with_capacity(total); c.outputs.len()];
     let mut r = vec![0.0; c.outputs.len()];
     let idx: Vec<(i64, i64)> = axes.iter().map(|a| (0, a.nodes.len() as i64 - 1)).collect();
-    let mut rev = idx.clone();
-    rev.reverse();
     // Row-major: the last input varies slowest.
     let mut x = vec![0.0; axes.len()];
-    // A uniform axis's first and last nodes may lie a little beyond the
-    // inputs the code maps (the scale is rounded, the offset centres it):
+    // A uniform axis's last node lies a little beyond the last input the
+    // code maps (node 0 is the map's start, but the scale is rounded down):
     // sample there at the range's end, then extend the line to the node, so
-    // that the interpolation is exact at both ends of the range, where the
+    // that the interpolation is exact at the end of the range, where the
     // shapes usually have a kink.
-    let ends: Vec<[Option<(f64, f64)>; 2]> = axes
+    let ends: Vec<Option<(f64, f64)>> = axes
         .iter()
         .map(|a| {
-            let Some(m) = a.map else {
-                return [None, None];
-            };
+            let m = a.map?;
             let n = a.nodes.len();
-            let (lo, hi) = (m.lo as f64, m.hi as f64);
-            let (n0, n1) = (a.nodes[0], a.nodes[1]);
-            let (prev, last) = (a.nodes[n - 2], a.nodes[n - 1]);
-            [
-                (n0 < lo && lo < n1).then_some((lo, (n1 - n0) / (n1 - lo))),
-                (last > hi && hi > prev).then_some((hi, (last - prev) / (hi - prev))),
-            ]
+            let (prev, last, hi) = (a.nodes[n - 2], a.nodes[n - 1], m.hi as f64);
+            (last > hi && hi > prev).then_some((hi, (last - prev) / (hi - prev)))
         })
         .collect();
     bound::for_each_point(&idx, |p| {
         for (k, a) in axes.iter().enumerate() {
             let j = p[k] as usize;
             x[k] = match ends[k] {
-                [Some((lo, _)), _] if j == 0 => lo,
-                [_, Some((hi, _))] if j == a.nodes.len() - 1 => hi,
+                Some((hi, _)) if j == a.nodes.len() - 1 => hi,
                 _ => a.nodes[j],
             };
         }
@@ -558,14 +547,9 @@ fn surface(c: &Controller, n: u32) -> Result<Surface, LowerError> {
     let mut stride = 1;
     for (a, end) in axes.iter().zip(&ends) {
         let n = a.nodes.len();
-        for v in vals.iter_mut() {
-            for k in 0..total {
-                let j = (k / stride) % n;
-                if let (0, [Some((_, ratio)), _]) = (j, end) {
-                    let next = v[k + stride];
-                    v[k] = next + (v[k] - next) * ratio;
-                }
-                if let (true, [_, Some((_, ratio))]) = (j == n - 1, end) {
+        if let Some((_, ratio)) = *end {
+            for v in vals.iter_mut() {
+                for k in (0..total).filter(|k| (k / stride) % n == n - 1) {
                     let prev = v[k - stride];
                     v[k] = prev + (v[k] - prev) * ratio;
                 }
