@@ -324,6 +324,71 @@ pub enum Strategy {
     Table,
 }
 
+impl Strategy {
+    /// Every strategy, in the order they are listed to users.
+    pub const ALL: [Strategy; 2] = [Strategy::Inline, Strategy::Table];
+
+    /// The strategy's one name, as `.fz`, `fuzzy!` and `fuzzyc` spell it.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Strategy::Inline => "inline",
+            Strategy::Table => "table",
+        }
+    }
+
+    /// What the strategy does, in a line.
+    pub const fn about(self) -> &'static str {
+        match self {
+            Strategy::Inline => "membership, rule strengths and one division per output",
+            Strategy::Table => "an interpolated control surface computed at build time",
+        }
+    }
+
+    /// "expected `inline` or `table`", from [`Strategy::ALL`].
+    pub fn expected() -> String {
+        let mut s = String::from("expected ");
+        for (k, x) in Strategy::ALL.iter().enumerate() {
+            let sep = match k {
+                0 => "",
+                k if k + 1 == Strategy::ALL.len() => " or ",
+                _ => ", ",
+            };
+            s.push_str(&format!("{sep}`{x}`"));
+        }
+        s
+    }
+
+    /// The strategy called `name`.
+    pub fn from_name(name: &str) -> Option<Strategy> {
+        Strategy::ALL.into_iter().find(|s| s.name() == name)
+    }
+}
+
+impl std::fmt::Display for Strategy {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// An unknown strategy name.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct UnknownStrategy(pub String);
+
+impl std::fmt::Display for UnknownStrategy {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "unknown strategy `{}`: {}", self.0, Strategy::expected())
+    }
+}
+
+impl std::error::Error for UnknownStrategy {}
+
+impl std::str::FromStr for Strategy {
+    type Err = UnknownStrategy;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Strategy::from_name(s).ok_or_else(|| UnknownStrategy(s.to_string()))
+    }
+}
+
 /// One rule: IF all antecedent clauses THEN each consequent clause.
 #[derive(Debug, Clone, PartialEq)]
 #[non_exhaustive]

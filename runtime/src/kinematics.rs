@@ -68,6 +68,17 @@ pub struct Wheels {
 }
 
 impl Wheels {
+    /// The wheels one step of `dt` s later, driven towards `target`: each
+    /// wheel by at most `accel` (speeding up) or `decel` (slowing down or
+    /// reversing) mm/s² times `dt`, as the robot's firmware ramps them.
+    /// The one ramp model of the simulator and the virtual robot.
+    pub fn ramp_toward(self, target: Wheels, accel: f32, decel: f32, dt: f32) -> Wheels {
+        Wheels::new(
+            ramp(self.left, target.left, accel, decel, dt),
+            ramp(self.right, target.right, accel, decel, dt),
+        )
+    }
+
     /// Both speeds.
     pub const fn new(left: f32, right: f32) -> Self {
         Self { left, right }
@@ -82,6 +93,14 @@ impl Wheels {
     pub fn angular(&self, b: f32) -> f32 {
         (self.right - self.left) / b
     }
+}
+
+/// One wheel's speed `dt` s later: towards `want` by at most `accel`
+/// (speeding up) or `decel` (slowing down or reversing) mm/s² times `dt`.
+pub fn ramp(now: f32, want: f32, accel: f32, decel: f32, dt: f32) -> f32 {
+    let speeding_up = libm::fabsf(want) > libm::fabsf(now) && want * now >= 0.0;
+    let limit = if speeding_up { accel } else { decel } * dt;
+    now + (want - now).clamp(-limit, limit)
 }
 
 /// (ẋ, ẏ, φ̇) from (6): ẋ = −(sin φ)/2·(v_L + v_R), ẏ = (cos φ)/2·(v_L + v_R),

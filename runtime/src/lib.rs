@@ -6,8 +6,8 @@
 //! - [`kinematics`]: the differential-drive model (6).
 //! - [`control`]: the path-following step tying them together ([`control::PathFollower`]).
 //!
-//! With the `std` feature: `host` (TCP and serial adapters) and `sim`
-//! (a virtual Pioneer 3-DX speaking P2OS).
+//! With the `std` feature: `host` (TCP and serial adapters). The virtual
+//! Pioneer 3-DX and the closed-loop simulator are in the `fuzzy-sim` crate.
 #![cfg_attr(not(any(feature = "std", test)), no_std)]
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
@@ -19,7 +19,5 @@ pub mod host;
 pub mod kinematics;
 pub mod p2os;
 pub mod path;
-#[cfg(feature = "std")]
-pub mod sim;
 
 pub use controller::Controller;

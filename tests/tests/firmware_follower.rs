@@ -2,7 +2,7 @@
 //! the host loop, on a recorded SIP byte stream.
 //!
 //! The recording `examples/firmware/data/sips.bin` is what the virtual
-//! Pioneer 3-DX (`fuzzy_runtime::sim::VirtualRobot`) sent over 60 s while
+//! Pioneer 3-DX (`fuzzy_sim::robot::VirtualRobot`) sent over 60 s while
 //! the host loop below drove it along the circle of
 //! `examples/firmware/follower/src/params.rs`, with one byte in a thousand
 //! corrupted on the wire. Regenerate it with `scripts/record-sips.sh`
@@ -15,9 +15,9 @@
 mod emu;
 
 use emu::Machine;
-use fuzzy_runtime::control::PathFollower;
-use fuzzy_runtime::p2os::{Command, Decoder, Sip, sip::is_sip};
-use fuzzy_runtime::sim::{Faults, SimConfig, VirtualRobot};
+use fuzzy_runtime::control::{ControlLoop, Event, PathFollower, StepClock};
+use fuzzy_runtime::p2os::Command;
+use fuzzy_sim::robot::{Faults, SimConfig, VirtualRobot};
 
 #[path = "../../examples/firmware/follower/src/params.rs"]
 mod params;
@@ -36,45 +36,37 @@ fn recording_path() -> std::path::PathBuf {
     emu::firmware_dir().join("data/sips.bin")
 }
 
-/// The host loop: the runtime's decoder and path follower over bytes from
-/// the robot, one step per SIP, VEL2 packets appended to `out`. Returns the
-/// last step's e (mm).
+/// The host loop: the runtime's one control loop body, as the firmware
+/// runs it, over bytes from the robot; VEL2 packets appended to `out`.
 struct HostLoop {
-    decoder: Decoder,
-    follower: PathFollower<'static, p3dx::Fixed>,
+    control: ControlLoop<'static, p3dx::Fixed>,
     last_e: f32,
-    steps: u32,
 }
 
 impl HostLoop {
     fn new() -> Self {
+        let follower = PathFollower::new(p3dx::Fixed, params::PATH, params::PROFILE);
         Self {
-            decoder: Decoder::new(),
-            follower: PathFollower::new(p3dx::Fixed, params::PATH, params::PROFILE),
+            control: ControlLoop::new(follower, StepClock::Period(params::SIP_PERIOD_MS)),
             last_e: f32::NAN,
-            steps: 0,
         }
     }
 
     fn feed(&mut self, bytes: &[u8], out: &mut Vec<u8>) {
-        let mut rest = bytes;
-        while let Some(r) = self.decoder.decode(&mut rest, 0) {
-            let Ok(packet) = r else { continue };
-            if !is_sip(packet.kind()) {
-                continue;
-            }
-            let Ok(sip) = Sip::decode(packet) else {
-                continue;
-            };
-            let mut buf = [0u8; 16];
-            let step = self
-                .follower
-                .step_sip(&sip, params::SIP_PERIOD_MS, &mut buf)
-                .unwrap();
-            out.extend_from_slice(&buf[..step.len]);
-            self.last_e = step.error.e_mm;
-            self.steps += 1;
-        }
+        let last_e = &mut self.last_e;
+        self.control
+            .feed(bytes, 0, |event| {
+                if let Event::Step { step, vel2, .. } = event {
+                    out.extend_from_slice(vel2);
+                    *last_e = step.error.e_mm;
+                }
+                Ok::<(), ()>(())
+            })
+            .unwrap();
+    }
+
+    fn steps(&self) -> u32 {
+        self.control.counters().steps
     }
 }
 
@@ -123,7 +115,8 @@ fn host_vel2(stream: &[u8]) -> (Vec<u8>, u32) {
     let mut host = HostLoop::new();
     let mut out = Vec::new();
     host.feed(stream, &mut out);
-    (out, host.steps)
+    let steps = host.steps();
+    (out, steps)
 }
 
 #[test]

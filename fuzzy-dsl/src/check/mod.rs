@@ -130,13 +130,12 @@ fn settings(cx: &mut Cx, def: &ast::ControllerDef) -> Settings {
                         .with_note("`and = min;` takes the smaller degree, as the paper's (11); `and = product;` multiplies them"),
                 ),
             },
-            "strategy" => match value.name.as_str() {
-                "inline" => out.strategy = Some(ir::Strategy::Inline),
-                "table" => out.strategy = Some(ir::Strategy::Table),
-                other => cx.error(Diagnostic::error(
+            "strategy" => match ir::Strategy::from_name(&value.name) {
+                Some(s) => out.strategy = Some(s),
+                None => cx.error(Diagnostic::error(
                     value.span,
-                    format!("unknown strategy `{other}`"),
-                    "expected `inline` or `table`",
+                    format!("unknown strategy `{}`", value.name),
+                    ir::Strategy::expected(),
                 )),
             },
             other => cx.error(

@@ -125,22 +125,45 @@ impl<T: Read + Write> Driver<T> {
         }
     }
 
+    /// Reads what arrived into `buf`, waiting at most the transport's
+    /// read timeout: the number of bytes (0 when none came in time).
+    pub fn read(&mut self, buf: &mut [u8]) -> Result<usize, HostError> {
+        match self.io.read(buf) {
+            Ok(0) => Err(HostError::Disconnected),
+            Ok(n) => Ok(n),
+            Err(e) if matches!(e.kind(), ErrorKind::WouldBlock | ErrorKind::TimedOut) => Ok(0),
+            Err(e) => Err(e.into()),
+        }
+    }
+
+    /// Hands a packet decoded elsewhere (by a control loop) to the link and
+    /// writes what it answers; returns the link's event.
+    pub fn on_packet(&mut self, packet: &Packet<'_>) -> Result<Option<LinkEvent>, HostError> {
+        let now = self.now_ms();
+        let o = self.link.on_packet(packet, now, &mut self.out)?;
+        self.io.write_all(&self.out[..o.len])?;
+        Ok(o.event)
+    }
+
+    /// Lets the link keep time (PULSE, watchdog) and writes its bytes.
+    pub fn poll(&mut self) -> Result<Option<LinkEvent>, HostError> {
+        let now = self.now_ms();
+        let o = self.link.poll(now, &mut self.out)?;
+        self.io.write_all(&self.out[..o.len])?;
+        Ok(o.event)
+    }
+
     /// Reads what arrived (waiting at most the transport's read timeout),
-    /// hands every packet to the link and then to `on_packet`, lets the
-    /// link keep time (PULSE, watchdog) and writes its bytes. Returns the
-    /// link's events.
+    /// decodes it with the driver's own decoder, hands every packet to the
+    /// link and then to `on_packet`, lets the link keep time (PULSE,
+    /// watchdog) and writes its bytes. Returns the link's events.
     pub fn pump(
         &mut self,
         mut on_packet: impl FnMut(Packet<'_>),
     ) -> Result<Vec<LinkEvent>, HostError> {
         let mut events = Vec::new();
         let mut buf = [0u8; 512];
-        let n = match self.io.read(&mut buf) {
-            Ok(0) => return Err(HostError::Disconnected),
-            Ok(n) => n,
-            Err(e) if matches!(e.kind(), ErrorKind::WouldBlock | ErrorKind::TimedOut) => 0,
-            Err(e) => return Err(e.into()),
-        };
+        let n = self.read(&mut buf)?;
         let now = self.now_ms();
         let mut rest = &buf[..n];
         while let Some(r) = self.decoder.decode(&mut rest, now) {
@@ -150,9 +173,7 @@ impl<T: Read + Write> Driver<T> {
             events.extend(o.event);
             on_packet(packet);
         }
-        let o = self.link.poll(now, &mut self.out)?;
-        self.io.write_all(&self.out[..o.len])?;
-        events.extend(o.event);
+        events.extend(self.poll()?);
         Ok(events)
     }
 

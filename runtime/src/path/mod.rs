@@ -9,7 +9,9 @@
 //!   points (16).
 //! - [`ErrorRate`]: e′ (8).
 //! - [`PathSpec`] / [`PathTracker`]: one value a control loop can hold
-//!   without allocation.
+//!   without allocation. `PathSpec` is generic over its polyline points:
+//!   `PathSpec<&[Point]>` borrows them (firmware), `PathSpec<Vec<Point>>`
+//!   owns them (hosts); [`PathSpec::as_slice`] turns one into the other.
 
 mod arc;
 pub mod geometry;
@@ -22,6 +24,8 @@ pub use geometry::{Point, circle_error, ellipse_error, signed_line_error};
 pub use polyline::Polyline;
 pub use rate::ErrorRate;
 
+use crate::kinematics::Pose;
+
 /// The error to a path at one moment.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PathError {
@@ -33,10 +37,10 @@ pub struct PathError {
     pub finished: bool,
 }
 
-/// A path to follow. Polylines borrow their points, so a loop can hold a
-/// path without allocation.
+/// A path to follow. `P` holds a polyline's points: a slice borrows them,
+/// so a loop can hold a path without allocation; a `Vec` owns them.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum PathSpec<'a> {
+pub enum PathSpec<P> {
     /// A circle (7), followed counter-clockwise.
     Circle {
         /// Centre, mm.
@@ -57,22 +61,120 @@ pub enum PathSpec<'a> {
     /// A polyline followed segment by segment (12)–(15).
     Polyline {
         /// The points, in travel order, mm.
-        points: &'a [Point],
+        points: P,
         /// Whether the last point joins the first.
         closed: bool,
     },
     /// A polyline followed by arcs (16).
     Arcs {
         /// The points, in travel order, mm.
-        points: &'a [Point],
+        points: P,
         /// Whether the last point joins the first.
         closed: bool,
     },
 }
 
+impl<P: AsRef<[Point]>> PathSpec<P> {
+    /// The same path, borrowing its points.
+    pub fn as_slice(&self) -> PathSpec<&[Point]> {
+        match self {
+            Self::Circle { center, radius } => PathSpec::Circle {
+                center: *center,
+                radius: *radius,
+            },
+            Self::Ellipse { focus1, focus2, k } => PathSpec::Ellipse {
+                focus1: *focus1,
+                focus2: *focus2,
+                k: *k,
+            },
+            Self::Polyline { points, closed } => PathSpec::Polyline {
+                points: points.as_ref(),
+                closed: *closed,
+            },
+            Self::Arcs { points, closed } => PathSpec::Arcs {
+                points: points.as_ref(),
+                closed: *closed,
+            },
+        }
+    }
+
+    /// The path's points, for polylines and arcs (empty for curves).
+    pub fn points(&self) -> &[Point] {
+        match self {
+            Self::Polyline { points, .. } | Self::Arcs { points, .. } => points.as_ref(),
+            _ => &[],
+        }
+    }
+
+    /// Whether the path has an end (an open polyline).
+    pub fn is_open(&self) -> bool {
+        matches!(
+            self,
+            Self::Polyline { closed: false, .. } | Self::Arcs { closed: false, .. }
+        )
+    }
+
+    /// A start for when none is given: 0.5 m outside a circle or ellipse
+    /// on its +x side (along the focal axis), heading counter-clockwise
+    /// along it; the first point of a polyline, heading along its first
+    /// segment (the origin, facing +x, for a polyline of fewer than two
+    /// points).
+    pub fn default_start(&self) -> Pose {
+        use core::f32::consts::FRAC_PI_2;
+        match self {
+            Self::Circle { center, radius } => {
+                Pose::from_p2os(center.0 + radius + 500.0, center.1, FRAC_PI_2)
+            }
+            Self::Ellipse { focus1, focus2, k } => {
+                let (cx, cy) = ((focus1.0 + focus2.0) / 2.0, (focus1.1 + focus2.1) / 2.0);
+                let rot = libm::atan2f(focus2.1 - focus1.1, focus2.0 - focus1.0);
+                let r = k / 2.0 + 500.0;
+                Pose::from_p2os(
+                    cx + r * libm::cosf(rot),
+                    cy + r * libm::sinf(rot),
+                    rot + FRAC_PI_2,
+                )
+            }
+            Self::Polyline { points, .. } | Self::Arcs { points, .. } => match points.as_ref() {
+                [a, b, ..] => Pose::from_p2os(a.0, a.1, libm::atan2f(b.1 - a.1, b.0 - a.0)),
+                _ => Pose::from_p2os(0.0, 0.0, 0.0),
+            },
+        }
+    }
+}
+
+/// A short description for logs and reports.
+impl<P: AsRef<[Point]>> core::fmt::Display for PathSpec<P> {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::Circle { center, radius } => write!(
+                f,
+                "circle, centre ({}, {}) mm, R = {} mm",
+                center.0, center.1, radius
+            ),
+            Self::Ellipse { focus1, focus2, k } => write!(
+                f,
+                "ellipse, foci ({}, {}) and ({}, {}) mm, K = {} mm",
+                focus1.0, focus1.1, focus2.0, focus2.1, k
+            ),
+            Self::Polyline { points, closed } | Self::Arcs { points, closed } => {
+                let arcs = matches!(self, Self::Arcs { .. });
+                write!(
+                    f,
+                    "{} {}polyline of {} points{}",
+                    if *closed { "closed" } else { "open" },
+                    if arcs { "arc-followed " } else { "" },
+                    points.as_ref().len(),
+                    if arcs { " (16)" } else { " (12)-(15)" }
+                )
+            }
+        }
+    }
+}
+
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Follower<'a> {
-    Fixed(PathSpec<'a>),
+    Fixed(PathSpec<&'a [Point]>),
     Polyline(Polyline<'a>),
     Arcs(ArcFollower<'a>),
 }
@@ -80,13 +182,13 @@ enum Follower<'a> {
 /// A path with its follower state.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PathTracker<'a> {
-    spec: PathSpec<'a>,
+    spec: PathSpec<&'a [Point]>,
     follower: Follower<'a>,
 }
 
 impl<'a> PathTracker<'a> {
     /// A tracker at the start of `spec`.
-    pub const fn new(spec: PathSpec<'a>) -> Self {
+    pub const fn new(spec: PathSpec<&'a [Point]>) -> Self {
         let follower = match spec {
             PathSpec::Polyline { points, closed } => {
                 Follower::Polyline(Polyline::new(points, closed))
@@ -98,7 +200,7 @@ impl<'a> PathTracker<'a> {
     }
 
     /// The path.
-    pub const fn spec(&self) -> &PathSpec<'a> {
+    pub const fn spec(&self) -> &PathSpec<&'a [Point]> {
         &self.spec
     }
 
@@ -152,14 +254,14 @@ mod tests {
         assert!((e.error((0.0, 0.0)).e_mm + 200.0).abs() < 1e-3);
         let pts = [(0.0, 0.0), (1000.0, 0.0), (1000.0, 1000.0)];
         let mut p = PathTracker::new(PathSpec::Polyline {
-            points: &pts,
+            points: &pts[..],
             closed: false,
         });
         assert_eq!(p.error((1010.0, 10.0)).segment, 1);
         p.reset();
         assert_eq!(p.error((10.0, 10.0)).segment, 0);
         let mut a = PathTracker::new(PathSpec::Arcs {
-            points: &pts,
+            points: &pts[..],
             closed: false,
         });
         // The arc through (0, −10), (1000, 0), (1000, 1000) passes the robot.
@@ -187,11 +289,11 @@ mod tests {
         let sq = [(0.0, 0.0), (1000.0, 0.0), (1000.0, 1000.0), (0.0, 1000.0)];
         for spec in [
             PathSpec::Polyline {
-                points: &sq,
+                points: &sq[..],
                 closed: true,
             },
             PathSpec::Arcs {
-                points: &sq,
+                points: &sq[..],
                 closed: true,
             },
         ] {

@@ -8,9 +8,10 @@
 //! the odometry (unwrapped, converted to mm and to the paper's heading φ),
 //! computes the path error e and its rate e′ (8) over the SIP period, runs
 //! the fuzzy controller, limits the wheel speeds to the profile and writes
-//! one VEL2 packet ([`fuzzy_runtime::control::PathFollower`] does the
-//! arithmetic). Other packets and garbage between packets are skipped by the
-//! stream decoder; packets with a bad checksum are dropped and counted.
+//! one VEL2 packet. All of that is the runtime's one control loop body,
+//! [`fuzzy_runtime::control::ControlLoop`]; this crate only wires it to
+//! `embedded_io`. Other packets and garbage between packets are skipped by
+//! the stream decoder; packets with a bad checksum are dropped and counted.
 //!
 //! The connection (SYNC0–2, OPEN, ENABLE) is not this loop's concern: it
 //! starts on an open link.
@@ -22,9 +23,8 @@ pub mod params;
 
 use embedded_io::{Read, Write};
 use fuzzy_runtime::Controller;
-use fuzzy_runtime::control::PathFollower;
-use fuzzy_runtime::p2os::{Decoder, DecoderStats, Sip, sip::is_sip};
-use fuzzy_runtime::path::PathSpec;
+use fuzzy_runtime::control::{ControlLoop, Counters, Event, PathFollower, StepClock};
+use fuzzy_runtime::path::{PathSpec, Point};
 
 use params::SIP_PERIOD_MS;
 
@@ -40,46 +40,25 @@ pub enum Error<R, W> {
     Write(W),
 }
 
-/// What the loop has done so far.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub struct Summary {
-    /// Bytes read from the robot.
-    pub bytes_in: u32,
-    /// SIPs decoded (control steps taken).
-    pub sips: u32,
-    /// SIPs whose payload did not decode.
-    pub bad_sips: u32,
-    /// VEL2 bytes written.
-    pub bytes_out: u32,
-    /// The stream decoder's counters.
-    pub decoder: DecoderStats,
-}
-
-/// The control loop: decoder, path follower, counters.
+/// The control loop: the runtime's [`ControlLoop`] over a UART.
 #[derive(Debug, Clone)]
 pub struct Firmware<'a, C> {
-    follower: PathFollower<'a, C>,
-    decoder: Decoder,
-    summary: Summary,
+    control: ControlLoop<'a, C>,
 }
 
 impl<'a, C: Controller<2, 2>> Firmware<'a, C> {
     /// A loop that follows `path` with `controller` for the robot of
-    /// [`params::PROFILE`].
-    pub fn new(controller: C, path: PathSpec<'a>) -> Self {
+    /// [`params::PROFILE`], e′ taken over the SIP period.
+    pub fn new(controller: C, path: PathSpec<&'a [Point]>) -> Self {
+        let follower = PathFollower::new(controller, path, params::PROFILE);
         Self {
-            follower: PathFollower::new(controller, path, params::PROFILE),
-            decoder: Decoder::new(),
-            summary: Summary::default(),
+            control: ControlLoop::new(follower, StepClock::Period(SIP_PERIOD_MS)),
         }
     }
 
     /// The counters.
-    pub fn summary(&self) -> Summary {
-        Summary {
-            decoder: self.decoder.stats(),
-            ..self.summary
-        }
+    pub fn summary(&self) -> Counters {
+        self.control.counters()
     }
 
     /// Takes bytes from the robot that arrived at `now_ms` (the decoder's
@@ -91,27 +70,10 @@ impl<'a, C: Controller<2, 2>> Firmware<'a, C> {
         now_ms: u32,
         tx: &mut W,
     ) -> Result<(), W::Error> {
-        self.summary.bytes_in += bytes.len() as u32;
-        let mut rest = bytes;
-        while let Some(r) = self.decoder.decode(&mut rest, now_ms) {
-            let Ok(packet) = r else { continue };
-            if !is_sip(packet.kind()) {
-                continue;
-            }
-            let Ok(sip) = Sip::decode(packet) else {
-                self.summary.bad_sips += 1;
-                continue;
-            };
-            let mut out = [0u8; 16];
-            // The buffer is larger than any VEL2 packet (9 bytes).
-            let Ok(step) = self.follower.step_sip(&sip, SIP_PERIOD_MS, &mut out) else {
-                continue;
-            };
-            self.summary.sips += 1;
-            tx.write_all(&out[..step.len])?;
-            self.summary.bytes_out += step.len as u32;
-        }
-        Ok(())
+        self.control.feed(bytes, now_ms, |event| match event {
+            Event::Step { vel2, .. } => tx.write_all(vel2),
+            Event::Packet(_) => Ok(()),
+        })
     }
 
     /// Reads from `rx` until it reports the end of the stream (a read of 0
@@ -123,7 +85,7 @@ impl<'a, C: Controller<2, 2>> Firmware<'a, C> {
         &mut self,
         rx: &mut R,
         tx: &mut W,
-    ) -> Result<Summary, Error<R::Error, W::Error>> {
+    ) -> Result<Counters, Error<R::Error, W::Error>> {
         let mut buf = [0u8; READ_CHUNK];
         loop {
             let n = rx.read(&mut buf).map_err(Error::Read)?;

@@ -94,7 +94,7 @@ fn run() -> Result<(), HostIoError> {
     hprintln!(
         "bytes in {} sips {} bad sips {} bad checksums {} bytes out {}",
         s.bytes_in,
-        s.sips,
+        s.steps,
         s.bad_sips,
         s.decoder.bad_checksum,
         s.bytes_out

@@ -8,10 +8,10 @@
 //! paper's Fig. 7 start.
 
 use fuzzy_runtime::p2os::{P3DX, RobotProfile};
-use fuzzy_runtime::path::PathSpec;
+use fuzzy_runtime::path::{PathSpec, Point};
 
 /// The path followed: a circle of radius 1500 mm centred at (0, 2000) mm.
-pub const PATH: PathSpec<'static> = PathSpec::Circle {
+pub const PATH: PathSpec<&'static [Point]> = PathSpec::Circle {
     center: (0.0, 2000.0),
     radius: 1500.0,
 };

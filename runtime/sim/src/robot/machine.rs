@@ -1,0 +1,391 @@
+//! The robot side of P2OS, sans-IO: [`VirtualRobot::feed`] takes the
+//! client's bytes, [`VirtualRobot::tick`] advances time and returns the
+//! robot's bytes.
+
+use std::collections::VecDeque;
+use std::vec::Vec;
+
+use super::SimConfig;
+use crate::rng::Rng;
+use fuzzy_runtime::kinematics::{Pose, Wheels, step_exact};
+use fuzzy_runtime::p2os::{
+    Command, Decoder, Packet, Sip, SipTail, Sonar, SonarReading, Sync2Reply, Vel2,
+};
+
+/// Where the robot's side of the connection is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RobotLinkState {
+    /// Waiting for SYNC0.
+    Closed,
+    /// SYNC0 echoed, waiting for SYNC1.
+    Synced0,
+    /// SYNC1 echoed, waiting for SYNC2.
+    Synced1,
+    /// SYNC2 answered, waiting for OPEN.
+    Synced2,
+    /// Open: SIPs every period.
+    Open,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Setpoint {
+    /// Translational mm/s and rotational °/s (VEL, RVEL).
+    TransRot { vel: f32, rot_deg: f32 },
+    /// Wheel speeds, mm/s (VEL2).
+    Wheels(Wheels),
+}
+
+/// Substep of the physics integration, ms.
+const SUBSTEP_MS: u32 = 10;
+
+/// A virtual Pioneer 3-DX.
+///
+/// Its wheels follow the commanded speeds within the acceleration limits;
+/// the true pose integrates (6) from the wheels' speeds with optional
+/// Gaussian noise and slip, while odometry integrates the encoder speeds
+/// (what the wheels turned), so odometry drifts from the truth as it would.
+#[derive(Debug, Clone)]
+pub struct VirtualRobot {
+    config: SimConfig,
+    decoder: Decoder,
+    state: RobotLinkState,
+    now_ms: u32,
+    started: bool,
+    last_heard_ms: u32,
+    next_sip_ms: u32,
+    motors: bool,
+    setpoint: Setpoint,
+    wheels: Wheels,
+    max_vel: f32,
+    accel: f32,
+    decel: f32,
+    world: Pose,
+    odometry: Pose,
+    rng: Rng,
+    pending: Vec<u8>,
+    delayed: VecDeque<(u32, u8)>,
+    packets_heard: u32,
+}
+
+impl VirtualRobot {
+    /// A robot at `config.start` (world frame), closed, motors off.
+    pub fn new(config: SimConfig) -> Self {
+        let p = config.profile;
+        Self {
+            decoder: Decoder::new(),
+            state: RobotLinkState::Closed,
+            now_ms: 0,
+            started: false,
+            last_heard_ms: 0,
+            next_sip_ms: 0,
+            motors: false,
+            setpoint: Setpoint::Wheels(Wheels::default()),
+            wheels: Wheels::default(),
+            max_vel: config.max_vel_mm_s,
+            accel: p.max_accel_mm_s2 as f32,
+            decel: p.max_decel_mm_s2 as f32,
+            world: config.start,
+            odometry: Pose::from_p2os(0.0, 0.0, 0.0),
+            rng: Rng::new(config.noise.seed),
+            pending: Vec::new(),
+            delayed: VecDeque::new(),
+            packets_heard: 0,
+            config,
+        }
+    }
+
+    /// The connection state.
+    pub const fn state(&self) -> RobotLinkState {
+        self.state
+    }
+
+    /// The true pose in the room (paper convention).
+    pub const fn world_pose(&self) -> Pose {
+        self.world
+    }
+
+    /// The pose odometry reports (paper convention; reset by SETO).
+    pub const fn odometry(&self) -> Pose {
+        self.odometry
+    }
+
+    /// The wheels' current speeds, mm/s.
+    pub const fn wheels(&self) -> Wheels {
+        self.wheels
+    }
+
+    /// Whether the motors are enabled.
+    pub const fn motors_enabled(&self) -> bool {
+        self.motors
+    }
+
+    /// Valid packets received so far.
+    pub const fn packets_heard(&self) -> u32 {
+        self.packets_heard
+    }
+
+    /// The configuration.
+    pub const fn config(&self) -> &SimConfig {
+        &self.config
+    }
+
+    /// Drops the connection (the client went away): closed, motors off,
+    /// wheels stopped at once, pending output discarded. The pose is kept.
+    pub fn disconnect(&mut self) {
+        self.state = RobotLinkState::Closed;
+        self.motors = false;
+        self.setpoint = Setpoint::Wheels(Wheels::default());
+        self.wheels = Wheels::default();
+        self.decoder.reset();
+        self.pending.clear();
+        self.delayed.clear();
+    }
+
+    /// Takes bytes from the client (stamped with the time of the last tick).
+    pub fn feed(&mut self, bytes: &[u8]) {
+        let mut rest = bytes;
+        let now = self.now_ms;
+        let mut decoder = core::mem::take(&mut self.decoder);
+        while let Some(r) = decoder.decode(&mut rest, now) {
+            if let Ok(packet) = r {
+                self.handle(packet);
+            }
+        }
+        self.decoder = decoder;
+    }
+
+    /// Advances time to `now_ms` and returns the bytes the robot sends.
+    pub fn tick(&mut self, now_ms: u32) -> Vec<u8> {
+        if !self.started {
+            self.started = true;
+            self.now_ms = now_ms;
+            self.last_heard_ms = now_ms;
+        }
+        while now_ms.wrapping_sub(self.now_ms) > 0
+            && now_ms.wrapping_sub(self.now_ms) < u32::MAX / 2
+        {
+            let dt = now_ms.wrapping_sub(self.now_ms).min(SUBSTEP_MS);
+            self.now_ms = self.now_ms.wrapping_add(dt);
+            if self.now_ms.wrapping_sub(self.last_heard_ms) >= self.config.watchdog_ms {
+                // Silence: the firmware watchdog stops the wheels.
+                self.setpoint = Setpoint::Wheels(Wheels::default());
+            }
+            self.physics(dt as f32 / 1000.0);
+        }
+        let mut out = core::mem::take(&mut self.pending);
+        if self.state == RobotLinkState::Open
+            && now_ms.wrapping_sub(self.next_sip_ms) < u32::MAX / 2
+        {
+            self.sip(&mut out);
+            self.next_sip_ms = now_ms.wrapping_add(self.config.sip_period_ms);
+        }
+        self.faults(out, now_ms)
+    }
+
+    fn faults(&mut self, out: Vec<u8>, now_ms: u32) -> Vec<u8> {
+        let f = self.config.faults;
+        let release = now_ms.wrapping_add(f.delay_ms);
+        let burst = !out.is_empty() && self.rng.chance(f.corrupt_burst);
+        for b in out {
+            if self.rng.chance(f.drop_byte) {
+                continue;
+            }
+            let b = if burst || self.rng.chance(f.corrupt_byte) {
+                b ^ (1 << (self.rng.next_u64() % 8))
+            } else {
+                b
+            };
+            self.delayed.push_back((release, b));
+        }
+        let mut sent = Vec::new();
+        while let Some(&(t, b)) = self.delayed.front() {
+            if now_ms.wrapping_sub(t) < u32::MAX / 2 {
+                sent.push(b);
+                self.delayed.pop_front();
+            } else {
+                break;
+            }
+        }
+        sent
+    }
+
+    fn handle(&mut self, packet: Packet<'_>) {
+        self.packets_heard += 1;
+        self.last_heard_ms = self.now_ms;
+        let Ok(cmd) = Command::decode(packet) else {
+            return;
+        };
+        use RobotLinkState as S;
+        match (self.state, cmd) {
+            (S::Closed | S::Synced0 | S::Synced1 | S::Synced2, Command::Pulse) => {
+                self.echo(0);
+                self.state = S::Synced0;
+            }
+            (S::Synced0, Command::Sync1) => {
+                self.echo(1);
+                self.state = S::Synced1;
+            }
+            (S::Synced1, Command::Sync2) => {
+                let mut buf = [0u8; 200];
+                let reply = Sync2Reply {
+                    name: &self.config.name,
+                    class: &self.config.class,
+                    subclass: &self.config.subclass,
+                };
+                if let Ok(n) = reply.encode(&mut buf) {
+                    self.pending.extend_from_slice(&buf[..n]);
+                }
+                self.state = S::Synced2;
+            }
+            (S::Synced2, Command::Open | Command::Sync1) => {
+                self.state = S::Open;
+                self.next_sip_ms = self.now_ms;
+            }
+            (S::Open, Command::Close | Command::Sync2) => self.disconnect(),
+            (S::Open, cmd) => self.command(cmd),
+            // Anything else out of turn restarts the handshake.
+            (_, _) => self.state = S::Closed,
+        }
+    }
+
+    fn command(&mut self, cmd: Command<'_>) {
+        let stopped = Setpoint::Wheels(Wheels::default());
+        match cmd {
+            Command::Enable(on) => {
+                self.motors = on;
+                if !on {
+                    self.setpoint = stopped;
+                }
+            }
+            Command::SetO => self.odometry = Pose::from_p2os(0.0, 0.0, 0.0),
+            Command::SetV(v) => self.max_vel = f32::from(v).abs(),
+            Command::SetA(a) if a >= 0 => self.accel = f32::from(a),
+            Command::SetA(a) => self.decel = -f32::from(a),
+            Command::Stop => self.setpoint = stopped,
+            Command::EStop => {
+                self.setpoint = stopped;
+                self.wheels = Wheels::default();
+            }
+            _ if !self.motors => {}
+            Command::Vel(v) => {
+                let rot_deg = match self.setpoint {
+                    Setpoint::TransRot { rot_deg, .. } => rot_deg,
+                    Setpoint::Wheels(_) => 0.0,
+                };
+                self.setpoint = Setpoint::TransRot {
+                    vel: f32::from(v),
+                    rot_deg,
+                };
+            }
+            Command::RVel(r) => {
+                let vel = match self.setpoint {
+                    Setpoint::TransRot { vel, .. } => vel,
+                    Setpoint::Wheels(_) => 0.0,
+                };
+                self.setpoint = Setpoint::TransRot {
+                    vel,
+                    rot_deg: f32::from(r),
+                };
+            }
+            Command::Vel2(v) => {
+                let (l, r) = v.to_mm_s(self.config.profile.vel2_divisor);
+                self.setpoint = Setpoint::Wheels(Wheels::new(l as f32, r as f32));
+            }
+            _ => {}
+        }
+    }
+
+    fn echo(&mut self, n: u8) {
+        let mut buf = [0u8; 8];
+        if let Ok(len) = Packet::new(n, &[]).write(&mut buf) {
+            self.pending.extend_from_slice(&buf[..len]);
+        }
+    }
+
+    fn target(&self) -> Wheels {
+        if !self.motors {
+            return Wheels::default();
+        }
+        let b = self.config.profile.wheel_base_mm;
+        let w = match self.setpoint {
+            Setpoint::Wheels(w) => w,
+            Setpoint::TransRot { vel, rot_deg } => {
+                let half = rot_deg.to_radians() * b / 2.0;
+                Wheels::new(vel - half, vel + half)
+            }
+        };
+        let m = self.max_vel;
+        Wheels::new(w.left.clamp(-m, m), w.right.clamp(-m, m))
+    }
+
+    fn physics(&mut self, dt: f32) {
+        let target = self.target();
+        self.wheels = self.wheels.ramp_toward(target, self.accel, self.decel, dt);
+        let b = self.config.profile.wheel_base_mm;
+        self.odometry = step_exact(self.odometry, self.wheels, b, dt);
+        let n = self.config.noise;
+        let moving = self.wheels.left != 0.0 || self.wheels.right != 0.0;
+        let mut true_wheel = |v: f32| {
+            let noise = if moving && n.wheel_sigma_mm_s > 0.0 {
+                self.rng.normal() * n.wheel_sigma_mm_s
+            } else {
+                0.0
+            };
+            v * (1.0 - n.slip) + noise
+        };
+        let truth = Wheels::new(true_wheel(self.wheels.left), true_wheel(self.wheels.right));
+        self.world = step_exact(self.world, truth, b, dt);
+    }
+
+    fn sip(&mut self, out: &mut Vec<u8>) {
+        let p = self.config.profile;
+        let ranges = self.config.room.sonar_ranges(&self.world);
+        let mut readings = [SonarReading::default(); 16];
+        for (i, (r, mm)) in readings.iter_mut().zip(ranges).enumerate() {
+            *r = SonarReading {
+                number: i as u8,
+                range: (mm / p.range_conv).round().clamp(0.0, 65535.0) as u16,
+            };
+        }
+        let mut raw = [0u8; 48];
+        let Some(sonar) = Sonar::write(&readings, &mut raw) else {
+            return;
+        };
+        let units = |v: f32| (v / p.vel_conv).round().clamp(-32768.0, 32767.0) as i16;
+        let rot = p
+            .rot_vel_rad_s(self.wheels.left, self.wheels.right)
+            .to_degrees()
+            * 10.0;
+        let moving = self.wheels.left.abs() > 0.5 || self.wheels.right.abs() > 0.5;
+        let sip = Sip {
+            moving,
+            x: (p.dist_units(self.odometry.x) & 0x7FFF) as u16,
+            y: (p.dist_units(self.odometry.y) & 0x7FFF) as u16,
+            th: p.angle_units(self.odometry.theta()),
+            left_vel: units(self.wheels.left),
+            right_vel: units(self.wheels.right),
+            battery: self.config.battery_dv,
+            stall_bumpers: 0,
+            control: 0,
+            flags: u16::from(self.motors) | 0x001E,
+            compass: 0,
+            sonar,
+            tail: SipTail::full(
+                u16::from(self.config.battery_dv) * 10,
+                rot.round().clamp(-32768.0, 32767.0) as i16,
+                self.now_ms.wrapping_mul(1000),
+            ),
+            extra: &[],
+        };
+        let mut buf = [0u8; 200];
+        if let Ok(n) = sip.encode(&mut buf) {
+            out.extend_from_slice(&buf[..n]);
+        }
+    }
+}
+
+/// The VEL2 that would make the robot drive `left`/`right` mm/s (helper
+/// for callers building commands by hand).
+pub fn vel2(left_mm_s: i32, right_mm_s: i32, divisor: u8) -> Command<'static> {
+    Command::Vel2(Vel2::from_mm_s(left_mm_s, right_mm_s, divisor))
+}

@@ -1,0 +1,363 @@
+//! The virtual robot against the client's own state machine, in memory and
+//! over loopback TCP.
+
+use std::time::Duration;
+use std::vec::Vec;
+
+use super::*;
+use fuzzy_runtime::host::{Driver, connect_tcp};
+use fuzzy_runtime::p2os::{
+    Command, Decoder, Link, LinkConfig, LinkEvent, LinkState, Odometry, P3DX, Sip, Vel2,
+};
+
+/// A client (decoder + link) wired to a robot in memory, stepping 10 ms.
+struct Bench {
+    robot: VirtualRobot,
+    link: Link,
+    decoder: Decoder,
+    now: u32,
+    events: Vec<LinkEvent>,
+    sips: u32,
+    last_sip_x_mm: f32,
+    odometry: Odometry,
+    /// Sent on every SIP once open.
+    drive: Option<Vel2>,
+}
+
+impl Bench {
+    fn new(robot: VirtualRobot) -> Self {
+        Self {
+            robot,
+            link: Link::new(LinkConfig::default()),
+            decoder: Decoder::new(),
+            now: 0,
+            events: Vec::new(),
+            sips: 0,
+            last_sip_x_mm: 0.0,
+            odometry: Odometry::new(P3DX),
+            drive: None,
+        }
+    }
+
+    fn start(&mut self) {
+        let mut out = [0u8; 32];
+        let o = self.link.start(self.now, &mut out).unwrap();
+        self.robot.feed(&out[..o.len]);
+    }
+
+    fn run_for(&mut self, ms: u32) {
+        let end = self.now + ms;
+        let mut out = [0u8; 32];
+        while self.now < end {
+            self.now += 10;
+            let bytes = self.robot.tick(self.now);
+            let mut rest = &bytes[..];
+            while let Some(r) = self.decoder.decode(&mut rest, self.now) {
+                let Ok(p) = r else { continue };
+                let o = self.link.on_packet(&p, self.now, &mut out).unwrap();
+                self.robot.feed(&out[..o.len]);
+                self.events.extend(o.event);
+                if let Ok(sip) = Sip::decode(p) {
+                    self.sips += 1;
+                    self.last_sip_x_mm = self.odometry.update(&sip).x_mm;
+                    if let (Some(v), true) = (self.drive, self.link.is_open()) {
+                        let n = self
+                            .link
+                            .command(&Command::Vel2(v), self.now, &mut out)
+                            .unwrap();
+                        self.robot.feed(&out[..n]);
+                    }
+                }
+            }
+            let o = self.link.poll(self.now, &mut out).unwrap();
+            self.robot.feed(&out[..o.len]);
+            self.events.extend(o.event);
+        }
+    }
+}
+
+#[test]
+fn handshake_sips_and_vel2_move_the_robot() {
+    let mut b = Bench::new(VirtualRobot::new(SimConfig::default()));
+    let start = b.robot.world_pose();
+    b.start();
+    b.run_for(500);
+    assert_eq!(b.link.state(), LinkState::Open);
+    assert_eq!(b.robot.state(), RobotLinkState::Open);
+    assert!(b.robot.motors_enabled(), "ENABLE 1 arrived");
+    assert!(b.events.contains(&LinkEvent::Synced) && b.events.contains(&LinkEvent::Opened));
+    let sips_before = b.sips;
+    assert!(sips_before >= 3);
+    // Drive straight at 300 mm/s (15 counts) for 4 s.
+    b.drive = Some(Vel2::from_mm_s(300, 300, 20));
+    b.run_for(4000);
+    // About 40 SIPs in 4 s.
+    assert!(
+        (38..=42).contains(&(b.sips - sips_before)),
+        "{}",
+        b.sips - sips_before
+    );
+    // Accelerating at 300 mm/s² takes 1 s (150 mm), then 3 s at 300 mm/s
+    // (900 mm): about 1050 mm along +x (θ = 0 at the start).
+    let odo = b.robot.odometry();
+    assert!((odo.x - 1050.0).abs() < 40.0, "{odo:?}");
+    assert!(odo.y.abs() < 1.0);
+    let world = b.robot.world_pose();
+    assert!((world.x - start.x - odo.x).abs() < 1.0 && (world.y - start.y).abs() < 1.0);
+    // The SIPs carried that position (to a DistConvFactor unit, 0.485 mm,
+    // and one SIP period of motion).
+    assert!(
+        (b.last_sip_x_mm - odo.x).abs() < 35.0,
+        "{} vs {}",
+        b.last_sip_x_mm,
+        odo.x
+    );
+    assert!(b.robot.wheels().left > 299.0);
+    assert_eq!(b.decoder.stats().bad_checksum, 0);
+    // Leaving stops everything.
+    let mut out = [0u8; 32];
+    let o = b.link.leave(b.now, &mut out).unwrap();
+    b.robot.feed(&out[..o.len]);
+    assert_eq!(b.robot.state(), RobotLinkState::Closed);
+    assert!(!b.robot.motors_enabled());
+}
+
+#[test]
+fn a_second_client_finds_the_robot_open_closes_it_and_connects() {
+    let mut b = Bench::new(VirtualRobot::new(SimConfig::default()));
+    b.start();
+    b.run_for(500);
+    assert!(b.link.is_open());
+    // A new client, the robot still open and sending SIPs.
+    b.link = Link::new(LinkConfig::default());
+    b.decoder = Decoder::new();
+    b.events.clear();
+    b.start();
+    b.run_for(2000);
+    assert!(b.events.contains(&LinkEvent::AlreadyOpen), "{:?}", b.events);
+    assert_eq!(b.link.state(), LinkState::Open, "{:?}", b.events);
+    assert_eq!(b.robot.state(), RobotLinkState::Open);
+}
+
+/// Feeds one command's bytes to the robot.
+fn send(robot: &mut VirtualRobot, cmd: Command<'_>) {
+    let mut buf = [0u8; 16];
+    let n = cmd.encode(&mut buf).unwrap();
+    robot.feed(&buf[..n]);
+}
+
+fn opened(config: SimConfig) -> VirtualRobot {
+    let mut r = VirtualRobot::new(config);
+    r.tick(0);
+    for c in [
+        Command::SYNC0,
+        Command::Sync1,
+        Command::Sync2,
+        Command::Open,
+        Command::Enable(true),
+    ] {
+        send(&mut r, c);
+    }
+    assert_eq!(r.state(), RobotLinkState::Open);
+    r
+}
+
+/// Ticks every 10 ms up to `end`, sending PULSE every 400 ms if `pulse`.
+fn run(r: &mut VirtualRobot, from: u32, end: u32, pulse: bool) {
+    let mut t = from;
+    let mut last_pulse = from;
+    while t < end {
+        t += 10;
+        r.tick(t);
+        if pulse && t - last_pulse >= 400 {
+            send(r, Command::Pulse);
+            last_pulse = t;
+        }
+    }
+}
+
+#[test]
+fn silence_stops_the_wheels_after_two_seconds() {
+    let mut r = opened(SimConfig::default());
+    send(&mut r, vel2(400, 400, 20));
+    run(&mut r, 0, 1900, false);
+    assert!(r.wheels().left > 390.0, "still driving at 1.9 s");
+    run(&mut r, 1900, 2100, false);
+    assert!(r.wheels().left < 400.0, "slowing after 2 s of silence");
+    run(&mut r, 2100, 4000, false);
+    assert_eq!(r.wheels(), fuzzy_runtime::kinematics::Wheels::default());
+    // With pulses it keeps going.
+    let mut r = opened(SimConfig::default());
+    send(&mut r, vel2(400, 400, 20));
+    run(&mut r, 0, 4000, true);
+    assert!(r.wheels().left > 390.0);
+}
+
+#[test]
+fn vel_rvel_stop_estop_seto_and_enable() {
+    let b = P3DX.wheel_base_mm;
+    let mut r = opened(SimConfig::default());
+    // VEL 200 with RVEL 20 °/s: wheels 200 ∓ 20·π/180·b/2 = 200 ∓ 62.3.
+    send(&mut r, Command::Vel(200));
+    send(&mut r, Command::RVel(20));
+    run(&mut r, 0, 3000, true);
+    let half = 20f32.to_radians() * b / 2.0;
+    assert!(
+        (r.wheels().left - (200.0 - half)).abs() < 0.5,
+        "{:?}",
+        r.wheels()
+    );
+    assert!((r.wheels().right - (200.0 + half)).abs() < 0.5);
+    // STOP decelerates (300 mm/s²); after 0.1 s it is still moving.
+    send(&mut r, Command::Stop);
+    run(&mut r, 3000, 3100, true);
+    assert!(r.wheels().right > 100.0);
+    run(&mut r, 3100, 5000, true);
+    assert_eq!(r.wheels().right, 0.0);
+    // ESTOP stops at once.
+    send(&mut r, vel2(500, 500, 20));
+    run(&mut r, 5000, 8000, true);
+    send(&mut r, Command::EStop);
+    assert_eq!(r.wheels().left, 0.0);
+    // SETO: odometry back to the origin, the world pose unchanged.
+    let world = r.world_pose();
+    assert!(r.odometry().x.abs() > 100.0);
+    send(&mut r, Command::SetO);
+    assert_eq!(r.odometry().point(), (0.0, 0.0));
+    assert_eq!(r.world_pose(), world);
+    // With the motors off, motion commands are ignored.
+    send(&mut r, Command::Enable(false));
+    send(&mut r, vel2(500, 500, 20));
+    run(&mut r, 8000, 9000, true);
+    assert_eq!(r.wheels().left, 0.0);
+    // CLOSE closes.
+    send(&mut r, Command::Close);
+    assert_eq!(r.state(), RobotLinkState::Closed);
+}
+
+#[test]
+fn sips_report_sonar_battery_and_velocities() {
+    let config = SimConfig {
+        room: Room {
+            width_mm: 4000.0,
+            height_mm: 3000.0,
+        },
+        start: fuzzy_runtime::kinematics::Pose::from_p2os(1000.0, 1500.0, 0.0),
+        ..SimConfig::default()
+    };
+    let mut r = opened(config);
+    let bytes = r.tick(10);
+    let mut dec = Decoder::new();
+    let mut rest = &bytes[..];
+    let mut found = false;
+    while let Some(p) = dec.decode(&mut rest, 10) {
+        let Ok(sip) = Sip::decode(p.unwrap()) else {
+            continue;
+        };
+        found = true;
+        assert_eq!(sip.battery, 130);
+        assert!(sip.motors_enabled());
+        assert_eq!(sip.sonar.len(), 16);
+        // Sonar 0 looks left, 1500 − 200 = 1300 mm to the wall.
+        assert_eq!(sip.sonar.get(0).unwrap().range, 1300);
+        assert_eq!(sip.tail.battery_x10, Some(1300));
+        assert_eq!((sip.left_vel, sip.right_vel), (0, 0));
+        assert!(!sip.moving);
+    }
+    assert!(found);
+}
+
+#[test]
+fn noise_and_slip_are_seeded_and_invisible_to_odometry() {
+    let noisy = |seed| SimConfig {
+        noise: Noise {
+            seed,
+            wheel_sigma_mm_s: 20.0,
+            slip: 0.1,
+        },
+        ..SimConfig::default()
+    };
+    let drive = |config: SimConfig| {
+        let mut r = opened(config);
+        send(&mut r, vel2(300, 200, 20));
+        run(&mut r, 0, 5000, true);
+        (r.world_pose(), r.odometry())
+    };
+    let (w1, o1) = drive(noisy(5));
+    let (w2, o2) = drive(noisy(5));
+    let (w3, o3) = drive(noisy(6));
+    assert_eq!(w1, w2, "same seed, same run");
+    assert_ne!(w1, w3, "another seed, another run");
+    assert_eq!(o1, o3, "odometry sees only the encoders");
+    assert_eq!(o1, o2);
+    // 10 % slip: the true path is shorter than odometry says.
+    let start = SimConfig::default().start;
+    let true_len = ((w1.x - start.x).powi(2) + (w1.y - start.y).powi(2)).sqrt();
+    let odo_len = (o1.x.powi(2) + o1.y.powi(2)).sqrt();
+    assert!(true_len < odo_len * 0.97, "{true_len} vs {odo_len}");
+}
+
+#[test]
+fn corrupted_and_dropped_bytes_are_survived() {
+    let config = SimConfig {
+        faults: Faults {
+            drop_byte: 0.002,
+            corrupt_byte: 0.002,
+            corrupt_burst: 0.0,
+            delay_ms: 30,
+        },
+        ..SimConfig::default()
+    };
+    let mut b = Bench::new(VirtualRobot::new(config));
+    b.start();
+    b.run_for(3000);
+    assert!(b.link.is_open(), "{:?}", b.events);
+    b.drive = Some(Vel2::from_mm_s(200, 200, 20));
+    b.run_for(20_000);
+    let s = b.decoder.stats();
+    assert!(s.bad_checksum + s.bad_length + s.truncated > 0, "{s:?}");
+    assert!(b.sips > 150, "{}", b.sips);
+    assert!(b.robot.odometry().x > 2000.0);
+}
+
+#[test]
+fn over_loopback_tcp() {
+    let server = serve_tcp("127.0.0.1:0", SimConfig::default()).unwrap();
+    let start = server.world_pose();
+    {
+        let stream = connect_tcp(server.local_addr()).unwrap();
+        let mut d = Driver::new(stream, LinkConfig::default());
+        d.connect(Duration::from_secs(5)).unwrap();
+        let mut sips = 0;
+        let t0 = d.now_ms();
+        while d.now_ms().wrapping_sub(t0) < 1500 {
+            let mut got = false;
+            d.pump(|p| got |= Sip::decode(p).is_ok()).unwrap();
+            if got {
+                sips += 1;
+                d.send(&vel2(400, 400, 20)).unwrap();
+            }
+        }
+        assert!(sips >= 10, "{sips} SIPs in 1.5 s");
+        d.close().unwrap();
+    }
+    let moved = server.world_pose();
+    assert!(moved.x - start.x > 100.0, "{start:?} → {moved:?}");
+    // The next client finds the server ready and the robot stopped.
+    let stream = connect_tcp(server.local_addr()).unwrap();
+    let mut d = Driver::new(stream, LinkConfig::default());
+    d.connect(Duration::from_secs(5)).unwrap();
+    let mut first = None;
+    while first.is_none() {
+        d.pump(|p| {
+            if let Ok(s) = Sip::decode(p) {
+                first.get_or_insert((s.left_vel, s.right_vel));
+            }
+        })
+        .unwrap();
+    }
+    assert_eq!(first, Some((0, 0)));
+    assert_eq!(server.clients(), 2);
+    d.close().unwrap();
+    server.shutdown();
+}

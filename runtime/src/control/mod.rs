@@ -1,0 +1,377 @@
+//! One path-following step, the same for firmware, simulator and host:
+//! SIP (or pose) → e (mm) → e′ (mm/s) → controller → clamped wheel speeds
+//! → VEL2 bytes.
+
+mod stream;
+
+pub use stream::{ControlLoop, Counters, Event, StepClock, VEL2_BUFFER};
+
+use crate::controller::Controller;
+use crate::kinematics::Pose;
+use crate::p2os::{Command, EncodeError, Odometry, RobotProfile, Sip, Vel2};
+use crate::path::{ErrorRate, PathError, PathSpec, PathTracker, Point};
+
+/// What one step computed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Step {
+    /// The pose used (paper convention, φ from the y-axis).
+    pub pose: Pose,
+    /// The path error.
+    pub error: PathError,
+    /// e′ (8), mm/s.
+    pub error_rate_mm_s: f32,
+    /// What the controller was given: `[e mm, e′ mm/s]`, rounded. Zero
+    /// when the path was finished (the controller is not called then).
+    pub inputs: [i32; 2],
+    /// The controller's raw output `[v_L, v_R]`, mm/s.
+    pub raw_wheels: [i32; 2],
+    /// The wheel speeds after the profile's limits, mm/s.
+    pub wheels: [i32; 2],
+    /// The VEL2 argument sent.
+    pub vel2: Vel2,
+    /// Bytes of the VEL2 packet written to the caller's buffer.
+    pub len: usize,
+}
+
+impl Step {
+    /// The command sent, for callers that send through a [`crate::p2os::Link`].
+    pub const fn command(&self) -> Command<'static> {
+        Command::Vel2(self.vel2)
+    }
+}
+
+/// Limits wheel speeds to the profile: each wheel to ±`max_vel_mm_s`, and
+/// the difference so that |ω| = |v_R − v_L|/b stays within
+/// `max_rot_vel_deg_s` (4) (the mean speed is kept, the difference scaled).
+pub fn clamp_wheels(profile: &RobotProfile, left: i32, right: i32) -> [i32; 2] {
+    let max = profile.max_vel_mm_s.max(0);
+    let (mut l, mut r) = (left.clamp(-max, max) as f32, right.clamp(-max, max) as f32);
+    let max_diff = profile.max_rot_vel_deg_s.max(0) as f32 * core::f32::consts::PI / 180.0
+        * profile.wheel_base_mm;
+    let diff = r - l;
+    if libm::fabsf(diff) > max_diff {
+        let mean = (l + r) / 2.0;
+        let half = libm::copysignf(max_diff / 2.0, diff);
+        l = mean - half;
+        r = mean + half;
+    }
+    [libm::roundf(l) as i32, libm::roundf(r) as i32]
+}
+
+/// The path-following loop's state: controller, path, e′ estimator,
+/// odometry.
+#[derive(Debug, Clone)]
+pub struct PathFollower<'a, C> {
+    controller: C,
+    path: PathTracker<'a>,
+    rate: ErrorRate,
+    odometry: Odometry,
+}
+
+impl<'a, C: Controller<2, 2>> PathFollower<'a, C> {
+    /// A follower of `path` for a robot with `profile`, e′ unfiltered.
+    pub fn new(controller: C, path: PathSpec<&'a [Point]>, profile: RobotProfile) -> Self {
+        Self {
+            controller,
+            path: PathTracker::new(path),
+            rate: ErrorRate::new(),
+            odometry: Odometry::new(profile),
+        }
+    }
+
+    /// The same, with e′ low-pass filtered with time constant `tau_s`.
+    pub fn with_rate_filter(mut self, tau_s: f32) -> Self {
+        self.rate = ErrorRate::with_low_pass(tau_s);
+        self
+    }
+
+    /// The robot profile.
+    pub fn profile(&self) -> &RobotProfile {
+        self.odometry.profile()
+    }
+
+    /// The controller.
+    pub fn controller(&self) -> &C {
+        &self.controller
+    }
+
+    /// The controller, mutably.
+    pub fn controller_mut(&mut self) -> &mut C {
+        &mut self.controller
+    }
+
+    /// The path and its follower state.
+    pub fn path(&self) -> &PathTracker<'a> {
+        &self.path
+    }
+
+    /// Back to the start of the path; odometry and e′ history forgotten.
+    pub fn reset(&mut self) {
+        self.path.reset();
+        self.rate.reset();
+        self.odometry.reset();
+    }
+
+    /// One step from a SIP received `dt_ms` after the previous one
+    /// (normally the SIP period, 100 ms): odometry (unwrapped, in mm, θ
+    /// converted to φ) then [`PathFollower::step_pose`].
+    pub fn step_sip(
+        &mut self,
+        sip: &Sip<'_>,
+        dt_ms: u32,
+        out: &mut [u8],
+    ) -> Result<Step, EncodeError> {
+        let odo = self.odometry.update(sip);
+        let pose = Pose::from_p2os(odo.x_mm, odo.y_mm, odo.theta);
+        self.step_pose(pose, dt_ms, out)
+    }
+
+    /// One step from a pose: e from the path, e′ (8) over `dt_ms`, the
+    /// controller, the profile's limits, and the VEL2 packet into `out`.
+    /// Past the end of an open path both wheels are commanded to 0.
+    pub fn step_pose(
+        &mut self,
+        pose: Pose,
+        dt_ms: u32,
+        out: &mut [u8],
+    ) -> Result<Step, EncodeError> {
+        let error = self.path.error(pose.point());
+        let de = self.rate.update(error.e_mm, dt_ms as f32 / 1000.0);
+        let (inputs, raw) = if error.finished {
+            ([0, 0], [0, 0])
+        } else {
+            let inputs = [round_i32(error.e_mm), round_i32(de)];
+            (inputs, self.controller.eval(inputs))
+        };
+        let profile = *self.odometry.profile();
+        let wheels = clamp_wheels(&profile, raw[0], raw[1]);
+        let vel2 = Vel2::from_mm_s(wheels[0], wheels[1], profile.vel2_divisor);
+        let len = Command::Vel2(vel2).encode(out)?;
+        Ok(Step {
+            pose,
+            error,
+            error_rate_mm_s: de,
+            inputs,
+            raw_wheels: raw,
+            wheels,
+            vel2,
+            len,
+        })
+    }
+}
+
+fn round_i32(v: f32) -> i32 {
+    // Saturating float → int conversion; NaN becomes 0.
+    libm::roundf(v) as i32
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kinematics::{Wheels, step_exact};
+    use crate::p2os::{P3DX, Packet};
+
+    /// v_L = base − k·e − kd·e′, v_R = base + k·e + kd·e′ (gains in 1/1000):
+    /// right of the path (e > 0) it turns left. It records its inputs.
+    struct Proportional {
+        base: i32,
+        k: i32,
+        kd: i32,
+        seen: [i32; 2],
+        calls: u32,
+    }
+
+    impl Proportional {
+        fn new(base: i32, k: i32, kd: i32) -> Self {
+            Self {
+                base,
+                k,
+                kd,
+                seen: [0, 0],
+                calls: 0,
+            }
+        }
+    }
+
+    impl Controller<2, 2> for Proportional {
+        fn eval(&mut self, [e, de]: [i32; 2]) -> [i32; 2] {
+            self.seen = [e, de];
+            self.calls += 1;
+            let u = (self.k * e + self.kd * de) / 1000;
+            [self.base - u, self.base + u]
+        }
+    }
+
+    /// Returns fixed outputs.
+    struct Fixed([i32; 2]);
+
+    impl Controller<2, 2> for Fixed {
+        fn eval(&mut self, _: [i32; 2]) -> [i32; 2] {
+            self.0
+        }
+    }
+
+    const MM: RobotProfile = P3DX.with_dist_conv(1.0);
+
+    fn sip_at(x: u16, y: u16, th: i16) -> Sip<'static> {
+        Sip {
+            x,
+            y,
+            th,
+            ..Sip::default()
+        }
+    }
+
+    #[test]
+    fn sip_to_error_to_vel2_bytes() {
+        let circle = PathSpec::Circle {
+            center: (0.0, 0.0),
+            radius: 1000.0,
+        };
+        let mut f = PathFollower::new(Proportional::new(200, 1000, 0), circle, MM);
+        let mut out = [0u8; 16];
+        // At (1200, 0): e = 1200 − 1000 = 200; first step, e′ = 0.
+        let s = f.step_sip(&sip_at(1200, 0, 1024), 100, &mut out).unwrap();
+        assert_eq!(s.inputs, [200, 0]);
+        // v_L = 200 − 200 = 0, v_R = 400 → counts 0 and 20.
+        assert_eq!(s.wheels, [0, 400]);
+        assert_eq!(s.vel2, Vel2 { left: 0, right: 20 });
+        // VEL2 0x0014 → 20 3B 14 00: 0x203B + 0x1400 = 0x343B.
+        assert_eq!(
+            &out[..s.len],
+            &[0xFA, 0xFB, 0x06, 0x20, 0x3B, 0x14, 0x00, 0x34, 0x3B]
+        );
+        assert_eq!(
+            s.command(),
+            Command::decode(Packet::parse(&out[..s.len]).unwrap()).unwrap()
+        );
+        // θ = 1024 units ≈ π/2 (facing +y) is φ ≈ 0.
+        assert!(s.pose.phi.abs() < 1e-3);
+        // 100 ms later at (1210, 0): e = 210, e′ = 10 mm / 0.1 s = 100 mm/s.
+        let s = f.step_sip(&sip_at(1210, 0, 1024), 100, &mut out).unwrap();
+        assert_eq!(s.inputs, [210, 100]);
+        assert_eq!(f.controller().seen, [210, 100]);
+    }
+
+    #[test]
+    fn dist_conv_and_unwrapping_feed_the_error() {
+        // DistConvFactor 0.485: raw 2000 is 970 mm; a line along y = 0
+        // travelled +x, the robot at y = 100 raw = 48.5 mm is left → e = −48.5.
+        let pts = [(0.0, 0.0), (10_000.0, 0.0)];
+        let line = PathSpec::Polyline {
+            points: &pts[..],
+            closed: false,
+        };
+        let mut f = PathFollower::new(Proportional::new(0, 0, 0), line, P3DX);
+        let mut out = [0u8; 16];
+        let s = f.step_sip(&sip_at(2000, 100, 0), 100, &mut out).unwrap();
+        assert!((s.pose.x - 970.0).abs() < 1e-2);
+        assert_eq!(s.inputs[0], -49, "−48.5 rounds away from zero");
+        // YPOS wraps below zero: 0x7FFE is −2 raw = −0.97 mm, right → e ≈ +1.
+        let s = f.step_sip(&sip_at(2000, 0x7FFE, 0), 100, &mut out).unwrap();
+        assert!((s.pose.y + 0.97).abs() < 1e-3);
+        assert_eq!(s.inputs[0], 1);
+    }
+
+    #[test]
+    fn wheel_speeds_are_clamped_to_the_profile() {
+        let circle = PathSpec::Circle {
+            center: (0.0, 0.0),
+            radius: 1000.0,
+        };
+        let mut out = [0u8; 16];
+        // ±5000 → ±2200 per wheel; then |v_R − v_L| = 4400 exceeds
+        // 500 °/s · π/180 · 357.14 mm = 3116.6 mm/s, so each side becomes
+        // ∓1558.3 around the mean 0 → ∓1558 mm/s, counts ∓78 (77.9).
+        let mut f = PathFollower::new(Fixed([5000, -5000]), circle, MM);
+        let s = f.step_pose(Pose::default(), 100, &mut out).unwrap();
+        assert_eq!(s.raw_wheels, [5000, -5000]);
+        assert_eq!(s.wheels, [1558, -1558]);
+        assert_eq!(
+            s.vel2,
+            Vel2 {
+                left: 78,
+                right: -78
+            }
+        );
+        // Within the limits nothing changes.
+        assert_eq!(clamp_wheels(&MM, 300, -250), [300, -250]);
+        assert_eq!(clamp_wheels(&MM, 2500, 2400), [2200, 2200]);
+    }
+
+    #[test]
+    fn the_end_of_an_open_path_stops_the_wheels() {
+        let pts = [(0.0, 0.0), (1000.0, 0.0)];
+        let line = PathSpec::Polyline {
+            points: &pts[..],
+            closed: false,
+        };
+        let mut f = PathFollower::new(Proportional::new(300, 1000, 0), line, MM);
+        let mut out = [0u8; 16];
+        let s = f
+            .step_pose(Pose::from_p2os(500.0, 20.0, 0.0), 100, &mut out)
+            .unwrap();
+        assert!(!s.error.finished);
+        assert_eq!(s.wheels, [320, 280], "e = −20: left of travel, turn right");
+        let s = f
+            .step_pose(Pose::from_p2os(1001.0, 0.0, 0.0), 100, &mut out)
+            .unwrap();
+        assert!(s.error.finished);
+        assert_eq!((s.wheels, s.vel2), ([0, 0], Vel2::default()));
+        assert_eq!(f.controller().calls, 1);
+        f.reset();
+        assert!(!f.path().clone().error((10.0, 0.0)).finished);
+    }
+
+    #[test]
+    fn small_output_buffer_is_an_error() {
+        let circle = PathSpec::Circle {
+            center: (0.0, 0.0),
+            radius: 1.0,
+        };
+        let mut f = PathFollower::new(Fixed([0, 0]), circle, MM);
+        assert_eq!(
+            f.step_pose(Pose::default(), 100, &mut [0u8; 4]),
+            Err(EncodeError::BufferTooSmall { needed: 9 })
+        );
+    }
+
+    #[test]
+    fn closed_loop_converges_onto_a_circle() {
+        // Start 300 mm outside a 1 m circle, heading along it
+        // counter-clockwise; the model (6) moves the robot by what VEL2
+        // commands (the counts' resolution of 20 mm/s included).
+        let circle = PathSpec::Circle {
+            center: (0.0, 0.0),
+            radius: 1000.0,
+        };
+        let mut f = PathFollower::new(Proportional::new(200, 600, 1200), circle, MM);
+        let mut pose = Pose {
+            x: 1300.0,
+            y: 0.0,
+            phi: 0.0,
+        };
+        let mut out = [0u8; 16];
+        let mut first = None;
+        let mut last = 0.0f32;
+        let (mut lo, mut hi) = (f32::MAX, f32::MIN);
+        for i in 0..600 {
+            let s = f.step_pose(pose, 100, &mut out).unwrap();
+            first.get_or_insert(s.error.e_mm);
+            last = s.error.e_mm;
+            if i >= 500 {
+                lo = lo.min(last);
+                hi = hi.max(last);
+            }
+            let (l, r) = s.vel2.to_mm_s(MM.vel2_divisor);
+            pose = step_exact(pose, Wheels::new(l as f32, r as f32), MM.wheel_base_mm, 0.1);
+        }
+        assert!((first.unwrap() - 300.0).abs() < 1e-3);
+        // A proportional law needs a standing error to keep turning: the
+        // circle asks ω = v/R = 0.2 rad/s, v_R − v_L = 0.2 · 357 = 71 mm/s,
+        // so u = 35.7 = 0.6·e and e ≈ +60 mm, outside (positive) as the
+        // sign convention says. It settles there and stays.
+        assert!(last > 20.0 && last < 100.0, "{last} mm after 60 s");
+        assert!(hi - lo < 30.0, "still moving: {lo}..{hi}");
+    }
+}

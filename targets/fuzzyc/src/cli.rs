@@ -1,0 +1,106 @@
+//! The command line: the subcommands, each defined in its own module
+//! under [`crate::commands`] with its arguments beside it.
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+use crate::commands;
+
+/// Check, evaluate and compile fuzzy controllers written in `.fz`.
+///
+/// A `.fz` file describes a zero-order Sugeno controller: inputs with
+/// membership terms, singleton outputs and a rule table. `fuzzyc` checks it,
+/// evaluates it with the reference interpreter, and compiles it for
+/// microcontrollers and for peers such as fuzzylite.
+#[derive(Debug, Parser)]
+#[command(name = "fuzzyc", version, propagate_version = true)]
+#[command(after_help = "Examples:
+  fuzzyc check examples/p3dx.fz
+  fuzzyc eval examples/p3dx.fz --at e=120,de=-30 --explain
+  fuzzyc eval examples/p3dx.fz --grid 21 > surface.csv
+  fuzzyc build examples/p3dx.fz --target fll -o out/
+  fuzzyc build examples/p3dx.fz --target c --strategy table -o out/
+  fuzzyc report examples/p3dx.fz
+  fuzzyc p2os decode capture.txt
+  fuzzyc robot --tcp 127.0.0.1:8101")]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Check a controller and print every error and warning.
+    ///
+    /// Exits with 1 if there is an error, 0 if there are only warnings.
+    Check(commands::check::CheckArgs),
+    /// Evaluate a controller with the reference interpreter.
+    ///
+    /// `--at` evaluates one point (add `--explain` for the degrees of every
+    /// term and the strength of every rule); `--grid N` prints the control
+    /// surface on an N×N grid over the inputs' ranges as CSV.
+    Eval(commands::eval::EvalArgs),
+    /// Compile a controller for a target.
+    Build(commands::build::BuildArgs),
+    /// Compare the fixed-point strategies: error bound, table bytes, operations.
+    Report(commands::report::ReportArgs),
+    /// Tools for the P2OS protocol of Pioneer robots.
+    #[command(subcommand)]
+    P2os(commands::p2os::P2osCommand),
+    /// Serve a virtual Pioneer 3-DX over TCP, as the Pioneer simulators do.
+    ///
+    /// It answers the P2OS connection sequence, sends a SIP every 100 ms after
+    /// OPEN, obeys VEL, RVEL, VEL2, STOP, ESTOP, ENABLE, SETO and PULSE, and
+    /// stops its wheels after 2 s of silence. One client at a time.
+    Robot(commands::robot::RobotArgs),
+    /// Simulate the closed loop on a path: CSV log, SVG plot, metrics.
+    ///
+    /// The paper's Section 6: every 100 ms the runtime's path follower
+    /// computes e and e′ and the controller's wheel speeds; VEL2 quantises
+    /// them to 20 mm/s, the wheels follow within the P3-DX's acceleration
+    /// limits and the model (6) moves the robot in 10 ms steps.
+    Sim(commands::sim::SimArgs),
+    /// Reproduce the paper's Figs. 7-10 and write the metrics table.
+    ///
+    /// Runs Table 1 as printed and the corrected table on the four paths,
+    /// the circles with every backend, and writes SVGs and `paper.md`.
+    Paper(commands::paper::PaperArgs),
+    /// Follow a path with a robot over TCP or a serial port.
+    ///
+    /// The runtime's loop (P2OS driver and path follower) against a real
+    /// Pioneer or `fuzzyc robot`: a live status line, a CSV log and a plot.
+    Drive(commands::drive::DriveArgs),
+    /// Draw membership functions and control surfaces as SVG.
+    ///
+    /// Each input's terms, and each output's surface from the interpreter
+    /// beside the fixed-point code's, with a map of the error.
+    Plot(commands::plot::PlotArgs),
+}
+
+/// Runs the command line: parses it, runs the subcommand, prints a failure
+/// and returns its exit code ([`crate::Failure::exit_code`]).
+pub fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Check(args) => commands::check::run(&args),
+        Command::Eval(args) => commands::eval::run(&args),
+        Command::Build(args) => commands::build::run(&args),
+        Command::Report(args) => commands::report::run(&args),
+        Command::P2os(commands::p2os::P2osCommand::Decode(args)) => commands::p2os::decode(&args),
+        Command::Robot(args) => commands::robot::run(&args),
+        Command::Sim(args) => commands::sim::run(&args),
+        Command::Paper(args) => commands::paper::run(&args),
+        Command::Drive(args) => commands::drive::run(&args),
+        Command::Plot(args) => commands::plot::run(&args),
+    };
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(e.exit_code())
+        }
+    }
+}

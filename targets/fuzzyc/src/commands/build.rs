@@ -1,0 +1,86 @@
+//! `fuzzyc build`: a controller compiled for a target.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Args, ValueEnum};
+use fuzzy_targets::lower::{self, LowerOptions};
+
+use crate::failure::{self, Failure};
+use crate::values::{self, StrategyArg};
+
+/// `fuzzyc build`
+#[derive(Debug, Args)]
+pub struct BuildArgs {
+    /// The `.fz` file.
+    pub file: PathBuf,
+    /// What to generate.
+    #[arg(long, value_enum)]
+    pub target: Target,
+    /// Fixed-point strategy for `c` (and `rust-fixed`): the `.fz`'s `strategy`, else inline.
+    #[arg(long, value_enum)]
+    pub strategy: Option<StrategyArg>,
+    /// Directory to write into (created if missing); standard output if absent.
+    #[arg(short, long, value_name = "DIR")]
+    pub output: Option<PathBuf>,
+}
+
+/// A code-generation target.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Target {
+    /// fuzzylite's FLL language, for evaluation by a peer.
+    Fll,
+    /// C99 fixed point: a header and a source (`NAME.h`, `NAME.c`).
+    C,
+    /// Rust, `f32`, `core` only.
+    RustFloat,
+    /// Rust fixed point: branch-free, panic-free, `core` only.
+    RustFixed,
+}
+
+/// Runs `fuzzyc build`.
+pub fn run(args: &BuildArgs) -> Result<ExitCode, Failure> {
+    let c = failure::load(&args.file)?.controller;
+    let name = fuzzy_targets::names::c_snake(&c.name);
+    let out = args.output.as_deref();
+    match args.target {
+        Target::Fll => {
+            failure::write_output(out, &format!("{name}.fll"), &fuzzy_targets::fll::emit(&c))?
+        }
+        Target::RustFloat => {
+            let text = fuzzy_targets::rust_float::emit(&c, &Default::default());
+            failure::write_output(out, &format!("{name}_float.rs"), &text)?
+        }
+        Target::C | Target::RustFixed => {
+            let strategy = values::strategy(args.strategy);
+            eprintln!(
+                "lowering `{}` to fixed point and measuring its error ...",
+                c.name
+            );
+            let plan = lower::lower(
+                &c,
+                &LowerOptions {
+                    strategy,
+                    ..LowerOptions::default()
+                },
+            )
+            .map_err(|e| Failure::Lower(args.file.clone(), e))?;
+            for (o, e) in plan.outputs.iter().zip(&plan.bound.errors) {
+                eprintln!(
+                    "  {}: worst-case error {:.3} ({})",
+                    o.name, e.max, plan.bound.method
+                );
+            }
+            if args.target == Target::RustFixed {
+                let text = fuzzy_targets::rust_fixed::emit(&plan, &Default::default())
+                    .map_err(|e| Failure::Emit(args.file.clone(), e.to_string()))?;
+                failure::write_output(out, &format!("{name}_fixed.rs"), &text)?;
+            } else {
+                let files = fuzzy_targets::c::emit(&plan, &args.file.display().to_string());
+                failure::write_output(out, &files.header_name, &files.header)?;
+                failure::write_output(out, &files.source_name, &files.source)?;
+            }
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,215 @@
+//! `fuzzyc eval`: the reference interpreter from the command line.
+
+use std::fmt::Write as _;
+use std::process::ExitCode;
+
+use fuzzy_dsl::ir::Controller;
+
+use crate::failure::{self, Failure};
+use clap::Args;
+use std::path::PathBuf;
+
+/// `fuzzyc eval`
+#[derive(Debug, Args)]
+#[command(group(clap::ArgGroup::new("mode").required(true).args(["at", "grid"])))]
+pub struct EvalArgs {
+    /// The `.fz` file.
+    pub file: PathBuf,
+    /// Input values, as `name=value` pairs separated by commas: `e=12,de=-3`.
+    #[arg(long, value_name = "NAME=VALUE,...", allow_hyphen_values = true)]
+    pub at: Option<String>,
+    /// With `--at`: show each term's degree and each rule's strength.
+    #[arg(long, requires = "at")]
+    pub explain: bool,
+    /// Print the outputs on an N×N grid (N points for one input) as CSV.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(2..=2001))]
+    pub grid: Option<u32>,
+}
+
+/// Runs `fuzzyc eval`.
+pub fn run(args: &EvalArgs) -> Result<ExitCode, Failure> {
+    let c = failure::load(&args.file)?.controller;
+    let text = match (&args.at, args.grid) {
+        (Some(at), _) => {
+            let x = parse_point(&c, at)?;
+            if args.explain {
+                explain(&c, &x)
+            } else {
+                outputs(&c, &c.eval(&x))
+            }
+        }
+        (None, Some(n)) => grid(&c, n as usize)?,
+        (None, None) => {
+            return Err(Failure::Usage(
+                "give `--at NAME=VALUE,...` or `--grid N`".into(),
+            ));
+        }
+    };
+    print!("{text}");
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Parses `e=12,de=-3` into one value per input, in declaration order.
+pub fn parse_point(c: &Controller, at: &str) -> Result<Vec<f64>, Failure> {
+    let mut values: Vec<Option<f64>> = vec![None; c.inputs.len()];
+    let names = || {
+        c.inputs
+            .iter()
+            .map(|i| i.name.as_str())
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    for pair in at.split(',').map(str::trim).filter(|p| !p.is_empty()) {
+        let (name, value) = pair.split_once('=').ok_or_else(|| {
+            Failure::Usage(format!("`{pair}` is not NAME=VALUE (inputs: {})", names()))
+        })?;
+        let k = c.input_index(name.trim()).ok_or_else(|| {
+            Failure::Usage(format!(
+                "no input is called `{}` (inputs: {})",
+                name.trim(),
+                names()
+            ))
+        })?;
+        let v: f64 = value
+            .trim()
+            .parse()
+            .ok()
+            .filter(|v: &f64| v.is_finite())
+            .ok_or_else(|| {
+                Failure::Usage(format!(
+                    "`{}` is not a number (for input `{name}`)",
+                    value.trim()
+                ))
+            })?;
+        if values[k].replace(v).is_some() {
+            return Err(Failure::Usage(format!("input `{name}` is given twice")));
+        }
+    }
+    let missing: Vec<&str> = c
+        .inputs
+        .iter()
+        .zip(&values)
+        .filter(|(_, v)| v.is_none())
+        .map(|(i, _)| i.name.as_str())
+        .collect();
+    if !missing.is_empty() {
+        return Err(Failure::Usage(format!(
+            "no value for input{} {}",
+            plural(missing.len()),
+            missing.join(", ")
+        )));
+    }
+    Ok(values.into_iter().flatten().collect())
+}
+
+fn plural(n: usize) -> &'static str {
+    if n == 1 { "" } else { "s" }
+}
+
+fn unit(u: &Option<String>) -> String {
+    u.as_ref().map(|u| format!(" {u}")).unwrap_or_default()
+}
+
+fn outputs(c: &Controller, y: &[f64]) -> String {
+    let mut s = String::new();
+    for (o, v) in c.outputs.iter().zip(y) {
+        let _ = writeln!(s, "{} = {}{}", o.name, fmt(*v), unit(&o.unit));
+    }
+    s
+}
+
+/// Numbers as people read them: up to 6 decimals, no trailing zeros.
+fn fmt(v: f64) -> String {
+    let s = format!("{v:.6}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" { "0".into() } else { s.into() }
+}
+
+fn explain(c: &Controller, x: &[f64]) -> String {
+    let ex = c.explain(x);
+    let mut s = String::from("inputs (after clamping to their ranges):\n");
+    for ((i, raw), v) in c.inputs.iter().zip(x).zip(&ex.inputs) {
+        let clamped = if raw != v {
+            format!("  (given {}, clamped)", fmt(*raw))
+        } else {
+            String::new()
+        };
+        let _ = writeln!(s, "  {} = {}{}{clamped}", i.name, fmt(*v), unit(&i.unit));
+    }
+    s.push_str("degrees:\n");
+    for (i, d) in c.inputs.iter().zip(&ex.degrees) {
+        let terms: Vec<String> = i
+            .terms
+            .iter()
+            .zip(d)
+            .map(|(t, d)| format!("{}={}", t.name, fmt(*d)))
+            .collect();
+        let _ = writeln!(s, "  {}: {}", i.name, terms.join("  "));
+    }
+    let fired: Vec<usize> = (0..c.rules.len())
+        .filter(|&r| ex.strengths[r] > 0.0)
+        .collect();
+    let _ = writeln!(
+        s,
+        "rules fired ({} of {}), strength z (11):",
+        fired.len(),
+        c.rules.len()
+    );
+    for r in fired {
+        let _ = writeln!(
+            s,
+            "  z = {:<8} {}",
+            fmt(ex.strengths[r]),
+            c.describe_rule(r)
+        );
+    }
+    s.push_str("outputs (10):\n");
+    for ((o, y), sum) in c.outputs.iter().zip(&ex.outputs).zip(&ex.sums) {
+        let how = if *sum > 0.0 {
+            format!("Σz = {}", fmt(*sum))
+        } else {
+            "no rule fired: the default".to_string()
+        };
+        let _ = writeln!(s, "  {} = {}{}   ({how})", o.name, fmt(*y), unit(&o.unit));
+    }
+    s
+}
+
+fn grid(c: &Controller, n: usize) -> Result<String, Failure> {
+    if c.inputs.len() > 2 {
+        return Err(Failure::Usage(format!(
+            "--grid covers one or two inputs; `{}` has {}: evaluate points with --at",
+            c.name,
+            c.inputs.len()
+        )));
+    }
+    let axis = |k: usize| -> Vec<f64> {
+        let i = &c.inputs[k];
+        (0..n)
+            .map(|j| i.lo + (i.hi - i.lo) * j as f64 / (n - 1) as f64)
+            .collect()
+    };
+    let mut s = String::new();
+    let header: Vec<&str> = c
+        .inputs
+        .iter()
+        .map(|i| i.name.as_str())
+        .chain(c.outputs.iter().map(|o| o.name.as_str()))
+        .collect();
+    let _ = writeln!(s, "{}", header.join(","));
+    let a = axis(0);
+    let b = if c.inputs.len() == 2 {
+        axis(1)
+    } else {
+        vec![f64::NAN]
+    };
+    for &x in &a {
+        for &y in &b {
+            let point: Vec<f64> = if y.is_nan() { vec![x] } else { vec![x, y] };
+            let out = c.eval(&point);
+            let row: Vec<String> = point.iter().chain(&out).map(|v| fmt(*v)).collect();
+            let _ = writeln!(s, "{}", row.join(","));
+        }
+    }
+    Ok(s)
+}

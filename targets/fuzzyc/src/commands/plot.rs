@@ -1,0 +1,91 @@
+//! `fuzzyc plot`: membership functions and control surfaces as SVG.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use crate::plot::surface::{Grid2, membership, surfaces};
+use clap::Args;
+use fuzzy_targets::lower::{self, LowerOptions, Strategy};
+
+use crate::failure::{self, Failure};
+use crate::values::{self, StrategyArg};
+
+/// `fuzzyc plot`
+#[derive(Debug, Args)]
+#[command(after_help = "Writes into DIR:
+  NAME-INPUT-membership.svg   each input's terms
+  NAME-OUTPUT-surface.svg     each output (two-input controllers): the interpreter's
+                              surface, the fixed-point code's and the error map between
+                              them, side by side, at the same integer input points
+
+Each input is drawn over its breakpoints widened by half their span on each
+side (within its declared range), where the surface changes.
+
+Example:
+  fuzzyc plot examples/p3dx.fz --out out/plots --strategy table")]
+pub struct PlotArgs {
+    /// The `.fz` file.
+    pub file: PathBuf,
+    /// Directory to write into (created if missing).
+    #[arg(long, default_value = "out/plot", value_name = "DIR")]
+    pub out: PathBuf,
+    /// Fixed-point strategy to compare: the `.fz`'s, else inline.
+    #[arg(long, value_enum)]
+    pub strategy: Option<StrategyArg>,
+    /// Grid points per input axis.
+    #[arg(long, default_value_t = 81, value_parser = clap::value_parser!(u32).range(2..=401))]
+    pub grid: u32,
+}
+
+/// Runs `fuzzyc plot`.
+pub fn run(args: &PlotArgs) -> Result<ExitCode, Failure> {
+    let c = failure::load(&args.file)?.controller;
+    let name = fuzzy_targets::names::c_snake(&c.name);
+    let out = Some(args.out.as_path());
+    let draw = |e: crate::plot::PlotError| Failure::Usage(e.to_string());
+    for (k, input) in c.inputs.iter().enumerate() {
+        let svg = membership(&c, k).map_err(draw)?;
+        failure::write_output(out, &format!("{name}-{}-membership.svg", input.name), &svg)?;
+    }
+    if c.inputs.len() != 2 {
+        eprintln!(
+            "`{}` has {} input(s): control surfaces are drawn for two-input controllers only",
+            c.name,
+            c.inputs.len()
+        );
+        return Ok(ExitCode::SUCCESS);
+    }
+    let s = values::strategy(args.strategy)
+        .or(c.strategy)
+        .unwrap_or(Strategy::Inline);
+    eprintln!(
+        "lowering `{}` to fixed point ({s:?}) and measuring its error ...",
+        c.name
+    );
+    let plan = lower::lower(
+        &c,
+        &LowerOptions {
+            strategy: Some(s),
+            ..LowerOptions::default()
+        },
+    )
+    .map_err(|e| Failure::Usage(format!("{}: {e}", args.file.display())))?;
+    let g = Grid2::evaluate(&c, &plan, args.grid as usize);
+    let label = match s {
+        Strategy::Inline => "inline",
+        Strategy::Table => "table",
+    };
+    for (o, output) in c.outputs.iter().enumerate() {
+        let svg = surfaces(&c, &g, o, label).map_err(draw)?;
+        failure::write_output(out, &format!("{name}-{}-surface.svg", output.name), &svg)?;
+        println!(
+            "{}: worst error of the {label} fixed point on the {}×{} grid {:.3} (proven bound {:.3})",
+            output.name,
+            g.xs.len(),
+            g.ys.len(),
+            g.max_error(o),
+            plan.bound.errors[o].max
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,157 @@
+//! `fuzzyc sim`: the closed loop of the paper's Section 6 on one path.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use crate::plot::{self, Run};
+use clap::{Args, ValueEnum};
+use fuzzy_runtime::kinematics::Pose;
+use fuzzy_sim::spec::{OwnedPathSpec, outline};
+use fuzzy_sim::{Metrics, SensorNoise, SimOptions, simulate};
+use fuzzy_targets::lower::Strategy;
+
+use crate::evaluators::{Backend, Evaluator};
+
+use crate::failure::{self, Failure};
+use crate::values::{self, StrategyArg};
+
+/// `fuzzyc sim`
+#[derive(Debug, Args)]
+#[command(
+    after_help = "Paths (mm; followed counter-clockwise, e > 0 outside / right of travel):
+  circle:XC,YC,R            (7)
+  ellipse:X1,Y1,X2,Y2,K     (9): foci and the sum of distances K
+  polyline:FILE.csv         (12)-(15): one `x,y` a line, a line `closed` closes it
+  arcs:FILE.csv             (16): arcs through the robot and the next two points
+
+Examples:
+  fuzzyc sim examples/p3dx.fz --path circle:0,0,1500 --start 2500,0,90
+  fuzzyc sim examples/p3dx-corrected.fz --path circle:0,0,1500 --backend fixed --strategy table
+  fuzzyc sim examples/p3dx.fz --path polyline:docs/fig10-path.csv --start -500,-400,0 --noise-seed 1"
+)]
+pub struct SimArgs {
+    /// The `.fz` controller: inputs (e mm, e′ mm/s), outputs (v_L, v_R mm/s).
+    pub file: PathBuf,
+    /// The path to follow (see below).
+    #[arg(long, value_name = "SPEC", allow_hyphen_values = true, value_parser = values::path)]
+    pub path: OwnedPathSpec,
+    /// Start pose `x,y,heading`: mm, mm, degrees from the x-axis (P2OS
+    /// convention). Default: 0.5 m outside a circle or ellipse heading
+    /// along it, or a polyline's first point heading along it.
+    #[arg(long, value_name = "X,Y,HEADING", allow_hyphen_values = true, value_parser = values::start)]
+    pub start: Option<Pose>,
+    /// Evaluator: `interp` (f64 reference), `float` (the rust_float
+    /// arithmetic in f32), `fixed` (the fixed-point plan, bit-exact with
+    /// the generated code).
+    #[arg(long, value_enum, default_value_t = BackendArg::Interp)]
+    pub backend: BackendArg,
+    /// Fixed-point strategy for `--backend fixed`: the `.fz`'s, else inline.
+    #[arg(long, value_enum)]
+    pub strategy: Option<StrategyArg>,
+    /// Length of the run, s (an open path ends it earlier).
+    #[arg(
+        long,
+        default_value_t = 60.0,
+        value_name = "T",
+        allow_hyphen_values = true,
+        value_parser = values::seconds
+    )]
+    pub seconds: f32,
+    /// Seed of Gaussian noise on the pose the controller sees (none without it).
+    #[arg(long, value_name = "SEED")]
+    pub noise_seed: Option<u64>,
+    /// Standard deviation of that noise on x and y, mm.
+    #[arg(long, default_value_t = 5.0, value_name = "MM")]
+    pub noise_mm: f32,
+    /// Standard deviation of that noise on the heading, degrees.
+    #[arg(long, default_value_t = 0.5, value_name = "DEG")]
+    pub noise_deg: f32,
+    /// Low-pass e′ with this time constant, s (0: the plain Δe/Δt of (8)).
+    #[arg(long, default_value_t = 0.0, value_name = "S", value_parser = values::time_constant)]
+    pub rate_tau: f32,
+    /// Directory for `trace.csv`, `trajectory.svg` and `error.svg`.
+    #[arg(long, default_value = "out/sim", value_name = "DIR")]
+    pub out: PathBuf,
+}
+
+/// An evaluator on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum BackendArg {
+    /// The reference interpreter, f64.
+    Interp,
+    /// The rust_float back end's arithmetic, f32.
+    Float,
+    /// The fixed-point plan (bit-exact with the generated C and Rust).
+    Fixed,
+}
+
+/// The backend for `--backend` and `--strategy`, given the controller's own strategy.
+pub fn backend(arg: BackendArg, s: Option<StrategyArg>, declared: Option<Strategy>) -> Backend {
+    match arg {
+        BackendArg::Interp => Backend::Interp,
+        BackendArg::Float => Backend::Float,
+        BackendArg::Fixed => {
+            Backend::Fixed(values::strategy(s).or(declared).unwrap_or(Strategy::Inline))
+        }
+    }
+}
+
+/// Runs `fuzzyc sim`.
+pub fn run(args: &SimArgs) -> Result<ExitCode, Failure> {
+    let path = &args.path;
+    let start = args.start.unwrap_or_else(|| path.default_start());
+    let seconds = args.seconds;
+    let c = failure::load(&args.file)?.controller;
+    let b = backend(args.backend, args.strategy, c.strategy);
+    if matches!(b, Backend::Fixed(_)) {
+        eprintln!(
+            "lowering `{}` to fixed point ({b}) and measuring its error ...",
+            c.name
+        );
+    }
+    let ev = Evaluator::new(&c, b).map_err(|e| Failure::Evaluator(args.file.clone(), e))?;
+    let opts = SimOptions {
+        start,
+        seconds,
+        noise: args.noise_seed.map(|seed| SensorNoise {
+            seed,
+            position_mm: args.noise_mm.abs(),
+            heading_rad: args.noise_deg.abs().to_radians(),
+        }),
+        rate_tau_s: args.rate_tau,
+        ..SimOptions::default()
+    };
+    eprintln!(
+        "simulating `{}` ({b}) on the {} for {seconds} s from ({:.0}, {:.0}) mm, heading {:.1}° ...",
+        c.name,
+        path,
+        start.x,
+        start.y,
+        start.theta().to_degrees()
+    );
+    let trace = simulate(ev, path, &opts);
+    let m = Metrics::of(&trace);
+    let title = format!("{} ({b}) on the {}", c.name, path);
+    let svg = plot::trajectory(
+        &title,
+        &outline(path, 360),
+        &[Run {
+            label: format!("{} ({b})", c.name),
+            points: trace.points(),
+        }],
+    )?;
+    let err_svg = plot::time_series(
+        &format!("e(t): {title}"),
+        "e (mm)",
+        &[(
+            "e".to_string(),
+            trace.samples.iter().map(|s| (s.t_s, s.e_mm)).collect(),
+        )],
+    )?;
+    let out = Some(args.out.as_path());
+    failure::write_output(out, "trace.csv", &trace.csv())?;
+    failure::write_output(out, "trajectory.svg", &svg)?;
+    failure::write_output(out, "error.svg", &err_svg)?;
+    print!("{}", m.summary());
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,127 @@
+//! Reading a `.fz` file and reporting its diagnostics; the one failure
+//! type of every command, and writing outputs.
+
+use std::fmt;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+
+use fuzzy_dsl::ir::Controller;
+use fuzzy_targets::lower::LowerError;
+
+use crate::drive::DriveError;
+use crate::evaluators::EvaluatorError;
+use crate::plot::PlotError;
+
+/// Why a command could not finish: one type for every failure of every
+/// command, each class with its exit code.
+#[derive(Debug)]
+pub enum Failure {
+    /// A file could not be read or written.
+    Io(PathBuf, std::io::Error),
+    /// The controller has errors; they were already printed.
+    Invalid(usize),
+    /// A bad combination of command-line values (single values are
+    /// checked by clap's value parsers).
+    Usage(String),
+    /// The controller is valid but cannot be compiled as asked.
+    Lower(PathBuf, LowerError),
+    /// An evaluator for the simulator could not be built.
+    Evaluator(PathBuf, EvaluatorError),
+    /// A back end could not print the program.
+    Emit(PathBuf, String),
+    /// A figure could not be drawn.
+    Plot(PlotError),
+    /// The robot did not connect, or the link to it was lost.
+    Robot(DriveError),
+    /// A server or pseudo-terminal for the virtual robot could not be set up.
+    Serve(String),
+}
+
+impl Failure {
+    /// The exit code: 1 for a controller that is invalid or cannot be
+    /// compiled as asked, 2 for bad usage or a file, 3 for the robot's
+    /// link, 4 for a figure that could not be drawn.
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            Failure::Invalid(_)
+            | Failure::Lower(..)
+            | Failure::Evaluator(..)
+            | Failure::Emit(..) => 1,
+            Failure::Io(..) | Failure::Usage(_) | Failure::Serve(_) => 2,
+            Failure::Robot(_) => 3,
+            Failure::Plot(_) => 4,
+        }
+    }
+}
+
+impl fmt::Display for Failure {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Failure::Io(p, e) => write!(f, "{}: {e}", p.display()),
+            Failure::Invalid(n) => write!(
+                f,
+                "the controller has {n} error{}",
+                if *n == 1 { "" } else { "s" }
+            ),
+            Failure::Usage(m) | Failure::Serve(m) => f.write_str(m),
+            Failure::Lower(p, e) => write!(f, "{}: {e}", p.display()),
+            Failure::Evaluator(p, e) => write!(f, "{}: {e}", p.display()),
+            Failure::Emit(p, e) => write!(f, "{}: {e}", p.display()),
+            Failure::Plot(e) => write!(f, "{e}"),
+            Failure::Robot(e) => write!(f, "{e}"),
+        }
+    }
+}
+
+/// A checked controller and where it came from.
+pub struct Loaded {
+    /// The checked controller.
+    pub controller: Controller,
+}
+
+fn color() -> bool {
+    std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none()
+}
+
+/// Reads, parses and checks `path`, printing every diagnostic to stderr.
+/// Returns the controller and the number of warnings.
+pub fn compile(path: &Path) -> Result<(Controller, usize), Failure> {
+    let source = std::fs::read_to_string(path).map_err(|e| Failure::Io(path.to_path_buf(), e))?;
+    let checked = fuzzy_dsl::compile(&source);
+    let name = path.display().to_string();
+    eprint!("{}", checked.diagnostics.render(&name, &source, color()));
+    let errors = checked.diagnostics.iter().filter(|d| d.is_error()).count();
+    let warnings = checked.diagnostics.len() - errors;
+    match checked.controller {
+        Some(c) => Ok((c, warnings)),
+        None => Err(Failure::Invalid(errors)),
+    }
+}
+
+/// Loads a controller for a command that goes on to use it.
+pub fn load(path: &Path) -> Result<Loaded, Failure> {
+    compile(path).map(|(controller, _)| Loaded { controller })
+}
+
+/// Writes `text` to `dir/name`, or to stdout when no directory is given.
+pub fn write_output(dir: Option<&Path>, name: &str, text: &str) -> Result<(), Failure> {
+    match dir {
+        None => {
+            print!("{text}");
+            Ok(())
+        }
+        Some(dir) => {
+            std::fs::create_dir_all(dir).map_err(|e| Failure::Io(dir.to_path_buf(), e))?;
+            let path = dir.join(name);
+            std::fs::write(&path, text).map_err(|e| Failure::Io(path.clone(), e))?;
+            eprintln!("wrote {}", path.display());
+            Ok(())
+        }
+    }
+}
+
+impl From<PlotError> for Failure {
+    fn from(e: PlotError) -> Self {
+        Failure::Plot(e)
+    }
+}

@@ -1,0 +1,421 @@
+//! The `fuzzyc` command as a user runs it: exit codes, output, messages.
+
+mod support;
+
+use std::process::{Command, Output};
+
+fn fuzzyc(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_fuzzyc"))
+        .args(args)
+        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
+        .env("NO_COLOR", "1")
+        .output()
+        .expect("run fuzzyc")
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+#[test]
+fn check_accepts_the_paper() {
+    let o = fuzzyc(&["check", "examples/p3dx.fz"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("controller `p3dx` is valid: 2 inputs, 2 outputs, 9 rules, 0 warnings")
+    );
+}
+
+#[test]
+fn check_reports_every_error_with_file_line_col_and_exits_1() {
+    let o = fuzzyc(&["check", "fuzzy-dsl/tests/diagnostics/many_errors.fz"]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = stderr(&o);
+    for at in [
+        "many_errors.fz:3:14:",
+        "many_errors.fz:3:81:",
+        "many_errors.fz:6:69:",
+        "many_errors.fz:10:20:",
+        "many_errors.fz:12:9:",
+    ] {
+        assert!(err.contains(at), "missing {at} in\n{err}");
+    }
+    assert!(err.contains("error: the controller has 5 errors"), "{err}");
+}
+
+#[test]
+fn check_exits_0_with_warnings_only() {
+    let o = fuzzyc(&["check", "fuzzy-dsl/tests/diagnostics/unused_input.fz"]);
+    assert_eq!(o.status.code(), Some(0));
+    assert!(stderr(&o).contains("2 warnings"), "{}", stderr(&o));
+}
+
+#[test]
+fn eval_on_the_path_gives_the_m_singleton() {
+    let o = fuzzyc(&["eval", "examples/p3dx.fz", "--at", "e=0,de=0"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert_eq!(stdout(&o), "v_l = 200 mm/s\nv_r = 200 mm/s\n");
+}
+
+#[test]
+fn eval_explain_names_the_rules_that_fired() {
+    let o = fuzzyc(&[
+        "eval",
+        "examples/p3dx.fz",
+        "--at",
+        "e=75,de=-200",
+        "--explain",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let out = stdout(&o);
+    // e = 75: Z = P = 0.5; de = -200: N = 1. (de=N, e=Z) = LH and (de=N, e=P) = LM fire at 0.5.
+    assert!(
+        out.contains("z = 0.5      if de is N and e is Z then v_l is L, v_r is H"),
+        "{out}"
+    );
+    assert!(
+        out.contains("z = 0.5      if de is N and e is P then v_l is L, v_r is M"),
+        "{out}"
+    );
+    assert!(out.contains("v_l = 100 mm/s"), "{out}");
+    assert!(out.contains("v_r = 250 mm/s"), "{out}");
+}
+
+#[test]
+fn eval_grid_is_csv_over_the_ranges() {
+    let o = fuzzyc(&["eval", "examples/p3dx.fz", "--grid", "5"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let out = stdout(&o);
+    let lines: Vec<&str> = out.lines().collect();
+    assert_eq!(lines[0], "e,de,v_l,v_r");
+    assert_eq!(lines.len(), 1 + 25);
+    assert!(lines.contains(&"0,0,200,200"));
+    assert!(lines.contains(&"-1000,-500,300,100"));
+}
+
+#[test]
+fn eval_rejects_bad_points_clearly() {
+    let o = fuzzyc(&["eval", "examples/p3dx.fz", "--at", "e=1,x=2"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("no input is called `x` (inputs: e, de)"),
+        "{}",
+        stderr(&o)
+    );
+    let o = fuzzyc(&["eval", "examples/p3dx.fz", "--at", "e=1"]);
+    assert!(
+        stderr(&o).contains("no value for input de"),
+        "{}",
+        stderr(&o)
+    );
+    let o = fuzzyc(&["eval", "examples/p3dx.fz", "--at", "e=abc,de=0"]);
+    assert!(
+        stderr(&o).contains("`abc` is not a number"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn a_missing_file_is_an_error_not_a_panic() {
+    let o = fuzzyc(&["check", "no/such/file.fz"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("no/such/file.fz"), "{}", stderr(&o));
+}
+
+#[test]
+fn build_fll_writes_a_file() {
+    let dir = std::env::temp_dir().join(format!("fuzzyc-fll-{}", std::process::id()));
+    let o = fuzzyc(&[
+        "build",
+        "examples/p3dx.fz",
+        "--target",
+        "fll",
+        "-o",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let text = std::fs::read_to_string(dir.join("p3dx.fll")).expect("p3dx.fll written");
+    assert!(text.contains("Engine: p3dx"), "{text}");
+    assert!(text.contains("InputVariable: e"), "{text}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn build_c_writes_header_and_source_with_the_bound() {
+    let dir = std::env::temp_dir().join(format!("fuzzyc-c-{}", std::process::id()));
+    let o = fuzzyc(&[
+        "build",
+        "examples/p3dx.fz",
+        "--target",
+        "c",
+        "--strategy",
+        "inline",
+        "-o",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let h = std::fs::read_to_string(dir.join("p3dx.h")).expect("p3dx.h written");
+    assert!(h.contains("p3dx_outputs p3dx_eval(p3dx_inputs in);"), "{h}");
+    assert!(h.contains("exhaustive over every integer input"), "{h}");
+    assert!(
+        std::fs::read_to_string(dir.join("p3dx.c"))
+            .unwrap()
+            .contains("p3dx_eval(p3dx_inputs in)")
+    );
+    assert!(stderr(&o).contains("worst-case error"), "{}", stderr(&o));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn report_compares_both_strategies_with_the_tradeoff() {
+    let o = fuzzyc(&["report", "examples/p3dx.fz", "--densities", "2,6"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert!(out.contains("| inline | 0.500, 0.500 |"), "{out}");
+    assert!(out.contains("| table |"), "{out}");
+    assert!(out.contains("exhaustive over every integer input"), "{out}");
+    let rows: Vec<&str> = out
+        .lines()
+        .filter(|l| l.starts_with("| 2 |") || l.starts_with("| 6 |"))
+        .collect();
+    assert_eq!(rows.len(), 2, "{out}");
+}
+
+#[test]
+fn build_rust_fixed_writes_documented_code() {
+    let o = fuzzyc(&[
+        "build",
+        "examples/p3dx.fz",
+        "--target",
+        "rust-fixed",
+        "--strategy",
+        "table",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert!(
+        out.contains("pub fn eval(inputs: Inputs) -> Outputs"),
+        "{out}"
+    );
+    assert!(
+        !out.contains("if ") && !out.contains("match "),
+        "branch in the fixed-point code:\n{out}"
+    );
+}
+
+#[test]
+fn p2os_decode_reads_hex_lines_and_flags_bad_checksums() {
+    let dir = std::env::temp_dir().join(format!("fuzzyc-p2os-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("capture.txt");
+    // P2OS.md's vectors: STOP, SETA -1000; then STOP with its low checksum byte wrong.
+    std::fs::write(
+        &file,
+        "FA FB 03 1D 00 1D\nFA FB 06 05 1B E8 03 ED 1E  # SETA -1000\n\nFA FB 03 1D 00 1E\n",
+    )
+    .unwrap();
+    let o = fuzzyc(&["p2os", "decode", file.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let lines: Vec<String> = stdout(&o).lines().map(str::to_string).collect();
+    assert_eq!(lines.len(), 3, "{lines:?}");
+    assert!(
+        lines[0].starts_with("STOP") && lines[0].contains("checksum ok"),
+        "{lines:?}"
+    );
+    assert!(lines[1].contains("SETA -1000"), "{lines:?}");
+    assert!(lines[2].contains("checksum BAD"), "{lines:?}");
+    assert!(stderr(&o).contains("3 packets, 1 with a bad checksum"));
+    // The same bytes as a raw capture, with garbage in front.
+    let raw = dir.join("capture.bin");
+    std::fs::write(&raw, [0x42, 0xFA, 0xFB, 0x03, 0x1D, 0x00, 0x1D]).unwrap();
+    let o = fuzzyc(&["p2os", "decode", "--raw", raw.to_str().unwrap()]);
+    let out = stdout(&o);
+    assert!(
+        out.contains("(1 byte between packets skipped)") && out.contains("STOP"),
+        "{out}"
+    );
+    // Not hex: a clear error with the line number.
+    std::fs::write(&file, "FA FB\nZZ\n").unwrap();
+    let o = fuzzyc(&["p2os", "decode", file.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("line 2"), "{}", stderr(&o));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn robot_refuses_bad_arguments_clearly() {
+    let o = fuzzyc(&["robot", "--tcp", "127.0.0.1:0", "--room", "5000"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("--room") && stderr(&o).contains("expected 2 numbers"),
+        "{}",
+        stderr(&o)
+    );
+    let o = fuzzyc(&["robot", "--tcp", "not-an-address"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("cannot listen on not-an-address"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn robot_serves_p2os_over_tcp() {
+    use std::io::{Read, Write};
+    let (mut child, addr) = support::spawn_robot(&[]);
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(10);
+    let mut stream = loop {
+        match std::net::TcpStream::connect(&addr) {
+            Ok(s) => break s,
+            Err(_) if std::time::Instant::now() < deadline => {
+                std::thread::sleep(std::time::Duration::from_millis(50))
+            }
+            Err(e) => panic!("robot did not listen: {e}"),
+        }
+    };
+    stream
+        .set_read_timeout(Some(std::time::Duration::from_secs(3)))
+        .unwrap();
+    // SYNC0 is echoed (P2OS.md: FA FB 03 00 00 00).
+    stream
+        .write_all(&[0xFA, 0xFB, 0x03, 0x00, 0x00, 0x00])
+        .unwrap();
+    let mut reply = [0u8; 6];
+    stream.read_exact(&mut reply).unwrap();
+    let _ = child.kill();
+    let _ = child.wait();
+    assert_eq!(reply, [0xFA, 0xFB, 0x03, 0x00, 0x00, 0x00]);
+}
+
+#[test]
+fn robot_serves_p2os_on_a_pty() {
+    use std::io::{BufRead, Read, Write};
+    let mut child = Command::new(env!("CARGO_BIN_EXE_fuzzyc"))
+        .args(["robot", "--pty"])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // If the robot never answers, killing it ends the reads below with an error.
+    let pid = child.id().to_string();
+    std::thread::spawn(move || {
+        std::thread::sleep(std::time::Duration::from_secs(15));
+        let _ = Command::new("kill").arg(&pid).status();
+    });
+    let mut line = String::new();
+    std::io::BufReader::new(child.stderr.take().unwrap())
+        .read_line(&mut line)
+        .unwrap();
+    let path = line
+        .split(" on ")
+        .nth(1)
+        .and_then(|s| s.split(' ').next())
+        .expect("device path printed")
+        .to_string();
+    let mut port = std::fs::OpenOptions::new()
+        .read(true)
+        .write(true)
+        .open(&path)
+        .unwrap();
+    // SYNC0 then SYNC1 are echoed (P2OS.md: FA FB 03 00 00 00, FA FB 03 01 00 01).
+    port.write_all(&[0xFA, 0xFB, 0x03, 0x00, 0x00, 0x00])
+        .unwrap();
+    let mut reply = [0u8; 6];
+    port.read_exact(&mut reply).unwrap();
+    port.write_all(&[0xFA, 0xFB, 0x03, 0x01, 0x00, 0x01])
+        .unwrap();
+    let mut reply1 = [0u8; 6];
+    port.read_exact(&mut reply1).unwrap();
+    let _ = child.kill();
+    let _ = child.wait();
+    assert_eq!(reply, [0xFA, 0xFB, 0x03, 0x00, 0x00, 0x00]);
+    assert_eq!(reply1, [0xFA, 0xFB, 0x03, 0x01, 0x00, 0x01]);
+}
+
+#[test]
+fn sim_follows_a_circle_and_writes_its_log_and_plot() {
+    let out = std::env::temp_dir().join(format!("fuzzy-sim-{}", std::process::id()));
+    let o = fuzzyc(&[
+        "sim",
+        "examples/p3dx-corrected.fz",
+        "--path",
+        "circle:0,0,1500",
+        "--start",
+        "2000,0,90",
+        "--seconds",
+        "60",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(
+        text.contains("settling time") && text.contains("RMS |e| settled"),
+        "{text}"
+    );
+    let csv = std::fs::read_to_string(out.join("trace.csv")).unwrap();
+    // 60 s at 10 Hz, plus the first step and the header.
+    assert_eq!(csv.lines().count(), 602);
+    assert!(csv.starts_with("t_s,x_mm,y_mm,"));
+    let svg = std::fs::read_to_string(out.join("trajectory.svg")).unwrap();
+    assert!(svg.contains("target path"));
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+#[test]
+fn sim_explains_bad_paths_and_numbers() {
+    for (args, needle) in [
+        (vec!["--path", "circle:0,0"], "expected 3 numbers"),
+        (vec!["--path", "hexagon:1,2"], "unknown path kind `hexagon`"),
+        (
+            vec!["--path", "polyline:no/such.csv"],
+            "cannot read `no/such.csv`",
+        ),
+        (
+            vec!["--path", "circle:0,0,1000", "--start", "1,2,x"],
+            "`x` is not a finite number",
+        ),
+        (
+            vec!["--path", "circle:0,0,1000", "--seconds", "-3"],
+            "expected a duration",
+        ),
+    ] {
+        let mut a = vec!["sim", "examples/p3dx.fz"];
+        a.extend(args);
+        let o = fuzzyc(&a);
+        assert_eq!(o.status.code(), Some(2), "{a:?}");
+        assert!(stderr(&o).contains(needle), "{a:?}: {}", stderr(&o));
+    }
+}
+
+#[test]
+fn plot_writes_memberships_and_surfaces_with_their_error() {
+    let out = std::env::temp_dir().join(format!("fuzzy-plot-{}", std::process::id()));
+    let o = fuzzyc(&[
+        "plot",
+        "examples/p3dx.fz",
+        "--strategy",
+        "inline",
+        "--grid",
+        "11",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    for f in [
+        "e-membership",
+        "de-membership",
+        "v_l-surface",
+        "v_r-surface",
+    ] {
+        let svg = std::fs::read_to_string(out.join(format!("p3dx-{f}.svg"))).unwrap();
+        assert!(svg.contains("<svg"), "{f}");
+    }
+    assert!(stdout(&o).contains("v_l: worst error of the inline fixed point on the 11×11 grid"));
+    let _ = std::fs::remove_dir_all(&out);
+}
