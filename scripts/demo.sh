@@ -4,7 +4,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 mkdir -p out
-cargo build -q --release -p fuzzy-targets --bin fuzzyc
+cargo build -q --release -p fuzzyc --bin fuzzyc
 fuzzyc=target/release/fuzzyc
 
 echo "==> fuzzyc check examples/p3dx.fz"

@@ -73,6 +73,8 @@ pub enum DriveError {
         target: String,
         /// Why.
         error: std::io::Error,
+        /// What to check, if anything.
+        hint: &'static str,
     },
     /// The robot did not connect.
     Connect(HostError),
@@ -85,7 +87,11 @@ pub enum DriveError {
 impl fmt::Display for DriveError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Self::Open { target, error } => write!(f, "cannot open {target}: {error}"),
+            Self::Open {
+                target,
+                error,
+                hint,
+            } => write!(f, "cannot connect to {target}: {error}{hint}"),
             Self::Connect(e) => write!(f, "could not connect to the robot: {e}"),
             Self::LinkLost(e) => write!(f, "lost the link to the robot: {e}"),
             Self::SipTimeout(s) => write!(f, "lost the link to the robot: no SIP for {s:.1} s"),

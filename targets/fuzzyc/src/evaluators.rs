@@ -39,21 +39,16 @@ impl Backend {
         Backend::Fixed(Strategy::Inline),
         Backend::Fixed(Strategy::Table),
     ];
-
-    /// A short name: `interp`, `float`, `fixed-inline`, `fixed-table`.
-    pub fn name(self) -> &'static str {
-        match self {
-            Backend::Interp => "interp",
-            Backend::Float => "float",
-            Backend::Fixed(Strategy::Inline) => "fixed-inline",
-            Backend::Fixed(Strategy::Table) => "fixed-table",
-        }
-    }
 }
 
+/// A short name: `interp`, `float`, `fixed-inline`, `fixed-table`.
 impl fmt::Display for Backend {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
+        match self {
+            Backend::Interp => f.write_str("interp"),
+            Backend::Float => f.write_str("float"),
+            Backend::Fixed(s) => write!(f, "fixed-{s}"),
+        }
     }
 }
 

@@ -7,7 +7,7 @@ use std::process::{Command, Output};
 fn fuzzyc(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_fuzzyc"))
         .args(args)
-        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
+        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
         .env("NO_COLOR", "1")
         .output()
         .expect("run fuzzyc")

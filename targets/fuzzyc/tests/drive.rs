@@ -13,7 +13,7 @@ use fuzzy_sim::{Metrics, SimOptions, simulate};
 use fuzzyc::evaluators::{Backend, Evaluator};
 
 fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
 
 /// A `fuzzyc robot` on an ephemeral loopback port, killed on drop.

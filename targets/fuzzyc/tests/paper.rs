@@ -10,7 +10,7 @@ use fuzzyc::evaluators::Backend;
 use fuzzyc::paper::{Tables, write_paper};
 
 fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
 
 fn load(name: &str) -> fuzzy_dsl::ir::Controller {

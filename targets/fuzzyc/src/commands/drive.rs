@@ -124,8 +124,9 @@ pub fn run(args: &DriveArgs) -> Result<ExitCode, Failure> {
             eprintln!("connecting to {addr} over TCP ...");
             let stream = connect_tcp(addr.as_str()).map_err(|error| {
                 Failure::Robot(DriveError::Open {
-                    target: format!("{addr} (is `fuzzyc robot` running?)"),
+                    target: addr.clone(),
                     error,
+                    hint: " (is `fuzzyc robot` running?)",
                 })
             })?;
             let mut d = Driver::new(stream, LinkConfig::default());
@@ -137,6 +138,7 @@ pub fn run(args: &DriveArgs) -> Result<ExitCode, Failure> {
                 Failure::Robot(DriveError::Open {
                     target: dev.clone(),
                     error: e.into(),
+                    hint: "",
                 })
             })?;
             let mut d = Driver::new(port, LinkConfig::default());

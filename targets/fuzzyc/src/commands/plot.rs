@@ -5,7 +5,7 @@ use std::process::ExitCode;
 
 use crate::plot::surface::{Grid2, membership, surfaces};
 use clap::Args;
-use fuzzy_targets::lower::{self, LowerOptions, Strategy};
+use fuzzy_targets::lower::{self, LowerOptions, Method, Strategy};
 
 use crate::failure::{self, Failure};
 use crate::values::{self, StrategyArg};
@@ -42,7 +42,7 @@ pub fn run(args: &PlotArgs) -> Result<ExitCode, Failure> {
     let c = failure::load(&args.file)?.controller;
     let name = fuzzy_targets::names::c_snake(&c.name);
     let out = Some(args.out.as_path());
-    let draw = |e: crate::plot::PlotError| Failure::Usage(e.to_string());
+    let draw = Failure::Plot;
     for (k, input) in c.inputs.iter().enumerate() {
         let svg = membership(&c, k).map_err(draw)?;
         failure::write_output(out, &format!("{name}-{}-membership.svg", input.name), &svg)?;
@@ -69,17 +69,19 @@ pub fn run(args: &PlotArgs) -> Result<ExitCode, Failure> {
             ..LowerOptions::default()
         },
     )
-    .map_err(|e| Failure::Usage(format!("{}: {e}", args.file.display())))?;
+    .map_err(|e| Failure::Lower(args.file.clone(), e))?;
     let g = Grid2::evaluate(&c, &plan, args.grid as usize);
-    let label = match s {
-        Strategy::Inline => "inline",
-        Strategy::Table => "table",
+    let label = s.name();
+    let kind = if plan.bound.method == Method::Exhaustive {
+        "proven bound, every integer input"
+    } else {
+        "sampled bound, a lower bound on the true maximum"
     };
     for (o, output) in c.outputs.iter().enumerate() {
         let svg = surfaces(&c, &g, o, label).map_err(draw)?;
         failure::write_output(out, &format!("{name}-{}-surface.svg", output.name), &svg)?;
         println!(
-            "{}: worst error of the {label} fixed point on the {}×{} grid {:.3} (proven bound {:.3})",
+            "{}: worst error of the {label} fixed point on the {}×{} grid {:.3} ({kind} {:.3})",
             output.name,
             g.xs.len(),
             g.ys.len(),

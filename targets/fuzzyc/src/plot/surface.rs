@@ -318,7 +318,7 @@ mod tests {
     use fuzzy_targets::lower::{LowerOptions, Strategy, lower};
 
     fn paper() -> Controller {
-        fuzzy_dsl::compile(include_str!("../../../examples/p3dx.fz"))
+        fuzzy_dsl::compile(include_str!("../../../../examples/p3dx.fz"))
             .controller
             .unwrap()
     }
