@@ -23,7 +23,12 @@ use crate::commands;
   fuzzyc build examples/p3dx.fz --target c --strategy table -o out/
   fuzzyc report examples/p3dx.fz
   fuzzyc p2os decode capture.txt
-  fuzzyc robot --tcp 127.0.0.1:8101")]
+  fuzzyc robot --tcp 127.0.0.1:8101
+
+Exit codes: 0 done; 1 the controller is invalid or cannot be compiled as
+asked; 2 bad usage or a file that cannot be read or written; 3 the robot
+did not connect or the link to it was lost; 4 a figure could not be drawn;
+130 interrupted (Ctrl-C).")]
 pub struct Cli {
     /// What to do.
     #[command(subcommand)]

@@ -419,3 +419,38 @@ fn plot_writes_memberships_and_surfaces_with_their_error() {
     assert!(stdout(&o).contains("v_l: worst error of the inline fixed point on the 11×11 grid"));
     let _ = std::fs::remove_dir_all(&out);
 }
+
+#[test]
+fn failure_classes_have_their_own_exit_codes() {
+    // A valid controller whose tolerance no table can meet: the compiler
+    // refuses it (1), which is not a usage error (2).
+    let dir = std::env::temp_dir().join(format!("fuzzy-cli-classes-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let src = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/p3dx.fz"),
+    )
+    .unwrap()
+    .replace("tolerance = 6.0;", "tolerance = 0.001;");
+    let file = dir.join("tight.fz");
+    std::fs::write(&file, src).unwrap();
+    let o = fuzzyc(&[
+        "build",
+        file.to_str().unwrap(),
+        "--target",
+        "c",
+        "--strategy",
+        "table",
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("tolerance"), "{}", stderr(&o));
+    // A bad value is clap's usage error, naming the option.
+    let o = fuzzyc(&["sim", "examples/p3dx.fz", "--path", "square:1"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("--path") && stderr(&o).contains("unknown path kind `square`"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(stderr(&o).contains("try '--help'"), "{}", stderr(&o));
+    let _ = std::fs::remove_dir_all(&dir);
+}
