@@ -6,6 +6,7 @@
 //! proves every operation overflow-free, every divisor positive and every
 //! table index in bounds before any code is printed.
 
+use std::collections::HashMap;
 use std::fmt;
 
 /// An integer type of a value or a table entry.
@@ -107,7 +108,7 @@ impl From<fuzzy_dsl::ir::Carrier> for Ty {
 pub type V = usize;
 
 /// One operation; operands are earlier values.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
 pub enum Op {
     /// Input number `k`, in its carrier type.
     Input(usize),
@@ -217,10 +218,16 @@ pub struct Program {
 pub struct Unprovable(pub String);
 
 /// Builds a [`Program`], folding constants and proving ranges as it goes.
+///
+/// Values are numbered: an operation of the same kind on the same operands
+/// as an earlier one (in either order, for the commutative ones) is that
+/// earlier value, so no value is computed twice and [`Program::counts`]
+/// counts what one evaluation does.
 #[derive(Debug, Default)]
 pub struct Builder {
     p: Program,
     err: Option<Unprovable>,
+    known: HashMap<Op, V>,
 }
 
 fn div_range(a: (i64, i64), b: (i64, i64)) -> (i64, i64) {
@@ -235,6 +242,9 @@ impl Builder {
     }
 
     fn push(&mut self, op: Op, lo: i128, hi: i128, ty: Option<Ty>) -> V {
+        if let Some(v) = self.known(&op) {
+            return v;
+        }
         let (lo, hi) = if lo < i64::MIN as i128 || hi > i64::MAX as i128 {
             if self.err.is_none() {
                 self.err = Some(Unprovable(format!("{op:?} may exceed 64 bits")));
@@ -244,10 +254,27 @@ impl Builder {
             (lo as i64, hi as i64)
         };
         let ty = ty.unwrap_or_else(|| Ty::arith_for(lo, hi).unwrap_or(Ty::I64));
+        self.known.insert(op.clone(), self.p.ops.len());
         self.p.ops.push(op);
         self.p.tys.push(ty);
         self.p.ranges.push((lo, hi));
         self.p.ops.len() - 1
+    }
+
+    /// The earlier value that `op` computes, if any.
+    fn known(&self, op: &Op) -> Option<V> {
+        if let Some(&v) = self.known.get(op) {
+            return Some(v);
+        }
+        let swapped = match *op {
+            Op::Add(a, b) => Op::Add(b, a),
+            Op::Mul(a, b) => Op::Mul(b, a),
+            Op::Min(a, b) => Op::Min(b, a),
+            Op::Max(a, b) => Op::Max(b, a),
+            Op::Xor(a, b) => Op::Xor(b, a),
+            _ => return None,
+        };
+        self.known.get(&swapped).copied()
     }
 
     fn fail(&mut self, why: String) {

@@ -211,3 +211,81 @@ fn a_coarse_table_fails_its_tolerance() {
         other => panic!("expected a tolerance error, got {other:?}"),
     }
 }
+
+/// Every example under `examples/`, checked.
+fn examples() -> Vec<(String, Controller)> {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../examples");
+    let mut out: Vec<(String, Controller)> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "fz"))
+        .map(|p| {
+            let src = std::fs::read_to_string(&p).unwrap();
+            (
+                p.file_name().unwrap().to_string_lossy().into_owned(),
+                compile(&src),
+            )
+        })
+        .collect();
+    out.sort_by(|a, b| a.0.cmp(&b.0));
+    assert!(out.len() >= 4);
+    out
+}
+
+/// `op` with the operands of a commutative operation in order.
+fn canonical(op: &Op) -> Op {
+    let pair = |a: usize, b: usize| (a.min(b), a.max(b));
+    match *op {
+        Op::Add(a, b) => Op::Add(pair(a, b).0, pair(a, b).1),
+        Op::Mul(a, b) => Op::Mul(pair(a, b).0, pair(a, b).1),
+        Op::Min(a, b) => Op::Min(pair(a, b).0, pair(a, b).1),
+        Op::Max(a, b) => Op::Max(pair(a, b).0, pair(a, b).1),
+        Op::Xor(a, b) => Op::Xor(pair(a, b).0, pair(a, b).1),
+        ref o => o.clone(),
+    }
+}
+
+#[test]
+fn no_value_is_computed_twice() {
+    for (name, c) in examples() {
+        for strategy in [Strategy::Inline, Strategy::Table] {
+            let opts = LowerOptions {
+                strategy: Some(strategy),
+                // Only the program matters here, not its bound.
+                max_exhaustive: 0,
+                samples: 0,
+                tolerance: Some(1e9),
+                ..Default::default()
+            };
+            let plan = lower(&c, &opts).unwrap();
+            let mut seen = std::collections::HashMap::new();
+            for (k, op) in plan.program.ops.iter().enumerate() {
+                if let Some(j) = seen.insert(canonical(op), k) {
+                    panic!("{name} {strategy:?}: v{k} = {op:?} is v{j} again");
+                }
+            }
+            println!("{name} {strategy:?}: {}", plan.ops());
+        }
+    }
+}
+
+#[test]
+fn the_builder_numbers_values() {
+    let mut b = ops::Builder::new();
+    let x = b.input(0, Ty::I16);
+    let y = b.input(1, Ty::I16);
+    assert_eq!(b.input(0, Ty::I16), x);
+    let s = b.add(x, y);
+    assert_eq!(b.add(x, y), s);
+    assert_eq!(b.add(y, x), s, "addition commutes");
+    let d = b.sub(x, y);
+    assert_ne!(b.sub(y, x), d, "subtraction does not");
+    assert_eq!(b.sub(x, y), d);
+    let m = b.min(s, d);
+    assert_eq!(b.min(d, s), m);
+    assert_ne!(b.max(s, d), m);
+    assert_eq!(b.c(7), b.c(7));
+    let p = b.finish(vec![(m, Ty::I32)]).unwrap();
+    // x, y, x + y, x - y, min: the repeated requests added nothing.
+    assert_eq!(p.ops.len(), 5);
+}
