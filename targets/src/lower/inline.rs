@@ -160,8 +160,7 @@ pub(super) fn lower(c: &Controller, dom: &[(i64, i64)]) -> Result<(Program, Stri
     let first = exact.map(|one| build(c, dom, one, true));
     match first {
         Some(Ok(p)) => Ok(p),
-        _ => build(c, dom, 1 << SCALED_BITS, false)
-            .map_err(|Unprovable(why)| LowerError::Overflow(why)),
+        _ => build(c, dom, 1 << SCALED_BITS, false).map_err(|u| LowerError::unprovable(c, u)),
     }
 }
 
@@ -192,8 +191,10 @@ fn build(
         .unwrap_or(0) as u32;
     let product_exact = exact && c.and == And::Product;
     let z_one = if product_exact {
-        one.checked_pow(nmax)
-            .ok_or_else(|| Unprovable("ONE^n".into()))?
+        one.checked_pow(nmax).ok_or(Unprovable::Power {
+            base: one,
+            exp: nmax,
+        })?
     } else {
         one
     };

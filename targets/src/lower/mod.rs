@@ -27,7 +27,7 @@ pub mod ops;
 pub mod table;
 
 pub use bound::{Bound, Method, OutputError};
-pub use ops::{Op, OpCounts, Program, Table, Ty};
+pub use ops::{Op, OpCounts, Program, Table, Ty, Unprovable};
 pub use table::{EntryFormat, Grid, table_tradeoff};
 
 /// How to lower.
@@ -142,11 +142,12 @@ impl Plan {
 #[derive(Debug, Clone, PartialEq)]
 pub enum LowerError {
     /// The controller needs something this lowering does not do.
-    Unsupported(String),
+    Unsupported(Unsupported),
     /// A value does not fit its carrier type.
-    Range(String),
-    /// An intermediate could not be proven to fit 64 bits.
-    Overflow(String),
+    Range(RangeError),
+    /// An intermediate could not be proven to fit 64 bits, or an operation
+    /// to be safe (values numbered as in the builder).
+    Overflow(Unprovable),
     /// The measured error exceeds an output's tolerance.
     Tolerance {
         /// The strategy.
@@ -160,16 +161,140 @@ pub enum LowerError {
         /// The input where it occurs.
         at: Vec<i64>,
         /// How the error was measured.
-        method: String,
+        method: Method,
     },
+}
+
+/// What the lowering does not do.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Unsupported {
+    /// The table strategy takes one or two inputs.
+    TableInputs {
+        /// The controller's inputs.
+        inputs: usize,
+    },
+    /// A table would have more nodes than its index can address.
+    TableNodes {
+        /// Nodes per table.
+        nodes: usize,
+        /// The most there may be.
+        max: usize,
+    },
+    /// The density is not a power of two.
+    Density {
+        /// The density asked for.
+        density: u32,
+    },
+    /// An input's terms span no interval to lay a grid axis on.
+    EmptyAxis {
+        /// The input.
+        input: String,
+    },
+    /// No density gives a table.
+    NoGrid {
+        /// The densities tried.
+        densities: Vec<u32>,
+    },
+}
+
+impl fmt::Display for Unsupported {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Unsupported::TableInputs { inputs } => {
+                write!(f, "the table strategy takes 1 or 2 inputs, not {inputs}")
+            }
+            Unsupported::TableNodes { nodes, max } => {
+                write!(f, "{nodes} nodes per table, more than {max}")
+            }
+            Unsupported::Density { density } => {
+                write!(f, "density {density} is not a power of two")
+            }
+            Unsupported::EmptyAxis { input } => {
+                write!(f, "input `{input}` has an empty range")
+            }
+            Unsupported::NoGrid { densities } => {
+                write!(f, "no table grid fits at the densities {densities:?}")
+            }
+        }
+    }
+}
+
+/// A value outside its carrier type.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RangeError {
+    /// No integer of the input's carrier lies in its declared range.
+    Input {
+        /// The input.
+        input: String,
+        /// Its carrier type.
+        carrier: Carrier,
+        /// The declared range's start.
+        lo: f64,
+        /// The declared range's end.
+        hi: f64,
+    },
+    /// An output's proven interval exceeds its carrier type.
+    Output {
+        /// The output.
+        output: String,
+        /// Its carrier type.
+        carrier: Ty,
+        /// The proven interval.
+        range: (i64, i64),
+    },
+}
+
+impl fmt::Display for RangeError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            RangeError::Input {
+                input,
+                carrier,
+                lo,
+                hi,
+            } => write!(
+                f,
+                "input `{input}`: no {} value in {lo}..={hi}",
+                carrier.name()
+            ),
+            RangeError::Output {
+                output,
+                carrier,
+                range,
+            } => write!(
+                f,
+                "output `{output}` lies in {}..={}, beyond {}",
+                range.0,
+                range.1,
+                carrier.name()
+            ),
+        }
+    }
+}
+
+impl LowerError {
+    /// The error for what the builder of `c`'s program could not prove.
+    pub(crate) fn unprovable(c: &Controller, u: Unprovable) -> LowerError {
+        match u {
+            Unprovable::Output { output, range, ty } => LowerError::Range(RangeError::Output {
+                output: c
+                    .outputs
+                    .get(output)
+                    .map_or_else(|| output.to_string(), |o| o.name.clone()),
+                carrier: ty,
+                range,
+            }),
+            u => LowerError::Overflow(u),
+        }
+    }
 }
 
 impl fmt::Display for LowerError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            LowerError::Unsupported(s) => write!(f, "unsupported: {s}"),
-            LowerError::Range(s) => write!(f, "out of range: {s}"),
-            LowerError::Overflow(s) => write!(f, "cannot prove overflow-free: {s}"),
+            LowerError::Unsupported(u) => write!(f, "unsupported: {u}"),
+            LowerError::Range(r) => write!(f, "out of range: {r}"),
+            LowerError::Overflow(u) => write!(f, "cannot prove overflow-free: {u}"),
             LowerError::Tolerance {
                 strategy,
                 output,
@@ -242,13 +367,12 @@ pub(crate) fn domain(c: &Controller) -> Result<Vec<(i64, i64)>, LowerError> {
             let lo = (i.lo.ceil() as i64).max(i.carrier.min());
             let hi = (i.hi.floor() as i64).min(i.carrier.max());
             if lo > hi {
-                Err(LowerError::Range(format!(
-                    "input `{}`: no {} value in {}..={}",
-                    i.name,
-                    i.carrier.name(),
-                    i.lo,
-                    i.hi
-                )))
+                Err(LowerError::Range(RangeError::Input {
+                    input: i.name.clone(),
+                    carrier: i.carrier,
+                    lo: i.lo,
+                    hi: i.hi,
+                }))
             } else {
                 Ok((lo, hi))
             }
@@ -285,7 +409,7 @@ pub fn check_tolerance(plan: &Plan) -> Result<(), LowerError> {
                 error: e.max,
                 tolerance: o.tolerance,
                 at: e.at.clone(),
-                method: plan.bound.method.to_string(),
+                method: plan.bound.method.clone(),
             });
         }
     }

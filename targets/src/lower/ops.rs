@@ -213,9 +213,144 @@ pub struct Program {
     pub outputs: Vec<V>,
 }
 
-/// An operation whose result does not fit 64 bits, or that could fail.
+/// What the builder could not prove: an operation whose result may not fit
+/// 64 bits, or that could fail. Values are numbered as in the builder.
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Unprovable(pub String);
+pub enum Unprovable {
+    /// The result of `op` (value `value`) may leave 64 bits.
+    Wide {
+        /// The value it would have been.
+        value: V,
+        /// The operation.
+        op: Op,
+        /// Its interval, computed in 128 bits.
+        range: (i128, i128),
+    },
+    /// The amount of a variable shift may lie outside `0..16`.
+    ShiftAmount {
+        /// The amount.
+        value: V,
+        /// Its interval.
+        range: (i64, i64),
+    },
+    /// A divisor may be zero or negative.
+    Divisor {
+        /// The divisor.
+        value: V,
+        /// Its interval.
+        range: (i64, i64),
+    },
+    /// A selector may be other than 0 or 1.
+    Selector {
+        /// The selector.
+        value: V,
+        /// Its interval.
+        range: (i64, i64),
+    },
+    /// An operand of an exclusive or may be negative.
+    NegativeXor {
+        /// The operand.
+        value: V,
+        /// Its interval.
+        range: (i64, i64),
+    },
+    /// Interpolation weights not proven `0 <= lo <= hi <= one`.
+    Weights {
+        /// The interval of `hi`.
+        hi: (i64, i64),
+        /// The interval of `lo`.
+        lo: (i64, i64),
+        /// The weight of 1.
+        one: i64,
+    },
+    /// A table entry does not fit the table's type.
+    TableEntry {
+        /// The table.
+        table: String,
+        /// Its entry type.
+        ty: Ty,
+        /// The entry.
+        entry: i64,
+    },
+    /// A table index may lie outside the table.
+    TableIndex {
+        /// The table.
+        table: String,
+        /// The index's interval.
+        index: (i64, i64),
+        /// The table's length.
+        len: usize,
+    },
+    /// An output's interval exceeds its type.
+    Output {
+        /// The output's number.
+        output: usize,
+        /// Its interval.
+        range: (i64, i64),
+        /// Its type.
+        ty: Ty,
+    },
+    /// A power of the degree scale exceeds 64 bits.
+    Power {
+        /// The scale.
+        base: i64,
+        /// The exponent.
+        exp: u32,
+    },
+}
+
+impl fmt::Display for Unprovable {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Unprovable::Wide { value, op, range } => write!(
+                f,
+                "v{value} = {op:?} lies in {}..={}, beyond 64 bits",
+                range.0, range.1
+            ),
+            Unprovable::ShiftAmount { value, range } => write!(
+                f,
+                "shift amount v{value} lies in {}..={}, not within 0..16",
+                range.0, range.1
+            ),
+            Unprovable::Divisor { value, range } => write!(
+                f,
+                "divisor v{value} lies in {}..={}, not proven positive",
+                range.0, range.1
+            ),
+            Unprovable::Selector { value, range } => write!(
+                f,
+                "selector v{value} lies in {}..={}, not within 0..=1",
+                range.0, range.1
+            ),
+            Unprovable::NegativeXor { value, range } => write!(
+                f,
+                "exclusive-or operand v{value} lies in {}..={}, not proven non-negative",
+                range.0, range.1
+            ),
+            Unprovable::Weights { hi, lo, one } => write!(
+                f,
+                "interpolation weights lo in {}..={} <= hi in {}..={} within 0..={one} not proven",
+                lo.0, lo.1, hi.0, hi.1
+            ),
+            Unprovable::TableEntry { table, ty, entry } => {
+                write!(f, "table {table}: entry {entry} does not fit {}", ty.name())
+            }
+            Unprovable::TableIndex { table, index, len } => write!(
+                f,
+                "table {table}: index in {}..={} may leave its {len} entries",
+                index.0, index.1
+            ),
+            Unprovable::Output { output, range, ty } => write!(
+                f,
+                "output {output} lies in {}..={}, beyond {}",
+                range.0,
+                range.1,
+                ty.name()
+            ),
+            Unprovable::Power { base, exp } => write!(f, "{base}^{exp} exceeds 64 bits"),
+        }
+    }
+}
 
 /// Builds a [`Program`], folding constants and proving ranges as it goes.
 ///
@@ -246,9 +381,11 @@ impl Builder {
             return v;
         }
         let (lo, hi) = if lo < i64::MIN as i128 || hi > i64::MAX as i128 {
-            if self.err.is_none() {
-                self.err = Some(Unprovable(format!("{op:?} may exceed 64 bits")));
-            }
+            self.fail(Unprovable::Wide {
+                value: self.p.ops.len(),
+                op: op.clone(),
+                range: (lo, hi),
+            });
             (0, 0)
         } else {
             (lo as i64, hi as i64)
@@ -277,9 +414,9 @@ impl Builder {
         self.known.get(&swapped).copied()
     }
 
-    fn fail(&mut self, why: String) {
+    fn fail(&mut self, why: Unprovable) {
         if self.err.is_none() {
-            self.err = Some(Unprovable(why));
+            self.err = Some(why);
         }
     }
 
@@ -393,7 +530,10 @@ impl Builder {
     pub fn shrv(&mut self, a: V, b: V) -> V {
         let (ra, rb) = (self.range(a), self.range(b));
         if rb.0 < 0 || rb.1 >= 16 {
-            self.fail(format!("shift amount {rb:?}"));
+            self.fail(Unprovable::ShiftAmount {
+                value: b,
+                range: rb,
+            });
             return a;
         }
         let c = [ra.0 >> rb.0, ra.0 >> rb.1, ra.1 >> rb.0, ra.1 >> rb.1];
@@ -412,7 +552,10 @@ impl Builder {
     pub fn div(&mut self, a: V, b: V) -> V {
         let (ra, rb) = (self.range(a), self.range(b));
         if rb.0 <= 0 {
-            self.fail(format!("divisor may be {}", rb.0));
+            self.fail(Unprovable::Divisor {
+                value: b,
+                range: rb,
+            });
             return a;
         }
         if let Some(1) = self.konst(b) {
@@ -505,7 +648,10 @@ impl Builder {
     pub fn select(&mut self, c: V, a: V, b: V) -> V {
         let rc = self.range(c);
         if rc.0 < 0 || rc.1 > 1 {
-            self.fail("a selector outside 0..=1".into());
+            self.fail(Unprovable::Selector {
+                value: c,
+                range: rc,
+            });
         }
         match self.konst(c) {
             Some(1) => return a,
@@ -525,7 +671,8 @@ impl Builder {
     pub fn xor(&mut self, a: V, b: V) -> V {
         let (ra, rb) = (self.range(a), self.range(b));
         if ra.0 < 0 || rb.0 < 0 {
-            self.fail(format!("xor of {ra:?} and {rb:?}"));
+            let (value, range) = if ra.0 < 0 { (a, ra) } else { (b, rb) };
+            self.fail(Unprovable::NegativeXor { value, range });
             return a;
         }
         if let (Some(x), Some(y)) = (self.konst(a), self.konst(b)) {
@@ -557,9 +704,11 @@ impl Builder {
     pub fn tri(&mut self, n: [V; 3], hi: V, lo: V, one: i64) -> V {
         let (rh, rl) = (self.range(hi), self.range(lo));
         if rl.0 < 0 || rh.1 > one || !self.ordered(lo, hi) {
-            self.fail(format!(
-                "interpolation weights {rl:?} <= {rh:?} within 0..={one} not proven"
-            ));
+            self.fail(Unprovable::Weights {
+                hi: rh,
+                lo: rl,
+                one,
+            });
             return n[0];
         }
         let n_lo = n.iter().map(|&v| self.range(v).0).min().unwrap_or(0);
@@ -571,12 +720,12 @@ impl Builder {
     /// Adds a table; returns its number.
     pub fn table(&mut self, t: Table) -> usize {
         let (lo, hi) = t.ty.range();
-        if t.data.iter().any(|&d| d < lo || d > hi) {
-            self.fail(format!(
-                "table {} has an entry outside {}",
-                t.name,
-                t.ty.name()
-            ));
+        if let Some(&entry) = t.data.iter().find(|&&d| d < lo || d > hi) {
+            self.fail(Unprovable::TableEntry {
+                table: t.name.clone(),
+                ty: t.ty,
+                entry,
+            });
         }
         self.p.tables.push(t);
         self.p.tables.len() - 1
@@ -585,9 +734,13 @@ impl Builder {
     /// Entry `i` of table `t`.
     pub fn load(&mut self, t: usize, i: V) -> V {
         let r = self.range(i);
-        let len = self.p.tables[t].data.len() as i64;
-        if r.0 < 0 || r.1 >= len {
-            self.fail(format!("index {r:?} outside table of {len}"));
+        let len = self.p.tables[t].data.len();
+        if r.0 < 0 || r.1 >= len as i64 {
+            self.fail(Unprovable::TableIndex {
+                table: self.p.tables[t].name.clone(),
+                index: r,
+                len,
+            });
         }
         let d = &self.p.tables[t].data;
         let lo = *d.iter().min().unwrap_or(&0);
@@ -598,11 +751,15 @@ impl Builder {
 
     /// Finishes with `outputs`, each of which must fit its carrier.
     pub fn finish(mut self, outputs: Vec<(V, Ty)>) -> Result<Program, Unprovable> {
-        for &(v, ty) in &outputs {
+        for (output, &(v, ty)) in outputs.iter().enumerate() {
             let (lo, hi) = self.range(v);
             let (a, b) = ty.range();
             if lo < a || hi > b {
-                self.fail(format!("output range {lo}..={hi} exceeds {}", ty.name()));
+                self.fail(Unprovable::Output {
+                    output,
+                    range: (lo, hi),
+                    ty,
+                });
             }
         }
         if let Some(e) = self.err {

@@ -29,7 +29,7 @@ use fuzzy_dsl::ir::Controller;
 
 use super::bound::{self, Tracker};
 use super::ops::{Builder, Program, Table, Ty, Unprovable, V};
-use super::{LowerError, LowerOptions, Plan, Strategy};
+use super::{LowerError, LowerOptions, Plan, Strategy, Unsupported};
 
 /// Fraction bits of the grid coordinate (interpolation weights).
 pub const FRAC_BITS: u32 = 8;
@@ -164,10 +164,9 @@ fn axis(i: &fuzzy_dsl::ir::Input, density: u32, dom: (i64, i64)) -> Result<Axis,
     }
     let (first, last) = (bp[0], bp[bp.len() - 1]);
     if first >= last {
-        return Err(LowerError::Unsupported(format!(
-            "input `{}` has an empty range",
-            i.name
-        )));
+        return Err(LowerError::Unsupported(Unsupported::EmptyAxis {
+            input: i.name.clone(),
+        }));
     }
     let widths: Vec<f64> = bp.windows(2).map(|w| w[1] - w[0]).collect();
     let uniform = widths
@@ -510,7 +509,10 @@ fn surface(c: &Controller, n: u32) -> Result<Surface, LowerError> {
         .collect::<Result<_, _>>()?;
     let total: usize = axes.iter().map(|a| a.nodes.len()).product();
     if total > 1 << 16 {
-        return Err(LowerError::Unsupported(format!("{total} nodes per table")));
+        return Err(LowerError::Unsupported(Unsupported::TableNodes {
+            nodes: total,
+            max: 1 << 16,
+        }));
     }
     let mut vals = vec![Vec::with_capacity(total); c.outputs.len()];
     let mut r = vec![0.0; c.outputs.len()];
@@ -574,7 +576,7 @@ fn plan_of(
 ) -> Result<Plan, LowerError> {
     let dom = super::domain(c)?;
     let program = build(c, &dom, &s.axes, n, &s.vals, fmts, &s.flips)
-        .map_err(|Unprovable(w)| LowerError::Overflow(w))?;
+        .map_err(|u| LowerError::unprovable(c, u))?;
     let flipped =
         (s.axes.len() == 2).then(|| (s.flips.iter().filter(|&&f| f).count(), s.flips.len()));
     let grid = Grid {
@@ -664,10 +666,9 @@ fn measure(c: &Controller, plan: &mut Plan, cache: Option<&[f64]>, opts: &LowerO
 
 fn check_inputs(c: &Controller) -> Result<(), LowerError> {
     if c.inputs.is_empty() || c.inputs.len() > 2 {
-        return Err(LowerError::Unsupported(format!(
-            "the table strategy takes 1 or 2 inputs, not {}",
-            c.inputs.len()
-        )));
+        return Err(LowerError::Unsupported(Unsupported::TableInputs {
+            inputs: c.inputs.len(),
+        }));
     }
     Ok(())
 }
@@ -681,16 +682,21 @@ pub(super) fn lower(c: &Controller, opts: &LowerOptions) -> Result<Plan, LowerEr
     let densities: Vec<u32> = match opts.density {
         Some(n) if n.is_power_of_two() => vec![n],
         Some(n) => {
-            return Err(LowerError::Unsupported(format!(
-                "density {n} is not a power of two"
-            )));
+            return Err(LowerError::Unsupported(Unsupported::Density { density: n }));
         }
         None => DENSITIES.to_vec(),
     };
     let mut cands: Vec<(usize, usize, Vec<EntryFormat>)> = vec![];
     let mut surfaces = vec![];
+    let mut refused = None;
     for &n in &densities {
-        let Ok(s) = surface(c, n) else { continue };
+        let s = match surface(c, n) {
+            Ok(s) => s,
+            Err(e) => {
+                refused.get_or_insert(e);
+                continue;
+            }
+        };
         let per: Vec<Vec<EntryFormat>> = s.vals.iter().map(|v| formats(v)).collect();
         let widest = per.iter().map(Vec::len).max().unwrap_or(0);
         for w in 0..widest {
@@ -723,7 +729,9 @@ pub(super) fn lower(c: &Controller, opts: &LowerOptions) -> Result<Plan, LowerEr
     match last {
         Some(Ok(p)) => Ok(p),
         Some(Err(e)) => Err(e),
-        None => Err(LowerError::Unsupported("no table grid fits".into())),
+        // Why the first density had no grid (every density, then), else
+        // that none was tried.
+        None => Err(refused.unwrap_or(LowerError::Unsupported(Unsupported::NoGrid { densities }))),
     }
 }
 

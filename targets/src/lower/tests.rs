@@ -182,10 +182,15 @@ fn one_input_table_and_too_many_inputs() {
         }
     "#,
     );
-    assert!(matches!(
-        lower(&three, &opts),
-        Err(LowerError::Unsupported(_))
-    ));
+    let e = lower(&three, &opts).unwrap_err();
+    assert_eq!(
+        e,
+        LowerError::Unsupported(Unsupported::TableInputs { inputs: 3 })
+    );
+    assert_eq!(
+        e.to_string(),
+        "unsupported: the table strategy takes 1 or 2 inputs, not 3"
+    );
     assert!(lower(&three, &LowerOptions::default()).is_ok());
 }
 
@@ -199,16 +204,27 @@ fn a_coarse_table_fails_its_tolerance() {
         ..Default::default()
     };
     match lower(&c, &opts) {
-        Err(LowerError::Tolerance {
-            error,
-            tolerance,
-            at,
-            ..
-        }) => {
+        Err(e) => {
+            let LowerError::Tolerance {
+                error,
+                tolerance,
+                at,
+                method,
+                ..
+            } = &e
+            else {
+                panic!("expected a tolerance error, got {e:?}");
+            };
             assert!(error > tolerance);
             assert_eq!(at.len(), 2);
+            assert_eq!(*method, Method::Exhaustive);
+            assert!(
+                e.to_string()
+                    .ends_with("above its tolerance 6 (exhaustive over every integer input)"),
+                "{e}"
+            );
         }
-        other => panic!("expected a tolerance error, got {other:?}"),
+        Ok(p) => panic!("expected a tolerance error, got a plan: {}", p.summary),
     }
 }
 
@@ -288,4 +304,65 @@ fn the_builder_numbers_values() {
     let p = b.finish(vec![(m, Ty::I32)]).unwrap();
     // x, y, x + y, x - y, min: the repeated requests added nothing.
     assert_eq!(p.ops.len(), 5);
+}
+
+#[test]
+fn errors_carry_what_failed() {
+    let c = p3dx();
+    let opts = LowerOptions {
+        strategy: Some(Strategy::Table),
+        density: Some(3),
+        ..Default::default()
+    };
+    let e = lower(&c, &opts).unwrap_err();
+    assert_eq!(
+        e,
+        LowerError::Unsupported(Unsupported::Density { density: 3 })
+    );
+    assert_eq!(
+        e.to_string(),
+        "unsupported: density 3 is not a power of two"
+    );
+
+    // The builder names the value and its interval.
+    let mut b = ops::Builder::new();
+    let x = b.input(0, Ty::I16);
+    let d = b.addc(x, 5);
+    let q = b.div(x, d);
+    assert_eq!(
+        b.finish(vec![(q, Ty::I16)]),
+        Err(Unprovable::Divisor {
+            value: d,
+            range: (-32763, 32772)
+        })
+    );
+    let mut b = ops::Builder::new();
+    let x = b.input(0, Ty::I16);
+    let y = b.addc(x, 1);
+    let err = b.finish(vec![(y, Ty::I16)]).unwrap_err();
+    assert_eq!(
+        err,
+        Unprovable::Output {
+            output: 0,
+            range: (-32767, 32768),
+            ty: Ty::I16
+        }
+    );
+    let e = LowerError::unprovable(&c, err);
+    assert_eq!(
+        e.to_string(),
+        "out of range: output `v_l` lies in -32767..=32768, beyond i16"
+    );
+    let mut b = ops::Builder::new();
+    let x = b.input(0, Ty::I32);
+    let big = b.c(i64::MAX / 4);
+    let p = b.mul(x, big);
+    match b.finish(vec![(p, Ty::I32)]) {
+        Err(Unprovable::Wide { value, op, range }) => {
+            assert_eq!(value, p);
+            assert_eq!(op, Op::Mul(x, big));
+            assert_eq!(range.1, i32::MAX as i128 * (i64::MAX / 4) as i128);
+        }
+        other => panic!("{other:?}"),
+    }
 }
