@@ -28,6 +28,7 @@ pub mod lower;
 pub mod names;
 #[cfg(feature = "cli")]
 pub mod plot;
+mod print;
 pub mod rust_fixed;
 pub mod rust_float;
 #[cfg(feature = "cli")]

@@ -3,18 +3,18 @@
 //! The generated code has typed `Inputs`/`Outputs` structs (named fields,
 //! carrier types) and a `pub fn eval(inputs: Inputs) -> Outputs` that
 //! computes exactly [`Plan::eval`]: one `let` per value of the plan's
-//! program with its proven type, no `if` or `match`, no float, no
-//! allocation, `core` only. Overflow is impossible because every type holds
-//! its value's proven interval; table indices are clamped to the table's
-//! length so the compiler removes the bounds check; divisions go through
-//! `NonZero`, so there is no division-by-zero path either.
+//! program, in the 32-bit word where it fits (the walk and the types are
+//! [`crate::print`]'s, shared with the C back end), no `if` or `match`, no
+//! float, no allocation, `core` only. Overflow is impossible because every
+//! type holds its value's proven interval; table indices are clamped to the
+//! table's length so the compiler removes the bounds check; divisions go
+//! through `NonZero`, so there is no division-by-zero path either.
 
-use std::fmt::Write as _;
+use proc_macro2::{Ident, Literal, Span, TokenStream};
+use quote::quote;
 
-use proc_macro2::TokenStream;
-use quote::ToTokens;
-
-use crate::lower::{Op, Plan, Strategy, Ty};
+use crate::lower::{Plan, Table, Ty};
+use crate::print::{self, Locals, Syntax, Target, Walk};
 
 /// How to print.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -35,368 +35,446 @@ impl Default for RustOptions {
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum EmitError {
     /// A name is not usable as a Rust identifier.
-    Name(String),
-    /// The generated text did not parse (a bug in this back end).
-    Syntax(String),
+    Name {
+        /// The name in the controller (or the options).
+        name: String,
+        /// The identifier it became.
+        ident: String,
+    },
+    /// A division whose dividend may be negative or whose divisor may not
+    /// be positive: `NonZero` unsigned division cannot print it.
+    Division {
+        /// The value of the division.
+        value: usize,
+        /// The dividend's interval.
+        dividend: (i64, i64),
+        /// The divisor's interval.
+        divisor: (i64, i64),
+    },
 }
 
 impl std::fmt::Display for EmitError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            EmitError::Name(n) => write!(f, "`{n}` is not a usable Rust name"),
-            EmitError::Syntax(e) => write!(f, "generated Rust does not parse: {e}"),
+            EmitError::Name { name, ident } if name == ident => {
+                write!(f, "`{name}` is not a usable Rust name")
+            }
+            EmitError::Name { name, ident } => {
+                write!(f, "`{name}` (as `{ident}`) is not a usable Rust name")
+            }
+            EmitError::Division {
+                value,
+                dividend,
+                divisor,
+            } => write!(
+                f,
+                "division v{value} of {}..={} by {}..={}: the dividend must be proven \
+                 non-negative and the divisor positive",
+                dividend.0, dividend.1, divisor.0, divisor.1
+            ),
         }
     }
 }
 
 impl std::error::Error for EmitError {}
 
-/// A field name, made by the namer every Rust back end shares.
-fn ident(name: &str) -> Result<String, EmitError> {
+/// A field or function name, made by the namer every Rust back end shares.
+fn ident(name: &str) -> Result<Ident, EmitError> {
     let id = crate::names::rust_snake(name);
-    syn::parse_str::<syn::Ident>(&id)
-        .map(|_| id)
-        .map_err(|_| EmitError::Name(name.to_string()))
+    syn::parse_str::<Ident>(&id).map_err(|_| EmitError::Name {
+        name: name.to_string(),
+        ident: id,
+    })
 }
 
-fn unsigned(t: Ty) -> &'static str {
+/// The type's name as a token.
+fn ty(t: Ty) -> Ident {
+    Ident::new(t.name(), Span::call_site())
+}
+
+/// `c` as an expression: a literal, negated when negative.
+fn int(c: i64) -> TokenStream {
+    let lit = Literal::u64_unsuffixed(c.unsigned_abs());
+    if c < 0 { quote!(-#lit) } else { quote!(#lit) }
+}
+
+/// The local holding `v`.
+fn local(v: usize) -> Ident {
+    Ident::new(&format!("v{v}"), Span::call_site())
+}
+
+/// The unsigned type of a division computed in `t`, and its width.
+fn unsigned(t: Ty) -> (&'static str, Ty) {
     match t {
-        Ty::I16 | Ty::U16 | Ty::U8 | Ty::I8 => "u16",
-        Ty::I32 | Ty::U32 => "u32",
-        Ty::I64 => "u64",
+        Ty::I16 | Ty::U16 | Ty::U8 | Ty::I8 => ("u16", Ty::U16),
+        Ty::I32 | Ty::U32 => ("u32", Ty::U32),
+        Ty::I64 => ("u64", Ty::I64),
     }
 }
 
-struct Printer<'a> {
-    plan: &'a Plan,
+/// The syntax of each operation in Rust.
+struct Rust<'a> {
+    /// The input fields.
+    fields: &'a [Ident],
+    /// The type of each division, in order.
+    divisions: Vec<Ty>,
+    /// The statements so far.
+    body: TokenStream,
 }
 
-impl Printer<'_> {
-    /// The type of value `v` in the generated code: its proven type widened
-    /// to `i32`, the word of the 32-bit MCUs and hosts this back end is for
-    /// (no sign or zero extension between operations; every value fits).
-    fn ty(&self, v: usize) -> Ty {
-        match self.plan.program.tys[v] {
-            Ty::U8 | Ty::I8 | Ty::U16 | Ty::I16 => Ty::I32,
-            t => t,
-        }
-    }
-
-    /// Value `v` as an operand of type `w`.
-    fn operand(&self, v: usize, w: Ty) -> String {
-        match self.plan.program.ops[v] {
-            Op::Const(c) if c < 0 => format!("({c})"),
-            Op::Const(c) => c.to_string(),
-            _ if self.ty(v) == w => format!("v{v}"),
-            _ => format!("(v{v} as {})", w.name()),
-        }
-    }
-
-    fn common(&self, vs: &[usize], t: Ty) -> Ty {
-        let mut tys: Vec<Ty> = vs
-            .iter()
-            .filter(|&&v| !matches!(self.plan.program.ops[v], Op::Const(_)))
-            .map(|&v| self.ty(v))
-            .collect();
-        tys.push(t);
-        for &v in vs {
-            if let Op::Const(c) = self.plan.program.ops[v] {
-                tys.push(Ty::arith_for(c, c).unwrap_or(Ty::I64));
+impl Rust<'_> {
+    /// Value `v` as an operand of type `t`.
+    fn operand(w: &Walk, v: usize, t: Ty) -> TokenStream {
+        match w.konst(v) {
+            Some(c) if c < 0 => {
+                let e = int(c);
+                quote!((#e))
+            }
+            Some(c) => int(c),
+            None if w.ty(v) == t => {
+                let l = local(v);
+                quote!(#l)
+            }
+            None => {
+                let (l, t) = (local(v), ty(t));
+                quote!((#l as #t))
             }
         }
+    }
+
+    /// The narrowest arithmetic type holding the locals `vs`, the literals
+    /// among them and `t`.
+    fn common(w: &Walk, vs: &[usize], t: Ty) -> Ty {
+        let mut tys: Vec<Ty> = vs
+            .iter()
+            .map(|&v| match w.konst(v) {
+                Some(c) => Ty::arith_for(c, c).unwrap_or(Ty::I64),
+                None => w.ty(v),
+            })
+            .collect();
+        tys.push(t);
         Ty::common(&tys)
     }
 
-    fn cast(e: String, w: Ty, t: Ty) -> String {
+    /// `e`, computed in `w`, as `t`.
+    fn cast(e: TokenStream, w: Ty, t: Ty) -> TokenStream {
         if w == t {
             e
         } else {
-            format!("({e}) as {}", t.name())
+            let t = ty(t);
+            quote!((#e) as #t)
         }
     }
 
-    fn binary(&self, a: usize, b: usize, t: Ty, op: &str) -> String {
-        let w = self.common(&[a, b], t);
-        let e = format!("{} {op} {}", self.operand(a, w), self.operand(b, w));
-        Self::cast(e, w, t)
+    fn binary(w: &Walk, k: usize, a: usize, b: usize, op: TokenStream) -> TokenStream {
+        let t = w.ty(k);
+        let c = Self::common(w, &[a, b], t);
+        let (ea, eb) = (Self::operand(w, a, c), Self::operand(w, b, c));
+        Self::cast(quote!(#ea #op #eb), c, t)
     }
 
-    fn method(&self, a: usize, args: &[String], w: Ty, t: Ty, m: &str) -> String {
-        let e = format!("{}.{m}({})", self.operand(a, w), args.join(", "));
-        Self::cast(e, w, t)
+    fn method(w: &Walk, k: usize, a: usize, c: Ty, m: &str, args: &[TokenStream]) -> TokenStream {
+        let ea = Self::operand(w, a, c);
+        let m = Ident::new(m, Span::call_site());
+        Self::cast(quote!(#ea.#m(#(#args),*)), c, w.ty(k))
+    }
+}
+
+impl Syntax for Rust<'_> {
+    type Expr = TokenStream;
+
+    fn input(&mut self, w: &Walk, k: usize, input: usize) -> TokenStream {
+        let f = &self.fields[input];
+        Self::cast(quote!(inputs.#f), w.p.tys[k], w.ty(k))
     }
 
-    fn expr(&self, k: usize, fields: &[String]) -> String {
-        let t = self.ty(k);
-        match self.plan.program.ops[k] {
-            Op::Input(i) => {
-                let carrier = self.plan.program.tys[k];
-                Self::cast(format!("inputs.{}", fields[i]), carrier, t)
-            }
-            Op::Const(c) => c.to_string(),
-            Op::Add(a, b) => self.binary(a, b, t, "+"),
-            Op::Sub(a, b) => self.binary(a, b, t, "-"),
-            Op::Mul(a, b) => self.binary(a, b, t, "*"),
-            Op::Shr(a, s) => {
-                let w = self.ty(a);
-                Self::cast(format!("{} >> {s}", self.operand(a, w)), w, t)
-            }
-            Op::ShrV(a, b) => {
-                let w = self.ty(a);
-                let e = format!("{} >> {}", self.operand(a, w), self.operand(b, self.ty(b)));
-                Self::cast(e, w, t)
-            }
-            Op::AndC(a, m) => {
-                let w = self.ty(a);
-                Self::cast(format!("{} & {m}", self.operand(a, w)), w, t)
-            }
-            Op::Div(a, b) => {
-                let u = unsigned(self.common(&[a, b], t));
-                let as_u = |v: usize| match self.plan.program.ops[v] {
-                    Op::Const(c) => format!("{c}{u}"),
-                    _ => format!("(v{v} as {u})"),
+    fn add(&mut self, w: &Walk, k: usize, a: usize, b: usize) -> TokenStream {
+        Self::binary(w, k, a, b, quote!(+))
+    }
+
+    fn sub(&mut self, w: &Walk, k: usize, a: usize, b: usize) -> TokenStream {
+        Self::binary(w, k, a, b, quote!(-))
+    }
+
+    fn mul(&mut self, w: &Walk, k: usize, a: usize, b: usize) -> TokenStream {
+        Self::binary(w, k, a, b, quote!(*))
+    }
+
+    fn xor(&mut self, w: &Walk, k: usize, a: usize, b: usize) -> TokenStream {
+        Self::binary(w, k, a, b, quote!(^))
+    }
+
+    fn shr(&mut self, w: &Walk, k: usize, a: usize, s: u32) -> TokenStream {
+        let c = w.ty(a);
+        let (ea, s) = (Self::operand(w, a, c), Literal::u32_unsuffixed(s));
+        Self::cast(quote!(#ea >> #s), c, w.ty(k))
+    }
+
+    fn shr_var(&mut self, w: &Walk, k: usize, a: usize, b: usize) -> TokenStream {
+        let c = w.ty(a);
+        let (ea, eb) = (Self::operand(w, a, c), Self::operand(w, b, w.ty(b)));
+        Self::cast(quote!(#ea >> #eb), c, w.ty(k))
+    }
+
+    fn and_const(&mut self, w: &Walk, k: usize, a: usize, m: i64) -> TokenStream {
+        let c = w.ty(a);
+        let (ea, m) = (Self::operand(w, a, c), int(m));
+        Self::cast(quote!(#ea & #m), c, w.ty(k))
+    }
+
+    fn div(&mut self, w: &Walk, k: usize, a: usize, b: usize) -> TokenStream {
+        let t = w.ty(k);
+        let (u, width) = unsigned(Self::common(w, &[a, b], t));
+        self.divisions.push(width);
+        let ut = Ident::new(u, Span::call_site());
+        // Both proven non-negative (checked before printing): unsigned.
+        let as_u = |v: usize| match w.konst(v) {
+            Some(c) => {
+                // Within the type: its interval is.
+                let c = c.unsigned_abs();
+                let lit = match width {
+                    Ty::U16 => Literal::u16_suffixed(c as u16),
+                    Ty::U32 => Literal::u32_suffixed(c as u32),
+                    _ => Literal::u64_suffixed(c),
                 };
-                format!(
-                    "({} / ::core::num::NonZero::<{u}>::MIN.saturating_add({}.wrapping_sub(1))) as {}",
-                    as_u(a),
-                    as_u(b),
-                    t.name()
-                )
+                quote!(#lit)
             }
-            Op::Min(a, b) => {
-                let w = self.common(&[a, b], t);
-                self.method(a, &[self.operand(b, w)], w, t, "min")
+            None => {
+                let l = local(v);
+                quote!((#l as #ut))
             }
-            Op::Max(a, b) => {
-                let w = self.common(&[a, b], t);
-                self.method(a, &[self.operand(b, w)], w, t, "max")
-            }
-            Op::Clamp(a, lo, hi) => {
-                let w = self.ty(a);
-                self.method(a, &[lo.to_string(), hi.to_string()], w, t, "clamp")
-            }
-            Op::Ge(a, b) => {
-                let w = self.common(&[a, b], Ty::I16);
-                format!(
-                    "({} >= {}) as {}",
-                    self.operand(a, w),
-                    self.operand(b, w),
-                    t.name()
-                )
-            }
-            Op::Select(c, a, b) => {
-                let w = self.common(&[c, a, b], t);
-                let cv = self.operand(c, w);
-                let e = format!(
-                    "({} & -{cv}) | ({} & ({cv} - 1))",
-                    self.operand(a, w),
-                    self.operand(b, w)
-                );
-                Self::cast(e, w, t)
-            }
-            Op::Xor(a, b) => self.binary(a, b, t, "^"),
-            Op::Tri(n, hi, lo, one) => {
-                // Exact in a type that holds every partial sum.
-                let bound = self.plan.program.tri_term_bound(n, hi, lo, one);
-                let w = Ty::arith_for(-bound, bound).unwrap_or(Ty::I64);
-                let o = |x: usize| self.operand(x, w);
-                let mut e = format!(
-                    "{} * {one} + ({} - {}) * {}",
-                    o(n[0]),
-                    o(n[1]),
-                    o(n[0]),
-                    o(hi)
-                );
-                if n[1] != n[2] {
-                    let _ = write!(e, " + ({} - {}) * {}", o(n[2]), o(n[1]), o(lo));
-                }
-                Self::cast(e, w, t)
-            }
-            Op::Load(tb, i) => {
-                let table = &self.plan.program.tables[tb];
-                let e = format!(
-                    "{}[(v{i} as usize).min({})]",
-                    table.name,
-                    table.data.len() - 1
-                );
-                Self::cast(e, table.ty, t)
-            }
+        };
+        let (ea, eb, t) = (as_u(a), as_u(b), ty(t));
+        quote! {
+            (#ea / ::core::num::NonZero::<#ut>::MIN.saturating_add(#eb.wrapping_sub(1))) as #t
         }
     }
-}
 
-fn doc(s: &mut String, text: &str) {
-    for line in text.lines() {
-        if line.is_empty() {
-            s.push_str("///\n");
-        } else {
-            let _ = writeln!(s, "/// {line}");
-        }
+    fn min(&mut self, w: &Walk, k: usize, a: usize, b: usize) -> TokenStream {
+        let c = Self::common(w, &[a, b], w.ty(k));
+        Self::method(w, k, a, c, "min", &[Self::operand(w, b, c)])
     }
-}
 
-/// What every item's docs repeat: the error bound, size and cost.
-fn facts(plan: &Plan) -> String {
-    let mut s = String::new();
-    let strategy = match plan.strategy {
-        Strategy::Inline => "inline",
-        Strategy::Table => "table",
-    };
-    let _ = writeln!(s, "Strategy: {strategy} ({}).", plan.summary);
-    let _ = writeln!(s);
-    let _ = writeln!(s, "Worst-case error against the reference interpreter:");
-    for (o, e) in plan.outputs.iter().zip(&plan.bound.errors) {
-        let _ = writeln!(
-            s,
-            "- `{}`: {:.3} (at {:?}; tolerance {})",
-            o.name, e.max, e.at, o.tolerance
+    fn max(&mut self, w: &Walk, k: usize, a: usize, b: usize) -> TokenStream {
+        let c = Self::common(w, &[a, b], w.ty(k));
+        Self::method(w, k, a, c, "max", &[Self::operand(w, b, c)])
+    }
+
+    fn clamp(&mut self, w: &Walk, k: usize, a: usize, lo: i64, hi: i64) -> TokenStream {
+        Self::method(w, k, a, w.ty(a), "clamp", &[int(lo), int(hi)])
+    }
+
+    fn ge(&mut self, w: &Walk, k: usize, a: usize, b: usize) -> TokenStream {
+        let c = Self::common(w, &[a, b], Ty::I16);
+        let (ea, eb, t) = (Self::operand(w, a, c), Self::operand(w, b, c), ty(w.ty(k)));
+        quote!((#ea >= #eb) as #t)
+    }
+
+    fn select(&mut self, w: &Walk, k: usize, c: usize, a: usize, b: usize) -> TokenStream {
+        let t = w.ty(k);
+        let m = Self::common(w, &[c, a, b], t);
+        let (ec, ea, eb) = (
+            Self::operand(w, c, m),
+            Self::operand(w, a, m),
+            Self::operand(w, b, m),
         );
+        Self::cast(quote!((#ea & -#ec) | (#eb & (#ec - 1))), m, t)
     }
-    let _ = writeln!(s);
-    let _ = writeln!(
-        s,
-        "Measured {}, {} points.",
-        plan.bound.method, plan.bound.points
-    );
-    let _ = writeln!(s);
-    let _ = writeln!(
-        s,
-        "Tables: {} bytes. Per evaluation: {}.",
-        plan.table_bytes(),
-        plan.ops()
-    );
-    s
+
+    fn load(&mut self, w: &Walk, k: usize, table: &Table, i: usize) -> TokenStream {
+        let name = Ident::new(&table.name, Span::call_site());
+        let last = Literal::usize_unsuffixed(table.data.len() - 1);
+        let e = match w.konst(i) {
+            Some(c) => {
+                let c = Literal::usize_unsuffixed(c as usize);
+                quote!(#name[#c])
+            }
+            None => {
+                let l = local(i);
+                quote!(#name[(#l as usize).min(#last)])
+            }
+        };
+        Self::cast(e, table.ty, w.ty(k))
+    }
+
+    fn tri(
+        &mut self,
+        w: &Walk,
+        k: usize,
+        n: [usize; 3],
+        hi: usize,
+        lo: usize,
+        one: i64,
+    ) -> TokenStream {
+        // Exact in a type that holds every partial sum.
+        let bound = w.p.tri_term_bound(n, hi, lo, one);
+        let c = Ty::arith_for(-bound, bound).unwrap_or(Ty::I64);
+        let o = |x: usize| Self::operand(w, x, c);
+        let (n0, n1, n2, h, l, one) = (o(n[0]), o(n[1]), o(n[2]), o(hi), o(lo), int(one));
+        let e = if n[1] == n[2] {
+            quote!(#n0 * #one + (#n1 - #n0) * #h)
+        } else {
+            quote!(#n0 * #one + (#n1 - #n0) * #h + (#n2 - #n1) * #l)
+        };
+        Self::cast(e, c, w.ty(k))
+    }
+
+    fn local(&mut self, w: &Walk, k: usize, e: TokenStream) {
+        let (l, t) = (local(k), ty(w.ty(k)));
+        self.body.extend(quote! { let #l: #t = #e; });
+    }
 }
 
-/// The generated module body as text (not yet formatted).
-fn source(plan: &Plan, opts: &RustOptions) -> Result<String, EmitError> {
-    let fields: Vec<String> = plan
+/// `text` as `#[doc]` attributes, one per line.
+fn doc(text: &str) -> TokenStream {
+    let lines = text.lines().map(|l| {
+        let l = if l.is_empty() {
+            String::new()
+        } else {
+            format!(" {l}")
+        };
+        quote!(#[doc = #l])
+    });
+    quote!(#(#lines)*)
+}
+
+/// The generated module body as tokens (for the proc macro).
+pub fn emit_tokens(plan: &Plan, opts: &RustOptions) -> Result<TokenStream, EmitError> {
+    let fields: Vec<Ident> = plan
         .inputs
         .iter()
         .map(|i| ident(&i.name))
         .collect::<Result<_, _>>()?;
-    let outs: Vec<String> = plan
+    let outs: Vec<Ident> = plan
         .outputs
         .iter()
         .map(|o| ident(&o.name))
         .collect::<Result<_, _>>()?;
     let fn_name = ident(&opts.fn_name)?;
-    for op in &plan.program.ops {
-        if let Op::Div(a, b) = *op {
-            let (ra, rb) = (plan.program.ranges[a], plan.program.ranges[b]);
-            if ra.0 < 0 || rb.0 < 1 {
-                return Err(EmitError::Syntax(format!("division of {ra:?} by {rb:?}")));
+    let p = &plan.program;
+    for (value, op) in p.ops.iter().enumerate() {
+        if let crate::lower::Op::Div(a, b) = *op {
+            let (dividend, divisor) = (p.ranges[a], p.ranges[b]);
+            if dividend.0 < 0 || divisor.0 < 1 {
+                return Err(EmitError::Division {
+                    value,
+                    dividend,
+                    divisor,
+                });
             }
         }
     }
-    let facts = facts(plan);
-    let mut s = String::new();
-    doc(
-        &mut s,
-        &format!("The inputs of `{}`, in declared units.", plan.name),
-    );
-    s.push_str(
-        "#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]\npub struct Inputs {\n",
-    );
-    for (i, f) in plan.inputs.iter().zip(&fields) {
-        doc(
-            &mut s,
-            &format!(
-                "`{}`; values outside {}..={} are clamped to it.",
-                i.name, i.lo, i.hi
-            ),
-        );
-        let _ = writeln!(s, "pub {f}: {},", i.carrier.name());
-    }
-    s.push_str("}\n");
-    doc(
-        &mut s,
-        &format!("The outputs of `{}`, in declared units.", plan.name),
-    );
-    s.push_str(
-        "#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]\npub struct Outputs {\n",
-    );
-    for ((o, f), e) in plan.outputs.iter().zip(&outs).zip(&plan.bound.errors) {
-        doc(
-            &mut s,
-            &format!("`{}`, within {:.3} of the reference.", o.name, e.max),
-        );
-        let _ = writeln!(s, "pub {f}: {},", o.carrier.name());
-    }
-    s.push_str("}\n");
-    doc(
-        &mut s,
-        "The worst-case error of each output against the reference interpreter, \
-         in thousandths of an output unit, rounded up.",
-    );
-    let millis: Vec<String> = plan
+    let walk = Walk::new(p, Locals::Word);
+    let mut r = Rust {
+        fields: &fields,
+        divisions: vec![],
+        body: TokenStream::new(),
+    };
+    print::body(&walk, &mut r);
+    let routines: Vec<_> = r
+        .divisions
+        .iter()
+        .flat_map(|&u| print::division_routines(Target::Rust, u))
+        .collect();
+    let timing = print::timing(&routines, r.divisions.len());
+    let facts = print::facts(plan, &timing).join("\n\n");
+
+    let name = &plan.name;
+    let inputs_doc = doc(&format!("The inputs of `{name}`, in declared units."));
+    let outputs_doc = doc(&format!("The outputs of `{name}`, in declared units."));
+    let in_docs = plan.inputs.iter().map(|i| {
+        doc(&format!(
+            "`{}`; values outside {}..={} are clamped to it.",
+            i.name, i.lo, i.hi
+        ))
+    });
+    let in_tys = plan.inputs.iter().map(|i| ty(i.carrier.into()));
+    let out_docs = plan.outputs.iter().zip(&plan.bound.errors).map(|(o, e)| {
+        doc(&format!(
+            "`{}`, {}.",
+            o.name,
+            print::field_bound(&plan.bound, e.max)
+        ))
+    });
+    let out_tys: Vec<Ident> = plan.outputs.iter().map(|o| ty(o.carrier.into())).collect();
+    let millis_doc = doc(&format!(
+        "The worst-case error of each output against the reference interpreter, in \
+         thousandths of an output unit, rounded up ({}).",
+        print::qualifier(&plan.bound)
+    ));
+    let millis: Vec<Literal> = plan
         .bound
         .errors
         .iter()
-        .map(|e| format!("{}", (e.max * 1000.0 - 1e-6).ceil().max(0.0) as u64))
+        .map(|e| Literal::u64_unsuffixed((e.max * 1000.0 - 1e-6).ceil().max(0.0) as u64))
         .collect();
-    let _ = writeln!(
-        s,
-        "pub const ERROR_BOUND_MILLIS: [u32; {}] = [{}];",
-        millis.len(),
-        millis.join(", ")
-    );
-    for t in &plan.program.tables {
-        doc(&mut s, &format!("{} ({} bytes).", t.doc, t.bytes()));
-        let data: Vec<String> = t.data.iter().map(|d| d.to_string()).collect();
-        let _ = writeln!(
-            s,
-            "static {}: [{}; {}] = [{}];",
-            t.name,
-            t.ty.name(),
-            t.data.len(),
-            data.join(", ")
+    let n_millis = Literal::usize_unsuffixed(millis.len());
+    let tables = p.tables.iter().map(|t| {
+        let d = doc(&format!("{} ({} bytes).", t.doc, t.bytes()));
+        let (name, et, n) = (
+            Ident::new(&t.name, Span::call_site()),
+            ty(t.ty),
+            Literal::usize_unsuffixed(t.data.len()),
         );
-    }
-    doc(
-        &mut s,
-        &format!(
-            "Evaluates `{}` in fixed point: no branch on data, no panic, no float.\n\n{facts}",
-            plan.name
-        ),
-    );
-    let _ = writeln!(
-        s,
-        "#[must_use]\npub fn {fn_name}(inputs: Inputs) -> Outputs {{"
-    );
-    let p = Printer { plan };
-    for (k, op) in plan.program.ops.iter().enumerate() {
-        if matches!(op, Op::Const(_)) {
-            continue;
+        let data = t.data.iter().map(|&v| int(v));
+        quote! {
+            #d
+            static #name: [#et; #n] = [#(#data),*];
         }
-        let _ = writeln!(s, "let v{k}: {} = {};", p.ty(k).name(), p.expr(k, &fields));
-    }
-    s.push_str("Outputs {\n");
-    for ((o, f), &v) in plan.outputs.iter().zip(&outs).zip(&plan.program.outputs) {
-        let carrier: Ty = o.carrier.into();
-        let e = match plan.program.ops[v] {
-            Op::Const(c) => c.to_string(),
-            _ if p.ty(v) == carrier => format!("v{v}"),
-            _ => format!("v{v} as {}", carrier.name()),
-        };
-        let _ = writeln!(s, "{f}: {e},");
-    }
-    s.push_str("}\n}\n");
-    Ok(s)
-}
-
-/// The generated module body as tokens (for the proc macro).
-pub fn emit_tokens(plan: &Plan, opts: &RustOptions) -> Result<TokenStream, EmitError> {
-    let file: syn::File =
-        syn::parse_str(&source(plan, opts)?).map_err(|e| EmitError::Syntax(e.to_string()))?;
-    Ok(file.into_token_stream())
+    });
+    let claim = if timing.constant {
+        "no branch on data, no panic, no float"
+    } else {
+        "no branch, no panic, no float"
+    };
+    let eval_doc = doc(&format!(
+        "Evaluates `{name}` in fixed point: {claim}.\n\n{facts}"
+    ));
+    let results = outs
+        .iter()
+        .zip(&p.outputs)
+        .zip(&out_tys)
+        .map(|((f, &v), t)| {
+            let e = match walk.konst(v) {
+                Some(c) => int(c),
+                None => {
+                    let l = local(v);
+                    if *t == walk.ty(v).name() {
+                        quote!(#l)
+                    } else {
+                        quote!(#l as #t)
+                    }
+                }
+            };
+            quote!(#f: #e,)
+        });
+    let body = r.body;
+    Ok(quote! {
+        #inputs_doc
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+        pub struct Inputs {
+            #( #in_docs pub #fields: #in_tys, )*
+        }
+        #outputs_doc
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+        pub struct Outputs {
+            #( #out_docs pub #outs: #out_tys, )*
+        }
+        #millis_doc
+        pub const ERROR_BOUND_MILLIS: [u32; #n_millis] = [#(#millis),*];
+        #(#tables)*
+        #eval_doc
+        #[must_use]
+        pub fn #fn_name(inputs: Inputs) -> Outputs {
+            #body
+            Outputs { #(#results)* }
+        }
+    })
 }
 
 /// The generated module body, formatted.
 pub fn emit(plan: &Plan, opts: &RustOptions) -> Result<String, EmitError> {
-    let file: syn::File =
-        syn::parse_str(&source(plan, opts)?).map_err(|e| EmitError::Syntax(e.to_string()))?;
-    Ok(prettyplease::unparse(&file))
+    emit_tokens(plan, opts).map(crate::format_rust)
 }
 
 #[cfg(test)]
