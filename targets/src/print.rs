@@ -268,10 +268,10 @@ pub(crate) fn facts(plan: &Plan, timing: &Timing) -> Vec<String> {
              {} integer inputs was evaluated.",
             b.points
         ),
+        // The method says "a lower bound on the true maximum".
         Method::Sampled { .. } => format!(
-            "Largest error against the reference interpreter at {} sampled inputs (sampled, \
-             a lower bound on the true maximum; {}).",
-            b.points, b.method
+            "Largest error against the reference interpreter, {}.",
+            b.method
         ),
         Method::None => "Error against the reference interpreter: not measured.".into(),
     };

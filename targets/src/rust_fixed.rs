@@ -482,7 +482,7 @@ mod tests {
     use std::process::Command;
 
     use super::*;
-    use crate::lower::{LowerOptions, lower};
+    use crate::lower::{LowerOptions, Strategy, lower};
 
     fn p3dx() -> fuzzy_dsl::ir::Controller {
         let src = include_str!("../../examples/p3dx.fz");
@@ -654,5 +654,127 @@ mod tests {
     #[test]
     fn table_code_compiles_and_equals_the_plan() {
         check(Strategy::Table, Some(6.0), "table");
+    }
+
+    /// The calls (`bl`) in the thumbv6m assembly of `code`'s `eval`.
+    fn thumbv6m_calls(code: &str, tag: &str) -> Vec<String> {
+        let dir =
+            std::env::temp_dir().join(format!("fuzzy-rust-fixed-m0-{tag}-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join("generated.rs"), code).unwrap();
+        let lib = "#![no_std]\n#![deny(warnings)]\npub mod generated { include!(\"generated.rs\"); }\n\
+                   #[unsafe(no_mangle)]\npub fn run(e: i16, de: i16) -> (i16, i16) {\n    \
+                   let o = generated::eval(generated::Inputs { e, de });\n    (o.v_l, o.v_r)\n}\n";
+        std::fs::write(dir.join("lib.rs"), lib).unwrap();
+        let rustc = std::env::var("RUSTC").unwrap_or_else(|_| "rustc".into());
+        let out = Command::new(&rustc)
+            .args([
+                "--edition",
+                "2024",
+                "--crate-type",
+                "lib",
+                "--target",
+                "thumbv6m-none-eabi",
+                "-C",
+                "opt-level=3",
+                "-C",
+                "panic=abort",
+                "--emit",
+                "asm",
+                "-o",
+            ])
+            .arg(dir.join("lib.s"))
+            .arg(dir.join("lib.rs"))
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "rustc for thumbv6m (rustup target add thumbv6m-none-eabi): {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let asm = std::fs::read_to_string(dir.join("lib.s")).unwrap();
+        let _ = std::fs::remove_dir_all(&dir);
+        asm.lines()
+            .filter_map(|l| l.trim().strip_prefix("bl\t"))
+            .map(|s| s.trim().to_string())
+            .collect()
+    }
+
+    #[test]
+    fn the_docs_name_the_division_call_thumbv6m_makes() {
+        for (strategy, tolerance) in [(Strategy::Inline, None), (Strategy::Table, Some(6.0))] {
+            let opts = LowerOptions {
+                strategy: Some(strategy),
+                tolerance,
+                ..Default::default()
+            };
+            let plan = lower(&p3dx(), &opts).unwrap();
+            let code = emit(&plan, &RustOptions::default()).unwrap();
+            let calls = thumbv6m_calls(&code, &format!("{strategy:?}"));
+            let divisions: Vec<&String> = calls.iter().filter(|c| c.contains("div")).collect();
+            let constant = code
+                .to_lowercase()
+                .replace("not constant time", "")
+                .contains("constant time");
+            match strategy {
+                Strategy::Inline => {
+                    assert!(code.contains("thumbv6m: `__aeabi_uidiv`"), "{code}");
+                    assert!(!constant, "{code}");
+                    assert!(!code.contains("no branch on data"), "{code}");
+                    assert!(!divisions.is_empty(), "{calls:?}");
+                    assert!(divisions.iter().all(|c| *c == "__aeabi_uidiv"), "{calls:?}");
+                }
+                Strategy::Table => {
+                    assert!(constant, "{code}");
+                    assert!(code.contains("no branch on data"), "{code}");
+                    assert!(divisions.is_empty(), "{calls:?}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_sampled_bound_is_never_called_proven() {
+        let opts = LowerOptions {
+            strategy: Some(Strategy::Inline),
+            max_exhaustive: 0,
+            samples: 1000,
+            ..Default::default()
+        };
+        let plan = lower(&p3dx(), &opts).unwrap();
+        let code = emit(&plan, &RustOptions::default()).unwrap();
+        assert!(!code.contains("proven"), "{code}");
+        assert!(
+            code.contains("(sampled, a lower bound on the true maximum)"),
+            "{code}"
+        );
+        let exhaustive = lower(
+            &p3dx(),
+            &LowerOptions {
+                strategy: Some(Strategy::Inline),
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        let code = emit(&exhaustive, &RustOptions::default()).unwrap();
+        assert!(code.contains("(proven)"), "{code}");
+        assert!(!code.contains("sampled"), "{code}");
+    }
+
+    #[test]
+    fn a_bad_name_is_an_error_not_a_panic() {
+        let plan = lower(&p3dx(), &LowerOptions::default()).unwrap();
+        let opts = RustOptions {
+            fn_name: String::new(),
+        };
+        let e = emit_tokens(&plan, &opts).unwrap_err();
+        assert_eq!(
+            e,
+            EmitError::Name {
+                name: String::new(),
+                ident: "_".into()
+            }
+        );
+        assert!(e.to_string().contains("not a usable Rust name"), "{e}");
     }
 }

@@ -276,3 +276,133 @@ fn c_builds_clean_for_the_atmega328p() {
         }
     }
 }
+
+fn paper() -> fuzzy_dsl::ir::Controller {
+    fuzzy_dsl::compile(include_str!("../../examples/p3dx.fz"))
+        .controller
+        .unwrap()
+}
+
+/// Whether `text` says "constant time" anywhere but in "not constant time".
+fn says_constant_time(text: &str) -> bool {
+    text.to_lowercase()
+        .replace("not constant time", "")
+        .contains("constant time")
+}
+
+/// The symbols an object file needs from elsewhere (`avr-nm -u`).
+fn undefined_avr_symbols(source: &str, header: (&str, &str)) -> Vec<String> {
+    let dir = std::env::temp_dir().join(format!(
+        "fuzzy-c-claims-{}-{}",
+        std::process::id(),
+        source.len()
+    ));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join(header.0), header.1).unwrap();
+    std::fs::write(dir.join("eval.c"), source).unwrap();
+    let obj = dir.join("eval.o");
+    let out = Command::new(tool("avr-gcc"))
+        .args(["-mmcu=atmega328p", "-Os", "-std=c99", "-c", "-o"])
+        .arg(&obj)
+        .arg(dir.join("eval.c"))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let nm = Command::new(tool("avr-nm"))
+        .arg("-u")
+        .arg(&obj)
+        .output()
+        .unwrap();
+    assert!(nm.status.success());
+    let _ = std::fs::remove_dir_all(&dir);
+    String::from_utf8(nm.stdout)
+        .unwrap()
+        .split_whitespace()
+        .filter(|w| w.starts_with("__"))
+        .map(str::to_string)
+        .collect()
+}
+
+#[test]
+fn headers_claim_what_holds_per_strategy() {
+    let c = paper();
+    for strategy in [Strategy::Inline, Strategy::Table] {
+        let plan = lower::lower(
+            &c,
+            &LowerOptions {
+                strategy: Some(strategy),
+                ..LowerOptions::default()
+            },
+        )
+        .unwrap();
+        let f = fuzzy_targets::c::emit(&plan, "p3dx.fz");
+        let h = &f.header;
+        let calls = undefined_avr_symbols(&f.source, (&f.header_name, h));
+        let divisions: Vec<&String> = calls.iter().filter(|s| s.contains("div")).collect();
+        match strategy {
+            Strategy::Inline => {
+                assert!(plan.ops().divs > 0);
+                assert!(!says_constant_time(h), "{h}");
+                assert!(!h.contains("No branch on data"), "{h}");
+                assert!(h.contains("Not constant time"), "{h}");
+                // The library call the header names is the one avr-gcc makes.
+                assert!(h.contains("avr-gcc: `__udivmodsi4`"), "{h}");
+                assert_eq!(divisions, ["__udivmodsi4"], "{calls:?}");
+            }
+            Strategy::Table => {
+                assert_eq!(plan.ops().divs, 0);
+                assert!(says_constant_time(h), "{h}");
+                assert!(h.contains("No branch on data and no division"), "{h}");
+                assert!(divisions.is_empty(), "{calls:?}");
+            }
+        }
+        // Exhaustive: proven, never sampled.
+        assert!(h.contains("proven"), "{h}");
+        assert!(!h.contains("sampled"), "{h}");
+        // The sizes stated are the tables printed.
+        let printed: usize = plan
+            .program
+            .tables
+            .iter()
+            .map(|t| {
+                let decl = format!("P3DX_{}[{}]", t.name, t.data.len());
+                assert!(f.source.contains(&decl), "{decl}");
+                t.data.len() * t.ty.bytes()
+            })
+            .sum();
+        assert!(h.contains(&format!("Tables: {printed} bytes.")), "{h}");
+    }
+}
+
+#[test]
+fn a_sampled_bound_says_sampled() {
+    let plan = lower::lower(
+        &paper(),
+        &LowerOptions {
+            strategy: Some(Strategy::Table),
+            max_exhaustive: 0,
+            samples: 1000,
+            ..LowerOptions::default()
+        },
+    )
+    .unwrap();
+    assert!(matches!(plan.bound.method, lower::Method::Sampled { .. }));
+    let h = fuzzy_targets::c::emit(&plan, "p3dx.fz").header;
+    assert!(!h.contains("proven"), "{h}");
+    assert!(
+        h.contains("sampled, a lower bound on the true maximum"),
+        "{h}"
+    );
+    for o in &plan.outputs {
+        let field = format!("{}; /**< within", fuzzy_targets::names::c_snake(&o.name));
+        let line = h.lines().find(|l| l.contains(&field)).unwrap();
+        assert!(
+            line.contains("(sampled, a lower bound on the true maximum)"),
+            "{line}"
+        );
+    }
+}
