@@ -264,9 +264,8 @@ pub(crate) fn facts(plan: &Plan, timing: &Timing) -> Vec<String> {
     let b = &plan.bound;
     let heading = match b.method {
         Method::Exhaustive => format!(
-            "Worst-case error against the reference interpreter, proven: every one of the \
-             {} integer inputs was evaluated.",
-            b.points
+            "Worst-case error against the reference interpreter, proven ({}, {} points).",
+            b.method, b.points
         ),
         // The method says "a lower bound on the true maximum".
         Method::Sampled { .. } => format!(
