@@ -22,6 +22,7 @@ pub mod expand;
 pub mod fll;
 pub mod lower;
 pub mod names;
+mod print;
 pub mod rust_fixed;
 pub mod rust_float;
 

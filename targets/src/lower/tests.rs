@@ -182,10 +182,15 @@ fn one_input_table_and_too_many_inputs() {
         }
     "#,
     );
-    assert!(matches!(
-        lower(&three, &opts),
-        Err(LowerError::Unsupported(_))
-    ));
+    let e = lower(&three, &opts).unwrap_err();
+    assert_eq!(
+        e,
+        LowerError::Unsupported(Unsupported::TableInputs { inputs: 3 })
+    );
+    assert_eq!(
+        e.to_string(),
+        "unsupported: the table strategy takes 1 or 2 inputs, not 3"
+    );
     assert!(lower(&three, &LowerOptions::default()).is_ok());
 }
 
@@ -199,15 +204,165 @@ fn a_coarse_table_fails_its_tolerance() {
         ..Default::default()
     };
     match lower(&c, &opts) {
-        Err(LowerError::Tolerance {
-            error,
-            tolerance,
-            at,
-            ..
-        }) => {
+        Err(e) => {
+            let LowerError::Tolerance {
+                error,
+                tolerance,
+                at,
+                method,
+                ..
+            } = &e
+            else {
+                panic!("expected a tolerance error, got {e:?}");
+            };
             assert!(error > tolerance);
             assert_eq!(at.len(), 2);
+            assert_eq!(*method, Method::Exhaustive);
+            assert!(
+                e.to_string()
+                    .ends_with("above its tolerance 6 (exhaustive over every integer input)"),
+                "{e}"
+            );
         }
-        other => panic!("expected a tolerance error, got {other:?}"),
+        Ok(p) => panic!("expected a tolerance error, got a plan: {}", p.summary),
+    }
+}
+
+/// Every example under `examples/`, checked.
+fn examples() -> Vec<(String, Controller)> {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../examples");
+    let mut out: Vec<(String, Controller)> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "fz"))
+        .map(|p| {
+            let src = std::fs::read_to_string(&p).unwrap();
+            (
+                p.file_name().unwrap().to_string_lossy().into_owned(),
+                compile(&src),
+            )
+        })
+        .collect();
+    out.sort_by(|a, b| a.0.cmp(&b.0));
+    assert!(out.len() >= 4);
+    out
+}
+
+/// `op` with the operands of a commutative operation in order.
+fn canonical(op: &Op) -> Op {
+    let pair = |a: usize, b: usize| (a.min(b), a.max(b));
+    match *op {
+        Op::Add(a, b) => Op::Add(pair(a, b).0, pair(a, b).1),
+        Op::Mul(a, b) => Op::Mul(pair(a, b).0, pair(a, b).1),
+        Op::Min(a, b) => Op::Min(pair(a, b).0, pair(a, b).1),
+        Op::Max(a, b) => Op::Max(pair(a, b).0, pair(a, b).1),
+        Op::Xor(a, b) => Op::Xor(pair(a, b).0, pair(a, b).1),
+        ref o => o.clone(),
+    }
+}
+
+#[test]
+fn no_value_is_computed_twice() {
+    for (name, c) in examples() {
+        for strategy in [Strategy::Inline, Strategy::Table] {
+            let opts = LowerOptions {
+                strategy: Some(strategy),
+                // Only the program matters here, not its bound.
+                max_exhaustive: 0,
+                samples: 0,
+                tolerance: Some(1e9),
+                ..Default::default()
+            };
+            let plan = lower(&c, &opts).unwrap();
+            let mut seen = std::collections::HashMap::new();
+            for (k, op) in plan.program.ops.iter().enumerate() {
+                if let Some(j) = seen.insert(canonical(op), k) {
+                    panic!("{name} {strategy:?}: v{k} = {op:?} is v{j} again");
+                }
+            }
+            println!("{name} {strategy:?}: {}", plan.ops());
+        }
+    }
+}
+
+#[test]
+fn the_builder_numbers_values() {
+    let mut b = ops::Builder::new();
+    let x = b.input(0, Ty::I16);
+    let y = b.input(1, Ty::I16);
+    assert_eq!(b.input(0, Ty::I16), x);
+    let s = b.add(x, y);
+    assert_eq!(b.add(x, y), s);
+    assert_eq!(b.add(y, x), s, "addition commutes");
+    let d = b.sub(x, y);
+    assert_ne!(b.sub(y, x), d, "subtraction does not");
+    assert_eq!(b.sub(x, y), d);
+    let m = b.min(s, d);
+    assert_eq!(b.min(d, s), m);
+    assert_ne!(b.max(s, d), m);
+    assert_eq!(b.c(7), b.c(7));
+    let p = b.finish(vec![(m, Ty::I32)]).unwrap();
+    // x, y, x + y, x - y, min: the repeated requests added nothing.
+    assert_eq!(p.ops.len(), 5);
+}
+
+#[test]
+fn errors_carry_what_failed() {
+    let c = p3dx();
+    let opts = LowerOptions {
+        strategy: Some(Strategy::Table),
+        density: Some(3),
+        ..Default::default()
+    };
+    let e = lower(&c, &opts).unwrap_err();
+    assert_eq!(
+        e,
+        LowerError::Unsupported(Unsupported::Density { density: 3 })
+    );
+    assert_eq!(
+        e.to_string(),
+        "unsupported: density 3 is not a power of two"
+    );
+
+    // The builder names the value and its interval.
+    let mut b = ops::Builder::new();
+    let x = b.input(0, Ty::I16);
+    let d = b.addc(x, 5);
+    let q = b.div(x, d);
+    assert_eq!(
+        b.finish(vec![(q, Ty::I16)]),
+        Err(Unprovable::Divisor {
+            value: d,
+            range: (-32763, 32772)
+        })
+    );
+    let mut b = ops::Builder::new();
+    let x = b.input(0, Ty::I16);
+    let y = b.addc(x, 1);
+    let err = b.finish(vec![(y, Ty::I16)]).unwrap_err();
+    assert_eq!(
+        err,
+        Unprovable::Output {
+            output: 0,
+            range: (-32767, 32768),
+            ty: Ty::I16
+        }
+    );
+    let e = LowerError::unprovable(&c, err);
+    assert_eq!(
+        e.to_string(),
+        "out of range: output `v_l` lies in -32767..=32768, beyond i16"
+    );
+    let mut b = ops::Builder::new();
+    let x = b.input(0, Ty::I32);
+    let big = b.c(i64::MAX / 4);
+    let p = b.mul(x, big);
+    match b.finish(vec![(p, Ty::I32)]) {
+        Err(Unprovable::Wide { value, op, range }) => {
+            assert_eq!(value, p);
+            assert_eq!(op, Op::Mul(x, big));
+            assert_eq!(range.1, i32::MAX as i128 * (i64::MAX / 4) as i128);
+        }
+        other => panic!("{other:?}"),
     }
 }
