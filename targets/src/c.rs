@@ -120,7 +120,7 @@ pub fn emit(plan: &Plan, source_file: &str) -> CFiles {
         .iter()
         .flat_map(|&w| print::division_routines(Target::C, w))
         .collect();
-    let timing = print::timing(&routines, c.divisions.len());
+    let timing = print::timing(print::Target::C, &routines, c.divisions.len());
 
     // ---- header
     let mut h = String::new();

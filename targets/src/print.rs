@@ -196,13 +196,28 @@ pub(crate) fn division_routines(target: Target, width: Ty) -> Vec<(&'static str,
 /// What holds of the timing of code with divisions whose library routines
 /// (see [`division_routines`]) are `routines`: constant time only without
 /// any.
-pub(crate) fn timing(routines: &[(&'static str, &'static str)], divisions: usize) -> Timing {
+pub(crate) fn timing(
+    target: Target,
+    routines: &[(&'static str, &'static str)],
+    divisions: usize,
+) -> Timing {
     if divisions == 0 {
+        let text = match target {
+            Target::C => {
+                "No branch on data and no division in this source. Compiled by avr-gcc -Os for \
+                 the ATmega328P it runs in constant time (the same cycle count for every input, \
+                 checked in simavr)."
+            }
+            Target::Rust => {
+                "No branch on data and no division in this source. On Cortex-M3 (thumbv7m) it \
+                 runs in constant time (the same instruction count for every input, checked \
+                 under qemu); on Cortex-M0 (thumbv6m) the compiler turns some min/max into \
+                 branches, so its count varies by a few instructions: not constant time there."
+            }
+        };
         return Timing {
             constant: true,
-            text: "No branch on data and no division: the same operations for every input, \
-                   in constant time."
-                .into(),
+            text: text.into(),
         };
     }
     let mut names: Vec<String> = vec![];

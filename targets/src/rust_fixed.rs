@@ -376,7 +376,7 @@ pub fn emit_tokens(plan: &Plan, opts: &RustOptions) -> Result<TokenStream, EmitE
         .iter()
         .flat_map(|&u| print::division_routines(Target::Rust, u))
         .collect();
-    let timing = print::timing(&routines, r.divisions.len());
+    let timing = print::timing(print::Target::Rust, &routines, r.divisions.len());
     let facts = print::facts(plan, &timing).join("\n\n");
 
     let name = &plan.name;
