@@ -7,7 +7,7 @@
 //! ir::Controller ──► lower ──► Plan (fixed point: scales, tables, error bound)
 //!        │                       ├──► rust_fixed
 //!        │                       └──► c
-//!        ├──► rust_float
+//!        ├──► float (FloatProgram) ──► rust_float
 //!        └──► fll (fuzzylite)
 //! ```
 //!
@@ -24,6 +24,7 @@ pub mod c;
 pub mod drive;
 pub mod expand;
 pub mod fll;
+pub mod float;
 pub mod lower;
 pub mod names;
 #[cfg(feature = "cli")]

@@ -1,17 +1,23 @@
 //! The `rust_float` back end: the controller as straight-line `f32` or `f64`
 //! Rust for hosts and FPU-equipped MCUs, `core` only.
 //!
-//! It computes what the interpreter computes (clamp, degrees, min or product
-//! AND (11), weighted average (10), default where no rule fires), with
-//! reciprocals of the term widths folded in at build time, and one division
-//! per distinct Σ zᵢ (outputs named by the same rules share it). The golden
-//! tests hold it to 1e-5 relative of the interpreter.
+//! It prints the controller's [`FloatProgram`]: inputs clamped, degrees with
+//! the reciprocals of the term widths folded in at build time, min or
+//! product AND (11), weighted average (10) with one division per distinct
+//! Σ zᵢ (outputs named by the same rules share it), default where no rule
+//! fires. Each binding of the program is one `let`, each operation one
+//! operator or a call of the printed `min`/`max`, each constant the value
+//! [`Real::round`] gives; so the `f32` code computes what
+//! [`FloatProgram::eval`] computes in `f32`, bit for bit (the test crate's
+//! `float_equal` checks it through `fuzzy!`). The golden tests hold it to
+//! 1e-5 relative of the interpreter.
 
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::quote;
 
-use fuzzy_dsl::ir::{And, Controller, Shape};
+use fuzzy_dsl::ir::{And, Controller};
 
+use crate::float::{BinOp, CmpOp, Cond, Expr, FloatProgram, Real};
 use crate::names;
 
 /// The float type of the generated code.
@@ -35,89 +41,137 @@ fn ident(s: &str) -> Ident {
     Ident::new(s, Span::call_site())
 }
 
-fn lit(v: f64) -> Literal {
-    Literal::f64_unsuffixed(v)
+/// How tightly an expression binds, for parentheses: sums, products, atoms.
+fn prec(e: &Expr) -> u8 {
+    match e {
+        Expr::Bin(BinOp::Add | BinOp::Sub, ..) => 1,
+        Expr::Bin(BinOp::Mul | BinOp::Div, ..) => 2,
+        // Printed as `if … { … } else { … }`: parenthesised as an operand.
+        Expr::Select(..) => 0,
+        _ => 3,
+    }
 }
 
-/// The degree of one term of a clamped input `x`, as an expression.
-fn degree(x: &Ident, shape: &Shape, fty: &TokenStream) -> TokenStream {
-    // A rising side from `a` (0) to `b` (1); vertical when a == b.
-    let rise = |a: f64, b: f64| {
-        if a == b {
-            let a = lit(a);
-            quote! { (if #x < #a { 0.0 as #fty } else { 1.0 }) }
+/// The printer of one program in one float type.
+struct Printer<'a> {
+    precision: Precision,
+    fty: TokenStream,
+    /// The names of the inputs' fields.
+    fields: &'a [Ident],
+    /// The names of the bindings.
+    vars: Vec<Ident>,
+}
+
+impl Printer<'_> {
+    /// The constant `v` as the float type rounds it ([`Real::round`]),
+    /// printed in the shortest digits that read back as the same value.
+    fn constant(&self, v: f64) -> TokenStream {
+        let fty = &self.fty;
+        let (finite, negative, lit) = match self.precision {
+            Precision::F32 => {
+                let x = <f32 as Real>::round(v);
+                (
+                    x.is_finite(),
+                    x.is_sign_negative(),
+                    x.is_finite().then(|| Literal::f32_unsuffixed(x.abs())),
+                )
+            }
+            Precision::F64 => {
+                let x = <f64 as Real>::round(v);
+                (
+                    x.is_finite(),
+                    x.is_sign_negative(),
+                    x.is_finite().then(|| Literal::f64_unsuffixed(x.abs())),
+                )
+            }
+        };
+        match (finite, negative, lit) {
+            (true, false, Some(l)) => quote!(#l),
+            (true, true, Some(l)) => quote!(-#l),
+            (_, false, _) => quote!(#fty::INFINITY),
+            (_, true, _) => quote!(#fty::NEG_INFINITY),
+        }
+    }
+
+    /// `e` as an operand of an operator binding at `p`; `right` for the
+    /// right operand, which needs parentheses at equal binding too (float
+    /// `+` and `·` are not associative).
+    fn operand(&self, e: &Expr, p: u8, right: bool) -> TokenStream {
+        let t = self.expr(e);
+        let q = prec(e);
+        if q < p || (right && q == p) {
+            quote!((#t))
         } else {
-            let (a, r) = (lit(a), lit(1.0 / (b - a)));
-            quote! { ((#x - #a) * #r) }
+            t
         }
-    };
-    let fall = |c: f64, d: f64| {
-        if c == d {
-            let d = lit(d);
-            quote! { (if #x > #d { 0.0 as #fty } else { 1.0 }) }
-        } else {
-            let (d, r) = (lit(d), lit(1.0 / (d - c)));
-            quote! { ((#d - #x) * #r) }
+    }
+
+    fn expr(&self, e: &Expr) -> TokenStream {
+        match e {
+            Expr::Input(k) => {
+                let f = &self.fields[*k];
+                quote!(inputs.#f)
+            }
+            Expr::Var(i) => {
+                let v = &self.vars[*i];
+                quote!(#v)
+            }
+            Expr::Const(v) => self.constant(*v),
+            Expr::Bin(op @ (BinOp::Min | BinOp::Max), a, b) => {
+                let f = ident(if *op == BinOp::Min { "min" } else { "max" });
+                let (a, b) = (self.expr(a), self.expr(b));
+                quote!(#f(#a, #b))
+            }
+            Expr::Bin(op, a, b) => {
+                let p = prec(e);
+                let (a, b) = (self.operand(a, p, false), self.operand(b, p, true));
+                match op {
+                    BinOp::Add => quote!(#a + #b),
+                    BinOp::Sub => quote!(#a - #b),
+                    BinOp::Mul => quote!(#a * #b),
+                    BinOp::Div => quote!(#a / #b),
+                    BinOp::Min | BinOp::Max => unreachable!("printed as calls above"),
+                }
+            }
+            Expr::Select(c, a, b) => {
+                let (c, a, b) = (self.cond(c), self.expr(a), self.expr(b));
+                quote!(if #c { #a } else { #b })
+            }
         }
-    };
-    match *shape {
-        Shape::Triangle { a, b, c } => {
-            let (r, f) = (rise(a, b), fall(b, c));
-            quote! { #r.min(#f).max(0.0) }
-        }
-        Shape::Trapezoid { a, b, c, d } => {
-            let (r, f) = (rise(a, b), fall(c, d));
-            quote! { #r.min(1.0).min(#f).max(0.0) }
-        }
-        Shape::Ramp { from, to } => {
-            let s = if from < to {
-                rise(from, to)
-            } else {
-                fall(to, from)
-            };
-            quote! { #s.max(0.0).min(1.0) }
-        }
-        Shape::Rectangle { a, b } => {
-            let (a, b) = (lit(a), lit(b));
-            quote! { (if #x >= #a && #x <= #b { 1.0 as #fty } else { 0.0 }) }
+    }
+
+    fn cond(&self, c: &Cond) -> TokenStream {
+        match c {
+            Cond::Cmp(op, a, b) => {
+                // Comparisons bind more loosely than arithmetic.
+                let (a, b) = (self.operand(a, 1, false), self.operand(b, 1, false));
+                match op {
+                    CmpOp::Lt => quote!(#a < #b),
+                    CmpOp::Le => quote!(#a <= #b),
+                    CmpOp::Gt => quote!(#a > #b),
+                    CmpOp::Ge => quote!(#a >= #b),
+                }
+            }
+            Cond::And(a, b) => {
+                let (a, b) = (self.cond(a), self.cond(b));
+                quote!(#a && #b)
+            }
         }
     }
 }
 
-/// Operation counts of the generated evaluation, for its docs.
-fn cost(c: &Controller) -> (usize, usize) {
-    let terms: usize = c.inputs.iter().map(|i| i.terms.len()).sum();
-    let ands: usize = c
-        .rules
-        .iter()
-        .map(|r| r.antecedent.len().saturating_sub(1))
-        .sum();
-    let sums: usize = c.rules.iter().map(|r| r.consequent.len() * 3).sum();
-    let mut keys: Vec<Vec<usize>> = (0..c.outputs.len())
-        .map(|o| rules_of(c, o))
-        .filter(|k| !k.is_empty())
-        .collect();
-    keys.sort();
-    keys.dedup();
-    (terms * 4 + ands + sums, keys.len())
-}
-
-/// The rules that name output `o`: its Σ zᵢ, shared by outputs with the same.
-fn rules_of(c: &Controller, o: usize) -> Vec<usize> {
-    (0..c.rules.len())
-        .filter(|&r| c.rules[r].consequent.iter().any(|&(oo, _)| oo == o))
-        .collect()
-}
-
-/// The items of the float evaluator: `Inputs`, `Outputs`, `eval`.
+/// The items of the float evaluator: `Inputs`, `Outputs`, `eval`, and the
+/// `min`/`max` it calls.
 pub fn tokens(c: &Controller, opts: &FloatOptions) -> TokenStream {
-    let fty = match opts.precision {
-        Precision::F32 => quote!(f32),
-        Precision::F64 => quote!(f64),
-    };
-    let fname = match opts.precision {
-        Precision::F32 => "f32",
-        Precision::F64 => "f64",
+    print(&FloatProgram::new(c), c, opts)
+}
+
+/// The items of the float evaluator of `program`, the [`FloatProgram`] of
+/// `c` (which gives the names, units and ranges of the docs).
+pub fn print(program: &FloatProgram, c: &Controller, opts: &FloatOptions) -> TokenStream {
+    let (fty, fname) = match opts.precision {
+        Precision::F32 => (quote!(f32), "f32"),
+        Precision::F64 => (quote!(f64), "f64"),
     };
     let in_names: Vec<Ident> = c
         .inputs
@@ -156,87 +210,42 @@ pub fn tokens(c: &Controller, opts: &FloatOptions) -> TokenStream {
         })
         .collect();
 
+    let printer = Printer {
+        precision: opts.precision,
+        fty: fty.clone(),
+        fields: &in_names,
+        vars: program.lets.iter().map(|l| ident(&l.name)).collect(),
+    };
     let mut body = TokenStream::new();
-    for (k, i) in c.inputs.iter().enumerate() {
-        let x = &in_names[k];
-        let (lo, hi) = (lit(i.lo), lit(i.hi));
-        body.extend(quote! { let #x = inputs.#x.max(#lo).min(#hi); });
-        for (t, term) in i.terms.iter().enumerate() {
-            let d = ident(&format!("d{k}_{t}"));
-            let expr = degree(x, &term.shape, &fty);
-            body.extend(quote! { let #d: #fty = #expr; });
-        }
+    for (l, v) in program.lets.iter().zip(&printer.vars) {
+        let e = printer.expr(&l.expr);
+        body.extend(quote! { let #v: #fty = #e; });
     }
-    for (r, rule) in c.rules.iter().enumerate() {
-        let z = ident(&format!("z{r}"));
-        let mut degs = rule
-            .antecedent
-            .iter()
-            .map(|&(i, t)| ident(&format!("d{i}_{t}")));
-        let first = degs.next().map(|d| quote!(#d)).unwrap_or(quote!(1.0));
-        let expr = degs.fold(first, |acc, d| match c.and {
-            And::Min => quote! { #acc.min(#d) },
-            And::Product => quote! { #acc * #d },
-        });
-        body.extend(quote! { let #z: #fty = #expr; });
+    if program.inputs_read() == 0 {
+        // No rule reads an input: the outputs are their defaults.
+        body.extend(quote! { let _ = inputs; });
     }
-    let mut fields = TokenStream::new();
-    // Outputs whose rules are the same share Σ zᵢ: one division for them
-    // all (its reciprocal), then one product each.
-    let mut dens: Vec<(Vec<usize>, Ident, Ident)> = vec![];
-    for (o, output) in c.outputs.iter().enumerate() {
-        let terms: Vec<(usize, f64)> = c
-            .rules
-            .iter()
-            .enumerate()
-            .filter_map(|(r, rule)| {
-                rule.consequent
-                    .iter()
-                    .find(|&&(oo, _)| oo == o)
-                    .map(|&(_, s)| (r, output.terms[s].value))
-            })
-            .collect();
-        let name = &out_names[o];
-        let default = lit(output.default);
-        if terms.is_empty() {
-            fields.extend(quote! { #name: #default, });
-            continue;
-        }
-        let num = terms.iter().map(|&(r, s)| {
-            let (z, s) = (ident(&format!("z{r}")), lit(s));
-            quote! { #z * #s }
-        });
-        let n = ident(&format!("num{o}"));
-        body.extend(quote! { let #n: #fty = #(#num)+*; });
-        let key = rules_of(c, o);
-        let (d, inv) = match dens.iter().find(|(k, ..)| *k == key) {
-            Some((_, d, inv)) => (d.clone(), inv.clone()),
-            None => {
-                let d = ident(&format!("den{o}"));
-                let inv = ident(&format!("inv{o}"));
-                let den = key.iter().map(|r| ident(&format!("z{r}")));
-                body.extend(quote! {
-                    let #d: #fty = #(#den)+*;
-                    let #inv: #fty = 1.0 / #d;
-                });
-                dens.push((key, d.clone(), inv.clone()));
-                (d, inv)
-            }
-        };
-        fields.extend(quote! { #name: if #d > 0.0 { #n * #inv } else { #default }, });
-    }
-    let (ops, divs) = cost(c);
+    let results = program.outputs.iter().map(|e| printer.expr(e));
+
+    let cost = program.cost();
     let and = match c.and {
         And::Min => "min",
         And::Product => "product",
     };
     let eval_doc = format!(
-        " Evaluates `{}` in `{fname}`: inputs clamped to their ranges, each rule's strength \
-         the {and} of its degrees (11), each output Σ zᵢSᵢ / Σ zᵢ (10) or its default where \
-         no rule fires.\n\n Cost: about {ops} float operations and {divs} division(s); no \
-         allocation, no panic. Error: `{fname}` rounding only — within 1e-5 relative of the \
-         reference interpreter (checked by the golden tests).",
-        c.name
+        " Evaluates `{name}` in `{fname}`: inputs clamped to their ranges (a NaN input counts \
+         as the low end), each rule's strength the {and} of its degrees (11), each output \
+         Σ zᵢSᵢ / Σ zᵢ (10), or its default where no rule fires (Σ zᵢ = 0).\n\n \
+         The bindings: the clamped inputs under their own names; `dK_T` the degree of term T of \
+         input K, each side `(x − a)·(1/(b − a))` with the reciprocal folded in; `zR` the strength \
+         of rule R; `numO` Σ zᵢSᵢ of output O; `denJ` a Σ zᵢ and `invJ` its reciprocal, shared \
+         by the outputs the same rules name.\n\n \
+         Cost: {ops} float operations (arithmetic, `min`/`max`, comparisons), {divs} of them \
+         division(s); no allocation, no panic. Error: `{fname}` rounding only — within 1e-5 \
+         relative of the reference interpreter (checked by the golden tests).",
+        name = c.name,
+        ops = cost.ops,
+        divs = cost.divisions,
     );
     let eval_doc: Vec<String> = eval_doc.lines().map(str::to_string).collect();
     let inputs_doc = format!(" The inputs of `{}`, in their declared units.", c.name);
@@ -254,12 +263,26 @@ pub fn tokens(c: &Controller, opts: &FloatOptions) -> TokenStream {
             #( #[doc = #out_docs] pub #out_names: #fty, )*
         }
 
+        /// The smaller of `a` and `b`: `a` if `a < b`, else `b` (also when
+        /// they are equal zeros of either sign, or either is NaN).
+        #[inline]
+        fn min(a: #fty, b: #fty) -> #fty {
+            if a < b { a } else { b }
+        }
+
+        /// The larger of `a` and `b`: `a` if `a > b`, else `b` (also when
+        /// they are equal zeros of either sign, or either is NaN).
+        #[inline]
+        fn max(a: #fty, b: #fty) -> #fty {
+            if a > b { a } else { b }
+        }
+
         #(#[doc = #eval_doc])*
         #[must_use]
         #[allow(clippy::excessive_precision, clippy::unreadable_literal)]
         pub fn eval(inputs: Inputs) -> Outputs {
             #body
-            Outputs { #fields }
+            Outputs { #( #out_names: #results, )* }
         }
     }
 }
