@@ -240,8 +240,8 @@ pub fn print(program: &FloatProgram, c: &Controller, opts: &FloatOptions) -> Tok
          input K, each side `(x − a)·(1/(b − a))` with the reciprocal folded in; `zR` the strength \
          of rule R; `numO` Σ zᵢSᵢ of output O; `denJ` a Σ zᵢ and `invJ` its reciprocal, shared \
          by the outputs the same rules name.\n\n \
-         Cost: {ops} float operations (arithmetic, `min`/`max`, comparisons), {divs} of them \
-         division(s); no allocation, no panic. Error: `{fname}` rounding only — within 1e-5 \
+         Cost: {ops} float operations (arithmetic, `min`/`max`, comparisons), of which \
+         {divs} division(s); no allocation, no panic. Error: `{fname}` rounding only — within 1e-5 \
          relative of the reference interpreter (checked by the golden tests).",
         name = c.name,
         ops = cost.ops,
