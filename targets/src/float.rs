@@ -608,43 +608,59 @@ impl FloatProgram {
         self.lets = kept;
     }
 
-    /// The number of inputs it reads (the largest input index + 1).
-    pub fn inputs_read(&self) -> usize {
-        fn walk(e: &Expr, n: &mut usize) {
+    /// Calls `f` on every expression node of every binding and output.
+    fn visit(&self, f: &mut impl FnMut(&Expr)) {
+        fn expr(e: &Expr, f: &mut impl FnMut(&Expr)) {
+            f(e);
             match e {
-                Expr::Input(k) => *n = (*n).max(k + 1),
-                Expr::Var(_) | Expr::Const(_) => {}
+                Expr::Input(_) | Expr::Var(_) | Expr::Const(_) => {}
                 Expr::Bin(_, a, b) => {
-                    walk(a, n);
-                    walk(b, n);
+                    expr(a, f);
+                    expr(b, f);
                 }
                 Expr::Select(c, a, b) => {
-                    walk_cond(c, n);
-                    walk(a, n);
-                    walk(b, n);
+                    cond(c, f);
+                    expr(a, f);
+                    expr(b, f);
                 }
             }
         }
-        fn walk_cond(c: &Cond, n: &mut usize) {
+        fn cond(c: &Cond, f: &mut impl FnMut(&Expr)) {
             match c {
                 Cond::Cmp(_, a, b) => {
-                    walk(a, n);
-                    walk(b, n);
+                    expr(a, f);
+                    expr(b, f);
                 }
                 Cond::And(a, b) => {
-                    walk_cond(a, n);
-                    walk_cond(b, n);
+                    cond(a, f);
+                    cond(b, f);
                 }
             }
         }
-        let mut n = 0;
         for l in &self.lets {
-            walk(&l.expr, &mut n);
+            expr(&l.expr, f);
         }
         for e in &self.outputs {
-            walk(e, &mut n);
+            expr(e, f);
         }
+    }
+
+    /// The number of inputs it reads (the largest input index + 1).
+    pub fn inputs_read(&self) -> usize {
+        let mut n = 0;
+        self.visit(&mut |e| {
+            if let Expr::Input(k) = e {
+                n = n.max(k + 1);
+            }
+        });
         n
+    }
+
+    /// Whether it uses the operation `op` anywhere.
+    pub fn uses(&self, op: BinOp) -> bool {
+        let mut used = false;
+        self.visit(&mut |e| used |= matches!(e, Expr::Bin(o, ..) if *o == op));
+        used
     }
 
     /// Its operation counts: every operation the code executes (a step or a

@@ -226,6 +226,29 @@ pub fn print(program: &FloatProgram, c: &Controller, opts: &FloatOptions) -> Tok
         body.extend(quote! { let _ = inputs; });
     }
     let results = program.outputs.iter().map(|e| printer.expr(e));
+    // `min` and `max` as comparisons, so a signed zero or a NaN gives one
+    // answer (`f32::min` may return either of two equal zeros).
+    let mut helpers = TokenStream::new();
+    if program.uses(BinOp::Min) {
+        helpers.extend(quote! {
+            /// The smaller of `a` and `b`: `a` if `a < b`, else `b` (also when
+            /// they are equal zeros of either sign, or either is NaN).
+            #[inline]
+            fn min(a: #fty, b: #fty) -> #fty {
+                if a < b { a } else { b }
+            }
+        });
+    }
+    if program.uses(BinOp::Max) {
+        helpers.extend(quote! {
+            /// The larger of `a` and `b`: `a` if `a > b`, else `b` (also when
+            /// they are equal zeros of either sign, or either is NaN).
+            #[inline]
+            fn max(a: #fty, b: #fty) -> #fty {
+                if a > b { a } else { b }
+            }
+        });
+    }
 
     let cost = program.cost();
     let and = match c.and {
@@ -263,19 +286,7 @@ pub fn print(program: &FloatProgram, c: &Controller, opts: &FloatOptions) -> Tok
             #( #[doc = #out_docs] pub #out_names: #fty, )*
         }
 
-        /// The smaller of `a` and `b`: `a` if `a < b`, else `b` (also when
-        /// they are equal zeros of either sign, or either is NaN).
-        #[inline]
-        fn min(a: #fty, b: #fty) -> #fty {
-            if a < b { a } else { b }
-        }
-
-        /// The larger of `a` and `b`: `a` if `a > b`, else `b` (also when
-        /// they are equal zeros of either sign, or either is NaN).
-        #[inline]
-        fn max(a: #fty, b: #fty) -> #fty {
-            if a > b { a } else { b }
-        }
+        #helpers
 
         #(#[doc = #eval_doc])*
         #[must_use]
@@ -290,4 +301,66 @@ pub fn print(program: &FloatProgram, c: &Controller, opts: &FloatOptions) -> Tok
 /// The float evaluator as formatted Rust source (a module body).
 pub fn emit(c: &Controller, opts: &FloatOptions) -> String {
     crate::format_rust(tokens(c, opts))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn compile(src: &str) -> Controller {
+        let checked = fuzzy_dsl::compile(src);
+        match checked.controller {
+            Some(c) => c,
+            None => panic!("invalid test controller: {:?}", checked.diagnostics),
+        }
+    }
+
+    #[test]
+    fn constants_are_printed_as_the_float_type_rounds_them() {
+        let c = compile(include_str!("../../examples/p3dx.fz"));
+        let f32_code = emit(&c, &FloatOptions::default());
+        let f64_code = emit(
+            &c,
+            &FloatOptions {
+                precision: Precision::F64,
+            },
+        );
+        // 1/150 rounded to f32 and to f64, each in its shortest digits.
+        assert!(f32_code.contains("* 0.006666667,"), "{f32_code}");
+        assert!(f64_code.contains("* 0.006666666666666667,"), "{f64_code}");
+        assert!(
+            f64_code.contains("fn min(a: f64, b: f64) -> f64"),
+            "{f64_code}"
+        );
+        // No float method whose result on signed zeros is unspecified.
+        for code in [&f32_code, &f64_code] {
+            assert!(!code.contains(".min(") && !code.contains(".max("), "{code}");
+        }
+    }
+
+    #[test]
+    fn helpers_nothing_calls_are_left_out() {
+        let c = compile(
+            "controller r { input x: i16 in -4.0 ..= 4.0 { A = rect(-1.0, 1.0) } \
+             output y: i16 { L = 1.0 } default y = 0.5; if x is A then y is L; }",
+        );
+        let code = emit(&c, &FloatOptions::default());
+        assert!(
+            code.contains("fn min(") && code.contains("fn max("),
+            "{code}"
+        );
+        // A program that reads nothing: no helpers, and `inputs` marked used.
+        let p = FloatProgram {
+            lets: vec![],
+            outputs: vec![Expr::Const(0.5)],
+            ..FloatProgram::new(&c)
+        };
+        let code = crate::format_rust(print(&p, &c, &FloatOptions::default()));
+        assert!(
+            !code.contains("fn min(") && !code.contains("fn max("),
+            "{code}"
+        );
+        assert!(code.contains("let _ = inputs;"), "{code}");
+        assert!(code.contains("Outputs { y: 0.5 }"), "{code}");
+    }
 }
