@@ -325,6 +325,21 @@ pub fn rules_of(c: &Controller, o: usize) -> Vec<usize> {
         .collect()
 }
 
+/// The `(rule, singleton value)` pairs of output `o`, in rule order: the
+/// terms of its `Σ zᵢSᵢ` (10). Its rules are [`rules_of`]`(c, o)`.
+pub fn singletons_of(c: &Controller, o: usize) -> Vec<(usize, f64)> {
+    c.rules
+        .iter()
+        .enumerate()
+        .filter_map(|(r, rule)| {
+            rule.consequent
+                .iter()
+                .find(|&&(oo, _)| oo == o)
+                .map(|&(_, t)| (r, c.outputs[o].terms[t].value))
+        })
+        .collect()
+}
+
 /// The distinct `Σ zᵢ` of `c`, numbered in the order of the first output
 /// that uses each.
 pub fn sums(c: &Controller) -> Sums {
@@ -539,18 +554,9 @@ impl FloatProgram {
                 outputs.push(default);
                 continue;
             };
-            let num = sum(c.rules.iter().enumerate().filter_map(|(r, rule)| {
-                rule.consequent
-                    .iter()
-                    .find(|&&(oo, _)| oo == o)
-                    .map(|&(_, t)| {
-                        Expr::bin(
-                            BinOp::Mul,
-                            Expr::Var(z[r]),
-                            Expr::Const(output.terms[t].value),
-                        )
-                    })
-            }));
+            let num = sum(singletons_of(c, o)
+                .into_iter()
+                .map(|(r, v)| Expr::bin(BinOp::Mul, Expr::Var(z[r]), Expr::Const(v))));
             let num = push(&mut lets, format!("num{o}"), Role::Numerator(o), num);
             let (den, inv) = match shared[j] {
                 Some(v) => v,
