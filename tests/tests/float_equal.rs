@@ -237,3 +237,31 @@ fn one_constant_one_ulp_off_is_caught() {
         );
     }
 }
+
+/// The simulator's `float` backend (`fuzzyc sim --backend float`, the
+/// "float" rows of docs/paper.md) is the generated code, bit for bit.
+#[test]
+fn the_simulators_float_evaluator_is_the_generated_code() {
+    for (file, generated) in [
+        ("p3dx.fz", p3dx_gen as Generated),
+        ("p3dx-corrected.fz", corrected_gen),
+    ] {
+        let c = controller(file);
+        let mut sim = fuzzyc::evaluators::FloatEval::new(&c);
+        let pts = points(&c, 10_000);
+        assert!(pts.len() >= 10_000, "{file}: {} points", pts.len());
+        for x in &pts {
+            let want = generated(x);
+            let got = sim.eval([x[0], x[1]]);
+            for k in 0..2 {
+                assert_eq!(
+                    got[k].to_bits(),
+                    want[k].to_bits(),
+                    "{file} at {x:?}: output {k}: {} vs {}",
+                    got[k],
+                    want[k]
+                );
+            }
+        }
+    }
+}

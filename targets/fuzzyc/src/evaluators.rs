@@ -3,21 +3,19 @@
 //!
 //! - `interp`: the reference interpreter (`f64`), outputs rounded to the
 //!   nearest integer (half away from zero).
-//! - `float`: the arithmetic of the `rust_float` back end's generated code
-//!   reproduced in `f32` — inputs clamped in `f32`, each side of a term
-//!   as `(x − a)·(1/(b − a))` with the reciprocal folded in advance, min or
-//!   product AND (11), one `f32` division per output (10), and the same
-//!   rounding the `fuzzy!` macro's `Float` controller applies. It is an
-//!   evaluator of the generated code's formula, not the compiled code, so
-//!   `f32` rounding may differ from it in the last bit.
+//! - `float`: the `rust_float` back end's program ([`FloatProgram`])
+//!   evaluated in `f32` with the same operations in the same order, and the
+//!   same rounding the `fuzzy!` macro's `Float` controller applies: bit for
+//!   bit what the generated code computes (`tests/tests/float_equal.rs`).
 //! - `fixed`: [`Plan::eval`], which is bit-exact with the generated
 //!   fixed-point code (C and Rust), inline or table strategy.
 
 use std::fmt;
 
-use fuzzy_dsl::ir::{And, Controller as Ir, Shape};
+use fuzzy_dsl::ir::Controller as Ir;
 use fuzzy_runtime::Controller;
 
+use fuzzy_targets::float::FloatProgram;
 use fuzzy_targets::lower::{self, LowerError, LowerOptions, Plan, Strategy};
 
 /// Which evaluator the closed loop uses.
@@ -135,7 +133,7 @@ impl Controller<2, 2> for Evaluator {
             }
             Evaluator::Float(f) => {
                 let o = f.eval([inputs[0] as f32, inputs[1] as f32]);
-                [round_i32(f64::from(o[0])), round_i32(f64::from(o[1]))]
+                [round_f32(o[0]), round_f32(o[1])]
             }
             Evaluator::Fixed(p) => {
                 let o = p.eval(&[i64::from(inputs[0]), i64::from(inputs[1])]);
@@ -146,172 +144,35 @@ impl Controller<2, 2> for Evaluator {
     }
 }
 
-/// One side of a term in `f32`, as `rust_float` writes it.
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum Side {
-    /// `(x − a)·r`, or a step at `a` when the side is vertical.
-    Rise { a: f32, r: Option<f32> },
-    /// `(d − x)·r`, or a step at `d`.
-    Fall { d: f32, r: Option<f32> },
-}
-
-impl Side {
-    fn rise(a: f64, b: f64) -> Self {
-        Side::Rise {
-            a: a as f32,
-            r: (a != b).then(|| (1.0 / (b - a)) as f32),
-        }
-    }
-
-    fn fall(c: f64, d: f64) -> Self {
-        Side::Fall {
-            d: d as f32,
-            r: (c != d).then(|| (1.0 / (d - c)) as f32),
-        }
-    }
-
-    fn at(self, x: f32) -> f32 {
-        match self {
-            Side::Rise { a, r: Some(r) } => (x - a) * r,
-            Side::Rise { a, r: None } => f32::from(u8::from(x >= a)),
-            Side::Fall { d, r: Some(r) } => (d - x) * r,
-            Side::Fall { d, r: None } => f32::from(u8::from(x <= d)),
-        }
-    }
-}
-
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum Term32 {
-    Tri(Side, Side),
-    Trap(Side, Side),
-    Ramp(Side),
-    Rect(f32, f32),
-}
-
-impl Term32 {
-    fn new(shape: &Shape) -> Self {
-        match *shape {
-            Shape::Triangle { a, b, c } => Term32::Tri(Side::rise(a, b), Side::fall(b, c)),
-            Shape::Trapezoid { a, b, c, d } => Term32::Trap(Side::rise(a, b), Side::fall(c, d)),
-            Shape::Ramp { from, to } if from < to => Term32::Ramp(Side::rise(from, to)),
-            Shape::Ramp { from, to } => Term32::Ramp(Side::fall(to, from)),
-            Shape::Rectangle { a, b } => Term32::Rect(a as f32, b as f32),
-        }
-    }
-
-    // `max` then `min`, as the generated code writes it (and as it treats NaN).
-    #[allow(clippy::manual_clamp)]
-    fn degree(self, x: f32) -> f32 {
-        match self {
-            Term32::Tri(r, f) => r.at(x).min(f.at(x)).max(0.0),
-            Term32::Trap(r, f) => r.at(x).min(1.0).min(f.at(x)).max(0.0),
-            Term32::Ramp(s) => s.at(x).max(0.0).min(1.0),
-            Term32::Rect(a, b) => f32::from(u8::from(x >= a && x <= b)),
-        }
-    }
-}
-
-/// The `rust_float` back end's arithmetic, in `f32`, for any controller
-/// with up to [`fuzzy_dsl::limits::MAX_INPUTS`] inputs.
-#[derive(Debug, Clone, PartialEq)]
+/// The `rust_float` program evaluated in `f32`: the very program the
+/// back end prints ([`FloatProgram`]), so it computes what the generated
+/// code computes, bit for bit (`tests/tests/float_equal.rs`).
+#[derive(Debug, Clone)]
 pub struct FloatEval {
-    ranges: Vec<(f32, f32)>,
-    terms: Vec<Vec<Term32>>,
-    and: And,
-    /// Per rule: the antecedent `(input, term)` pairs.
-    rules: Vec<Vec<(usize, usize)>>,
-    /// Per output: `(rule, singleton)` pairs and the default.
-    outputs: Vec<(Vec<(usize, f32)>, f32)>,
+    program: FloatProgram,
+    vars: Vec<f32>,
 }
 
 impl FloatEval {
-    /// Prepares `c` for `f32` evaluation.
+    /// The float program of `c`.
     pub fn new(c: &Ir) -> Self {
-        let outputs = c
-            .outputs
-            .iter()
-            .enumerate()
-            .map(|(o, out)| {
-                let terms = c
-                    .rules
-                    .iter()
-                    .enumerate()
-                    .filter_map(|(r, rule)| {
-                        rule.consequent
-                            .iter()
-                            .find(|&&(oo, _)| oo == o)
-                            .map(|&(_, s)| (r, out.terms[s].value as f32))
-                    })
-                    .collect();
-                (terms, out.default as f32)
-            })
-            .collect();
-        FloatEval {
-            ranges: c
-                .inputs
-                .iter()
-                .map(|i| (i.lo as f32, i.hi as f32))
-                .collect(),
-            terms: c
-                .inputs
-                .iter()
-                .map(|i| i.terms.iter().map(|t| Term32::new(&t.shape)).collect())
-                .collect(),
-            and: c.and,
-            rules: c.rules.iter().map(|r| r.antecedent.clone()).collect(),
-            outputs,
-        }
+        let program = FloatProgram::new(c);
+        let vars = vec![0.0; program.lets.len()];
+        Self { program, vars }
     }
 
-    /// Evaluates at `x` (one value per input; missing ones count as 0).
-    #[allow(clippy::manual_clamp)]
-    pub fn eval_slice(&self, x: &[f32]) -> Vec<f32> {
-        let clamped: Vec<f32> = self
-            .ranges
-            .iter()
-            .enumerate()
-            .map(|(k, &(lo, hi))| x.get(k).copied().unwrap_or(0.0).max(lo).min(hi))
-            .collect();
-        let z: Vec<f32> = self
-            .rules
-            .iter()
-            .map(|ante| {
-                let mut degs = ante
-                    .iter()
-                    .map(|&(i, t)| self.terms[i][t].degree(clamped[i]));
-                let first = degs.next().unwrap_or(1.0);
-                degs.fold(first, |acc, d| match self.and {
-                    And::Min => acc.min(d),
-                    And::Product => acc * d,
-                })
-            })
-            .collect();
-        self.outputs
-            .iter()
-            .map(|(terms, default)| {
-                if terms.is_empty() {
-                    return *default;
-                }
-                let num: f32 = terms.iter().map(|&(r, s)| z[r] * s).sum();
-                let den: f32 = terms.iter().map(|&(r, _)| z[r]).sum();
-                // As the generated code: one reciprocal of Σ z, shared.
-                if den > 0.0 {
-                    num * (1.0 / den)
-                } else {
-                    *default
-                }
-            })
-            .collect()
+    /// The outputs at `x`, in `f32`.
+    pub fn eval(&mut self, x: [f32; 2]) -> [f32; 2] {
+        let mut out = [0.0f32; 2];
+        self.program.eval_into(&x, &mut self.vars, &mut out);
+        out
     }
+}
 
-    /// Evaluates a two-input, two-output controller.
-    pub fn eval(&self, x: [f32; 2]) -> [f32; 2] {
-        let o = self.eval_slice(&x);
-        [
-            o.first().copied().unwrap_or(0.0),
-            o.get(1).copied().unwrap_or(0.0),
-        ]
-    }
+/// Rounds half away from zero in `f32`, as the `fuzzy!` macro's `Float`
+/// controller does.
+fn round_f32(x: f32) -> i32 {
+    (if x >= 0.0 { x + 0.5 } else { x - 0.5 }) as i32
 }
 
 #[cfg(test)]
@@ -356,7 +217,7 @@ mod tests {
     #[test]
     fn float_matches_the_interpreter_closely() {
         let c = paper();
-        let f = FloatEval::new(&c);
+        let mut f = FloatEval::new(&c);
         for &(e, de) in &[(0.0, 0.0), (75.0, -50.0), (-149.0, 99.0), (3000.0, -3000.0)] {
             let want = c.eval(&[e, de]);
             let got = f.eval([e as f32, de as f32]);
