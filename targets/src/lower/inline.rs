@@ -242,17 +242,9 @@ fn build(
     let mut outs = Vec::with_capacity(c.outputs.len());
     let mut notes = Vec::new();
     for (o, out) in c.outputs.iter().enumerate() {
-        let rules: Vec<(usize, f64)> = c
-            .rules
-            .iter()
-            .enumerate()
-            .filter_map(|(k, r)| {
-                r.consequent
-                    .iter()
-                    .find(|&&(oo, _)| oo == o)
-                    .map(|&(_, s)| (k, out.terms[s].value))
-            })
-            .collect();
+        // The terms of (10), grouped as the float program groups them; an
+        // output's Σ z shared with another is one value (value numbering).
+        let rules = crate::float::singletons_of(c, o);
         let def = out.default.round() as i64;
         if rules.is_empty() {
             let v = b.c(def);
