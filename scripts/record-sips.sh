@@ -3,5 +3,5 @@
 # by the host loop along the firmware's circle (tests/tests/firmware_follower.rs).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-FUZZY_BLESS=1 cargo test -q -p fuzzy-tests --test firmware_follower -- recorded_stream_is_current --nocapture
+BLESS_SIPS=1 cargo test -q -p fuzzy-tests --test firmware_follower -- recorded_stream_is_current --nocapture
 git status --short examples/firmware/data

@@ -3,8 +3,9 @@
 //! Each `tests/diagnostics/NAME.fz` is checked and its diagnostics rendered
 //! as plain text; the result must equal `NAME.txt` beside it, byte for byte.
 //! After a deliberate change, regenerate the expected files with
-//! `FUZZY_BLESS=1 cargo test -p fuzzy-dsl --test diagnostics` and review the
-//! diff (`git diff fuzzy-dsl/tests/diagnostics`).
+//! `BLESS_DIAGNOSTICS=1 cargo test -p fuzzy-dsl --test diagnostics` and review
+//! the diff (`git diff fuzzy-dsl/tests/diagnostics`). The variable blesses
+//! these files only.
 
 use std::path::Path;
 
@@ -28,7 +29,7 @@ fn render(path: &Path) -> String {
 #[test]
 fn every_case_renders_as_expected() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/diagnostics");
-    let bless = std::env::var_os("FUZZY_BLESS").is_some();
+    let bless = std::env::var_os("BLESS_DIAGNOSTICS").is_some();
     let mut cases: Vec<_> = std::fs::read_dir(&dir)
         .unwrap()
         .map(|e| e.unwrap().path())
@@ -55,7 +56,7 @@ fn every_case_renders_as_expected() {
                 case.display()
             )),
             Err(_) => failed.push(format!(
-                "{}: no expected file {}; run with FUZZY_BLESS=1 and review it",
+                "{}: no expected file {}; run with BLESS_DIAGNOSTICS=1 and review it",
                 case.display(),
                 want_path.display()
             )),

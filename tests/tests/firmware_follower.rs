@@ -6,7 +6,8 @@
 //! the host loop below drove it along the circle of
 //! `examples/firmware/follower/src/params.rs`, with one byte in a thousand
 //! corrupted on the wire. Regenerate it with `scripts/record-sips.sh`
-//! (`FUZZY_BLESS=1` on `recorded_stream_is_current`).
+//! (`BLESS_SIPS=1` on `recorded_stream_is_current`; the variable blesses
+//! this recording only).
 //!
 //! The firmware runs under qemu on the LM3S6965 (Cortex-M3) and the micro:bit
 //! (Cortex-M0), reads the recording through `embedded_io::Read`, writes VEL2
@@ -135,7 +136,7 @@ fn recorded_stream_is_current() {
     assert_eq!(replayed, vel2, "the host loop is not deterministic");
     assert!(steps > SECONDS * 9, "{steps} steps");
     let path = recording_path();
-    if std::env::var_os("FUZZY_BLESS").is_some() {
+    if std::env::var_os("BLESS_SIPS").is_some() {
         std::fs::create_dir_all(path.parent().unwrap()).unwrap();
         std::fs::write(&path, &stream).unwrap();
     }
