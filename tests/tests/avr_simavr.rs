@@ -5,14 +5,27 @@
 //! input list as the Cortex-M runs. Every output must equal `Plan::eval`
 //! and stay within the stated bound of the interpreter; the harness's exit
 //! code must be the program's.
+//!
+//! Cycles: the table strategy must take the same number of cycles on every
+//! input of the list, and no more than [`AVR_TABLE_CYCLES`]; the inline
+//! strategy's range is printed, not asserted. A deliberately data-dependent
+//! evaluator (`tests/avr/data_dependent.c`) under the same harness shows the
+//! constancy check fails when it must. `cargo test -p fuzzy-tests --test
+//! avr_simavr -- --nocapture` prints the counts.
 
 mod emu;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use emu::inputs;
+use emu::{Spread, inputs};
 use fuzzy_targets::lower::{Plan, Strategy};
+
+/// The table strategy's cycles per evaluation on the ATmega328P (call and
+/// return included, the empty interval subtracted), as last measured: a
+/// regression guard, exact because the emulation is deterministic. Lower it
+/// when the code gets faster; raising it is a decision, not a fix.
+pub const AVR_TABLE_CYCLES: u64 = 249;
 
 /// `golden_inputs.h`: the input list as a PROGMEM array.
 pub fn inputs_header() -> String {
@@ -109,8 +122,10 @@ fn parse(text: &str) -> Run {
     }
 }
 
-/// Builds the golden program for `plan` with avr-gcc into `dir`.
-fn build_avr(plan: &Plan, dir: &Path) -> PathBuf {
+/// Builds the golden program for `plan` with avr-gcc into `dir`; with
+/// `eval_source`, that file provides `p3dx_eval` instead of the generated
+/// source (the generated header still declares it).
+fn build_avr(plan: &Plan, dir: &Path, eval_source: Option<&Path>) -> PathBuf {
     let avr = emu::tool("avr-gcc", "gcc-avr avr-libc");
     let files = fuzzy_targets::c::emit(plan, "p3dx.fz");
     assert_eq!(files.header_name, "p3dx.h");
@@ -132,7 +147,7 @@ fn build_avr(plan: &Plan, dir: &Path) -> PathBuf {
         .arg("-o")
         .arg(&elf)
         .arg(emu::root().join("tests/avr/golden.c"))
-        .arg(dir.join(&files.source_name))
+        .arg(eval_source.map_or_else(|| dir.join(&files.source_name), Path::to_path_buf))
         .output()
         .unwrap();
     assert!(
@@ -141,6 +156,19 @@ fn build_avr(plan: &Plan, dir: &Path) -> PathBuf {
         String::from_utf8_lossy(&out.stderr)
     );
     elf
+}
+
+/// Runs the golden program built into `dir` and returns what it printed;
+/// fails on a nonzero exit code.
+fn run_golden(harness: &Path, elf: &Path, what: &str) -> Run {
+    let (code, text) = run(harness, elf);
+    assert_eq!(code, 0, "{what}: harness exit code; output:\n{text}");
+    parse(&text)
+}
+
+/// Cycles per evaluation, the empty interval subtracted.
+fn cycles(r: &Run) -> Vec<u64> {
+    r.evals.iter().map(|&(_, c)| c - r.empty).collect()
 }
 
 #[test]
@@ -153,10 +181,8 @@ fn atmega328p_golden_run_in_simavr() {
         let plan = emu::plan(strategy);
         let sub = dir.join(format!("{strategy:?}"));
         std::fs::create_dir_all(&sub).unwrap();
-        let elf = build_avr(&plan, &sub);
-        let (code, text) = run(&harness, &elf);
-        assert_eq!(code, 0, "{strategy:?}: harness exit code; output:\n{text}");
-        let r = parse(&text);
+        let elf = build_avr(&plan, &sub, None);
+        let r = run_golden(&harness, &elf, &format!("{strategy:?}"));
         let mut worst = [0.0f64; 2];
         for ((e, de), (got, _)) in inputs::Golden::new().zip(&r.evals) {
             let p = [e as i64, de as i64];
@@ -176,16 +202,49 @@ fn atmega328p_golden_run_in_simavr() {
                 worst[o] = worst[o].max(err);
             }
         }
-        let cycles: Vec<u64> = r.evals.iter().map(|&(_, c)| c - r.empty).collect();
+        let spread = Spread::of(&cycles(&r));
         println!(
             "ATmega328P {strategy:?}: {} inputs, max error {worst:?} (stated {:.3}), \
-             cycles per evaluation {}..={}",
+             cycles per evaluation {spread}",
             inputs::COUNT,
             plan.bound.max(),
-            cycles.iter().min().unwrap(),
-            cycles.iter().max().unwrap()
         );
+        if strategy == Strategy::Table {
+            let n = spread.assert_constant(&format!("ATmega328P {strategy:?} cycles"));
+            assert!(
+                n <= AVR_TABLE_CYCLES,
+                "ATmega328P {strategy:?}: {n} cycles per evaluation, above the recorded \
+                 {AVR_TABLE_CYCLES} (AVR_TABLE_CYCLES in tests/tests/avr_simavr.rs)"
+            );
+            if n < AVR_TABLE_CYCLES {
+                println!(
+                    "ATmega328P {strategy:?}: {n} cycles, below the recorded {AVR_TABLE_CYCLES}: \
+                     lower AVR_TABLE_CYCLES"
+                );
+            }
+        }
     }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The constancy check of the golden run can fail: the same program and
+/// harness with a `p3dx_eval` whose cycles depend on its input.
+#[test]
+fn a_data_dependent_evaluator_is_seen_as_not_constant() {
+    let dir = std::env::temp_dir().join(format!("fuzzy-simavr-dd-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let harness = harness(&dir);
+    let plan = emu::plan(Strategy::Table);
+    let source = emu::root().join("tests/avr/data_dependent.c");
+    let elf = build_avr(&plan, &dir, Some(&source));
+    let r = run_golden(&harness, &elf, "data-dependent");
+    let spread = Spread::of(&cycles(&r));
+    println!("ATmega328P data-dependent evaluator: cycles per evaluation {spread}");
+    assert!(
+        !spread.is_constant(),
+        "the deliberately data-dependent evaluator took {spread}: the cycle measurement \
+         does not see the input"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 

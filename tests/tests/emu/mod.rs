@@ -197,3 +197,159 @@ pub fn run_qemu(machine: Machine, elf: &Path, extra: &[&str], cwd: &Path) -> Out
     );
     out
 }
+
+/// How a per-input count (cycles, instructions) spreads over the golden
+/// input list.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Spread {
+    /// The smallest count.
+    pub min: u64,
+    /// The largest count.
+    pub max: u64,
+    /// The index in the input list of the first input with the smallest count.
+    pub min_at: usize,
+    /// The index in the input list of the first input with the largest count.
+    pub max_at: usize,
+    /// How many different counts there are.
+    pub distinct: usize,
+    /// How many counts there are.
+    pub n: usize,
+}
+
+impl Spread {
+    /// The spread of `counts`, one per input of the list (in its order).
+    pub fn of(counts: &[u64]) -> Self {
+        assert!(!counts.is_empty(), "no counts");
+        let min = *counts.iter().min().unwrap();
+        let max = *counts.iter().max().unwrap();
+        let distinct: std::collections::BTreeSet<_> = counts.iter().collect();
+        Spread {
+            min,
+            max,
+            min_at: counts.iter().position(|&c| c == min).unwrap(),
+            max_at: counts.iter().position(|&c| c == max).unwrap(),
+            distinct: distinct.len(),
+            n: counts.len(),
+        }
+    }
+
+    /// Every count is the same.
+    pub fn is_constant(&self) -> bool {
+        self.min == self.max
+    }
+
+    /// The one count, or a panic naming `what` and the inputs at both ends.
+    pub fn assert_constant(&self, what: &str) -> u64 {
+        if !self.is_constant() {
+            let at = |k: usize| inputs::Golden::new().nth(k).unwrap();
+            panic!(
+                "{what} are not constant: {self}; {} at input #{} {:?}, {} at input #{} {:?} \
+                 (e, de)",
+                self.min,
+                self.min_at,
+                at(self.min_at),
+                self.max,
+                self.max_at,
+                at(self.max_at)
+            );
+        }
+        self.min
+    }
+}
+
+impl std::fmt::Display for Spread {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.is_constant() {
+            write!(f, "{} on all {} inputs", self.min, self.n)
+        } else {
+            write!(
+                f,
+                "{}..={} ({} distinct values over {} inputs)",
+                self.min, self.max, self.distinct, self.n
+            )
+        }
+    }
+}
+
+/// The qemu TCG plugin of `scripts/bench/insn_count.c`, built once per test
+/// process by the host `cc` into the test's temporary directory.
+pub fn insn_count_plugin() -> PathBuf {
+    static BUILT: OnceLock<Result<PathBuf, String>> = OnceLock::new();
+    let r = BUILT.get_or_init(|| {
+        let cc = tool("cc", "gcc");
+        let dir = std::env::temp_dir().join(format!("fuzzy-insn-count-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
+        let so = dir.join("insn_count.so");
+        let out = Command::new(cc)
+            .args([
+                "-shared", "-fPIC", "-O2", "-Wall", "-Wextra", "-Werror", "-o",
+            ])
+            .arg(&so)
+            .arg(root().join("scripts/bench/insn_count.c"))
+            .output()
+            .map_err(|e| format!("cannot run cc: {e}"))?;
+        if out.status.success() {
+            Ok(so)
+        } else {
+            Err(format!(
+                "building the qemu plugin scripts/bench/insn_count.c failed:\n{}",
+                String::from_utf8_lossy(&out.stderr)
+            ))
+        }
+    });
+    match r {
+        Ok(p) => p.clone(),
+        Err(e) => panic!("{e}"),
+    }
+}
+
+/// The address of the symbol `name` in `elf` (`nm`).
+pub fn symbol(elf: &Path, name: &str) -> u64 {
+    let nm = tool("nm", "binutils");
+    let out = Command::new(nm).arg(elf).output().unwrap();
+    assert!(out.status.success(), "nm {} failed", elf.display());
+    let text = String::from_utf8(out.stdout).unwrap();
+    let addr = text
+        .lines()
+        .find_map(|l| {
+            let f: Vec<&str> = l.split_whitespace().collect();
+            (f.len() == 3 && f[2] == name).then(|| f[0].to_string())
+        })
+        .unwrap_or_else(|| panic!("no symbol {name} in {}", elf.display()));
+    u64::from_str_radix(&addr, 16).unwrap()
+}
+
+/// Runs `elf` on `machine` under the instruction-counting plugin, which
+/// counts the instructions executed from each call of the symbol `start` to
+/// the next call of `end`; returns every interval's count, in order.
+pub fn count_instructions(machine: Machine, elf: &Path, start: &str, end: &str) -> Vec<u64> {
+    let plugin = insn_count_plugin();
+    let log = plugin.with_file_name(format!("{machine:?}.plugin"));
+    let _ = std::fs::remove_file(&log);
+    let arg = format!(
+        "{},start={:#x},end={:#x}",
+        plugin.display(),
+        symbol(elf, start),
+        symbol(elf, end)
+    );
+    let log_arg = log.display().to_string();
+    run_qemu(
+        machine,
+        elf,
+        &["-plugin", &arg, "-d", "plugin", "-D", &log_arg],
+        &firmware_dir(),
+    );
+    let text = std::fs::read_to_string(&log)
+        .unwrap_or_else(|e| panic!("the plugin wrote no {}: {e}", log.display()));
+    let counts: Vec<u64> = text
+        .lines()
+        .filter_map(|l| l.strip_prefix("interval "))
+        .map(|v| v.parse().unwrap())
+        .collect();
+    assert!(
+        text.lines().any(|l| l.starts_with("total ")),
+        "the plugin's log {} has no total: did qemu load it?\n{text}",
+        log.display()
+    );
+    counts
+}
