@@ -5,7 +5,9 @@
 //!
 //! Order of the intervals: one empty interval (the markers' own cost), then
 //! every input with the inline strategy, then every input with the table
-//! strategy. Prints `count N` and exits with code 0.
+//! strategy, then every input with a deliberately data-dependent function
+//! (the check that the emulator test's constancy assertion can fail).
+//! Prints `count N` and exits with code 0.
 #![no_std]
 #![no_main]
 
@@ -52,12 +54,29 @@ pub extern "C" fn fuzzy_eval_table(e: i16, de: i16) -> u32 {
     (o.v_l as u16 as u32) << 16 | o.v_r as u16 as u32
 }
 
+/// Not a controller: a loop that runs `e & 15` times, so its instruction
+/// count depends on the input. `tests/tests/firmware_qemu.rs` expects it not
+/// to be constant.
+#[unsafe(no_mangle)]
+#[inline(never)]
+pub extern "C" fn fuzzy_eval_data_dependent(e: i16, de: i16) -> u32 {
+    let mut acc = 0u32;
+    for _ in 0..(e & 15) {
+        acc = black_box(acc.wrapping_add(de as u16 as u32));
+    }
+    acc
+}
+
 #[entry]
 fn main() -> ! {
     let mut n = 0usize;
     fuzzy_mark_start();
     fuzzy_mark_end();
-    for f in [fuzzy_eval_inline, fuzzy_eval_table] {
+    for f in [
+        fuzzy_eval_inline,
+        fuzzy_eval_table,
+        fuzzy_eval_data_dependent,
+    ] {
         for (e, de) in inputs::Golden::new() {
             let (e, de) = (black_box(e), black_box(de));
             fuzzy_mark_start();
