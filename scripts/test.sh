@@ -34,7 +34,9 @@ cargo build -q -p fuzzy-runtime --no-default-features --target thumbv7em-none-ea
 
 echo "==> firmware with the paper's controller links with no panic path (thumbv6m, thumbv7em) ($SECONDS s)"
 # Built in the firmware's target directory, which the emulator tests have
-# filled: the host side of fuzzy! is compiled once for both.
+# filled: examples/nopanic states the same profile settings for the host
+# crates as examples/firmware, so the host side of fuzzy! is compiled once
+# for both.
 export CARGO_TARGET_DIR=$PWD/examples/firmware/target
 for t in thumbv6m-none-eabi thumbv7em-none-eabihf; do
   cargo build -q --release --manifest-path examples/nopanic/Cargo.toml --target "$t"
