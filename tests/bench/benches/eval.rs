@@ -16,16 +16,16 @@ use std::str::FromStr;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 
-#[path = "../../examples/firmware/golden/src/inputs.rs"]
+#[path = "../../../examples/firmware/golden/src/inputs.rs"]
 mod inputs;
 
 fuzzy_macros::fuzzy!(
-    file = "../examples/p3dx.fz",
+    file = "../../examples/p3dx.fz",
     strategy = inline,
     module = p3dx_inline
 );
 fuzzy_macros::fuzzy!(
-    file = "../examples/p3dx.fz",
+    file = "../../examples/p3dx.fz",
     strategy = table,
     module = p3dx_table
 );
@@ -83,7 +83,7 @@ fn write_outputs(list: &[(i16, i16)], interp: &fuzzy_dsl::ir::Controller) {
 
 fn evaluators(c: &mut Criterion) {
     let list: Vec<(i16, i16)> = inputs::Golden::new().collect();
-    let interp = fuzzy_dsl::compile(include_str!("../../examples/p3dx.fz"))
+    let interp = fuzzy_dsl::compile(include_str!("../../../examples/p3dx.fz"))
         .controller
         .unwrap();
     write_outputs(&list, &interp);
@@ -138,7 +138,7 @@ fn expansion(c: &mut Criterion) {
     let mut g = c.benchmark_group("build");
     g.sample_size(10);
     for strategy in ["inline", "table"] {
-        let tokens = format!("file = \"../examples/p3dx.fz\", strategy = {strategy}");
+        let tokens = format!("file = \"../../examples/p3dx.fz\", strategy = {strategy}");
         let ts = proc_macro2::TokenStream::from_str(&tokens).unwrap();
         g.bench_function(format!("expand_{strategy}"), |b| {
             b.iter(|| fuzzy_targets::expand::expand(black_box(ts.clone())))
