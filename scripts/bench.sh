@@ -3,13 +3,16 @@
 # measured side by side in this one run, printed as a markdown table and
 # written to docs/benchmarks.md:
 #   host     ns per evaluation: interpreter, rust_float, rust_fixed inline and
-#            table (cargo bench, criterion), the generated C, the hand-written
-#            float C and fuzzylite 6's process() (C and C++ harnesses built here);
+#            table (criterion, the crate tests/bench, outside the main
+#            workspace), the generated C, the hand-written float C and
+#            fuzzylite 6's process() (C and C++ harnesses built here);
 #   AVR      ATmega328P in simavr: cycles per evaluation (min/max over the
-#            input list), flash and RAM (avr-size), per strategy;
+#            input list), flash and RAM (avr-size), per strategy, for C;
 #   Cortex-M M3 and M0 under qemu: instructions per evaluation (a TCG plugin
 #            counting between two marker symbols), code and table bytes;
-#   build    the time to expand fuzzy! for the paper's controller.
+#   build    the time to expand fuzzy! for the paper's controller, and, when
+#            scripts/macro-cost.sh exists, its table of the macro's rebuild
+#            cost.
 # Every figure stands beside its error against the interpreter on the same
 # inputs (measured) and, for fixed point, the bound the compiler states.
 # Not part of the test suite: run it by hand. Usage: scripts/bench.sh [--quick]
@@ -35,11 +38,18 @@ for s in inline table; do
 done
 "$FUZZYC" build --target fll -o "$OUT/fll" examples/p3dx.fz 2>/dev/null
 
+echo "==> lints of the benchmark crate (tests/bench)" >&2
+cargo fmt --manifest-path tests/bench/Cargo.toml --check
+cargo clippy -q --manifest-path tests/bench/Cargo.toml --all-targets -- -D warnings
+
 echo "==> cargo bench (interpreter, rust_float, rust_fixed, fuzzy! expansion)" >&2
 CRIT_ARGS=()
 [ "$QUICK" = --quick ] && CRIT_ARGS=(--warm-up-time 1 --measurement-time 2)
-FUZZY_BENCH_OUT=$OUT cargo bench -q -p fuzzy-tests --bench eval -- "${CRIT_ARGS[@]}" >"$OUT/criterion.log" 2>&1 \
-  || { cat "$OUT/criterion.log" >&2; exit 1; }
+# Criterion writes its estimates under $CARGO_TARGET_DIR/criterion; this
+# run's are the only ones report.py may read.
+rm -rf "$CARGO_TARGET_DIR/criterion"
+FUZZY_BENCH_OUT=$OUT cargo bench -q --manifest-path tests/bench/Cargo.toml --bench eval -- "${CRIT_ARGS[@]}" \
+  >"$OUT/criterion.log" 2>&1 || { cat "$OUT/criterion.log" >&2; exit 1; }
 
 echo "==> host C and fuzzylite" >&2
 H=$OUT/host && mkdir -p "$H"
@@ -93,17 +103,12 @@ for m in thumbv7m-none-eabi:lm3s6965evb:cortex-m3 thumbv6m-none-eabi:microbit:co
   nm -S --size-sort "$elf" >"$OUT/$cpu.nm"
 done
 
-echo "==> Rust for avr-none (nightly, -Z build-std=core)" >&2
-if (cd examples/firmware-avr 2>/dev/null && env -u CARGO_TARGET_DIR cargo +nightly build -q --release \
-      -Z build-std=core >"$OUT/avr-rust.log" 2>&1); then
-  for s in inline table; do
-    elf=examples/firmware-avr/target/avr-none/release/avr-$s
-    timeout 600 "$A/harness" "$elf" >"$A/rust-$s.run" 2>/dev/null || true
-    avr-size "$elf" >"$A/rust-$s.size"
-    avr-nm -S --size-sort "$elf" >"$A/rust-$s.nm" 2>/dev/null || nm -S --size-sort "$elf" >"$A/rust-$s.nm"
-  done
-else
-  echo "   not built (see $OUT/avr-rust.log)" >&2
+# ---- hook: the fuzzy! macro's rebuild cost. scripts/macro-cost.sh, when
+# it exists, measures it and prints a markdown table; it goes into
+# docs/benchmarks.md as its own section, measured in this run like the rest.
+if [ -f scripts/macro-cost.sh ]; then
+  echo "==> fuzzy! rebuild cost (scripts/macro-cost.sh)" >&2
+  bash scripts/macro-cost.sh >"$OUT/macro-cost.md"
 fi
 
 echo "==> report" >&2
@@ -111,12 +116,22 @@ echo "==> report" >&2
   echo "criterion=$([ "$QUICK" = --quick ] && echo 'quick (1 s warm-up, 2 s measurement)' || echo 'default (3 s warm-up, 5 s measurement)')"
   echo "machine=$(lscpu | sed -n 's/^Model name: *//p' | head -1), $(nproc) cores"
   echo "rustc=$(rustc --version)"
-  echo "rustc_nightly=$(rustc +nightly --version 2>/dev/null || echo none)"
   echo "cc=$(cc --version | head -1)"
   echo "avr_gcc=$(avr-gcc --version | head -1)"
   echo "simavr=$(dpkg-query -W -f='${Version}' simavr 2>/dev/null || echo '?')"
   echo "qemu=$(qemu-system-arm --version | head -1)"
   echo "fuzzylite=$(dpkg-query -W -f='${Version}' libfuzzylite-dev 2>/dev/null || echo '?')"
 } >"$OUT/versions.txt"
-python3 scripts/bench/report.py "$OUT" "$CARGO_TARGET_DIR/criterion" >docs/benchmarks.md
+{
+  python3 scripts/bench/report.py "$OUT" "$CARGO_TARGET_DIR/criterion"
+  if [ -f "$OUT/macro-cost.md" ]; then
+    echo
+    echo "## Rebuild cost of \`fuzzy!\`"
+    echo
+    echo "Measured in the same run by \`scripts/macro-cost.sh\`."
+    echo
+    cat "$OUT/macro-cost.md"
+  fi
+} >"$OUT/benchmarks.md"
+cp "$OUT/benchmarks.md" docs/benchmarks.md
 cat docs/benchmarks.md

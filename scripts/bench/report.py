@@ -106,14 +106,6 @@ for s in ["inline", "table", "float_by_hand"]:
     et, ed, eb = avr_size(read("avr", s, "size-elf.txt"))
     avr[s] = dict(min=min(per), max=max(per), err=err(outs), flash=t + d, ram=d + b, elf_flash=et + ed)
 
-rust_avr = {}
-for s in ["inline", "table"]:
-    p = os.path.join(OUT, "avr", "rust-%s.run" % s)
-    if os.path.exists(p) and os.path.getsize(p) > 0:
-        per, outs = avr_run(read("avr", "rust-%s.run" % s))
-        t, d, b = avr_size(read("avr", "rust-%s.size" % s))
-        rust_avr[s] = dict(min=min(per), max=max(per), err=err(outs), elf_flash=t + d, ram=d + b)
-
 # ---- Cortex-M
 cm = {}
 for cpu in ["cortex-m3", "cortex-m0"]:
@@ -150,8 +142,8 @@ w("Controller: `examples/p3dx.fz` (3×3, min AND, widths 150 mm and 100 mm/s, si
 w("Inputs: the %d pairs of `examples/firmware/golden/src/inputs.rs` (corners, breakpoints ±1, clamped values, seeded random), the same list for every figure." % N)
 w("Error: the largest |output − interpreter| over those inputs and both outputs, in mm/s; for fixed point also the worst case the compiler states (exhaustive over every integer input).")
 w("")
-w("Machine: %s. Tools: %s; nightly %s; %s; %s; simavr %s; %s; fuzzylite %s." % (
-    versions["machine"], versions["rustc"], versions["rustc_nightly"], versions["cc"],
+w("Machine: %s. Tools: %s; %s; %s; simavr %s; %s; fuzzylite %s." % (
+    versions["machine"], versions["rustc"], versions["cc"],
     versions["avr_gcc"], versions["simavr"], versions["qemu"], versions["fuzzylite"]))
 w("")
 w("## Host: ns per evaluation (both outputs)")
@@ -161,7 +153,7 @@ w("|---|---:|---:|---|")
 for k in ["interpreter", "rust_float", "rust_fixed_inline", "rust_fixed_table", "c_inline", "c_table", "c_float_by_hand", "fuzzylite"]:
     w("| %s | %.2f | %.1f× | %s |" % (labels[k], host[k], fl / host[k], bound_cell(k)))
 w("")
-w("Rust figures: criterion (`cargo bench -p fuzzy-tests --bench eval`, " + versions["criterion"] + "), mean time of one pass over the list ÷ %d. C and C++ figures: best of 7 timed passes (`scripts/bench/host_c.c`, `scripts/bench/fuzzylite.cpp`)." % N)
+w("Rust figures: criterion (`cargo bench --manifest-path tests/bench/Cargo.toml --bench eval`, " + versions["criterion"] + "), mean time of one pass over the list ÷ %d. C and C++ figures: best of 7 timed passes (`scripts/bench/host_c.c`, `scripts/bench/fuzzylite.cpp`)." % N)
 w("")
 w("## ATmega328P (simavr, 16 MHz): cycles per evaluation, flash and RAM")
 w("")
@@ -173,13 +165,8 @@ for s in ["inline", "table", "float_by_hand"]:
     a = avr[s]
     e = "%.3f" % a["err"] + (" (stated %.3f)" % stated_avr[s] if s in stated_avr else "")
     w("| %s | %d | %d | %s | %d | %d | %d | %s |" % (names[s], a["min"], a["max"], "yes" if a["min"] == a["max"] else "no", a["flash"], a["ram"], a["elf_flash"], e))
-for s, a in rust_avr.items():
-    e = "%.3f (stated %.3f)" % (a["err"], stated_avr[s])
-    w("| Rust `avr-none`, %s | %d | %d | %s | — | %d | %d | %s |" % (s, a["min"], a["max"], "yes" if a["min"] == a["max"] else "no", a["ram"], a["elf_flash"], e))
 w("")
 w("`avr-gcc -Os -mmcu=atmega328p`; the controller's object file measured by `avr-size` (text + data for flash, data + bss for RAM; tables live in flash via PROGMEM). Cycles: simavr's cycle counter between two marker writes around the call (`tests/avr/golden.c`, `tests/avr/harness.c`), minus an interval with the same data movement and no call; the call and return are included.")
-if not rust_avr:
-    w("The Rust build for `avr-none` was not made in this run.")
 w("")
 w("## Cortex-M under qemu: instructions per evaluation, code and table bytes")
 w("")
