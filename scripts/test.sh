@@ -21,6 +21,15 @@ fi
 echo "==> rust targets ($SECONDS s)"
 rustup target add thumbv6m-none-eabi thumbv7m-none-eabi thumbv7em-none-eabihf >/dev/null
 
+echo "==> the compiler crates depend on no CLI, plotting, terminal, serial or robot crate ($SECONDS s)"
+for p in fuzzy-dsl fuzzy-targets fuzzy-macros; do
+  if cargo tree -q -p "$p" -e normal --prefix none \
+       | grep -E '^(clap|plotters|nix|ctrlc|serialport|fuzzy-runtime|fuzzy-sim|fuzzyc) '; then
+    echo "$p depends on the crates above: the compiler must not" >&2
+    exit 1
+  fi
+done
+
 echo "==> cargo test ($SECONDS s)"
 cargo test --workspace --all-features 2>&1 | tee /tmp/fuzzy-test.log
 echo "==> fuzzing the P2OS decoder for 20 s (cargo-fuzz, nightly) ($SECONDS s)"

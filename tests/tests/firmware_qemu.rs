@@ -144,16 +144,28 @@ fn cortex_m3_lm3s6965_table_instructions_are_constant() {
     table_is_constant(Machine::Lm3s6965);
 }
 
-// Fails today, and is kept to show it: on Thumb-1 (no conditional
-// execution) LLVM turns the table code's input clamps and min/max into
-// branches, so the table strategy takes 102..=106 instructions on the
-// micro:bit. Remove the `ignore` when the generated code is branch-free
-// there; `cargo test -p fuzzy-tests --test firmware_qemu -- --ignored`
-// runs it.
+/// What the generated Rust says of Cortex-M0 (thumbv6m), held here: on
+/// Thumb-1 (no conditional execution) LLVM turns the table code's input
+/// clamps and min/max into branches, so its instruction count varies and
+/// the docs say "not constant time there". When the code becomes
+/// branch-free on thumbv6m this test fails: then assert constancy, as on
+/// the M3, and change the text in `targets/src/print.rs`.
 #[test]
-#[ignore = "fails: on Cortex-M0 the table code's clamps and min/max compile to branches"]
-fn cortex_m0_microbit_table_instructions_are_constant() {
-    table_is_constant(Machine::Microbit);
+fn cortex_m0_microbit_table_instructions_vary_as_the_docs_say() {
+    let [_, table, _] = instructions(Machine::Microbit);
+    let table = Spread::of(table);
+    println!("Microbit table: instructions per evaluation {table}");
+    assert!(
+        !table.is_constant(),
+        "the table strategy now takes {table} instructions on every input on Cortex-M0: \
+         it is constant time there; say so in targets/src/print.rs and assert it"
+    );
+    let code = fuzzy_targets::rust_fixed::emit(&emu::plan(Strategy::Table), &Default::default())
+        .expect("the paper's table plan prints");
+    assert!(
+        code.contains("Cortex-M0 (thumbv6m)") && code.contains("not constant time there"),
+        "the generated docs must say what this test measures: {code}"
+    );
 }
 
 /// The constancy check can fail: the same binary, plugin and markers around
@@ -163,7 +175,6 @@ fn a_data_dependent_function_is_seen_as_not_constant() {
     for machine in Machine::ALL {
         let [inline, table, dd] = instructions(machine);
         let dd = Spread::of(dd);
-        // Recorded here too, since the micro:bit's constancy test is ignored.
         println!(
             "{machine:?}: instructions per evaluation: inline {}, table {}, data-dependent \
              function {dd}",
