@@ -2,23 +2,41 @@
 //! macro crate stays a one-line forwarder and tests can call it directly.
 //!
 //! ```text
-//! fuzzy! { controller name { ... } }               // inline .fz text
-//! fuzzy!(file = "examples/p3dx.fz")                // relative to CARGO_MANIFEST_DIR
+//! fuzzy! { controller name { ... } }                  // inline .fz text
+//! fuzzy! { strategy = table, module = m; controller name { ... } }
+//! fuzzy!(file = "examples/p3dx.fz")                   // relative to CARGO_MANIFEST_DIR
 //! fuzzy!(file = "examples/p3dx.fz", strategy = table, module = p3dx_table)
 //! ```
 //!
+//! Options are `key = value` pairs separated by commas, parsed with
+//! `syn::meta`: `strategy = inline | table`, `module = name`, and in file
+//! mode `file = "path.fz"`; inline, they come before the controller and end
+//! with `;`. An unknown or repeated option is an error at its span.
+//!
 //! Inline text is rebuilt from the tokens with a map from byte offsets back
 //! to token spans, so every diagnostic lands on the offending token. For a
-//! file, errors point at the macro call and carry `file:line:col` and the
-//! source snippet in the message; the expansion `include_str!`s the file so
-//! cargo rebuilds when it changes.
+//! file, errors point at the `file = "…"` literal and carry `file:line:col`
+//! and the source snippet in the message; the expansion `include_str!`s the
+//! file (and its plan file) so cargo rebuilds when they change.
+//!
+//! In file mode the table density and the error bound come from the plan
+//! file beside the `.fz` ([`crate::plan_file`]) when it has an entry for this
+//! source, these options and this very program; otherwise they are searched
+//! and measured here, which an unoptimised proc macro does slowly. The
+//! module's docs say which.
+//!
+//! `Fixed` and `Float`, implementing `fuzzy_runtime::Controller`, are
+//! generated when the calling crate depends on `fuzzy-runtime` (found, under
+//! whatever name, by `proc-macro-crate` in the caller's `Cargo.toml`).
 
+use proc_macro_crate::FoundCrate;
 use proc_macro2::{Delimiter, Span, TokenStream, TokenTree};
-use quote::{format_ident, quote};
+use quote::{ToTokens as _, format_ident, quote};
 
 use fuzzy_dsl::ir::{Controller, Strategy};
 
-use crate::lower::{self, LowerOptions};
+use crate::lower::{LowerOptions, Method, Plan};
+use crate::plan_file::{self, PlanFile};
 use crate::{names, rust_fixed, rust_float};
 
 /// Rust-token text with a map back to the tokens.
@@ -88,75 +106,79 @@ impl Mapped {
 /// Options given in the macro call.
 #[derive(Default)]
 struct Options {
-    file: Option<(String, Span)>,
+    file: Option<syn::LitStr>,
     strategy: Option<Strategy>,
     module: Option<proc_macro2::Ident>,
 }
 
-fn parse_options(input: TokenStream) -> syn::Result<Options> {
+/// Parses `key = value, …` with `syn::meta`; `inline`: the controller is
+/// given inline, so `file` is refused.
+fn parse_options(input: TokenStream, inline: bool) -> syn::Result<Options> {
     let mut opts = Options::default();
-    let mut it = input.into_iter().peekable();
-    while let Some(tt) = it.next() {
-        let TokenTree::Ident(key) = &tt else {
-            return Err(syn::Error::new(
-                tt.span(),
-                "expected `file = \"...\"` or `strategy = inline | table`",
-            ));
-        };
-        match it.next() {
-            Some(TokenTree::Punct(p)) if p.as_char() == '=' => {}
-            other => {
-                let span = other.map_or(key.span(), |t| t.span());
-                return Err(syn::Error::new(span, format!("expected `=` after `{key}`")));
+    let parser = syn::meta::parser(|meta| {
+        let name = meta
+            .path
+            .get_ident()
+            .map(ToString::to_string)
+            .unwrap_or_default();
+        let twice = |given: bool| {
+            if given {
+                Err(meta.error(format!("`{name}` is given twice")))
+            } else {
+                Ok(())
             }
-        }
-        let value = it
-            .next()
-            .ok_or_else(|| syn::Error::new(key.span(), format!("`{key} =` needs a value")))?;
-        match key.to_string().as_str() {
+        };
+        match name.as_str() {
+            "file" if inline => Err(meta.error(
+                "`file` names a .fz file, but the controller is given inline here: \
+                 drop one of them",
+            )),
             "file" => {
-                let lit: syn::LitStr = syn::parse2(value.into())?;
-                opts.file = Some((lit.value(), lit.span()));
+                twice(opts.file.is_some())?;
+                opts.file = Some(meta.value()?.parse()?);
+                Ok(())
             }
             "strategy" => {
-                let s = value.to_string();
-                opts.strategy = Some(match s.as_str() {
+                twice(opts.strategy.is_some())?;
+                let v: proc_macro2::Ident = meta.value()?.parse()?;
+                opts.strategy = Some(match v.to_string().as_str() {
                     "inline" => Strategy::Inline,
                     "table" => Strategy::Table,
-                    _ => {
-                        return Err(syn::Error::new(
-                            value.span(),
-                            "expected `inline` or `table`",
-                        ));
-                    }
+                    _ => return Err(syn::Error::new(v.span(), "expected `inline` or `table`")),
                 });
+                Ok(())
             }
-            "module" => match value {
-                TokenTree::Ident(i) => opts.module = Some(i),
-                _ => return Err(syn::Error::new(value.span(), "expected a module name")),
-            },
-            other => {
-                return Err(syn::Error::new(
-                    key.span(),
-                    format!(
-                        "unknown option `{other}`: the options are `file`, `strategy` and `module`"
-                    ),
-                ));
+            "module" => {
+                twice(opts.module.is_some())?;
+                opts.module = Some(meta.value()?.parse()?);
+                Ok(())
             }
+            _ => Err(meta.error(format!(
+                "unknown option `{}`: the options are {}`strategy` and `module`",
+                meta.path.to_token_stream().to_string().replace(' ', ""),
+                if inline { "" } else { "`file`, " }
+            ))),
         }
-        match it.next() {
-            None => {}
-            Some(TokenTree::Punct(p)) if p.as_char() == ',' => {}
-            Some(t) => return Err(syn::Error::new(t.span(), "expected `,` between options")),
-        }
-    }
-    if opts.file.is_none() {
-        return Err(syn::Error::new(
-            Span::call_site(),
-            "give the controller inline (`fuzzy! { controller name { ... } }`) or as `fuzzy!(file = \"path.fz\")`",
-        ));
-    }
+    });
+    syn::parse::Parser::parse2(parser, input)?;
     Ok(opts)
+}
+
+/// The call's two forms: `options; controller …` (inline, options
+/// optional) or `options` with `file`.
+fn split(input: TokenStream) -> (TokenStream, Option<TokenStream>) {
+    let tokens: Vec<TokenTree> = input.into_iter().collect();
+    let start = tokens.iter().enumerate().position(|(k, t)| {
+        matches!(t, TokenTree::Ident(i) if i == "controller")
+            && (k == 0 || matches!(&tokens[k - 1], TokenTree::Punct(p) if p.as_char() == ';'))
+    });
+    match start {
+        Some(k) => (
+            tokens[..k.saturating_sub(1)].iter().cloned().collect(),
+            Some(tokens[k..].iter().cloned().collect()),
+        ),
+        None => (tokens.into_iter().collect(), None),
+    }
 }
 
 fn diagnostics_error(
@@ -187,6 +209,16 @@ fn inline_message(d: &fuzzy_dsl::Diagnostic) -> String {
     m
 }
 
+/// A diagnostic rendered with its snippet, without the renderer's own
+/// `Error: ` header (rustc prints `error: ` before it).
+fn file_message(d: &fuzzy_dsl::Diagnostic, file: &str, source: &str) -> String {
+    let r = d.render(file, source, false);
+    match r.strip_prefix("Error: ") {
+        Some(rest) => rest.to_string(),
+        None => r,
+    }
+}
+
 /// Expands `fuzzy! { ... }`: the generated module, or `compile_error!`s.
 pub fn expand(input: TokenStream) -> TokenStream {
     match try_expand(input) {
@@ -195,81 +227,243 @@ pub fn expand(input: TokenStream) -> TokenStream {
     }
 }
 
+/// What the generated module is built from.
+struct Input {
+    controller: Controller,
+    source: String,
+    /// The `.fz` file and its plan file, in file mode.
+    file: Option<FileInput>,
+    opts: Options,
+    /// Where errors about the whole controller point.
+    span: Span,
+}
+
+struct FileInput {
+    path: std::path::PathBuf,
+    plan_path: std::path::PathBuf,
+    plan: Option<PlanFile>,
+}
+
 fn try_expand(input: TokenStream) -> syn::Result<TokenStream> {
-    let inline =
-        matches!(input.clone().into_iter().next(), Some(TokenTree::Ident(i)) if i == "controller");
-    let (controller, tracked, strategy, module_name) = if inline {
-        let mapped = Mapped::new(input);
-        let checked = fuzzy_dsl::compile(&mapped.text);
-        if let Some(e) = diagnostics_error(
-            &checked.diagnostics,
-            |d| mapped.span_at(d.primary.span.start),
-            inline_message,
-        ) {
-            return Err(e);
+    let (options, inline) = split(input);
+    let input = match inline {
+        Some(text) => {
+            let opts = parse_options(options, true)?;
+            let mapped = Mapped::new(text);
+            let checked = fuzzy_dsl::compile(&mapped.text);
+            if let Some(e) = diagnostics_error(
+                &checked.diagnostics,
+                |d| mapped.span_at(d.primary.span.start),
+                inline_message,
+            ) {
+                return Err(e);
+            }
+            Input {
+                controller: checked
+                    .controller
+                    .ok_or_else(|| syn::Error::new(Span::call_site(), "invalid controller"))?,
+                source: mapped.text,
+                file: None,
+                opts,
+                span: Span::call_site(),
+            }
         }
-        (
-            checked
+        None => {
+            let opts = parse_options(options, false)?;
+            let Some(lit) = opts.file.clone() else {
+                return Err(syn::Error::new(
+                    Span::call_site(),
+                    "give the controller inline (`fuzzy! { controller name { ... } }`, options \
+                     before it ending with `;`) or as `fuzzy!(file = \"path.fz\")`",
+                ));
+            };
+            let (file, span) = (lit.value(), lit.span());
+            let root = std::env::var("CARGO_MANIFEST_DIR").unwrap_or_else(|_| ".".into());
+            let path = std::path::Path::new(&root).join(&file);
+            let source = std::fs::read_to_string(&path).map_err(|e| {
+                syn::Error::new(span, format!("cannot read `{}`: {e}", path.display()))
+            })?;
+            let checked = fuzzy_dsl::compile(&source);
+            if let Some(e) = diagnostics_error(
+                &checked.diagnostics,
+                |_| span,
+                |d| file_message(d, &file, &source),
+            ) {
+                return Err(e);
+            }
+            let controller = checked
                 .controller
-                .ok_or_else(|| syn::Error::new(Span::call_site(), "invalid controller"))?,
-            None,
-            None,
-            None,
-        )
-    } else {
-        let opts = parse_options(input)?;
-        let (file, span) = opts
-            .file
-            .clone()
-            .ok_or_else(|| syn::Error::new(Span::call_site(), "no `file = \"...\"` given"))?;
-        let root = std::env::var("CARGO_MANIFEST_DIR").unwrap_or_else(|_| ".".into());
-        let path = std::path::Path::new(&root).join(&file);
-        let source = std::fs::read_to_string(&path)
-            .map_err(|e| syn::Error::new(span, format!("cannot read `{}`: {e}", path.display())))?;
-        let checked = fuzzy_dsl::compile(&source);
-        if let Some(e) = diagnostics_error(
-            &checked.diagnostics,
-            |_| Span::call_site(),
-            |d| d.render(&file, &source, false),
-        ) {
-            return Err(e);
+                .ok_or_else(|| syn::Error::new(span, "invalid controller"))?;
+            let plan_path = plan_file::path_for(&path);
+            let plan = match std::fs::read_to_string(&plan_path) {
+                Ok(text) => Some(PlanFile::parse(&text).map_err(|e| {
+                    syn::Error::new(
+                        span,
+                        format!(
+                            "cannot read the plan file `{}`: {e}; regenerate it (`fuzzy_targets::\
+                             plan_file::prepare`) or delete it",
+                            plan_path.display()
+                        ),
+                    )
+                })?),
+                Err(e) if e.kind() == std::io::ErrorKind::NotFound => None,
+                Err(e) => {
+                    return Err(syn::Error::new(
+                        span,
+                        format!("cannot read the plan file `{}`: {e}", plan_path.display()),
+                    ));
+                }
+            };
+            Input {
+                controller,
+                source,
+                file: Some(FileInput {
+                    path,
+                    plan_path,
+                    plan,
+                }),
+                opts,
+                span,
+            }
         }
-        let c = checked
-            .controller
-            .ok_or_else(|| syn::Error::new(span, "invalid controller"))?;
-        (
-            c,
-            Some(path.display().to_string()),
-            opts.strategy,
-            opts.module,
-        )
     };
-    Ok(module(
-        &controller,
-        tracked.as_deref(),
-        strategy,
-        module_name,
-    ))
+    module_tokens(&input)
+}
+
+/// How the generated code names `fuzzy_runtime`, if the calling crate
+/// depends on it.
+fn runtime_path() -> Option<TokenStream> {
+    match proc_macro_crate::crate_name("fuzzy-runtime").ok()? {
+        FoundCrate::Itself
+            if std::env::var("CARGO_CRATE_NAME").as_deref() == Ok("fuzzy_runtime") =>
+        {
+            Some(quote!(crate))
+        }
+        FoundCrate::Itself => Some(quote!(::fuzzy_runtime)),
+        FoundCrate::Name(n) => {
+            let n = format_ident!("{n}");
+            Some(quote!(::#n))
+        }
+    }
+}
+
+/// The sentence of the docs on the bound and where it comes from.
+fn bound_doc(plan: &Plan, source: &plan_file::Source, file: Option<&FileInput>) -> String {
+    let b = &plan.bound;
+    let what = match b.method {
+        Method::Exhaustive => format!(
+            "worst-case error {:.3} output units against the reference interpreter, proven by \
+             evaluating every one of the {} integer inputs of the declared ranges",
+            b.max(),
+            b.points
+        ),
+        Method::Sampled { .. } => format!(
+            "largest error found {:.3} output units against the reference interpreter ({}; not a \
+             proof)",
+            b.max(),
+            b.method
+        ),
+        Method::None => "error not measured".to_string(),
+    };
+    let plan_name = file.map(|f| {
+        f.plan_path
+            .file_name()
+            .map_or_else(String::new, |n| n.to_string_lossy().into_owned())
+    });
+    let plan_name = plan_name.unwrap_or_default();
+    let whence = match source {
+        plan_file::Source::Recorded => format!(
+            "measured when `{plan_name}` was written, for this very program (its fingerprint \
+             matches)"
+        ),
+        plan_file::Source::NoFile if file.is_none() => "measured during this build".to_string(),
+        plan_file::Source::NoFile => {
+            format!("measured during this build: there is no plan file `{plan_name}`")
+        }
+        plan_file::Source::NoEntry => format!(
+            "measured during this build: `{plan_name}` has no entry for this source and these \
+             options"
+        ),
+        plan_file::Source::ProgramChanged => {
+            format!("measured during this build: the entry of `{plan_name}` is for another program")
+        }
+        plan_file::Source::ChoicesFailed(_) => {
+            format!("measured during this build: the choices of `{plan_name}` no longer lower")
+        }
+    };
+    format!("{what}; {whence}")
 }
 
 /// The module the macro generates for a checked controller.
-fn module_tokens(
-    c: &Controller,
-    tracked: Option<&str>,
-    strategy: Option<Strategy>,
-    module: Option<proc_macro2::Ident>,
-) -> syn::Result<TokenStream> {
-    let name = module.unwrap_or_else(|| format_ident!("{}", names::rust_snake(&c.name)));
+fn module_tokens(input: &Input) -> syn::Result<TokenStream> {
+    let c = &input.controller;
+    let name = input
+        .opts
+        .module
+        .clone()
+        .unwrap_or_else(|| format_ident!("{}", names::rust_snake(&c.name)));
     let float = rust_float::tokens(c, &rust_float::FloatOptions::default());
     let opts = LowerOptions {
-        strategy: strategy.or(c.strategy),
+        strategy: input.opts.strategy.or(c.strategy),
         ..LowerOptions::default()
     };
-    let plan = lower::lower(c, &opts)
-        .map_err(|e| syn::Error::new(Span::call_site(), format!("{}: {e}", c.name)))?;
+    let plan_file = input.file.as_ref().and_then(|f| f.plan.as_ref());
+    let (plan, source) = plan_file::lower(&input.source, c, &opts, plan_file)
+        .map_err(|e| syn::Error::new(input.span, format!("{}: {e}", c.name)))?;
     let fixed = rust_fixed::emit_tokens(&plan, &rust_fixed::RustOptions::default())
-        .map_err(|e| syn::Error::new(Span::call_site(), e.to_string()))?;
-    let track = tracked.map(|p| quote! { const _: &str = ::core::include_str!(#p); });
+        .map_err(|e| syn::Error::new(input.span, e.to_string()))?;
+    // `include_str!` makes cargo rebuild when the file (or its plan) changes.
+    let track: Vec<String> = input
+        .file
+        .iter()
+        .flat_map(|f| {
+            std::iter::once(f.path.display().to_string())
+                .chain(f.plan.is_some().then(|| f.plan_path.display().to_string()))
+        })
+        .collect();
+    let track = quote! { #( const _: &str = ::core::include_str!(#track); )* };
+    let (ni, no) = (c.inputs.len(), c.outputs.len());
+    let runtime = runtime_path();
+    let impls_doc = if runtime.is_some() {
+        format!("[`Fixed`] and [`Float`] implement `fuzzy_runtime::Controller<{ni}, {no}>`.")
+    } else {
+        "The calling crate does not depend on `fuzzy-runtime`, so no `Controller` impls are \
+         generated; with it, `Fixed` and `Float` implement `fuzzy_runtime::Controller`."
+            .to_string()
+    };
+    let doc = format!(
+        " The fuzzy controller `{}`: {} inputs, {} outputs, {} rules.\n\n `eval` is the fixed-point \
+         evaluator ({} strategy, {}); `float::eval` the `f32` one. {impls_doc}",
+        c.name,
+        ni,
+        no,
+        c.rules.len(),
+        match plan.strategy {
+            Strategy::Inline => "inline",
+            Strategy::Table => "table",
+        },
+        bound_doc(&plan, &source, input.file.as_ref()),
+    );
+    let impls = runtime.map(|rt| controller_impls(c, &rt));
+    Ok(quote! {
+        #[doc = #doc]
+        #[allow(clippy::all)]
+        pub mod #name {
+            #track
+            #fixed
+
+            /// The `f32` evaluator.
+            pub mod float {
+                #float
+            }
+
+            #impls
+        }
+    })
+}
+
+/// `Fixed` and `Float` with their `Controller` impls, the runtime named `rt`.
+fn controller_impls(c: &Controller, rt: &TokenStream) -> TokenStream {
     let (ni, no) = (c.inputs.len(), c.outputs.len());
     let in_fields: Vec<_> = c
         .inputs
@@ -287,71 +481,34 @@ fn module_tokens(
         .map(|o| format_ident!("{}", names::rust_snake(&o.name)))
         .collect();
     let idx: Vec<usize> = (0..ni).collect();
-    let doc = format!(
-        " The fuzzy controller `{}`: {} inputs, {} outputs, {} rules.\n\n `eval` is the fixed-point \
-         evaluator ({} strategy, worst-case error {:.3} output units against the reference \
-         interpreter, {}); `float::eval` the `f32` one. [`Fixed`] and [`Float`] implement the \
-         runtime's `Controller` trait.",
-        c.name,
-        ni,
-        no,
-        c.rules.len(),
-        match plan.strategy {
-            Strategy::Inline => "inline",
-            Strategy::Table => "table",
-        },
-        plan.bound.max(),
-        plan.bound.method
-    );
-    Ok(quote! {
-        #[doc = #doc]
-        #[allow(clippy::all)]
-        pub mod #name {
-            #track
-            #fixed
+    quote! {
+        /// The fixed-point evaluator as a runtime `Controller` (inputs saturated to the carriers).
+        #[derive(Debug, Clone, Copy, Default)]
+        pub struct Fixed;
 
-            /// The `f32` evaluator.
-            pub mod float {
-                #float
-            }
-
-            /// The fixed-point evaluator as a runtime `Controller` (inputs saturated to the carriers).
-            #[derive(Debug, Clone, Copy, Default)]
-            pub struct Fixed;
-
-            impl ::fuzzy_runtime::Controller<#ni, #no> for Fixed {
-                fn eval(&mut self, inputs: [i32; #ni]) -> [i32; #no] {
-                    let out = self::eval(Inputs {
-                        #( #in_fields: inputs[#idx].clamp(#in_tys::MIN as i32, #in_tys::MAX as i32) as #in_tys, )*
-                    });
-                    [ #( out.#out_fields as i32 ),* ]
-                }
-            }
-
-            /// The `f32` evaluator as a runtime `Controller`, rounding its outputs.
-            #[derive(Debug, Clone, Copy, Default)]
-            pub struct Float;
-
-            impl ::fuzzy_runtime::Controller<#ni, #no> for Float {
-                fn eval(&mut self, inputs: [i32; #ni]) -> [i32; #no] {
-                    let out = float::eval(float::Inputs { #( #in_fields: inputs[#idx] as f32, )* });
-                    [ #( round(out.#out_fields) ),* ]
-                }
-            }
-
-            /// Rounds to the nearest integer without `std`.
-            fn round(x: f32) -> i32 {
-                (if x >= 0.0 { x + 0.5 } else { x - 0.5 }) as i32
+        impl #rt::Controller<#ni, #no> for Fixed {
+            fn eval(&mut self, inputs: [i32; #ni]) -> [i32; #no] {
+                let out = self::eval(Inputs {
+                    #( #in_fields: inputs[#idx].clamp(#in_tys::MIN as i32, #in_tys::MAX as i32) as #in_tys, )*
+                });
+                [ #( out.#out_fields as i32 ),* ]
             }
         }
-    })
-}
 
-fn module(
-    c: &Controller,
-    tracked: Option<&str>,
-    strategy: Option<Strategy>,
-    module: Option<proc_macro2::Ident>,
-) -> TokenStream {
-    module_tokens(c, tracked, strategy, module).unwrap_or_else(|e| e.to_compile_error())
+        /// The `f32` evaluator as a runtime `Controller`, rounding its outputs.
+        #[derive(Debug, Clone, Copy, Default)]
+        pub struct Float;
+
+        impl #rt::Controller<#ni, #no> for Float {
+            fn eval(&mut self, inputs: [i32; #ni]) -> [i32; #no] {
+                let out = float::eval(float::Inputs { #( #in_fields: inputs[#idx] as f32, )* });
+                [ #( round(out.#out_fields) ),* ]
+            }
+        }
+
+        /// Rounds to the nearest integer without `std`.
+        fn round(x: f32) -> i32 {
+            (if x >= 0.0 { x + 0.5 } else { x - 0.5 }) as i32
+        }
+    }
 }

@@ -26,6 +26,7 @@ pub mod expand;
 pub mod fll;
 pub mod lower;
 pub mod names;
+pub mod plan_file;
 #[cfg(feature = "cli")]
 pub mod plot;
 pub mod rust_fixed;

@@ -182,7 +182,11 @@ pub(crate) fn domain_points(plan: &Plan) -> u128 {
 
 /// Measures `plan` against `c`: exhaustively if the domain is small enough,
 /// else by the sampled method with `extra` special values per axis.
+/// With `opts.measure` false, measures nothing ([`Method::None`]).
 pub fn measure(c: &Controller, plan: &Plan, extra: &[Vec<f64>], opts: &LowerOptions) -> Bound {
+    if !opts.measure {
+        return Bound::default();
+    }
     let dom: Vec<(i64, i64)> = plan.inputs.iter().map(|i| (i.lo, i.hi)).collect();
     let mut t = Tracker::new(c, plan);
     if domain_points(plan) <= opts.max_exhaustive as u128 {

@@ -46,6 +46,12 @@ pub struct LowerOptions {
     pub samples: u64,
     /// Seed of the sampled method.
     pub seed: u64,
+    /// Whether to measure the error. Without, the plan's bound is empty
+    /// ([`Method::None`], so no tolerance is checked) and the table strategy
+    /// takes the given [`LowerOptions::density`] (else its smallest
+    /// candidate) without searching: for callers that hold a bound measured
+    /// for the very same program (a plan file, [`crate::plan_file`]).
+    pub measure: bool,
 }
 
 impl Default for LowerOptions {
@@ -57,6 +63,7 @@ impl Default for LowerOptions {
             max_exhaustive: 1 << 24,
             samples: 1 << 20,
             seed: 0x5eed_f00d,
+            measure: true,
         }
     }
 }
@@ -257,9 +264,22 @@ pub(crate) fn domain(c: &Controller) -> Result<Vec<(i64, i64)>, LowerError> {
 }
 
 /// Lowers `c` to a fixed-point plan and measures its error; fails if the
-/// error exceeds an output's tolerance.
+/// error exceeds an output's tolerance. With `measure: false` it only
+/// lowers (see [`LowerOptions::measure`]).
 pub fn lower(c: &Controller, opts: &LowerOptions) -> Result<Plan, LowerError> {
     let strategy = opts.strategy.or(c.strategy).unwrap_or(Strategy::Inline);
+    // Not measuring: no reference values over the domain either.
+    let unmeasured;
+    let opts = if opts.measure {
+        opts
+    } else {
+        unmeasured = LowerOptions {
+            max_exhaustive: 0,
+            samples: 0,
+            ..opts.clone()
+        };
+        &unmeasured
+    };
     let plan = match strategy {
         Strategy::Inline => {
             let dom = domain(c)?;
