@@ -8,7 +8,8 @@
 # `strategy = table`, with the committed plan file examples/p3dx.plan next to
 # the .fz and without it. The macro's share is the rebuild time minus the
 # rebuild of the same crate without the macro call (same dependencies).
-# Each time is the fastest of $RUNS rebuilds (default 3).
+# Each time is the fastest of $RUNS rebuilds (default 3), wall-clock and
+# CPU (user + system).
 #
 # It also builds and runs the two dependency variants: a crate whose only
 # dependency is fuzzy-macros (calls `eval`), and one that also depends on
@@ -91,19 +92,21 @@ build() {
   (cd "$1" && cargo build $2 --quiet 2>"$WORK/log") || { cat "$WORK/log" >&2; exit 1; }
 }
 
-# rebuild DIR PROFILE-FLAG: the fastest of $RUNS rebuilds after a touch, in seconds.
+# rebuild DIR PROFILE-FLAG: "WALL CPU", the fastest of $RUNS rebuilds after a
+# touch, in seconds: wall-clock, and user + system time of cargo and rustc
+# (less sensitive to other load on the machine).
 rebuild() {
-  local best=
+  local wall= cpu=
   for _ in $(seq "$RUNS"); do
     touch "$1/src/main.rs"
-    local t0 t1
-    t0=$(date +%s.%N)
-    build "$1" "$2"
-    t1=$(date +%s.%N)
-    best=$(awk -v a="$t0" -v b="$t1" -v best="$best" \
-      'BEGIN { d = b - a; if (best == "" || d < best) best = d; printf "%.2f", best }')
+    local t
+    t=$( { TIMEFORMAT='%R %U %S'; time build "$1" "$2"; } 2>&1 >/dev/null | tail -1)
+    read -r w u s <<<"$t"
+    wall=$(awk -v d="$w" -v best="$wall" 'BEGIN { if (best == "" || d < best) best = d; printf "%.2f", best }')
+    cpu=$(awk -v d="$(awk -v u="$u" -v s="$s" 'BEGIN { print u + s }')" -v best="$cpu" \
+      'BEGIN { if (best == "" || d < best) best = d; printf "%.2f", best }')
   done
-  echo "$best"
+  echo "$wall $cpu"
 }
 
 HAVE_PLAN=no
@@ -119,14 +122,14 @@ for v in only-macros with-runtime; do
   fi
 done
 
-echo "| profile | strategy | plan file | rebuild (s) | without the macro (s) | macro's share (s) |"
-echo "|---|---|---|---:|---:|---:|"
+echo "| profile | strategy | plan file | rebuild wall (s) | rebuild CPU (s) | without the macro: wall / CPU (s) | macro's share: wall / CPU (s) |"
+echo "|---|---|---|---:|---:|---:|---:|"
 for profile in dev release; do
   flag=
   [ $profile = release ] && flag=--release
   echo "==> $profile: first builds" >&2
   build "$WORK/empty" "$flag"
-  base=$(rebuild "$WORK/empty" "$flag")
+  read -r bw bc <<<"$(rebuild "$WORK/empty" "$flag")"
   for strategy in inline table; do
     main_with $strategy >"$WORK/cost/src/main.rs"
     plans=no
@@ -136,9 +139,10 @@ for profile in dev release; do
       [ "$plan" = yes ] && cp "$ROOT/examples/p3dx.plan" "$WORK/cost/"
       echo "==> $profile $strategy, plan file: $plan" >&2
       build "$WORK/cost" "$flag"
-      t=$(rebuild "$WORK/cost" "$flag")
-      share=$(awk -v t="$t" -v b="$base" 'BEGIN { printf "%.2f", t - b }')
-      echo "| $profile | $strategy | $plan | $t | $base | $share |"
+      read -r w c <<<"$(rebuild "$WORK/cost" "$flag")"
+      sw=$(awk -v t="$w" -v b="$bw" 'BEGIN { printf "%.2f", t - b }')
+      sc=$(awk -v t="$c" -v b="$bc" 'BEGIN { printf "%.2f", t - b }')
+      echo "| $profile | $strategy | $plan | $w | $c | $bw / $bc | $sw / $sc |"
     done
   done
 done

@@ -8,21 +8,49 @@
 //!
 //! The macro is a thin driver: parsing, checking, lowering and code
 //! generation live in `fuzzy-dsl` and `fuzzy-targets`
-//! (`fuzzy_targets::expand::expand`). The generated module uses
-//! `::fuzzy_runtime::Controller`, so the calling crate depends on
-//! `fuzzy-runtime`.
+//! (`fuzzy_targets::expand::expand`). This crate is the only dependency a
+//! caller needs; one that also depends on `fuzzy-runtime` gets the
+//! `Controller` impls as well.
 #![forbid(unsafe_code)]
 
 use proc_macro::TokenStream;
 
 /// Compiles a fuzzy controller into a module named after it, holding the
-/// fixed-point `eval` (with its `Inputs`/`Outputs` in the carrier types), the
-/// `f32` `float::eval`, and `Fixed`/`Float`, which implement
-/// `fuzzy_runtime::Controller`.
+/// fixed-point `eval` (with its `Inputs`/`Outputs` in the carrier types) and
+/// the `f32` `float::eval`.
 ///
-/// `fuzzy! { controller name { ... } }` takes the `.fz` text inline;
-/// `fuzzy!(file = "path.fz")` reads it relative to `CARGO_MANIFEST_DIR`;
-/// `strategy = inline | table` chooses the fixed-point strategy.
+/// ```ignore
+/// fuzzy!(file = "p3dx.fz");                                 // relative to CARGO_MANIFEST_DIR
+/// fuzzy!(file = "p3dx.fz", strategy = table, module = p3dx_table);
+/// fuzzy! { controller steer { ... } }                       // the .fz text inline
+/// fuzzy! { strategy = table, module = steer_table; controller steer { ... } }
+/// ```
+///
+/// Options, `key = value` separated by commas, are the same in both forms
+/// (inline, they come before the controller and end with `;`):
+/// - `file = "path.fz"` (file form only): the controller's file, relative to
+///   `CARGO_MANIFEST_DIR`;
+/// - `strategy = inline | table`: the fixed-point strategy (default: the
+///   controller's `strategy`, else inline);
+/// - `module = name`: the module's name (default: the controller's, in
+///   snake case).
+///
+/// An unknown or repeated option is an error under it.
+///
+/// **Plan files.** Choosing the table density and proving the error bound
+/// (every integer input against the reference interpreter) is slow in an
+/// unoptimised proc macro. In the file form, a plan file beside the `.fz`
+/// (`p3dx.fz` → `p3dx.plan`, written by `fuzzy_targets::plan_file::prepare`)
+/// records both; the macro uses an entry only if it matches the source text,
+/// the options and the compiler version, and the program lowered with its
+/// choices is the very one it measured. Otherwise it searches and measures
+/// itself. The module's docs state the bound, how it was obtained, and
+/// whether it came from the plan file.
+///
+/// **The runtime.** If the calling crate depends on `fuzzy-runtime` (under
+/// any name), the module also has `Fixed` and `Float`, which implement
+/// `fuzzy_runtime::Controller<N, M>` (inputs and outputs as `i32` arrays);
+/// otherwise they are not generated.
 #[proc_macro]
 pub fn fuzzy(input: TokenStream) -> TokenStream {
     fuzzy_targets::expand::expand(input.into()).into()

@@ -121,9 +121,11 @@ fn parse_options(input: TokenStream, inline: bool) -> syn::Result<Options> {
             .get_ident()
             .map(ToString::to_string)
             .unwrap_or_default();
-        let twice = |given: bool| {
+        let fresh = |given: bool| {
             if given {
                 Err(meta.error(format!("`{name}` is given twice")))
+            } else if !meta.input.peek(syn::Token![=]) {
+                Err(meta.error(format!("`{name}` needs a value: `{name} = …`")))
             } else {
                 Ok(())
             }
@@ -134,12 +136,12 @@ fn parse_options(input: TokenStream, inline: bool) -> syn::Result<Options> {
                  drop one of them",
             )),
             "file" => {
-                twice(opts.file.is_some())?;
+                fresh(opts.file.is_some())?;
                 opts.file = Some(meta.value()?.parse()?);
                 Ok(())
             }
             "strategy" => {
-                twice(opts.strategy.is_some())?;
+                fresh(opts.strategy.is_some())?;
                 let v: proc_macro2::Ident = meta.value()?.parse()?;
                 opts.strategy = Some(match v.to_string().as_str() {
                     "inline" => Strategy::Inline,
@@ -149,7 +151,7 @@ fn parse_options(input: TokenStream, inline: bool) -> syn::Result<Options> {
                 Ok(())
             }
             "module" => {
-                twice(opts.module.is_some())?;
+                fresh(opts.module.is_some())?;
                 opts.module = Some(meta.value()?.parse()?);
                 Ok(())
             }

@@ -15,7 +15,7 @@
 //!    [`LowerOptions`] and this crate's version ([`key`]) — equals the one of
 //!    the build, and
 //! 2. the program lowered with the entry's recorded choices (the table
-//!    density) has the entry's **program fingerprint** ([`fingerprint`], a
+//!    density and entry formats) has the entry's **program fingerprint** ([`fingerprint`], a
 //!    hash of the exact [`crate::lower::Program`] and the input domain the
 //!    bound was measured over).
 //!
@@ -30,10 +30,11 @@
 //!
 //! ```text
 //! [p3dx table]
-//! options = strategy table, density search, tolerance declared, exhaustive up to 16777216, samples 1048576, seed 0x5eedf00d
+//! options = strategy table, density search, entries search, tolerance declared, …
 //! key = 0x…
 //! program = 0x…
-//! density = 4
+//! density = 6
+//! entries = u8 offset 99 shift 0, u8 offset 100 shift 0
 //! summary = table: …
 //! method = exhaustive
 //! points = 2003001
@@ -46,7 +47,9 @@ use std::path::{Path, PathBuf};
 
 use fuzzy_dsl::ir::{Controller, Strategy};
 
-use crate::lower::{self, Bound, LowerError, LowerOptions, Method, OutputError, Plan};
+use crate::lower::{
+    self, Bound, EntryFormat, LowerError, LowerOptions, Method, OutputError, Plan, Ty,
+};
 
 /// The extension of plan files.
 pub const EXTENSION: &str = "plan";
@@ -72,6 +75,7 @@ fn options_line(c: &Controller, opts: &LowerOptions) -> String {
     let LowerOptions {
         strategy,
         density,
+        entries,
         tolerance,
         max_exhaustive,
         samples,
@@ -80,10 +84,13 @@ fn options_line(c: &Controller, opts: &LowerOptions) -> String {
     } = opts;
     let strategy = strategy.or(c.strategy).unwrap_or(Strategy::Inline);
     let density = density.map_or("search".to_string(), |n| n.to_string());
+    let entries = entries
+        .as_deref()
+        .map_or("search".to_string(), entries_text);
     let tolerance = tolerance.map_or("declared".to_string(), |t| format!("{t:?}"));
     format!(
-        "strategy {}, density {density}, tolerance {tolerance}, exhaustive up to {max_exhaustive}, \
-         samples {samples}, seed {seed:#x}",
+        "strategy {}, density {density}, entries {entries}, tolerance {tolerance}, \
+         exhaustive up to {max_exhaustive}, samples {samples}, seed {seed:#x}",
         strategy_name(strategy)
     )
 }
@@ -111,6 +118,35 @@ pub fn fingerprint(plan: &Plan) -> u128 {
     fnv1a128(text.as_bytes())
 }
 
+/// Entry formats as `u8 offset 99 shift 0, …`.
+fn entries_text(e: &[EntryFormat]) -> String {
+    let v: Vec<String> = e
+        .iter()
+        .map(|f| format!("{} offset {} shift {}", f.ty.name(), f.offset, f.shift))
+        .collect();
+    v.join(", ")
+}
+
+fn parse_entries(s: &str) -> Result<Vec<EntryFormat>, String> {
+    const TYS: [Ty; 7] = [Ty::U8, Ty::I8, Ty::U16, Ty::I16, Ty::U32, Ty::I32, Ty::I64];
+    s.split(',')
+        .map(|f| {
+            let bad = || format!("expected `TYPE offset N shift N`, found `{}`", f.trim());
+            match f.split_whitespace().collect::<Vec<_>>()[..] {
+                [ty, "offset", offset, "shift", shift] => Ok(EntryFormat {
+                    ty: *TYS
+                        .iter()
+                        .find(|t| t.name() == ty)
+                        .ok_or_else(|| format!("unknown entry type `{ty}`"))?,
+                    offset: offset.parse().map_err(|_| bad())?,
+                    shift: shift.parse().map_err(|_| bad())?,
+                }),
+                _ => Err(bad()),
+            }
+        })
+        .collect()
+}
+
 fn strategy_name(s: Strategy) -> &'static str {
     match s {
         Strategy::Inline => "inline",
@@ -133,6 +169,8 @@ pub struct Entry {
     pub program: u128,
     /// The table density chosen (table strategy).
     pub density: Option<u32>,
+    /// The entry format of each output's table (table strategy).
+    pub entries: Option<Vec<EntryFormat>>,
     /// The plan's one-line summary (for the reader).
     pub summary: String,
     /// The measured bound.
@@ -151,6 +189,7 @@ impl Entry {
             key: key(source, c, opts),
             program: fingerprint(plan),
             density: plan.grid.as_ref().map(|g| g.density),
+            entries: plan.grid.as_ref().map(|g| g.entries.clone()),
             summary: plan.summary.clone(),
             bound: plan.bound.clone(),
             outputs: plan.outputs.iter().map(|o| o.name.clone()).collect(),
@@ -206,13 +245,16 @@ impl PlanFile {
             let _ = write!(
                 s,
                 "\n[{} {}]\noptions = {}\nkey = {:#034x}\nprogram = {:#034x}\ndensity = {}\n\
-                 summary = {}\n",
+                 entries = {}\nsummary = {}\n",
                 e.controller,
                 strategy_name(e.strategy),
                 e.options,
                 e.key,
                 e.program,
                 e.density.map_or("none".to_string(), |n| n.to_string()),
+                e.entries
+                    .as_deref()
+                    .map_or("none".to_string(), entries_text),
                 e.summary
             );
             match e.bound.method {
@@ -268,6 +310,7 @@ impl PlanFile {
                     key: 0,
                     program: 0,
                     density: None,
+                    entries: None,
                     summary: String::new(),
                     bound: Bound::default(),
                     outputs: vec![],
@@ -306,7 +349,7 @@ impl PlanFile {
                 continue;
             }
             let known = [
-                "options", "key", "program", "density", "summary", "method", "points",
+                "options", "key", "program", "density", "entries", "summary", "method", "points",
             ];
             let Some(&f) = known.iter().find(|&&f| f == field) else {
                 return Err(err(format!("unknown field `{field}`")));
@@ -328,6 +371,12 @@ impl PlanFile {
                         ),
                     }
                 }
+                "entries" => {
+                    e.entries = match value {
+                        "none" => None,
+                        v => Some(parse_entries(v).map_err(err)?),
+                    }
+                }
                 "summary" => e.summary = value.to_string(),
                 "method" => e.bound.method = parse_method(value).map_err(err)?,
                 _ => {
@@ -346,7 +395,9 @@ impl PlanFile {
 
 /// Fails unless the entry starting at `line` had every field.
 fn complete(e: &Entry, seen: &[&str], line: usize) -> Result<(), ParseError> {
-    for f in ["options", "key", "program", "density", "method", "points"] {
+    for f in [
+        "options", "key", "program", "density", "entries", "method", "points",
+    ] {
         if !seen.contains(&f) {
             return Err(ParseError {
                 line,
@@ -437,6 +488,7 @@ pub fn lower(
             let quick = LowerOptions {
                 strategy: Some(strategy),
                 density: opts.density.or(e.density),
+                entries: opts.entries.clone().or_else(|| e.entries.clone()),
                 measure: false,
                 ..opts.clone()
             };
@@ -588,6 +640,24 @@ mod tests {
         assert_eq!(source, Source::ProgramChanged);
         assert_eq!(plan, full);
 
+        // Other entry formats.
+        let mut other = file.clone();
+        for e in other.entries.iter_mut().filter(|e| e.strategy == s) {
+            e.entries.as_mut().unwrap()[0].ty = Ty::I64;
+        }
+        let (plan, source) = lower(STEER, &c, &with(s), Some(&other)).unwrap();
+        assert!(matches!(source, Source::ChoicesFailed(_)), "{source:?}");
+        assert_eq!(plan, full);
+
+        // A recorded choice that no longer lowers.
+        let mut other = file.clone();
+        for e in other.entries.iter_mut().filter(|e| e.strategy == s) {
+            e.density = Some(9);
+        }
+        let (plan, source) = lower(STEER, &c, &with(s), Some(&other)).unwrap();
+        assert!(matches!(source, Source::ChoicesFailed(_)), "{source:?}");
+        assert_eq!(plan, full);
+
         // No file at all.
         let (plan, source) = lower(STEER, &c, &with(s), None).unwrap();
         assert_eq!(source, Source::NoFile);
@@ -633,6 +703,16 @@ mod tests {
                 "not an integer",
             ),
             ("[steer inline]\nmethod = guessed\n", 2, "unknown method"),
+            (
+                "[steer inline]\nentries = u7 offset 1 shift 0\n",
+                2,
+                "unknown entry type",
+            ),
+            (
+                "[steer inline]\nentries = u8 offset 1\n",
+                2,
+                "TYPE offset N shift N",
+            ),
             (
                 "[steer inline]\nmethod = sampled, special 1\n",
                 2,

@@ -38,6 +38,9 @@ pub struct LowerOptions {
     /// Table strategy: sub-cells per breakpoint cell on every axis; `None`
     /// chooses the fewest bytes that meet the tolerance.
     pub density: Option<u32>,
+    /// Table strategy: the entry format of each output's table; `None`
+    /// chooses the narrowest that meet the tolerance.
+    pub entries: Option<Vec<EntryFormat>>,
     /// Overrides every output's declared tolerance, in output units.
     pub tolerance: Option<f64>,
     /// Largest domain (points) measured exhaustively.
@@ -59,6 +62,7 @@ impl Default for LowerOptions {
         LowerOptions {
             strategy: None,
             density: None,
+            entries: None,
             tolerance: None,
             max_exhaustive: 1 << 24,
             samples: 1 << 20,

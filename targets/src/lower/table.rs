@@ -679,7 +679,7 @@ pub(super) fn lower(c: &Controller, opts: &LowerOptions) -> Result<Plan, LowerEr
     let dom = super::domain(c)?;
     let cache = reference(c, &dom, opts);
     let densities: Vec<u32> = match opts.density {
-        Some(n) if n.is_power_of_two() => vec![n],
+        Some(n) if n.is_power_of_two() || DENSITIES.contains(&n) => vec![n],
         Some(n) => {
             return Err(LowerError::Unsupported(format!(
                 "density {n} is not a power of two"
@@ -703,6 +703,9 @@ pub(super) fn lower(c: &Controller, opts: &LowerOptions) -> Result<Plan, LowerEr
         surfaces.push((n, s));
     }
     cands.sort_by_key(|c| c.0);
+    if let Some(want) = &opts.entries {
+        cands.retain(|c| &c.2 == want);
+    }
     let mut last = None;
     for (_, si, f) in cands {
         let (n, s) = &surfaces[si];
