@@ -514,3 +514,78 @@ fn controller_impls(c: &Controller, rt: &TokenStream) -> TokenStream {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const STEER: &str = "controller steer {
+        input x: i8 in -100 ..= 100 { Left = ramp(0, -100) Mid = tri(-100, 0, 100) Right = ramp(0, 100) }
+        output turn: i16 deg/s { Hard = -60 Zero = 0 Soft = 60 }
+        default turn = 0;
+        tolerance = 2.0;
+        rules turn by x { Left: Soft  Mid: Zero  Right: Hard }
+    }";
+
+    fn expand_file(path: &std::path::Path, strategy: &str) -> String {
+        let path = path.display().to_string();
+        let strategy = format_ident!("{strategy}");
+        expand(quote!(file = #path, strategy = #strategy)).to_string()
+    }
+
+    #[test]
+    fn committed_plan_file_states_its_proven_bound() {
+        let fz = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/p3dx.fz");
+        for s in ["inline", "table"] {
+            let out = expand_file(&fz, s);
+            assert!(
+                out.contains("proven by evaluating every one of the 2003001 integer inputs"),
+                "{out}"
+            );
+            assert!(
+                out.contains("measured when `p3dx.plan` was written"),
+                "{out}"
+            );
+            // This crate depends on fuzzy-runtime (optionally): the impls are there.
+            assert!(
+                out.contains("Controller < 2usize , 2usize > for Fixed"),
+                "{out}"
+            );
+        }
+    }
+
+    #[test]
+    fn missing_and_stale_plan_files_are_said() {
+        let dir = std::env::temp_dir().join(format!("fuzzy-expand-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let fz = dir.join("steer.fz");
+        std::fs::write(&fz, STEER).unwrap();
+        let out = expand_file(&fz, "table");
+        assert!(out.contains("there is no plan file `steer.plan`"), "{out}");
+
+        // A plan file for another text of the controller.
+        let other = STEER.replace("Hard = -60", "Hard = -50");
+        let c = fuzzy_dsl::compile(&other).controller.unwrap();
+        let file = plan_file::prepare(&other, &c).unwrap();
+        std::fs::write(plan_file::path_for(&fz), file.render()).unwrap();
+        let out = expand_file(&fz, "table");
+        assert!(out.contains("has no entry for this source"), "{out}");
+
+        // The right one.
+        let c = fuzzy_dsl::compile(STEER).controller.unwrap();
+        let file = plan_file::prepare(STEER, &c).unwrap();
+        std::fs::write(plan_file::path_for(&fz), file.render()).unwrap();
+        let out = expand_file(&fz, "table");
+        assert!(
+            out.contains("measured when `steer.plan` was written"),
+            "{out}"
+        );
+
+        // A damaged one: an error, not a panic.
+        std::fs::write(plan_file::path_for(&fz), "[steer table]\nkey = 1\n").unwrap();
+        let out = expand_file(&fz, "table");
+        assert!(out.contains("compile_error"), "{out}");
+        assert!(out.contains("cannot read the plan file"), "{out}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
