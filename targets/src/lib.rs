@@ -23,6 +23,7 @@ pub mod fll;
 pub mod float;
 pub mod lower;
 pub mod names;
+pub mod plan_file;
 mod print;
 pub mod rust_fixed;
 pub mod rust_float;
