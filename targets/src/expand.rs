@@ -143,11 +143,10 @@ fn parse_options(input: TokenStream, inline: bool) -> syn::Result<Options> {
             "strategy" => {
                 fresh(opts.strategy.is_some())?;
                 let v: proc_macro2::Ident = meta.value()?.parse()?;
-                opts.strategy = Some(match v.to_string().as_str() {
-                    "inline" => Strategy::Inline,
-                    "table" => Strategy::Table,
-                    _ => return Err(syn::Error::new(v.span(), "expected `inline` or `table`")),
-                });
+                opts.strategy = Some(
+                    Strategy::from_name(&v.to_string())
+                        .ok_or_else(|| syn::Error::new(v.span(), Strategy::expected()))?,
+                );
                 Ok(())
             }
             "module" => {
@@ -440,10 +439,7 @@ fn module_tokens(input: &Input) -> syn::Result<TokenStream> {
         ni,
         no,
         c.rules.len(),
-        match plan.strategy {
-            Strategy::Inline => "inline",
-            Strategy::Table => "table",
-        },
+        plan.strategy,
         bound_doc(&plan, &source, input.file.as_ref()),
     );
     let impls = runtime.map(|rt| controller_impls(c, &rt));

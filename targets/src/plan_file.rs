@@ -91,7 +91,7 @@ fn options_line(c: &Controller, opts: &LowerOptions) -> String {
     format!(
         "strategy {}, density {density}, entries {entries}, tolerance {tolerance}, \
          exhaustive up to {max_exhaustive}, samples {samples}, seed {seed:#x}",
-        strategy_name(strategy)
+        strategy.name()
     )
 }
 
@@ -145,13 +145,6 @@ fn parse_entries(s: &str) -> Result<Vec<EntryFormat>, String> {
             }
         })
         .collect()
-}
-
-fn strategy_name(s: Strategy) -> &'static str {
-    match s {
-        Strategy::Inline => "inline",
-        Strategy::Table => "table",
-    }
 }
 
 /// One recorded lowering: its choices and its measured bound.
@@ -247,7 +240,7 @@ impl PlanFile {
                 "\n[{} {}]\noptions = {}\nkey = {:#034x}\nprogram = {:#034x}\ndensity = {}\n\
                  entries = {}\nsummary = {}\n",
                 e.controller,
-                strategy_name(e.strategy),
+                e.strategy.name(),
                 e.options,
                 e.key,
                 e.program,
@@ -404,7 +397,7 @@ fn complete(e: &Entry, seen: &[&str], line: usize) -> Result<(), ParseError> {
                 message: format!(
                     "the entry `{} {}` has no `{f}`",
                     e.controller,
-                    strategy_name(e.strategy)
+                    e.strategy.name()
                 ),
             });
         }
@@ -413,11 +406,8 @@ fn complete(e: &Entry, seen: &[&str], line: usize) -> Result<(), ParseError> {
 }
 
 fn parse_strategy(s: &str) -> Result<Strategy, String> {
-    match s {
-        "inline" => Ok(Strategy::Inline),
-        "table" => Ok(Strategy::Table),
-        _ => Err(format!("unknown strategy `{s}`")),
-    }
+    s.parse()
+        .map_err(|e: fuzzy_dsl::ir::UnknownStrategy| e.to_string())
 }
 
 fn parse_hash(s: &str) -> Result<u128, String> {
@@ -515,7 +505,7 @@ pub fn lower(
 pub fn prepare(source: &str, c: &Controller) -> Result<PlanFile, LowerError> {
     let mut entries = vec![];
     let mut first_err = None;
-    for strategy in [Strategy::Inline, Strategy::Table] {
+    for strategy in Strategy::ALL {
         let opts = LowerOptions {
             strategy: Some(strategy),
             ..LowerOptions::default()

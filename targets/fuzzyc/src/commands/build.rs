@@ -5,6 +5,7 @@ use std::process::ExitCode;
 
 use clap::{Args, ValueEnum};
 use fuzzy_targets::lower::{self, LowerOptions};
+use fuzzy_targets::plan_file;
 
 use crate::failure::{self, Failure};
 use crate::values::{self, StrategyArg};
@@ -36,6 +37,10 @@ pub enum Target {
     RustFloat,
     /// Rust fixed point: branch-free, panic-free, `core` only.
     RustFixed,
+    /// The plan file beside the `.fz` (`NAME.plan`, or in `-o DIR`): each
+    /// strategy's searched choices and proven bound, which `fuzzy!` reuses
+    /// so that a rebuild costs it well under a second.
+    Plan,
 }
 
 /// Runs `fuzzyc build`.
@@ -46,6 +51,27 @@ pub fn run(args: &BuildArgs) -> Result<ExitCode, Failure> {
     match args.target {
         Target::Fll => {
             failure::write_output(out, &format!("{name}.fll"), &fuzzy_targets::fll::emit(&c))?
+        }
+        Target::Plan => {
+            let source = std::fs::read_to_string(&args.file)
+                .map_err(|e| Failure::Io(args.file.clone(), e))?;
+            eprintln!(
+                "lowering `{}` with each strategy, searching and measuring its error ...",
+                c.name
+            );
+            let plan = plan_file::prepare(&source, &c)
+                .map_err(|e| Failure::Lower(args.file.clone(), e))?;
+            let path = plan_file::path_for(&args.file);
+            let file_name = path.file_name().map_or_else(
+                || format!("{name}.{}", plan_file::EXTENSION),
+                |n| n.to_string_lossy().into_owned(),
+            );
+            let dir = out.or(path.parent()).filter(|d| !d.as_os_str().is_empty());
+            failure::write_output(
+                Some(dir.unwrap_or(std::path::Path::new("."))),
+                &file_name,
+                &plan.render(),
+            )?
         }
         Target::RustFloat => {
             let text = fuzzy_targets::rust_float::emit(&c, &Default::default());
