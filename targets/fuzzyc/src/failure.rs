@@ -24,9 +24,9 @@ pub enum Failure {
     /// checked by clap's value parsers).
     Usage(String),
     /// The controller is valid but cannot be compiled as asked.
-    Lower(PathBuf, LowerError),
+    Lower(PathBuf, Box<LowerError>),
     /// An evaluator for the simulator could not be built.
-    Evaluator(PathBuf, EvaluatorError),
+    Evaluator(PathBuf, Box<EvaluatorError>),
     /// A back end could not print the program.
     Emit(PathBuf, String),
     /// A figure could not be drawn.

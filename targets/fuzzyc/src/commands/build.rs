@@ -60,7 +60,7 @@ pub fn run(args: &BuildArgs) -> Result<ExitCode, Failure> {
                 c.name
             );
             let plan = plan_file::prepare(&source, &c)
-                .map_err(|e| Failure::Lower(args.file.clone(), e))?;
+                .map_err(|e| Failure::Lower(args.file.clone(), Box::new(e)))?;
             let path = plan_file::path_for(&args.file);
             let file_name = path.file_name().map_or_else(
                 || format!("{name}.{}", plan_file::EXTENSION),
@@ -90,7 +90,7 @@ pub fn run(args: &BuildArgs) -> Result<ExitCode, Failure> {
                     ..LowerOptions::default()
                 },
             )
-            .map_err(|e| Failure::Lower(args.file.clone(), e))?;
+            .map_err(|e| Failure::Lower(args.file.clone(), Box::new(e)))?;
             for (o, e) in plan.outputs.iter().zip(&plan.bound.errors) {
                 eprintln!(
                     "  {}: worst-case error {:.3} ({})",

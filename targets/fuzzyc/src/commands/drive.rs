@@ -91,7 +91,8 @@ pub fn run(args: &DriveArgs) -> Result<ExitCode, Failure> {
     }
     let c = failure::load(&args.file)?.controller;
     let b = backend(args.backend, args.strategy, c.strategy);
-    let ev = Evaluator::new(&c, b).map_err(|e| Failure::Evaluator(args.file.clone(), e))?;
+    let ev =
+        Evaluator::new(&c, b).map_err(|e| Failure::Evaluator(args.file.clone(), Box::new(e)))?;
     let stop = Arc::new(AtomicBool::new(false));
     {
         let stop = stop.clone();

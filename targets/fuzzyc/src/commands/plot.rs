@@ -69,7 +69,7 @@ pub fn run(args: &PlotArgs) -> Result<ExitCode, Failure> {
             ..LowerOptions::default()
         },
     )
-    .map_err(|e| Failure::Lower(args.file.clone(), e))?;
+    .map_err(|e| Failure::Lower(args.file.clone(), Box::new(e)))?;
     let g = Grid2::evaluate(&c, &plan, args.grid as usize);
     let label = s.name();
     let kind = if plan.bound.method == Method::Exhaustive {

@@ -109,7 +109,8 @@ pub fn run(args: &SimArgs) -> Result<ExitCode, Failure> {
             c.name
         );
     }
-    let ev = Evaluator::new(&c, b).map_err(|e| Failure::Evaluator(args.file.clone(), e))?;
+    let ev =
+        Evaluator::new(&c, b).map_err(|e| Failure::Evaluator(args.file.clone(), Box::new(e)))?;
     let opts = SimOptions {
         start,
         seconds,
