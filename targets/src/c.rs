@@ -2,7 +2,7 @@
 //! file, for MCUs that are not programmed in Rust.
 //!
 //! The code is the plan's straight-line program, one `const` local per value
-//! (the walk is [`crate::print`]'s, shared with the Rust back end), each in
+//! (the walk is `print`'s, shared with the Rust back end), each in
 //! the narrowest `<stdint.h>` type its proven interval needs, with
 //! arithmetic done in a type wide enough for operands and result (so it is
 //! right where `int` has 16 bits, as on AVR). `min`, `max`, clamps,

@@ -20,7 +20,7 @@
 //!    bound was measured over).
 //!
 //! Only then is the recorded bound stated for that program; otherwise
-//! [`lower`] falls back to the full search and measurement (correct, just
+//! [`lower()`] falls back to the full search and measurement (correct, just
 //! slow), so a bound is never stated for a program other than the one
 //! measured. Hashes are FNV-1a 128 ([`fnv1a128`]), written out here, stable
 //! across Rust releases.

@@ -4,7 +4,7 @@
 //! carrier types) and a `pub fn eval(inputs: Inputs) -> Outputs` that
 //! computes exactly [`Plan::eval`]: one `let` per value of the plan's
 //! program, in the 32-bit word where it fits (the walk and the types are
-//! [`crate::print`]'s, shared with the C back end), no `if` or `match`, no
+//! `print`'s, shared with the C back end), no `if` or `match`, no
 //! float, no allocation, `core` only. Overflow is impossible because every
 //! type holds its value's proven interval; table indices are clamped to the
 //! table's length so the compiler removes the bounds check; divisions go

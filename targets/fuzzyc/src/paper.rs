@@ -416,7 +416,8 @@ pub fn markdown(r: &PaperReport) -> String {
         s,
         "\n## Backends side by side (circles)\n\n\
          interp: the reference interpreter (f64). float: the `rust_float` \
-         back end's arithmetic in f32. fixed-inline and fixed-table: the \
+         back end's program in f32, bit-exact with the generated f32 code. \
+         fixed-inline and fixed-table: the \
          fixed-point plans, bit-exact with the generated C and Rust code. All \
          outputs rounded to whole mm/s before VEL2. Each cell: settling time / \
          RMS |e| after settling.\n"
