@@ -542,9 +542,12 @@ mod tests {
                 out.contains("measured when `p3dx.plan` was written"),
                 "{out}"
             );
-            // This crate depends on fuzzy-runtime (optionally): the impls are there.
+            // The compiler does not depend on fuzzy-runtime: no impls, and
+            // the docs say why (tests/tests/outside_crate.rs builds a crate
+            // that has them).
+            assert!(!out.contains("for Fixed"), "{out}");
             assert!(
-                out.contains("Controller < 2usize , 2usize > for Fixed"),
+                out.contains("does not depend on `fuzzy-runtime`, so no `Controller` impls"),
                 "{out}"
             );
         }

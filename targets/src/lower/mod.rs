@@ -191,7 +191,7 @@ pub enum Unsupported {
         /// The most there may be.
         max: usize,
     },
-    /// The density is not a power of two.
+    /// The density is neither a power of two nor one the search tries.
     Density {
         /// The density asked for.
         density: u32,
@@ -218,7 +218,11 @@ impl fmt::Display for Unsupported {
                 write!(f, "{nodes} nodes per table, more than {max}")
             }
             Unsupported::Density { density } => {
-                write!(f, "density {density} is not a power of two")
+                write!(
+                    f,
+                    "density {density} is neither a power of two nor one of {:?}",
+                    table::DENSITIES
+                )
             }
             Unsupported::EmptyAxis { input } => {
                 write!(f, "input `{input}` has an empty range")

@@ -311,17 +311,18 @@ fn errors_carry_what_failed() {
     let c = p3dx();
     let opts = LowerOptions {
         strategy: Some(Strategy::Table),
-        density: Some(3),
+        density: Some(9),
         ..Default::default()
     };
     let e = lower(&c, &opts).unwrap_err();
     assert_eq!(
         e,
-        LowerError::Unsupported(Unsupported::Density { density: 3 })
+        LowerError::Unsupported(Unsupported::Density { density: 9 })
     );
     assert_eq!(
         e.to_string(),
-        "unsupported: density 3 is not a power of two"
+        "unsupported: density 9 is neither a power of two nor one of \
+         [1, 2, 3, 4, 5, 6, 7, 8, 10, 12, 16, 24, 32, 64]"
     );
 
     // The builder names the value and its interval.
