@@ -38,7 +38,8 @@ pub enum StepClock {
     },
 }
 
-/// What the loop has done so far.
+/// What the loop has done so far. Every counter wraps (no overflow panic
+/// in a debug build of long-running firmware).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct Counters {
     /// Bytes fed in.
@@ -150,7 +151,7 @@ impl<'a, C: Controller<2, 2>> ControlLoop<'a, C> {
                 continue;
             }
             let Ok(sip) = Sip::decode(packet) else {
-                self.counters.bad_sips += 1;
+                self.counters.bad_sips = self.counters.bad_sips.wrapping_add(1);
                 on(Event::Packet(&packet))?;
                 continue;
             };
@@ -158,7 +159,7 @@ impl<'a, C: Controller<2, 2>> ControlLoop<'a, C> {
                 .hold_until_ms
                 .is_some_and(|t| now_ms.wrapping_sub(t) > u32::MAX / 2)
             {
-                self.counters.held_sips += 1;
+                self.counters.held_sips = self.counters.held_sips.wrapping_add(1);
                 on(Event::Packet(&packet))?;
                 continue;
             }
@@ -174,7 +175,7 @@ impl<'a, C: Controller<2, 2>> ControlLoop<'a, C> {
                 continue;
             };
             self.last_step_ms = Some(now_ms);
-            self.counters.steps += 1;
+            self.counters.steps = self.counters.steps.wrapping_add(1);
             self.counters.bytes_out = self.counters.bytes_out.wrapping_add(step.len as u32);
             on(Event::Step {
                 packet: &packet,
@@ -196,7 +197,7 @@ impl<'a, C: Controller<2, 2>> ControlLoop<'a, C> {
         out: &mut [u8],
     ) -> Result<Step, EncodeError> {
         let step = self.follower.step_pose(pose, dt_ms, out)?;
-        self.counters.steps += 1;
+        self.counters.steps = self.counters.steps.wrapping_add(1);
         self.counters.bytes_out = self.counters.bytes_out.wrapping_add(step.len as u32);
         Ok(step)
     }

@@ -200,7 +200,7 @@ pub fn drive<T: Read + Write, C: Controller<2, 2>>(
     let deadline = started + Duration::from_secs_f32(opts.seconds.max(0.0));
     // Odometry to zero; SIPs sent before the robot saw SETO are held.
     let mut result = driver.send(&Command::SetO);
-    control.hold_until(driver.now_ms() + 300);
+    control.hold_until(driver.now_ms().wrapping_add(300));
     let mut last_sip = Instant::now();
     let mut recent: Vec<Instant> = Vec::new();
     let mut buf = [0u8; 512];

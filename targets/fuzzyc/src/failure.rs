@@ -28,7 +28,7 @@ pub enum Failure {
     /// An evaluator for the simulator could not be built.
     Evaluator(PathBuf, Box<EvaluatorError>),
     /// A back end could not print the program.
-    Emit(PathBuf, String),
+    Emit(PathBuf, fuzzy_targets::rust_fixed::EmitError),
     /// A figure could not be drawn.
     Plot(PlotError),
     /// The robot did not connect, or the link to it was lost.

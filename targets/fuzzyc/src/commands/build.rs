@@ -99,7 +99,7 @@ pub fn run(args: &BuildArgs) -> Result<ExitCode, Failure> {
             }
             if args.target == Target::RustFixed {
                 let text = fuzzy_targets::rust_fixed::emit(&plan, &Default::default())
-                    .map_err(|e| Failure::Emit(args.file.clone(), e.to_string()))?;
+                    .map_err(|e| Failure::Emit(args.file.clone(), e))?;
                 failure::write_output(out, &format!("{name}_fixed.rs"), &text)?;
             } else {
                 let files = fuzzy_targets::c::emit(&plan, &args.file.display().to_string());
