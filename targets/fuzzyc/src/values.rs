@@ -47,50 +47,89 @@ pub fn start(text: &str) -> Result<Pose, SpecError> {
     spec::parse_start(text)
 }
 
-/// A room `WIDTH,HEIGHT`, mm, both above zero.
+/// One number for an option: finite in `f32` and within `lo..=hi`;
+/// `what` names it in the error ("a duration in seconds").
+pub fn bounded(text: &str, lo: f32, hi: f32, what: &str) -> Result<f32, String> {
+    let v = spec::parse_f32(text).map_err(|p| format!("`{}` {p}", text.trim()))?;
+    if (lo..=hi).contains(&v) {
+        Ok(v)
+    } else {
+        Err(format!(
+            "expected {what} from {} to {}, got {}",
+            spec::show(lo),
+            spec::show(hi),
+            text.trim()
+        ))
+    }
+}
+
+/// A room `WIDTH,HEIGHT`, mm, both above zero and at most
+/// [`spec::MAX_MM`] (1 km).
 pub fn room(text: &str) -> Result<(f32, f32), String> {
     let v = spec::numbers(text, 2, "WIDTH,HEIGHT (mm)").map_err(|e| e.to_string())?;
-    if v[0] <= 0.0 || v[1] <= 0.0 {
+    if v.iter().any(|&v| v <= 0.0) {
         return Err("width and height must be above zero".into());
+    }
+    if v.iter().any(|&v| v > spec::MAX_MM) {
+        return Err(format!(
+            "width and height are at most {} mm (1 km), got {text}",
+            spec::show(spec::MAX_MM)
+        ));
     }
     Ok((v[0], v[1]))
 }
 
 /// A duration in seconds, above 0 and at most a day.
 pub fn seconds(text: &str) -> Result<f32, String> {
-    let s: f32 = text
-        .parse()
-        .map_err(|_| format!("`{text}` is not a number of seconds"))?;
-    if s.is_finite() && s > 0.0 && s <= 86_400.0 {
+    let s = bounded(text, 0.0, 86_400.0, "a duration above 0 s")?;
+    if s > 0.0 {
         Ok(s)
     } else {
         Err(format!(
-            "expected a duration above 0 and at most 86400 s, got {s}"
+            "expected a duration above 0 and at most 86400 s, got {}",
+            text.trim()
         ))
     }
 }
 
 /// A probability, 0 to 1.
 pub fn probability(text: &str) -> Result<f32, String> {
-    let p: f32 = text
-        .parse()
-        .map_err(|_| format!("`{text}` is not a number"))?;
-    if (0.0..=1.0).contains(&p) {
-        Ok(p)
-    } else {
-        Err(format!("{p} is not a probability (0 to 1)"))
-    }
+    bounded(text, 0.0, 1.0, "a probability")
 }
 
-/// A time constant in seconds, 0 or more.
+/// A time constant in seconds, 0 (none) to an hour.
 pub fn time_constant(text: &str) -> Result<f32, String> {
-    let s: f32 = text
-        .parse()
-        .map_err(|_| format!("`{text}` is not a number of seconds"))?;
-    if s.is_finite() && s >= 0.0 {
-        Ok(s)
+    bounded(text, 0.0, 3600.0, "a time constant in seconds")
+}
+
+/// The standard deviation of position noise, mm: 0 to 10 m (beyond that the
+/// pose the controller sees has nothing to do with the robot's).
+pub fn noise_mm(text: &str) -> Result<f32, String> {
+    bounded(text, 0.0, 10_000.0, "a standard deviation in mm")
+}
+
+/// The standard deviation of heading noise, degrees: 0 to 180.
+pub fn noise_deg(text: &str) -> Result<f32, String> {
+    bounded(text, 0.0, 180.0, "a standard deviation in degrees")
+}
+
+/// The standard deviation of wheel-speed noise, mm/s: 0 to 3000 (the
+/// virtual robot's speed limit).
+pub fn noise_mm_s(text: &str) -> Result<f32, String> {
+    bounded(text, 0.0, 3000.0, "a standard deviation in mm/s")
+}
+
+/// DistConvFactor, mm per position unit: above 0 and at most 10 (Pioneers
+/// use 0.485 to 1.0).
+pub fn dist_conv(text: &str) -> Result<f32, String> {
+    let f = bounded(text, 0.0, 10.0, "a factor above 0")?;
+    if f > 0.0 {
+        Ok(f)
     } else {
-        Err(format!("expected a time constant of 0 s or more, got {s}"))
+        Err(format!(
+            "expected a factor above 0 and at most 10, got {}",
+            text.trim()
+        ))
     }
 }
 
@@ -116,7 +155,51 @@ mod tests {
         assert!(room("0,5").unwrap_err().contains("above zero"));
         assert!(seconds("-1").unwrap_err().contains("above 0"));
         assert!(probability("1.5").unwrap_err().contains("probability"));
-        assert!(time_constant("nan").unwrap_err().contains("0 s or more"));
+        assert!(
+            time_constant("nan")
+                .unwrap_err()
+                .contains("`nan` is not a finite number")
+        );
         assert_eq!(room("4000,3000").unwrap(), (4000.0, 3000.0));
+    }
+
+    #[test]
+    fn every_number_is_finite_and_bounded() {
+        // NaN and infinite settings were taken before; they are refused.
+        for f in [
+            noise_mm,
+            noise_deg,
+            noise_mm_s,
+            probability,
+            time_constant,
+            seconds,
+        ] {
+            for bad in ["nan", "NaN", "inf", "-inf", "1e300", "-1"] {
+                assert!(f(bad).is_err(), "{bad}");
+            }
+        }
+        assert!(
+            noise_mm("1e20")
+                .unwrap_err()
+                .contains("from 0 to 10000, got 1e20")
+        );
+        assert!(
+            noise_mm("1e300")
+                .unwrap_err()
+                .contains("`1e300` is out of range for f32: its magnitude must be below 3.4e38")
+        );
+        assert!(
+            room("1e20,1000")
+                .unwrap_err()
+                .contains("at most 1000000 mm")
+        );
+        assert!(room("nan,1000").is_err());
+        assert!(dist_conv("0").unwrap_err().contains("above 0"));
+        assert!(dist_conv("nan").is_err());
+        assert_eq!(dist_conv("0.485").unwrap(), 0.485);
+        assert_eq!(noise_mm("0").unwrap(), 0.0);
+        assert_eq!(noise_deg("0.5").unwrap(), 0.5);
+        assert!(seconds("0").unwrap_err().contains("above 0"));
+        assert!(seconds("1e-300").unwrap_err().contains("too small for f32"));
     }
 }

@@ -48,8 +48,8 @@ pub struct DriveArgs {
     /// A robot on a serial port (its RS-232 host port).
     #[arg(long, value_name = "DEV")]
     pub serial: Option<String>,
-    /// Baud rate for `--serial` (Pioneers use 9600 or 38400).
-    #[arg(long, default_value_t = SERIAL_BAUDS[0])]
+    /// Baud rate for `--serial` (Pioneers use 9600 or 38400; 50 to 4000000).
+    #[arg(long, default_value_t = SERIAL_BAUDS[0], value_parser = clap::value_parser!(u32).range(50..=4_000_000))]
     pub baud: u32,
     /// The path, in the odometry frame (mm): circle:XC,YC,R, ellipse:X1,Y1,X2,Y2,K,
     /// polyline:FILE.csv or arcs:FILE.csv.
@@ -71,8 +71,8 @@ pub struct DriveArgs {
     #[arg(long, value_enum)]
     pub strategy: Option<StrategyArg>,
     /// DistConvFactor: mm per position unit in SIPs (0.485 on a stock P3-DX,
-    /// 1.0 for firmware that reports mm).
-    #[arg(long, default_value_t = 0.485, value_name = "F")]
+    /// 1.0 for firmware that reports mm; above 0, at most 10).
+    #[arg(long, default_value_t = 0.485, value_name = "F", value_parser = values::dist_conv)]
     pub dist_conv: f32,
     /// Directory for `trace.csv` and `trajectory.svg`.
     #[arg(long, default_value = "out/drive", value_name = "DIR")]
@@ -83,12 +83,6 @@ pub struct DriveArgs {
 pub fn run(args: &DriveArgs) -> Result<ExitCode, Failure> {
     let path = &args.path;
     let seconds = args.seconds;
-    if !(args.dist_conv.is_finite() && args.dist_conv > 0.0) {
-        return Err(Failure::Usage(format!(
-            "--dist-conv: expected a factor above 0, got {}",
-            args.dist_conv
-        )));
-    }
     let c = failure::load(&args.file)?.controller;
     let b = backend(args.backend, args.strategy, c.strategy);
     let ev =

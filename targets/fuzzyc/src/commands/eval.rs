@@ -70,17 +70,22 @@ pub fn parse_point(c: &Controller, at: &str) -> Result<Vec<f64>, Failure> {
                 names()
             ))
         })?;
-        let v: f64 = value
-            .trim()
-            .parse()
-            .ok()
-            .filter(|v: &f64| v.is_finite())
-            .ok_or_else(|| {
-                Failure::Usage(format!(
-                    "`{}` is not a number (for input `{name}`)",
+        let v: f64 = match value.trim().parse::<f64>() {
+            Ok(v) if v.is_finite() => v,
+            // `1e400` parses as infinity; `inf` and `nan` are spelled out.
+            Ok(v) if v.is_infinite() && value.trim().bytes().any(|b| b.is_ascii_digit()) => {
+                return Err(Failure::Usage(format!(
+                    "`{}` is out of range for f64: its magnitude must be below 1.8e308 (for input `{name}`)",
                     value.trim()
-                ))
-            })?;
+                )));
+            }
+            _ => {
+                return Err(Failure::Usage(format!(
+                    "`{}` is not a finite number (for input `{name}`)",
+                    value.trim()
+                )));
+            }
+        };
         if values[k].replace(v).is_some() {
             return Err(Failure::Usage(format!("input `{name}` is given twice")));
         }

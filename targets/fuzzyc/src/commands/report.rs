@@ -13,13 +13,33 @@ use std::path::PathBuf;
 pub struct ReportArgs {
     /// The `.fz` file.
     pub file: PathBuf,
-    /// Table densities (sub-cells per breakpoint cell) for the trade-off table.
-    #[arg(long, value_delimiter = ',', default_values_t = [2u32, 4, 6, 8, 16])]
+    /// Table densities (sub-cells per breakpoint cell) for the trade-off
+    /// table: at most 32 of them, each 1 to 65535 (a table has at most 2^16
+    /// nodes, and one breakpoint cell at density d already has d + 1).
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_values_t = [2u32, 4, 6, 8, 16],
+        value_parser = clap::value_parser!(u32).range(1..=MAX_DENSITY)
+    )]
     pub densities: Vec<u32>,
 }
 
+/// The largest density `--densities` takes: a table holds at most 2^16
+/// nodes, and one breakpoint cell at density d has d + 1 of them.
+pub const MAX_DENSITY: i64 = (1 << 16) - 1;
+
+/// The most densities one `--densities` list may hold.
+pub const MAX_DENSITIES: usize = 32;
+
 /// Runs `fuzzyc report`.
 pub fn run(args: &ReportArgs) -> Result<ExitCode, Failure> {
+    if args.densities.len() > MAX_DENSITIES {
+        return Err(Failure::Usage(format!(
+            "--densities: at most {MAX_DENSITIES} densities, got {}",
+            args.densities.len()
+        )));
+    }
     let c = failure::load(&args.file)?.controller;
     let names: Vec<&str> = c.outputs.iter().map(|o| o.name.as_str()).collect();
     println!("# {} — fixed-point strategies\n", c.name);

@@ -29,8 +29,8 @@ pub struct RobotArgs {
     /// Add seeded wheel-speed noise.
     #[arg(long, value_name = "SEED")]
     pub noise_seed: Option<u64>,
-    /// Standard deviation of that noise, mm/s.
-    #[arg(long, default_value_t = 5.0, value_name = "MM_S")]
+    /// Standard deviation of that noise, mm/s (0 to 3000).
+    #[arg(long, default_value_t = 5.0, value_name = "MM_S", value_parser = values::noise_mm_s)]
     pub noise_mm_s: f32,
     /// Fault injection: the probability that each byte sent is dropped.
     #[arg(long, default_value_t = 0.0, value_name = "P", value_parser = values::probability)]
@@ -42,8 +42,8 @@ pub struct RobotArgs {
     /// (every byte with a bit flipped), as a burst of line noise.
     #[arg(long, default_value_t = 0.0, value_name = "P", value_parser = values::probability)]
     pub corrupt_packets: f32,
-    /// Fault injection: latency added to every byte sent, ms.
-    #[arg(long, default_value_t = 0, value_name = "MS")]
+    /// Fault injection: latency added to every byte sent, ms (at most 10000).
+    #[arg(long, default_value_t = 0, value_name = "MS", value_parser = clap::value_parser!(u32).range(0..=10_000))]
     pub delay_ms: u32,
 }
 

@@ -60,13 +60,13 @@ pub struct SimArgs {
     /// Seed of Gaussian noise on the pose the controller sees (none without it).
     #[arg(long, value_name = "SEED")]
     pub noise_seed: Option<u64>,
-    /// Standard deviation of that noise on x and y, mm.
-    #[arg(long, default_value_t = 5.0, value_name = "MM")]
+    /// Standard deviation of that noise on x and y, mm (0 to 10000).
+    #[arg(long, default_value_t = 5.0, value_name = "MM", value_parser = values::noise_mm)]
     pub noise_mm: f32,
-    /// Standard deviation of that noise on the heading, degrees.
-    #[arg(long, default_value_t = 0.5, value_name = "DEG")]
+    /// Standard deviation of that noise on the heading, degrees (0 to 180).
+    #[arg(long, default_value_t = 0.5, value_name = "DEG", value_parser = values::noise_deg)]
     pub noise_deg: f32,
-    /// Low-pass e′ with this time constant, s (0: the plain Δe/Δt of (8)).
+    /// Low-pass e′ with this time constant, s (0: the plain Δe/Δt of (8); at most 3600).
     #[arg(long, default_value_t = 0.0, value_name = "S", value_parser = values::time_constant)]
     pub rate_tau: f32,
     /// Directory for `trace.csv`, `trajectory.svg` and `error.svg`.
@@ -116,8 +116,8 @@ pub fn run(args: &SimArgs) -> Result<ExitCode, Failure> {
         seconds,
         noise: args.noise_seed.map(|seed| SensorNoise {
             seed,
-            position_mm: args.noise_mm.abs(),
-            heading_rad: args.noise_deg.abs().to_radians(),
+            position_mm: args.noise_mm,
+            heading_rad: args.noise_deg.to_radians(),
         }),
         rate_tau_s: args.rate_tau,
         ..SimOptions::default()

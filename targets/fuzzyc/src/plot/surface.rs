@@ -48,7 +48,7 @@ pub fn membership(c: &Controller, k: usize) -> Result<String, PlotError> {
             .margin(15)
             .x_label_area_size(40)
             .y_label_area_size(45)
-            .build_cartesian_2d(lo..hi, -0.02..1.08)
+            .build_cartesian_2d(super::axis(&input.name, lo, hi)?, -0.02..1.08)
             .map_err(err)?;
         chart
             .configure_mesh()
@@ -191,7 +191,7 @@ fn heat(
         .margin(8)
         .x_label_area_size(35)
         .y_label_area_size(45)
-        .build_cartesian_2d(x0..x1, y0..y1)
+        .build_cartesian_2d(super::axis(xd, x0, x1)?, super::axis(yd, y0, y1)?)
         .map_err(err)?;
     chart
         .configure_mesh()
@@ -229,7 +229,7 @@ fn heat(
         .margin_left(55)
         .margin_right(10)
         .x_label_area_size(20)
-        .build_cartesian_2d(vmin..vmin + span, 0.0..1.0)
+        .build_cartesian_2d(super::axis("colour", vmin, vmin + span)?, 0.0..1.0)
         .map_err(err)?;
     cb.configure_mesh()
         .disable_mesh()
