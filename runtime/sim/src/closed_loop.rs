@@ -89,6 +89,13 @@ pub struct Sample {
 }
 
 impl Sample {
+    /// Whether the pose, e and e′ are all finite.
+    pub fn is_finite(&self) -> bool {
+        [self.pose.x, self.pose.y, self.pose.phi, self.e_mm, self.de_mm_s]
+            .iter()
+            .all(|v| v.is_finite())
+    }
+
     /// The CSV header matching [`Sample::csv_row`].
     pub const CSV_HEADER: &'static str =
         "t_s,x_mm,y_mm,theta_deg,e_mm,de_mm_s,raw_l,raw_r,cmd_l,cmd_r,v_l,v_r,segment,finished";
@@ -144,6 +151,12 @@ impl Trace {
         self.samples.iter().map(|s| (s.pose.x, s.pose.y)).collect()
     }
 
+    /// The first sample whose pose, e or e′ is not finite (a path or pose
+    /// beyond `f32`'s range), if any: metrics of such a run mean nothing.
+    pub fn first_non_finite(&self) -> Option<&Sample> {
+        self.samples.iter().find(|s| !s.is_finite())
+    }
+
     /// The largest distance between this trajectory and `other`'s at the
     /// same control steps, mm (over the steps both have).
     pub fn max_distance(&self, other: &Trace) -> f32 {
@@ -157,8 +170,10 @@ impl Trace {
 
 /// Runs the closed loop of `controller` on `path`.
 ///
-/// The run ends after `opts.seconds`, or one control period after the end
-/// of an open path is passed (the follower commands 0 there).
+/// The run ends after `opts.seconds`, one control period after the end
+/// of an open path is passed (the follower commands 0 there), or at the
+/// first step whose pose or error is not finite (see
+/// [`Trace::first_non_finite`]; the follower commands 0 there too).
 pub fn simulate<C: Controller<2, 2>>(
     controller: C,
     path: &OwnedPathSpec,
@@ -210,7 +225,8 @@ pub fn simulate<C: Controller<2, 2>>(
             segment: step.error.segment,
             finished: step.error.finished,
         });
-        if step.error.finished || k == steps {
+        let finite = samples.last().is_some_and(Sample::is_finite);
+        if step.error.finished || k == steps || !finite {
             break;
         }
         let target = Wheels::new(l as f32, r as f32);
@@ -309,6 +325,34 @@ mod tests {
         let last = t.samples.last().unwrap();
         assert!(last.finished && last.cmd == [0, 0]);
         assert!((last.t_s - 5.1).abs() < 0.15, "{}", last.t_s);
+    }
+
+    #[test]
+    fn a_non_finite_error_ends_the_run_at_once() {
+        // A path beyond f32's range (spec.rs refuses one; this is built by
+        // hand): before, the run went on for all its steps with e = inf.
+        let path: OwnedPathSpec = PathSpec::Circle {
+            center: (3.0e38, 0.0),
+            radius: 1000.0,
+        };
+        let opts = SimOptions {
+            start: Pose::from_p2os(-3.0e38, 0.0, 0.0),
+            seconds: 30.0,
+            ..SimOptions::default()
+        };
+        let t = simulate(Constant([200, 300]), &path, &opts);
+        assert_eq!(t.samples.len(), 1);
+        let bad = t.first_non_finite().expect("e is infinite");
+        assert!(bad.e_mm.is_infinite() && bad.cmd == [0, 0], "{bad:?}");
+        let fine = simulate(
+            Constant([200, 300]),
+            &PathSpec::Circle {
+                center: (0.0, 0.0),
+                radius: 1000.0,
+            },
+            &SimOptions::default(),
+        );
+        assert!(fine.first_non_finite().is_none());
     }
 
     #[test]

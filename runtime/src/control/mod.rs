@@ -128,7 +128,10 @@ impl<'a, C: Controller<2, 2>> PathFollower<'a, C> {
 
     /// One step from a pose: e from the path, e′ (8) over `dt_ms`, the
     /// controller, the profile's limits, and the VEL2 packet into `out`.
-    /// Past the end of an open path both wheels are commanded to 0.
+    /// Past the end of an open path both wheels are commanded to 0, and so
+    /// they are when e or e′ is not finite (a path or pose beyond `f32`'s
+    /// range): the controller never sees such an error, and the caller can
+    /// tell from [`Step::error`] and [`Step::error_rate_mm_s`].
     pub fn step_pose(
         &mut self,
         pose: Pose,
@@ -137,7 +140,7 @@ impl<'a, C: Controller<2, 2>> PathFollower<'a, C> {
     ) -> Result<Step, EncodeError> {
         let error = self.path.error(pose.point());
         let de = self.rate.update(error.e_mm, dt_ms as f32 / 1000.0);
-        let (inputs, raw) = if error.finished {
+        let (inputs, raw) = if error.finished || !(error.e_mm.is_finite() && de.is_finite()) {
             ([0, 0], [0, 0])
         } else {
             let inputs = [round_i32(error.e_mm), round_i32(de)];
@@ -251,6 +254,30 @@ mod tests {
         let s = f.step_sip(&sip_at(1210, 0, 1024), 100, &mut out).unwrap();
         assert_eq!(s.inputs, [210, 100]);
         assert_eq!(f.controller().seen, [210, 100]);
+    }
+
+    #[test]
+    fn a_non_finite_error_stops_the_wheels_and_skips_the_controller() {
+        // Before: e = +inf saturated to i32::MAX, the controller ran on it
+        // and the robot was driven on a meaningless error.
+        let far = PathSpec::Circle {
+            center: (3.0e38, 0.0),
+            radius: 1000.0,
+        };
+        let mut f = PathFollower::new(Proportional::new(200, 1000, 0), far, MM);
+        let mut out = [0u8; 16];
+        let s = f
+            .step_pose(Pose::from_p2os(-3.0e38, 0.0, 0.0), 100, &mut out)
+            .unwrap();
+        assert!(s.error.e_mm.is_infinite(), "{:?}", s.error);
+        assert_eq!((s.inputs, s.raw_wheels, s.wheels), ([0, 0], [0, 0], [0, 0]));
+        assert_eq!(f.controller().calls, 0);
+        // The next step: e′ = inf − inf is NaN; still stopped.
+        let s = f
+            .step_pose(Pose::from_p2os(-3.0e38, 0.0, 0.0), 100, &mut out)
+            .unwrap();
+        assert_eq!(s.wheels, [0, 0]);
+        assert_eq!(f.controller().calls, 0);
     }
 
     #[test]

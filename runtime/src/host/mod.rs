@@ -110,14 +110,28 @@ impl<T: Read + Write> Driver<T> {
 
     /// Starts the handshake and pumps until the link is open.
     pub fn connect(&mut self, timeout: Duration) -> Result<(), HostError> {
+        self.connect_while(timeout, || true).map(|_| ())
+    }
+
+    /// [`Driver::connect`], asking `go_on` between reads (every
+    /// [`READ_TIMEOUT`] or so): `Ok(false)` when it said no before the link
+    /// opened (a stop request, such as Ctrl-C, during the handshake).
+    pub fn connect_while(
+        &mut self,
+        timeout: Duration,
+        mut go_on: impl FnMut() -> bool,
+    ) -> Result<bool, HostError> {
         let now = self.now_ms();
         let o = self.link.start(now, &mut self.out)?;
         self.io.write_all(&self.out[..o.len])?;
         let deadline = Instant::now() + timeout;
         loop {
+            if !go_on() {
+                return Ok(false);
+            }
             self.pump(|_| {})?;
             match self.link.state() {
-                LinkState::Open => return Ok(()),
+                LinkState::Open => return Ok(true),
                 LinkState::Failed => return Err(HostError::GaveUp),
                 _ if Instant::now() >= deadline => return Err(HostError::Timeout),
                 _ => {}
@@ -126,12 +140,21 @@ impl<T: Read + Write> Driver<T> {
     }
 
     /// Reads what arrived into `buf`, waiting at most the transport's
-    /// read timeout: the number of bytes (0 when none came in time).
+    /// read timeout: the number of bytes (0 when none came in time, or
+    /// when a signal interrupted the wait: the caller's loop looks at its
+    /// stop flag and reads again, so EINTR is never a lost link).
     pub fn read(&mut self, buf: &mut [u8]) -> Result<usize, HostError> {
         match self.io.read(buf) {
             Ok(0) => Err(HostError::Disconnected),
             Ok(n) => Ok(n),
-            Err(e) if matches!(e.kind(), ErrorKind::WouldBlock | ErrorKind::TimedOut) => Ok(0),
+            Err(e)
+                if matches!(
+                    e.kind(),
+                    ErrorKind::WouldBlock | ErrorKind::TimedOut | ErrorKind::Interrupted
+                ) =>
+            {
+                Ok(0)
+            }
             Err(e) => Err(e.into()),
         }
     }
@@ -193,5 +216,83 @@ impl<T: Read + Write> Driver<T> {
         self.io.write_all(&self.out[..o.len])?;
         self.io.flush()?;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::collections::VecDeque;
+
+    /// A transport whose reads play a script; writes are kept.
+    struct Script {
+        reads: VecDeque<io::Result<Vec<u8>>>,
+        written: Vec<u8>,
+    }
+
+    impl Read for Script {
+        fn read(&mut self, buf: &mut [u8]) -> io::Result<usize> {
+            match self.reads.pop_front() {
+                Some(Ok(b)) => {
+                    buf[..b.len()].copy_from_slice(&b);
+                    Ok(b.len())
+                }
+                Some(Err(e)) => Err(e),
+                None => Err(ErrorKind::WouldBlock.into()),
+            }
+        }
+    }
+
+    impl Write for Script {
+        fn write(&mut self, b: &[u8]) -> io::Result<usize> {
+            self.written.extend_from_slice(b);
+            Ok(b.len())
+        }
+
+        fn flush(&mut self) -> io::Result<()> {
+            Ok(())
+        }
+    }
+
+    fn script(reads: Vec<io::Result<Vec<u8>>>) -> Driver<Script> {
+        let io = Script {
+            reads: reads.into(),
+            written: Vec::new(),
+        };
+        Driver::new(io, LinkConfig::default())
+    }
+
+    #[test]
+    fn a_signal_during_a_read_is_not_a_lost_link() {
+        // Before: EINTR (a Ctrl-C arriving while the socket waited for its
+        // read timeout) came back as an I/O error, and `drive` reported
+        // "lost the link … Interrupted system call" instead of stopping.
+        let mut d = script(vec![
+            Err(ErrorKind::Interrupted.into()),
+            Ok(vec![0xFA, 0xFB]),
+            Err(io::Error::other("gone")),
+            Ok(vec![]),
+        ]);
+        let mut buf = [0u8; 16];
+        assert_eq!(d.read(&mut buf).unwrap(), 0);
+        assert_eq!(d.read(&mut buf).unwrap(), 2);
+        assert!(matches!(d.read(&mut buf), Err(HostError::Io(_))));
+        assert!(matches!(d.read(&mut buf), Err(HostError::Disconnected)));
+    }
+
+    #[test]
+    fn a_handshake_can_be_stopped() {
+        let mut d = script(vec![]);
+        let mut asked = 0;
+        let opened = d
+            .connect_while(Duration::from_secs(5), || {
+                asked += 1;
+                asked < 3
+            })
+            .unwrap();
+        assert!(!opened);
+        assert_eq!(asked, 3);
+        // SYNC0 went out first.
+        assert_eq!(d.transport().written[..6], [0xFA, 0xFB, 0x03, 0x00, 0x00, 0x00]);
     }
 }

@@ -28,7 +28,8 @@ use crate::commands;
 Exit codes: 0 done; 1 the controller is invalid or cannot be compiled as
 asked; 2 bad usage or a file that cannot be read or written; 3 the robot
 did not connect or the link to it was lost; 4 a figure could not be drawn;
-130 interrupted (Ctrl-C).")]
+130 interrupted (`drive`: Ctrl-C, SIGTERM or SIGHUP, after stopping the
+robot and writing the log).")]
 pub struct Cli {
     /// What to do.
     #[command(subcommand)]

@@ -8,8 +8,9 @@
 //! (0, 0) facing +x (SETO is sent after connecting, and the SIPs of the
 //! next 300 ms are skipped so none from before it reaches the follower).
 //! Whatever ends the run — its time, the end of an open path, a stop
-//! request (Ctrl-C) or a lost link — the robot is told STOP, then ENABLE 0
-//! and CLOSE, before [`drive`] returns.
+//! request (Ctrl-C, SIGTERM, SIGHUP), a lost link or a path error that is
+//! not finite — the robot is told STOP, then ENABLE 0 and CLOSE, before
+//! [`drive`] returns.
 
 use std::fmt;
 use std::io::{Read, Write};
@@ -60,7 +61,7 @@ pub enum DriveEnd {
     TimeUp,
     /// The end of an open path was passed.
     PathEnd,
-    /// A stop was requested (Ctrl-C).
+    /// A stop was requested (Ctrl-C, SIGTERM or SIGHUP).
     Interrupted,
 }
 
@@ -82,6 +83,16 @@ pub enum DriveError {
     LinkLost(HostError),
     /// No SIP came for this long, s.
     SipTimeout(f32),
+    /// The path error stopped being finite (a path or odometry beyond
+    /// `f32`'s range); the run was stopped rather than driven on it.
+    NotFinite {
+        /// When, s from the start.
+        t_s: f32,
+        /// e, mm.
+        e_mm: f32,
+        /// e′, mm/s.
+        de_mm_s: f32,
+    },
 }
 
 impl fmt::Display for DriveError {
@@ -95,6 +106,11 @@ impl fmt::Display for DriveError {
             Self::Connect(e) => write!(f, "could not connect to the robot: {e}"),
             Self::LinkLost(e) => write!(f, "lost the link to the robot: {e}"),
             Self::SipTimeout(s) => write!(f, "lost the link to the robot: no SIP for {s:.1} s"),
+            Self::NotFinite { t_s, e_mm, de_mm_s } => write!(
+                f,
+                "stopped the run at t = {t_s:.1} s: the path error is not finite \
+                 (e = {e_mm} mm, e′ = {de_mm_s} mm/s), so there is nothing to follow"
+            ),
         }
     }
 }
@@ -104,7 +120,7 @@ impl std::error::Error for DriveError {
         match self {
             Self::Open { error, .. } => Some(error),
             Self::Connect(e) | Self::LinkLost(e) => Some(e),
-            Self::SipTimeout(_) => None,
+            Self::SipTimeout(_) | Self::NotFinite { .. } => None,
         }
     }
 }
@@ -176,15 +192,29 @@ pub fn drive<T: Read + Write, C: Controller<2, 2>>(
         samples: Vec::new(),
         period_s: opts.profile.sip_period_ms as f32 / 1000.0,
     };
-    if let Err(e) = driver.connect(opts.connect_timeout) {
-        let stats = driver.decoder().stats();
-        return DriveReport {
-            trace,
-            end: Err(DriveError::Connect(e)),
-            stats,
-            sips: 0,
-            stopped_cleanly: false,
-        };
+    match driver.connect_while(opts.connect_timeout, || !stop.load(Ordering::SeqCst)) {
+        Ok(true) => {}
+        Ok(false) => {
+            // Stopped during the handshake: leave, in case it got far.
+            let closed = driver.close().is_ok();
+            return DriveReport {
+                trace,
+                end: Ok(DriveEnd::Interrupted),
+                stats: driver.decoder().stats(),
+                sips: 0,
+                stopped_cleanly: closed,
+            };
+        }
+        Err(e) => {
+            let stats = driver.decoder().stats();
+            return DriveReport {
+                trace,
+                end: Err(DriveError::Connect(e)),
+                stats,
+                sips: 0,
+                stopped_cleanly: false,
+            };
+        }
     }
     let mut follower = PathFollower::new(controller, path.as_slice(), opts.profile);
     if opts.rate_tau_s > 0.0 {
@@ -225,6 +255,7 @@ pub fn drive<T: Read + Write, C: Controller<2, 2>>(
         let now_ms = driver.now_ms();
         let checksum_errors = control.counters().decoder.bad_checksum;
         let mut finished = false;
+        let mut not_finite = None;
         result = control.feed(&buf[..n], now_ms, |event| {
             driver.on_packet(event.packet())?;
             if is_sip(event.packet().kind()) {
@@ -252,6 +283,13 @@ pub fn drive<T: Read + Write, C: Controller<2, 2>>(
                 finished: step.error.finished,
             };
             trace.samples.push(sample);
+            if !sample.is_finite() && not_finite.is_none() {
+                not_finite = Some(DriveError::NotFinite {
+                    t_s: sample.t_s,
+                    e_mm: sample.e_mm,
+                    de_mm_s: sample.de_mm_s,
+                });
+            }
             status(&Status {
                 sample,
                 sip_rate_hz: recent.len() as f32,
@@ -262,6 +300,9 @@ pub fn drive<T: Read + Write, C: Controller<2, 2>>(
         });
         if result.is_ok() {
             result = driver.poll().map(|_| ());
+        }
+        if let Some(e) = not_finite {
+            break Err(e);
         }
         if finished && result.is_ok() {
             break Ok(DriveEnd::PathEnd);

@@ -103,6 +103,27 @@ pub fn load(path: &Path) -> Result<Loaded, Failure> {
     compile(path).map(|(controller, _)| Loaded { controller })
 }
 
+/// Makes sure `dir` can take a command's outputs before a long run (a
+/// robot run cannot be repeated): creates it if missing and checks that a
+/// file can be created in it. A path that exists and is not a directory is
+/// a usage error.
+pub fn prepare_dir(dir: &Path, option: &str) -> Result<(), Failure> {
+    if dir.exists() && !dir.is_dir() {
+        return Err(Failure::Usage(format!(
+            "{option} {}: exists and is not a directory",
+            dir.display()
+        )));
+    }
+    std::fs::create_dir_all(dir).map_err(|e| Failure::Io(dir.to_path_buf(), e))?;
+    let probe = dir.join(format!(".fuzzyc-write-check-{}", std::process::id()));
+    std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(&probe)
+        .map_err(|e| Failure::Io(dir.to_path_buf(), e))?;
+    std::fs::remove_file(&probe).map_err(|e| Failure::Io(probe, e))
+}
+
 /// Writes `text` to `dir/name`, or to stdout when no directory is given.
 pub fn write_output(dir: Option<&Path>, name: &str, text: &str) -> Result<(), Failure> {
     match dir {

@@ -29,10 +29,13 @@ use crate::values::{self, StrategyArg};
 facing +x (SETO is sent first). A circle whose bottom point is the start,
 followed counter-clockwise, is circle:0,R,R.
 
-The run ends after --seconds, at the end of an open path, on Ctrl-C, or
-when the link is lost; each time the robot is sent STOP, then ENABLE 0 and
-CLOSE. Exit codes: 0 time up or path end, 130 Ctrl-C, 3 link lost or no
-connection, 2 bad usage.
+The run ends after --seconds, at the end of an open path, on Ctrl-C,
+SIGTERM or SIGHUP, when the link is lost, or when the path error stops
+being finite; each time the robot is sent STOP, then ENABLE 0 and CLOSE,
+and the log is written. --out is checked (created, writable) before
+connecting. Exit codes: 0 time up or path end, 130 stopped by Ctrl-C,
+SIGTERM or SIGHUP, 3 link lost, no connection or a non-finite path error,
+2 bad usage (--out not a writable directory, say).
 
 Examples:
   fuzzyc robot --tcp 127.0.0.1:8101 &
@@ -83,6 +86,8 @@ pub struct DriveArgs {
 pub fn run(args: &DriveArgs) -> Result<ExitCode, Failure> {
     let path = &args.path;
     let seconds = args.seconds;
+    // Before connecting: a run's log must have somewhere to go.
+    failure::prepare_dir(&args.out, "--out")?;
     let c = failure::load(&args.file)?.controller;
     let b = backend(args.backend, args.strategy, c.strategy);
     let ev =
@@ -90,8 +95,12 @@ pub fn run(args: &DriveArgs) -> Result<ExitCode, Failure> {
     let stop = Arc::new(AtomicBool::new(false));
     {
         let stop = stop.clone();
-        // A second Ctrl-C while stopping is ignored; the loop is bounded.
-        let _ = ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst));
+        // SIGINT, SIGTERM and SIGHUP (ctrlc's `termination` feature) all
+        // ask the loop to stop the robot and write the log; another signal
+        // while stopping is ignored, as the stop is bounded.
+        if let Err(e) = ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst)) {
+            eprintln!("warning: cannot catch Ctrl-C ({e}): it would end the run without STOP");
+        }
     }
     let opts = DriveOptions {
         seconds,
@@ -178,7 +187,11 @@ fn finish(
             }],
         )?;
         failure::write_output(out, "trajectory.svg", &svg)?;
-        print!("{}", Metrics::of(&report.trace).summary());
+        if report.trace.first_non_finite().is_none() {
+            print!("{}", Metrics::of(&report.trace).summary());
+        } else {
+            eprintln!("no metrics: the path error was not finite");
+        }
     }
     match report.end {
         Ok(DriveEnd::TimeUp) => {
@@ -188,6 +201,10 @@ fn finish(
         Ok(DriveEnd::PathEnd) => {
             eprintln!("end of the path reached: {stopped}");
             Ok(ExitCode::SUCCESS)
+        }
+        Ok(DriveEnd::Interrupted) if report.sips == 0 && report.trace.samples.is_empty() => {
+            eprintln!("interrupted before the run started: the link was closed");
+            Ok(ExitCode::from(130))
         }
         Ok(DriveEnd::Interrupted) => {
             eprintln!("interrupted: {stopped}");

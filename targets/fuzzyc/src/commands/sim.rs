@@ -101,6 +101,7 @@ pub fn run(args: &SimArgs) -> Result<ExitCode, Failure> {
     let path = &args.path;
     let start = args.start.unwrap_or_else(|| path.default_start());
     let seconds = args.seconds;
+    failure::prepare_dir(&args.out, "--out")?;
     let c = failure::load(&args.file)?.controller;
     let b = backend(args.backend, args.strategy, c.strategy);
     if matches!(b, Backend::Fixed(_)) {
@@ -131,6 +132,13 @@ pub fn run(args: &SimArgs) -> Result<ExitCode, Failure> {
         start.theta().to_degrees()
     );
     let trace = simulate(ev, path, &opts);
+    if let Some(s) = trace.first_non_finite() {
+        return Err(Failure::Usage(format!(
+            "the run stopped at t = {} s: the path error is not finite there (e = {} mm, \
+             e′ = {} mm/s at x = {}, y = {} mm); no metrics",
+            s.t_s, s.e_mm, s.de_mm_s, s.pose.x, s.pose.y
+        )));
+    }
     let m = Metrics::of(&trace);
     let title = format!("{} ({b}) on the {}", c.name, path);
     let svg = plot::trajectory(
