@@ -91,9 +91,15 @@ pub struct Sample {
 impl Sample {
     /// Whether the pose, e and e′ are all finite.
     pub fn is_finite(&self) -> bool {
-        [self.pose.x, self.pose.y, self.pose.phi, self.e_mm, self.de_mm_s]
-            .iter()
-            .all(|v| v.is_finite())
+        [
+            self.pose.x,
+            self.pose.y,
+            self.pose.phi,
+            self.e_mm,
+            self.de_mm_s,
+        ]
+        .iter()
+        .all(|v| v.is_finite())
     }
 
     /// The CSV header matching [`Sample::csv_row`].

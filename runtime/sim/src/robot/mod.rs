@@ -20,7 +20,10 @@ use std::string::String;
 
 pub use crate::rng::Rng;
 pub use machine::{RobotLinkState, VirtualRobot, vel2};
-pub use server::{DEFAULT_SIM_ADDR, SimServer, serve_tcp};
+pub use server::{
+    BUSY_MESSAGE, DEFAULT_SIM_ADDR, IDLE_MESSAGE, ServeOptions, SimServer, serve_tcp,
+    serve_tcp_with,
+};
 pub use world::{Room, SONAR_ANGLES_DEG, SONAR_MAX_MM, SONAR_OFFSET_MM};
 
 use fuzzy_runtime::kinematics::Pose;

@@ -361,3 +361,80 @@ fn over_loopback_tcp() {
     d.close().unwrap();
     server.shutdown();
 }
+
+#[test]
+fn a_silent_client_does_not_block_the_next_and_is_dropped_when_idle() {
+    use std::io::Read;
+    use std::net::TcpStream;
+    use std::time::Instant;
+    // Before: a client that connected and said nothing held the server;
+    // every later client connected and got no byte, for ever.
+    let idle = Duration::from_secs(1);
+    let options = ServeOptions {
+        idle_timeout: idle,
+        ..ServeOptions::default()
+    };
+    let server = serve_tcp_with("127.0.0.1:0", SimConfig::default(), options).unwrap();
+    let connected = Instant::now();
+    let mut silent = TcpStream::connect(server.local_addr()).unwrap();
+    let deadline = Instant::now() + Duration::from_secs(5);
+    while server.clients() == 0 {
+        assert!(Instant::now() < deadline, "the first client was not taken");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    // A second client: told at once, and closed.
+    let asked = Instant::now();
+    let mut second = TcpStream::connect(server.local_addr()).unwrap();
+    second
+        .set_read_timeout(Some(Duration::from_secs(3)))
+        .unwrap();
+    let mut answer = String::new();
+    second
+        .read_to_string(&mut answer)
+        .expect("an answer and a closed connection, not a wait");
+    let waited = asked.elapsed();
+    assert_eq!(answer, BUSY_MESSAGE);
+    assert!(waited < Duration::from_millis(500), "{waited:?}");
+    assert_eq!(server.refused(), 1);
+    // The silent one is dropped after the idle timeout, told why.
+    silent
+        .set_read_timeout(Some(Duration::from_secs(5)))
+        .unwrap();
+    let mut told = String::new();
+    silent.read_to_string(&mut told).unwrap();
+    let after = connected.elapsed();
+    assert_eq!(told, IDLE_MESSAGE);
+    assert!(after >= idle && after < idle * 3, "{after:?}");
+    assert_eq!(server.dropped_idle(), 1);
+    // And the next client is served: the handshake completes.
+    let stream = connect_tcp(server.local_addr()).unwrap();
+    let mut d = Driver::new(stream, LinkConfig::default());
+    d.connect(Duration::from_secs(5)).unwrap();
+    assert_eq!(server.clients(), 2);
+    d.close().unwrap();
+    server.shutdown();
+}
+
+#[test]
+fn a_live_client_is_not_dropped_as_idle() {
+    // The link's PULSE (every 500 ms when nothing else is sent) keeps a
+    // client that only listens to SIPs connected past the idle timeout.
+    let options = ServeOptions {
+        idle_timeout: Duration::from_secs(1),
+        ..ServeOptions::default()
+    };
+    let server = serve_tcp_with("127.0.0.1:0", SimConfig::default(), options).unwrap();
+    let stream = connect_tcp(server.local_addr()).unwrap();
+    let mut d = Driver::new(stream, LinkConfig::default());
+    d.connect(Duration::from_secs(5)).unwrap();
+    let t0 = d.now_ms();
+    let mut sips = 0;
+    while d.now_ms().wrapping_sub(t0) < 2500 {
+        d.pump(|p| sips += u32::from(Sip::decode(p).is_ok()))
+            .unwrap();
+    }
+    assert!(sips >= 20, "{sips} SIPs in 2.5 s");
+    assert_eq!(server.dropped_idle(), 0);
+    d.close().unwrap();
+    server.shutdown();
+}

@@ -4,7 +4,7 @@
 use std::process::ExitCode;
 
 use fuzzy_runtime::kinematics::Pose;
-use fuzzy_sim::robot::{SimConfig, VirtualRobot, serve_tcp};
+use fuzzy_sim::robot::{ServeOptions, SimConfig, VirtualRobot, serve_tcp_with};
 
 use clap::Args;
 
@@ -42,6 +42,11 @@ pub struct RobotArgs {
     /// (every byte with a bit flipped), as a burst of line noise.
     #[arg(long, default_value_t = 0.0, value_name = "P", value_parser = values::probability)]
     pub corrupt_packets: f32,
+    /// Drop a TCP client that sends no packet for this long, s (the robot's
+    /// watchdog has stopped its wheels after 2 s; a live client sends at
+    /// least a PULSE a second).
+    #[arg(long, default_value_t = 5.0, value_name = "S", value_parser = values::seconds)]
+    pub idle_timeout: f32,
     /// Fault injection: latency added to every byte sent, ms (at most 10000).
     #[arg(long, default_value_t = 0, value_name = "MS", value_parser = clap::value_parser!(u32).range(0..=10_000))]
     pub delay_ms: u32,
@@ -68,7 +73,11 @@ pub fn run(args: &RobotArgs) -> Result<ExitCode, Failure> {
     if args.pty {
         return serve_pty(config);
     }
-    let server = serve_tcp(args.tcp.as_str(), config.clone())
+    let options = ServeOptions {
+        idle_timeout: std::time::Duration::from_secs_f32(args.idle_timeout),
+        ..ServeOptions::default()
+    };
+    let server = serve_tcp_with(args.tcp.as_str(), config.clone(), options)
         .map_err(|e| Failure::Serve(format!("cannot listen on {}: {e}", args.tcp)))?;
     eprintln!(
         "virtual Pioneer 3-DX listening on {} (room {} × {} mm, start x = {} mm, y = {} mm); Ctrl-C stops it",
