@@ -454,3 +454,322 @@ fn failure_classes_have_their_own_exit_codes() {
     assert!(stderr(&o).contains("try '--help'"), "{}", stderr(&o));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Runs fuzzyc and fails the test if it takes longer than `limit` (a
+/// hang, before the fixes of hostile input) instead of hanging the run.
+fn fuzzyc_within(args: &[&str], limit: std::time::Duration) -> Output {
+    use std::process::Stdio;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_fuzzyc"))
+        .args(args)
+        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
+        .env("NO_COLOR", "1")
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("run fuzzyc");
+    let deadline = std::time::Instant::now() + limit;
+    while child.try_wait().unwrap().is_none() {
+        if std::time::Instant::now() > deadline {
+            let _ = child.kill();
+            panic!("fuzzyc {args:?} did not finish within {limit:?}");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    child.wait_with_output().unwrap()
+}
+
+#[test]
+fn sim_refuses_geometry_and_settings_beyond_f32_or_a_room_at_once() {
+    // Before: the first three ran and then spun for ever in the plot's axis
+    // code; NaN noise was taken and gave "RMS NaN" with exit 0.
+    let out = std::env::temp_dir().join(format!("fuzzy-cli-hostile-sim-{}", std::process::id()));
+    let out = out.to_str().unwrap();
+    for (args, needle) in [
+        (
+            vec!["--path", "circle:0,0,1500", "--start", "1e20,0,90"],
+            "`1e20` is out of range: coordinates and lengths are at most 1e6 mm",
+        ),
+        (
+            vec!["--path", "circle:0,0,1e20"],
+            "`1e20` is out of range: coordinates and lengths are at most 1e6 mm",
+        ),
+        (
+            vec![
+                "--path",
+                "circle:0,0,1500",
+                "--noise-seed",
+                "1",
+                "--noise-mm",
+                "1e20",
+            ],
+            "expected a standard deviation in mm from 0 to 10000, got 1e20",
+        ),
+        (
+            vec![
+                "--path",
+                "circle:0,0,1500",
+                "--noise-seed",
+                "1",
+                "--noise-mm",
+                "nan",
+            ],
+            "`nan` is not a finite number",
+        ),
+        (
+            vec!["--path", "circle:0,0,1500", "--noise-deg", "NaN"],
+            "`NaN` is not a finite number",
+        ),
+        (
+            vec!["--path", "circle:0,0,1500", "--noise-mm", "-5"],
+            "from 0 to 10000, got -5",
+        ),
+        (
+            vec!["--path", "circle:0,0,1e300"],
+            "`1e300` is out of range for f32: its magnitude must be below 3.4e38",
+        ),
+        (
+            vec!["--path", "circle:0,0,1e-300"],
+            "`1e-300` is too small for f32",
+        ),
+        (
+            vec!["--path", "circle:0,0,0"],
+            "the radius must be above zero, got 0",
+        ),
+        (
+            vec!["--path", "circle:0,0,1500", "--rate-tau", "1e9"],
+            "expected a time constant in seconds from 0 to 3600, got 1e9",
+        ),
+        (
+            vec!["--path", "circle:0,0,1500", "--seconds", "1e300"],
+            "out of range for f32",
+        ),
+    ] {
+        let mut a = vec!["sim", "examples/p3dx.fz", "--out", out];
+        a.extend(args);
+        let o = fuzzyc_within(&a, std::time::Duration::from_secs(20));
+        assert_eq!(o.status.code(), Some(2), "{a:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(needle), "{a:?}: {}", stderr(&o));
+    }
+    let _ = std::fs::remove_dir_all(out);
+}
+
+#[test]
+fn numeric_options_of_every_command_are_range_checked() {
+    let ms = std::time::Duration::from_secs(20);
+    for (args, needle) in [
+        // Before: 0 panicked in the table code, 4294967295 aborted on a
+        // 68 GB allocation.
+        (
+            vec!["report", "examples/p3dx.fz", "--densities", "0"],
+            "--densities",
+        ),
+        (
+            vec!["report", "examples/p3dx.fz", "--densities", "4294967295"],
+            "--densities",
+        ),
+        (
+            vec!["report", "examples/p3dx.fz", "--densities", "65536"],
+            "1..=65535",
+        ),
+        (
+            vec![
+                "drive",
+                "examples/p3dx.fz",
+                "--tcp",
+                "127.0.0.1:1",
+                "--path",
+                "circle:1e20,0,1500",
+            ],
+            "`1e20` is out of range",
+        ),
+        (
+            vec![
+                "drive",
+                "examples/p3dx.fz",
+                "--tcp",
+                "127.0.0.1:1",
+                "--path",
+                "circle:0,0,1500",
+                "--dist-conv",
+                "nan",
+            ],
+            "`nan` is not a finite number",
+        ),
+        (
+            vec![
+                "drive",
+                "examples/p3dx.fz",
+                "--serial",
+                "/dev/null",
+                "--path",
+                "circle:0,0,1500",
+                "--baud",
+                "0",
+            ],
+            "--baud",
+        ),
+        (
+            vec!["robot", "--tcp", "127.0.0.1:0", "--noise-mm-s", "nan"],
+            "`nan` is not a finite number",
+        ),
+        (
+            vec!["robot", "--tcp", "127.0.0.1:0", "--delay-ms", "4294967295"],
+            "--delay-ms",
+        ),
+        (
+            vec!["robot", "--tcp", "127.0.0.1:0", "--idle-timeout", "0"],
+            "--idle-timeout",
+        ),
+        (
+            vec!["robot", "--tcp", "127.0.0.1:0", "--room", "1e20,1000"],
+            "at most 1000000 mm",
+        ),
+        (
+            vec!["robot", "--tcp", "127.0.0.1:0", "--drop", "nan"],
+            "`nan` is not a finite number",
+        ),
+        (
+            vec!["robot", "--tcp", "127.0.0.1:0", "--start", "0,0,1e30"],
+            "a heading is at most 360 degrees",
+        ),
+    ] {
+        let o = fuzzyc_within(&args, ms);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(needle), "{args:?}: {}", stderr(&o));
+    }
+    let many: Vec<String> = (1..=33).map(|d| d.to_string()).collect();
+    let o = fuzzyc_within(
+        &["report", "examples/p3dx.fz", "--densities", &many.join(",")],
+        ms,
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("at most 32 densities, got 33"),
+        "{}",
+        stderr(&o)
+    );
+    // f64 overflow in `eval --at` is said as such.
+    let o = fuzzyc(&["eval", "examples/p3dx.fz", "--at", "e=1e400,de=0"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("`1e400` is out of range for f64"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn a_polyline_csv_with_a_byte_order_mark_keeps_its_first_point() {
+    let dir = std::env::temp_dir().join(format!("fuzzy-cli-bom-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("route.csv");
+    std::fs::write(&csv, b"\xEF\xBB\xBF0,0\n1000,0\n1000,1000\n").unwrap();
+    let path = format!("polyline:{}", csv.display());
+    let out = dir.join("out");
+    let a = [
+        "sim",
+        "examples/p3dx.fz",
+        "--path",
+        &path,
+        "--seconds",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    let o = fuzzyc(&a);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    // Before: "open polyline of 2 points", the first one dropped.
+    assert!(
+        stderr(&o).contains("open polyline of 3 points"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(stderr(&o).contains("from (0, 0) mm"), "{}", stderr(&o));
+    // A bad line says where.
+    std::fs::write(&csv, "0,0\n1000,zero\n").unwrap();
+    let o = fuzzyc(&a);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("line 2, column 6: `zero` is not a finite number"),
+        "{}",
+        stderr(&o)
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn p2os_decode_reads_hex_as_the_byte_stream_raw_does() {
+    let dir = std::env::temp_dir().join(format!("fuzzy-p2os-stream-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    // Before: 100,000 lines of `FA FB` were "100000 packets, 0 with a bad
+    // checksum".
+    let headers = dir.join("headers.txt");
+    std::fs::write(&headers, "FA FB\n".repeat(100_000)).unwrap();
+    let o = fuzzyc_within(
+        &["p2os", "decode", headers.to_str().unwrap()],
+        std::time::Duration::from_secs(30),
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains(
+            "0 packets, 0 with a bad checksum; 199998 bytes of junk skipped; 1 incomplete packet at the end"
+        ),
+        "{}",
+        stderr(&o)
+    );
+    // Before: two packets on one line were refused; --raw decoded them.
+    let hex = "FA FB 03 1D 00 1D FA FB 06 05 1B E8 03 ED 1E\n42 FA FB 03 1D 00  # cut\n1E\n";
+    let file = dir.join("two.txt");
+    std::fs::write(&file, hex).unwrap();
+    let raw = dir.join("two.bin");
+    let bytes: Vec<u8> = hex
+        .lines()
+        .flat_map(|l| fuzzy_runtime::p2os::parse_hex(l.split('#').next().unwrap()).unwrap())
+        .collect();
+    std::fs::write(&raw, &bytes).unwrap();
+    let h = fuzzyc(&["p2os", "decode", file.to_str().unwrap()]);
+    let r = fuzzyc(&["p2os", "decode", "--raw", raw.to_str().unwrap()]);
+    assert_eq!(h.status.code(), Some(0), "{}", stderr(&h));
+    let packets = |o: &Output| -> Vec<String> {
+        stdout(o)
+            .lines()
+            .filter(|l| !l.starts_with('('))
+            .map(str::to_string)
+            .collect()
+    };
+    assert_eq!(packets(&h), packets(&r));
+    assert_eq!(stderr(&h), stderr(&r));
+    let lines = packets(&h);
+    assert_eq!(lines.len(), 3, "{lines:?}");
+    assert!(lines[0].starts_with("STOP") && lines[1].starts_with("SETA -1000"));
+    assert!(lines[2].contains("checksum BAD"), "{lines:?}");
+    assert!(
+        stderr(&h).contains("3 packets, 1 with a bad checksum; 1 byte of junk skipped"),
+        "{}",
+        stderr(&h)
+    );
+    assert!(stdout(&h).contains("(1 byte between packets skipped, from line 2)"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn sim_checks_out_before_it_runs() {
+    let file = std::env::temp_dir().join(format!("fuzzy-cli-out-file-{}", std::process::id()));
+    std::fs::write(&file, "not a directory").unwrap();
+    let o = fuzzyc(&[
+        "sim",
+        "examples/p3dx.fz",
+        "--path",
+        "circle:0,0,1500",
+        "--out",
+        file.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("exists and is not a directory"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!stderr(&o).contains("simulating"), "{}", stderr(&o));
+    let _ = std::fs::remove_file(&file);
+}

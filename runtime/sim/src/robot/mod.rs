@@ -21,7 +21,7 @@ use std::string::String;
 pub use crate::rng::Rng;
 pub use machine::{RobotLinkState, VirtualRobot, vel2};
 pub use server::{
-    BUSY_MESSAGE, DEFAULT_SIM_ADDR, IDLE_MESSAGE, ServeOptions, SimServer, serve_tcp,
+    BUSY_MESSAGE, DEFAULT_SIM_ADDR, ServeOptions, SimServer, idle_message, serve_tcp,
     serve_tcp_with,
 };
 pub use world::{Room, SONAR_ANGLES_DEG, SONAR_MAX_MM, SONAR_OFFSET_MM};

@@ -48,9 +48,13 @@ impl Default for ServeOptions {
 pub const BUSY_MESSAGE: &str = "fuzzyc robot: busy: another client is connected \
                                 (one client at a time); try again when it leaves\n";
 
-/// What an idle client reads before its connection is closed.
-pub const IDLE_MESSAGE: &str = "fuzzyc robot: no packet from this client for the idle \
-                                timeout: closing the connection\n";
+/// What a client idle for `timeout` reads before its connection is closed.
+pub fn idle_message(timeout: Duration) -> String {
+    format!(
+        "fuzzyc robot: no packet from this client for {} s: closing the connection\n",
+        timeout.as_secs_f32()
+    )
+}
 
 /// At most this many refused clients are being told [`BUSY_MESSAGE`] at
 /// once; beyond, a connection is closed without it.
@@ -143,7 +147,7 @@ pub fn serve_tcp(addr: impl ToSocketAddrs, config: SimConfig) -> io::Result<SimS
 /// [`serve_tcp`] with `options`. One client at a time: a client that
 /// connects while another is served reads [`BUSY_MESSAGE`] and its
 /// connection is closed at once; a client that sends no valid packet for
-/// `options.idle_timeout` reads [`IDLE_MESSAGE`] and is dropped. When a
+/// `options.idle_timeout` reads [`idle_message`] and is dropped. When a
 /// client leaves or is dropped, the robot is closed and stopped where it
 /// stands, and the next client can connect.
 pub fn serve_tcp_with(
@@ -280,7 +284,7 @@ fn run(
                 Served::Gone => end(robot),
                 Served::Open(_) if c.heard.elapsed() >= options.idle_timeout => {
                     counters.dropped_idle.fetch_add(1, Ordering::SeqCst);
-                    c.close_with(IDLE_MESSAGE);
+                    c.close_with(&idle_message(options.idle_timeout));
                     end(robot);
                 }
                 Served::Open(_) => current = Some(c),

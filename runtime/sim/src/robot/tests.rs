@@ -403,7 +403,11 @@ fn a_silent_client_does_not_block_the_next_and_is_dropped_when_idle() {
     let mut told = String::new();
     silent.read_to_string(&mut told).unwrap();
     let after = connected.elapsed();
-    assert_eq!(told, IDLE_MESSAGE);
+    assert_eq!(told, idle_message(idle));
+    assert!(
+        told.contains("no packet from this client for 1 s"),
+        "{told}"
+    );
     assert!(after >= idle && after < idle * 3, "{after:?}");
     assert_eq!(server.dropped_idle(), 1);
     // And the next client is served: the handshake completes.

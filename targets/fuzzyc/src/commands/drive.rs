@@ -75,7 +75,7 @@ pub struct DriveArgs {
     pub strategy: Option<StrategyArg>,
     /// DistConvFactor: mm per position unit in SIPs (0.485 on a stock P3-DX,
     /// 1.0 for firmware that reports mm; above 0, at most 10).
-    #[arg(long, default_value_t = 0.485, value_name = "F", value_parser = values::dist_conv)]
+    #[arg(long, default_value_t = 0.485, value_name = "F", value_parser = values::dist_conv, allow_hyphen_values = true)]
     pub dist_conv: f32,
     /// Directory for `trace.csv` and `trajectory.svg`.
     #[arg(long, default_value = "out/drive", value_name = "DIR")]

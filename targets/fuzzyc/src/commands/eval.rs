@@ -81,7 +81,7 @@ pub fn parse_point(c: &Controller, at: &str) -> Result<Vec<f64>, Failure> {
             }
             _ => {
                 return Err(Failure::Usage(format!(
-                    "`{}` is not a finite number (for input `{name}`)",
+                    "`{}` is not a number (for input `{name}`)",
                     value.trim()
                 )));
             }

@@ -30,22 +30,22 @@ pub struct RobotArgs {
     #[arg(long, value_name = "SEED")]
     pub noise_seed: Option<u64>,
     /// Standard deviation of that noise, mm/s (0 to 3000).
-    #[arg(long, default_value_t = 5.0, value_name = "MM_S", value_parser = values::noise_mm_s)]
+    #[arg(long, default_value_t = 5.0, value_name = "MM_S", value_parser = values::noise_mm_s, allow_hyphen_values = true)]
     pub noise_mm_s: f32,
     /// Fault injection: the probability that each byte sent is dropped.
-    #[arg(long, default_value_t = 0.0, value_name = "P", value_parser = values::probability)]
+    #[arg(long, default_value_t = 0.0, value_name = "P", allow_hyphen_values = true, value_parser = values::probability)]
     pub drop: f32,
     /// Fault injection: the probability that each byte sent has a bit flipped.
-    #[arg(long, default_value_t = 0.0, value_name = "P", value_parser = values::probability)]
+    #[arg(long, default_value_t = 0.0, value_name = "P", allow_hyphen_values = true, value_parser = values::probability)]
     pub corrupt: f32,
     /// Fault injection: the probability that a whole packet sent is corrupted
     /// (every byte with a bit flipped), as a burst of line noise.
-    #[arg(long, default_value_t = 0.0, value_name = "P", value_parser = values::probability)]
+    #[arg(long, default_value_t = 0.0, value_name = "P", allow_hyphen_values = true, value_parser = values::probability)]
     pub corrupt_packets: f32,
     /// Drop a TCP client that sends no packet for this long, s (the robot's
     /// watchdog has stopped its wheels after 2 s; a live client sends at
     /// least a PULSE a second).
-    #[arg(long, default_value_t = 5.0, value_name = "S", value_parser = values::seconds)]
+    #[arg(long, default_value_t = 5.0, value_name = "S", value_parser = values::seconds, allow_hyphen_values = true)]
     pub idle_timeout: f32,
     /// Fault injection: latency added to every byte sent, ms (at most 10000).
     #[arg(long, default_value_t = 0, value_name = "MS", value_parser = clap::value_parser!(u32).range(0..=10_000))]

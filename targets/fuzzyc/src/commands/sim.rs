@@ -61,13 +61,13 @@ pub struct SimArgs {
     #[arg(long, value_name = "SEED")]
     pub noise_seed: Option<u64>,
     /// Standard deviation of that noise on x and y, mm (0 to 10000).
-    #[arg(long, default_value_t = 5.0, value_name = "MM", value_parser = values::noise_mm)]
+    #[arg(long, default_value_t = 5.0, value_name = "MM", value_parser = values::noise_mm, allow_hyphen_values = true)]
     pub noise_mm: f32,
     /// Standard deviation of that noise on the heading, degrees (0 to 180).
-    #[arg(long, default_value_t = 0.5, value_name = "DEG", value_parser = values::noise_deg)]
+    #[arg(long, default_value_t = 0.5, value_name = "DEG", value_parser = values::noise_deg, allow_hyphen_values = true)]
     pub noise_deg: f32,
     /// Low-pass e′ with this time constant, s (0: the plain Δe/Δt of (8); at most 3600).
-    #[arg(long, default_value_t = 0.0, value_name = "S", value_parser = values::time_constant)]
+    #[arg(long, default_value_t = 0.0, value_name = "S", value_parser = values::time_constant, allow_hyphen_values = true)]
     pub rate_tau: f32,
     /// Directory for `trace.csv`, `trajectory.svg` and `error.svg`.
     #[arg(long, default_value = "out/sim", value_name = "DIR")]
