@@ -172,3 +172,142 @@ fn drive_without_a_robot_fails_clearly() {
     assert_eq!(status.code(), Some(3), "{stderr}");
     assert!(stderr.contains("cannot connect to 127.0.0.1:"), "{stderr}");
 }
+
+fn drive_to(addr: &str, out: &Path) -> Child {
+    drive(addr, "60", out)
+}
+
+/// Waits until `drive`'s log shows the run under way for a second: two
+/// status lines (one a second when stderr is not a terminal).
+fn wait_for_status(child: &mut Child) -> std::process::ChildStderr {
+    use std::io::Read;
+    let mut err = child.stderr.take().unwrap();
+    let mut seen = Vec::new();
+    let mut b = [0u8; 256];
+    let deadline = Instant::now() + Duration::from_secs(20);
+    while String::from_utf8_lossy(&seen).matches("SIP ").count() < 2 {
+        assert!(Instant::now() < deadline, "no status line");
+        let n = err.read(&mut b).unwrap();
+        assert!(
+            n > 0,
+            "drive ended early: {}",
+            String::from_utf8_lossy(&seen)
+        );
+        seen.extend_from_slice(&b[..n]);
+    }
+    err
+}
+
+#[test]
+fn signals_stop_the_robot_and_keep_the_log() {
+    use std::io::Read;
+    // Before: SIGTERM and SIGHUP killed drive (143, 129) with no STOP sent
+    // and no trace written; SIGINT came back about half the time as "lost
+    // the link … Interrupted system call" (EINTR in a socket read), exit 3.
+    // SIGINT is sent three times to catch that race.
+    let signals = ["INT", "INT", "INT", "TERM", "HUP"];
+    let runs: Vec<(Robot, Child, PathBuf, &str)> = signals
+        .iter()
+        .enumerate()
+        .map(|(k, sig)| {
+            let robot = Robot::start();
+            let out =
+                std::env::temp_dir().join(format!("fuzzy-drive-sig{k}-{}", std::process::id()));
+            let child = drive_to(&robot.addr, &out);
+            (robot, child, out, *sig)
+        })
+        .collect();
+    for (robot, mut child, out, sig) in runs {
+        let mut err = wait_for_status(&mut child);
+        let ok = Command::new("kill")
+            .args([&format!("-{sig}"), &child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(ok.success());
+        let status = wait(&mut child, Duration::from_secs(10));
+        let mut rest = String::new();
+        let _ = err.read_to_string(&mut rest);
+        assert_eq!(status.code(), Some(130), "SIG{sig}: {rest}");
+        assert!(
+            rest.contains("interrupted: robot stopped (STOP, ENABLE 0, CLOSE sent)"),
+            "SIG{sig}: {rest}"
+        );
+        let csv = std::fs::read_to_string(out.join("trace.csv"))
+            .unwrap_or_else(|e| panic!("SIG{sig}: no trace ({e}): {rest}"));
+        assert!(csv.lines().count() > 5, "SIG{sig}: {csv}");
+        let _ = std::fs::remove_dir_all(&out);
+        drop(robot);
+    }
+}
+
+#[test]
+fn an_unusable_out_is_refused_before_connecting() {
+    // Before: --out was first looked at after the whole run ("File exists"),
+    // and the log was lost. Here nothing listens: a connection attempt
+    // would end in exit 3, the check ends in exit 2 first.
+    let port = std::net::TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port();
+    let file = std::env::temp_dir().join(format!("fuzzy-drive-out-file-{}", std::process::id()));
+    std::fs::write(&file, "a file, not a directory").unwrap();
+    let mut child = drive(&format!("127.0.0.1:{port}"), "5", &file);
+    let status = wait(&mut child, Duration::from_secs(15));
+    let o = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("exists and is not a directory"), "{stderr}");
+    assert!(!stderr.contains("connecting"), "{stderr}");
+    let _ = std::fs::remove_file(&file);
+}
+
+#[test]
+fn a_path_error_that_is_not_finite_stops_the_run() {
+    use fuzzy_runtime::host::{Driver, connect_tcp};
+    use fuzzy_runtime::p2os::LinkConfig;
+    use fuzzyc::drive::{DriveError, DriveOptions, drive};
+    // A path spec.rs would refuse, built by hand: e = +inf at once. Before:
+    // the loop drove on it for the whole run and ended "time up".
+    let server = fuzzy_sim::robot::serve_tcp("127.0.0.1:0", Default::default()).unwrap();
+    let src = std::fs::read_to_string(root().join("examples/p3dx-corrected.fz")).unwrap();
+    let c = fuzzy_dsl::compile(&src).controller.unwrap();
+    let path: fuzzy_sim::spec::OwnedPathSpec = fuzzy_runtime::path::PathSpec::Circle {
+        center: (3.0e38, 0.0),
+        radius: 1500.0,
+    };
+    let mut d = Driver::new(
+        connect_tcp(server.local_addr()).unwrap(),
+        LinkConfig::default(),
+    );
+    let started = Instant::now();
+    let stop = std::sync::atomic::AtomicBool::new(false);
+    let opts = DriveOptions {
+        seconds: 20.0,
+        ..DriveOptions::default()
+    };
+    let report = drive(
+        &mut d,
+        Evaluator::new(&c, Backend::Interp).unwrap(),
+        &path,
+        &opts,
+        &stop,
+        |_| {},
+    );
+    assert!(
+        started.elapsed() < Duration::from_secs(8),
+        "{:?}",
+        started.elapsed()
+    );
+    let Err(e @ DriveError::NotFinite { .. }) = &report.end else {
+        panic!("{:?}", report.end);
+    };
+    assert!(
+        e.to_string().contains("the path error is not finite"),
+        "{e}"
+    );
+    assert!(report.stopped_cleanly);
+    assert_eq!(report.trace.samples.len(), 1);
+    assert_eq!(report.trace.samples[0].cmd, [0, 0]);
+    server.shutdown();
+}

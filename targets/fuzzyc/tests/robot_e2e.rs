@@ -197,3 +197,58 @@ fn when_sips_stop_the_watchdog_stops_the_robot_within_600_ms() {
     println!("STOP sent {} ms after the last SIP", silent.as_millis());
     assert!(silent <= Duration::from_millis(600), "{silent:?}");
 }
+
+#[test]
+fn a_silent_client_neither_blocks_the_next_nor_holds_the_robot() {
+    use std::io::Read;
+    use std::net::TcpStream;
+    // Before: a client that connected and said nothing blocked every later
+    // one; they connected and got no byte, for ever.
+    let r = robot(&["--idle-timeout", "1"]);
+    let deadline = Instant::now() + Duration::from_secs(10);
+    let mut silent = loop {
+        match TcpStream::connect(&r.addr) {
+            Ok(s) => break s,
+            Err(_) if Instant::now() < deadline => std::thread::sleep(Duration::from_millis(50)),
+            Err(e) => panic!("no robot at {}: {e}", r.addr),
+        }
+    };
+    let connected = Instant::now();
+    std::thread::sleep(Duration::from_millis(200));
+    let asked = Instant::now();
+    let mut second = TcpStream::connect(&r.addr).unwrap();
+    second
+        .set_read_timeout(Some(Duration::from_secs(3)))
+        .unwrap();
+    let mut answer = String::new();
+    second
+        .read_to_string(&mut answer)
+        .expect("a clear answer and a closed connection");
+    assert!(
+        asked.elapsed() < Duration::from_millis(500),
+        "{:?}",
+        asked.elapsed()
+    );
+    assert!(
+        answer.contains("busy: another client is connected"),
+        "{answer}"
+    );
+    silent
+        .set_read_timeout(Some(Duration::from_secs(5)))
+        .unwrap();
+    let mut told = String::new();
+    silent.read_to_string(&mut told).unwrap();
+    assert!(
+        told.contains("no packet from this client for 1 s"),
+        "{told}"
+    );
+    assert!(
+        connected.elapsed() < Duration::from_secs(3),
+        "{:?}",
+        connected.elapsed()
+    );
+    // The robot is free again: a P2OS client connects and drives.
+    let mut d = connect(&r);
+    d.send(&P2os::Stop).unwrap();
+    d.close().unwrap();
+}
