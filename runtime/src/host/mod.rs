@@ -293,6 +293,9 @@ mod tests {
         assert!(!opened);
         assert_eq!(asked, 3);
         // SYNC0 went out first.
-        assert_eq!(d.transport().written[..6], [0xFA, 0xFB, 0x03, 0x00, 0x00, 0x00]);
+        assert_eq!(
+            d.transport().written[..6],
+            [0xFA, 0xFB, 0x03, 0x00, 0x00, 0x00]
+        );
     }
 }
