@@ -311,3 +311,36 @@ fn a_path_error_that_is_not_finite_stops_the_run() {
     assert_eq!(report.trace.samples[0].cmd, [0, 0]);
     server.shutdown();
 }
+
+#[test]
+fn a_signal_during_the_handshake_stops_at_once() {
+    // A "robot" that accepts and never answers: drive waits in the
+    // handshake (10 s at most). Before: a signal there was not looked at
+    // until the handshake gave up.
+    let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let addr = listener.local_addr().unwrap().to_string();
+    let holder = std::thread::spawn(move || listener.accept().map(|(s, _)| s));
+    let out = std::env::temp_dir().join(format!("fuzzy-drive-hs-{}", std::process::id()));
+    let mut child = drive(&addr, "30", &out);
+    let _held = holder.join().unwrap().unwrap();
+    std::thread::sleep(Duration::from_millis(500));
+    let sent = Instant::now();
+    Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    let status = wait(&mut child, Duration::from_secs(15));
+    assert!(
+        sent.elapsed() < Duration::from_secs(2),
+        "{:?}",
+        sent.elapsed()
+    );
+    let o = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(status.code(), Some(130), "{stderr}");
+    assert!(
+        stderr.contains("interrupted before the run started"),
+        "{stderr}"
+    );
+    let _ = std::fs::remove_dir_all(&out);
+}
