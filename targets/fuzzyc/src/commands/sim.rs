@@ -23,6 +23,10 @@ use crate::values::{self, StrategyArg};
   ellipse:X1,Y1,X2,Y2,K     (9): foci and the sum of distances K
   polyline:FILE.csv         (12)-(15): one `x,y` a line, a line `closed` closes it
   arcs:FILE.csv             (16): arcs through the robot and the next two points
+Every coordinate and length is at most 1e6 mm (1 km) in magnitude, a start
+heading at most 360°: positions are f32, which still resolves 1/16 mm there.
+A CSV may start with a UTF-8 byte-order mark; a bad line is named with its
+line and column.
 
 Examples:
   fuzzyc sim examples/p3dx.fz --path circle:0,0,1500 --start 2500,0,90
