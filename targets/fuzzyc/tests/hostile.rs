@@ -30,6 +30,8 @@ const TIMEOUT: Duration = Duration::from_secs(10);
 const MEMORY_KIB: u64 = 3 << 20;
 /// Parallel runs.
 const THREADS: usize = 2;
+/// Generated files compiled by one `cc` or `rustc`.
+const BATCH: usize = 40;
 /// Bytes of stderr kept for the report.
 const KEEP: usize = 64 << 10;
 
@@ -58,8 +60,14 @@ fn runs(case: &Case) -> Vec<Run> {
     add(&["build", "{}", "--target", "fll"], None);
     add(&["build", "{}", "--target", "rust-float"], Some(Lang::Rust));
     for s in ["inline", "table"] {
-        add(&["build", "{}", "--target", "c", "--strategy", s], Some(Lang::C));
-        add(&["build", "{}", "--target", "rust-fixed", "--strategy", s], Some(Lang::Rust));
+        add(
+            &["build", "{}", "--target", "c", "--strategy", s],
+            Some(Lang::C),
+        );
+        add(
+            &["build", "{}", "--target", "rust-fixed", "--strategy", s],
+            Some(Lang::Rust),
+        );
     }
     add(&["report", "{}"], None);
     for e in &case.extra {
@@ -135,23 +143,36 @@ fn fuzzyc(args: &[String]) -> Outcome {
     }
 }
 
+/// The last lines of `s` that say something, on one line.
+fn tail(s: &str, n: usize) -> String {
+    let lines: Vec<&str> = s
+        .lines()
+        .map(str::trim)
+        .filter(|l| {
+            !l.is_empty() && !l.starts_with('│') && !l.starts_with('─') && !l.starts_with('╭')
+        })
+        .collect();
+    let t = lines[lines.len().saturating_sub(n)..].join(" | ");
+    let cut: String = t.chars().take(240).collect();
+    if cut.len() < t.len() {
+        format!("{cut} …")
+    } else {
+        cut
+    }
+}
+
 /// What is wrong with an outcome, if anything.
 fn verdict(o: &Outcome) -> Option<String> {
-    let excerpt = |s: &str| {
-        let s = s.trim();
-        let cut: String = s.chars().take(300).collect();
-        if cut.len() < s.len() {
-            format!("{cut} …")
-        } else {
-            cut
-        }
-    };
     if o.timed_out {
-        return Some(format!("still running after {} s (killed)", TIMEOUT.as_secs()));
+        return Some(format!(
+            "still running after {} s (killed)",
+            TIMEOUT.as_secs()
+        ));
     }
-    if o.stderr.contains("panicked") || o.stderr.contains("RUST_BACKTRACE") {
-        let at = o.stderr.find("panicked").unwrap_or(0);
-        return Some(format!("panicked: {}", excerpt(&o.stderr[at..])));
+    if let Some(at) = o.stderr.find("panicked") {
+        let from = o.stderr[..at].rfind('\n').map_or(0, |k| k + 1);
+        let msg: Vec<&str> = o.stderr[from..].lines().take(2).collect();
+        return Some(format!("panic: {}", tail(&msg.join("\n"), 2)));
     }
     if let Some(sig) = o.signal {
         return Some(format!(
@@ -162,16 +183,17 @@ fn verdict(o: &Outcome) -> Option<String> {
                 9 => " (kill)",
                 _ => "",
             },
-            excerpt(&o.stderr)
+            tail(&o.stderr, 1)
         ));
     }
     match o.code {
         Some(0) => None,
-        Some(1 | 2) if o.stderr.trim().is_empty() => {
-            Some(format!("exit {} with nothing on stderr", o.code.unwrap_or(-1)))
-        }
+        Some(1 | 2) if o.stderr.trim().is_empty() => Some(format!(
+            "exit {} with nothing on stderr",
+            o.code.unwrap_or(-1)
+        )),
         Some(1 | 2) => None,
-        c => Some(format!("exit {c:?}: {}", excerpt(&o.stderr))),
+        c => Some(format!("exit {c:?}: {}", tail(&o.stderr, 2))),
     }
 }
 
@@ -204,7 +226,13 @@ fn run_case(case: &Case, report: &Mutex<Report>) {
         let mut args: Vec<String> = run
             .args
             .iter()
-            .map(|a| if a == "{}" { file.display().to_string() } else { a.clone() })
+            .map(|a| {
+                if a == "{}" {
+                    file.display().to_string()
+                } else {
+                    a.clone()
+                }
+            })
             .collect();
         let odir = out.join(k.to_string());
         if run.code.is_some() {
@@ -212,13 +240,19 @@ fn run_case(case: &Case, report: &Mutex<Report>) {
             args.push(odir.display().to_string());
         }
         let o = fuzzyc(&args);
-        let shown = format!("fuzzyc {}", run.args.join(" ").replace("{}", &format!("{}.fz", case.name)));
+        let shown = format!(
+            "fuzzyc {}",
+            run.args
+                .join(" ")
+                .replace("{}", &format!("{}.fz", case.name))
+        );
         let mut r = report.lock().unwrap();
         r.runs += 1;
-        r.slowest.push((o.elapsed, format!("{}: {shown}", case.name)));
+        r.slowest
+            .push((o.elapsed, format!("{}: {shown}", case.name)));
         if let Some(why) = verdict(&o) {
             r.failures.push(format!("{}: `{shown}`: {why}", case.name));
-            if k == 0 && o.code.is_none() || k == 0 && o.timed_out || k == 0 && why.starts_with("panicked") {
+            if k == 0 && (o.code.is_none() || o.timed_out || why.starts_with("panic")) {
                 r.failures.push(format!(
                     "{}: (the other runs skipped: every subcommand runs the front end that failed)",
                     case.name
@@ -239,7 +273,10 @@ fn run_case(case: &Case, report: &Mutex<Report>) {
                 })
                 .unwrap_or_default();
             if files.is_empty() {
-                r.failures.push(format!("{}: `{shown}`: exit 0 but no .{want} file written", case.name));
+                r.failures.push(format!(
+                    "{}: `{shown}`: exit 0 but no .{want} file written",
+                    case.name
+                ));
             }
             for f in files {
                 r.built.push(Built {
@@ -252,19 +289,28 @@ fn run_case(case: &Case, report: &Mutex<Report>) {
     }
 }
 
-fn excerpt_lines(s: &str, n: usize) -> String {
-    s.lines()
-        .filter(|l| !l.trim().is_empty())
-        .take(n)
-        .collect::<Vec<_>>()
-        .join(" | ")
+/// The first error of a compiler's output, with its location, on one line.
+fn first_error(s: &str) -> String {
+    let lines: Vec<&str> = s.lines().collect();
+    let Some(k) = lines.iter().position(|l| l.contains("error")) else {
+        return tail(s, 3);
+    };
+    let at = lines[k..]
+        .iter()
+        .find(|l| l.trim_start().starts_with("-->"))
+        .map_or("", |l| l.trim());
+    let t = format!("{} {at}", lines[k].trim());
+    t.chars().take(240).collect()
 }
 
 fn cc(files: &[&Built], obj_dir: &Path) -> Result<(), String> {
     let mut cmd = Command::new("cc");
     cmd.args(["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic"]);
     if files.len() == 1 {
-        cmd.arg("-c").arg(&files[0].file).arg("-o").arg(obj_dir.join("one.o"));
+        cmd.arg("-c")
+            .arg(&files[0].file)
+            .arg("-o")
+            .arg(obj_dir.join("one.o"));
     } else {
         cmd.arg("-fsyntax-only");
         cmd.args(files.iter().map(|b| &b.file));
@@ -273,7 +319,7 @@ fn cc(files: &[&Built], obj_dir: &Path) -> Result<(), String> {
     if o.status.success() {
         Ok(())
     } else {
-        Err(excerpt_lines(&String::from_utf8_lossy(&o.stderr), 4))
+        Err(first_error(&String::from_utf8_lossy(&o.stderr)))
     }
 }
 
@@ -285,7 +331,16 @@ fn rustc(files: &[&Built], dir: &Path, tag: &str) -> Result<(), String> {
     }
     std::fs::write(&lib, src).map_err(|e| e.to_string())?;
     let o = Command::new(std::env::var("RUSTC").unwrap_or_else(|_| "rustc".into()))
-        .args(["--edition", "2024", "--crate-type", "lib", "-D", "warnings", "--emit", "obj"])
+        .args([
+            "--edition",
+            "2024",
+            "--crate-type",
+            "lib",
+            "-D",
+            "warnings",
+            "--emit",
+            "obj",
+        ])
         .arg("--crate-name")
         .arg(tag)
         .arg("-o")
@@ -296,7 +351,7 @@ fn rustc(files: &[&Built], dir: &Path, tag: &str) -> Result<(), String> {
     if o.status.success() {
         Ok(())
     } else {
-        Err(excerpt_lines(&String::from_utf8_lossy(&o.stderr), 4))
+        Err(first_error(&String::from_utf8_lossy(&o.stderr)))
     }
 }
 
@@ -354,34 +409,45 @@ fn hostile_corpus_exits_cleanly_and_builds_compile() {
     let mut report = report.into_inner().unwrap();
     let run_time = start.elapsed();
 
-    // Compile every successful build: two batches per language, one per thread.
+    // Compile every successful build, in batches of BATCH files, on THREADS threads.
     let cdir = dir.join("compile");
     let mut counts = [0usize; 2];
-    let mut fails = Vec::new();
-    thread::scope(|s| {
-        let mut handles = Vec::new();
-        for (li, lang) in [Lang::C, Lang::Rust].into_iter().enumerate() {
-            let files: Vec<&Built> = report.built.iter().filter(|b| b.lang == lang).collect();
-            counts[li] = files.len();
-            let half = files.len().div_ceil(THREADS).max(1);
-            for (k, chunk) in files.chunks(half).enumerate() {
-                let chunk = chunk.to_vec();
-                let cdir = &cdir;
-                handles.push(s.spawn(move || compile(lang, &chunk, cdir, &format!("batch_{li}_{k}"))));
-            }
+    let mut jobs = Vec::new();
+    for (li, lang) in [Lang::C, Lang::Rust].into_iter().enumerate() {
+        let files: Vec<&Built> = report.built.iter().filter(|b| b.lang == lang).collect();
+        counts[li] = files.len();
+        for (k, chunk) in files.chunks(BATCH).enumerate() {
+            jobs.push((lang, chunk.to_vec(), format!("batch_{li}_{k}")));
         }
-        for h in handles {
-            fails.extend(h.join().unwrap());
+    }
+    let fails = Mutex::new(Vec::new());
+    let next = AtomicUsize::new(0);
+    thread::scope(|s| {
+        for _ in 0..THREADS {
+            s.spawn(|| {
+                while let Some((lang, files, tag)) = jobs.get(next.fetch_add(1, Ordering::Relaxed))
+                {
+                    let f = compile(*lang, files, &cdir, tag);
+                    fails.lock().unwrap().extend(f);
+                }
+            });
         }
     });
+    let fails = fails.into_inner().unwrap();
     report.failures.extend(fails);
     report.slowest.sort_by(|a, b| b.0.cmp(&a.0));
     println!("slowest runs:");
     for (t, what) in report.slowest.iter().take(8) {
         println!("  {:6.2} s  {what}", t.as_secs_f64());
     }
+    let ended: f64 = report
+        .slowest
+        .iter()
+        .map(|(t, _)| t.as_secs_f64())
+        .filter(|t| *t < TIMEOUT.as_secs_f64())
+        .sum();
     println!(
-        "runs took {:.1} s, compiling {:.1} s",
+        "runs took {:.1} s ({ended:.1} s of runs that ended by themselves, summed over threads), compiling {:.1} s",
         run_time.as_secs_f64(),
         (start.elapsed() - run_time).as_secs_f64()
     );

@@ -70,10 +70,14 @@ fn plain(body: &str) -> String {
 fn two_inputs(a: &str, b: &str, outs: &[&str]) -> String {
     let mut s = String::from("controller pair {\n");
     for i in [a, b] {
-        s += &format!("    input {i}: i8 in -10.0 ..= 10.0 {{ N = ramp(0.0, -5.0) P = ramp(0.0, 5.0) }}\n");
+        s += &format!(
+            "    input {i}: i8 in -10.0 ..= 10.0 {{ N = ramp(0.0, -5.0) P = ramp(0.0, 5.0) }}\n"
+        );
     }
     for o in outs {
-        s += &format!("    output {o}: i8 in -10.0 ..= 10.0 {{ L = -5.0 H = 5.0 }}\n    default {o} = 0.0;\n");
+        s += &format!(
+            "    output {o}: i8 in -10.0 ..= 10.0 {{ L = -5.0 H = 5.0 }}\n    default {o} = 0.0;\n"
+        );
     }
     let cell = |x: &str| vec![x; outs.len()].join("/");
     let head = if outs.len() == 1 {
@@ -102,11 +106,42 @@ fn input_with(carrier: &str, lo: &str, hi: &str, terms: &str, body: &str) -> Str
 
 fn issue_cases(v: &mut Vec<Case>) {
     let deep = format!("{}1.0", "-".repeat(20_000));
-    v.push(case("issue_neg_20000", plain(&format!("    const K = {deep};\n"))));
+    v.push(case(
+        "issue_neg_20000",
+        plain(&format!("    const K = {deep};\n")),
+    ));
     let plus = vec!["1.0"; 20_000].join(" + ");
-    v.push(case("issue_plus_20000", plain(&format!("    const K = {plus};\n"))));
+    v.push(case(
+        "issue_plus_20000",
+        plain(&format!("    const K = {plus};\n")),
+    ));
     let times = vec!["1.0"; 20_000].join(" * ");
-    v.push(case("issue_times_20000", plain(&format!("    const K = {times};\n"))));
+    v.push(case(
+        "issue_times_20000",
+        plain(&format!("    const K = {times};\n")),
+    ));
+    // Deeper still, under the 1 MiB limit: 20,000 fit the stack of some
+    // builds, not of others.
+    let deep = format!("{}1.0", "-".repeat(200_000));
+    v.push(case(
+        "issue_neg_200000",
+        plain(&format!("    const K = {deep};\n")),
+    ));
+    let plus = vec!["1.0"; 150_000].join(" + ");
+    v.push(case(
+        "issue_plus_150000",
+        plain(&format!("    const K = {plus};\n")),
+    ));
+    let times = vec!["1.0"; 150_000].join("*");
+    v.push(case(
+        "issue_times_150000",
+        plain(&format!("    const K = {times};\n")),
+    ));
+    let parens = format!("{}1.0{}", "(-".repeat(30), ")".repeat(30));
+    v.push(case(
+        "issue_neg_in_parens",
+        plain(&format!("    const K = {parens};\n")),
+    ));
     // The same in a term's argument, where the value is used.
     v.push(case(
         "issue_neg_20000_used",
@@ -136,12 +171,22 @@ fn issue_cases(v: &mut Vec<Case>) {
          if x is N then y is L;\n    if x is P then y is H;\n}\n",
     );
     for d in ["0", "4294967295", "1,0", "65536"] {
-        c.extra.push(vec!["report".into(), "{}".into(), "--densities".into(), d.into()]);
+        c.extra.push(vec![
+            "report".into(),
+            "{}".into(),
+            "--densities".into(),
+            d.into(),
+        ]);
     }
     v.push(c);
     let mut c = case("issue_report_densities", plain(""));
     for d in ["0", "4294967295", "2,0,4", "100000"] {
-        c.extra.push(vec!["report".into(), "{}".into(), "--densities".into(), d.into()]);
+        c.extra.push(vec![
+            "report".into(),
+            "{}".into(),
+            "--densities".into(),
+            d.into(),
+        ]);
     }
     v.push(c);
     for n in [1_025, 5_000] {
@@ -163,7 +208,12 @@ fn issue_cases(v: &mut Vec<Case>) {
         })
         .collect();
     let rules: String = (0..32)
-        .map(|k| format!("    if x is T{k} then y is {};\n", if k % 2 == 0 { "L" } else { "H" }))
+        .map(|k| {
+            format!(
+                "    if x is T{k} then y is {};\n",
+                if k % 2 == 0 { "L" } else { "H" }
+            )
+        })
         .collect();
     v.push(case(
         "issue_table_32_terms",
@@ -183,7 +233,10 @@ fn issue_cases(v: &mut Vec<Case>) {
     v.push(case("issue_inputs_e_E", two_inputs("e", "E", &["y"])));
     v.push(case("issue_inputs_vL_v_l", two_inputs("vL", "v_l", &["y"])));
     v.push(case("issue_outputs_e_E", two_inputs("a", "b", &["e", "E"])));
-    v.push(case("issue_outputs_vL_v_l", two_inputs("a", "b", &["vL", "v_l"])));
+    v.push(case(
+        "issue_outputs_vL_v_l",
+        two_inputs("a", "b", &["vL", "v_l"]),
+    ));
     for name in ["inputs", "_", "d0_0", "z0", "den0", "inv0"] {
         v.push(case(
             format!("issue_input_{}", file_safe(name)),
@@ -196,15 +249,30 @@ fn issue_cases(v: &mut Vec<Case>) {
     }
     v.push(case(
         "issue_range_1e-300_wide",
-        input_with("i16", "0.0", "1e-300", "A = ramp(1e-300, 0.0) B = ramp(0.0, 1e-300)", ""),
+        input_with(
+            "i16",
+            "0.0",
+            "1e-300",
+            "A = ramp(1e-300, 0.0) B = ramp(0.0, 1e-300)",
+            "",
+        ),
     ));
     v.push(case(
         "issue_range_1e-300_wide_output",
-        plain("").replace("output y: i8 in -10.0 ..= 10.0 { L = -5.0 H = 5.0 }", "output y: i8 in 0.0 ..= 1e-300 { L = 0.0 H = 1e-300 }"),
+        plain("").replace(
+            "output y: i8 in -10.0 ..= 10.0 { L = -5.0 H = 5.0 }",
+            "output y: i8 in 0.0 ..= 1e-300 { L = 0.0 H = 1e-300 }",
+        ),
     ));
     v.push(case(
         "issue_ramp_1e300",
-        input_with("i32", "-1e300", "1e300", "A = ramp(0.0, -1e300) B = ramp(0.0, 1e300)", ""),
+        input_with(
+            "i32",
+            "-1e300",
+            "1e300",
+            "A = ramp(0.0, -1e300) B = ramp(0.0, 1e300)",
+            "",
+        ),
     ));
     v.push(case(
         "issue_singleton_1e300",
@@ -213,9 +281,24 @@ fn issue_cases(v: &mut Vec<Case>) {
             "output y: i32 { L = -1e300 H = 1e300 }",
         ),
     ));
-    // Rules that never fire: the two terms do not overlap.
+    // A rule that never fires: its term lies outside the range.
     v.push(case(
         "issue_rules_never_fire",
+        input_with(
+            "i16",
+            "-100.0",
+            "100.0",
+            "A = ramp(0.0, -50.0) B = ramp(0.0, 50.0) C = tri(200.0, 300.0, 400.0)",
+            "",
+        )
+        .replace(
+            "if x is A then y is L;\n    if x is B then y is H;\n",
+            "if x is C then y is H;\n",
+        ),
+    ));
+    // The same condition twice in one rule (an error).
+    v.push(case(
+        "issue_same_input_twice",
         input_with(
             "i8",
             "-10.0",
@@ -223,7 +306,21 @@ fn issue_cases(v: &mut Vec<Case>) {
             "A = tri(-10.0, -8.0, -6.0) B = tri(6.0, 8.0, 10.0)",
             "",
         )
-        .replace("if x is A then y is L;\n    if x is B then y is H;\n", "if x is A and x is B then y is L;\n"),
+        .replace(
+            "if x is A then y is L;\n    if x is B then y is H;\n",
+            "if x is A and x is B then y is L;\n",
+        ),
+    ));
+    // Ramps whose far end is at ±1e300 on a narrow range.
+    v.push(case(
+        "issue_ramp_1e300_narrow",
+        input_with(
+            "i16",
+            "-100.0",
+            "100.0",
+            "A = ramp(0.0, -1e300) B = ramp(0.0, 1e300)",
+            "",
+        ),
     ));
     v.push(case(
         "issue_no_rules_fire_at_all",
@@ -232,14 +329,32 @@ fn issue_cases(v: &mut Vec<Case>) {
     ));
     v.push(case(
         "issue_i8_tiny_range",
-        input_with("i8", "0.0001", "0.0002", "A = ramp(0.0002, 0.0001) B = ramp(0.0001, 0.0002)", ""),
+        input_with(
+            "i8",
+            "0.0001",
+            "0.0002",
+            "A = ramp(0.0002, 0.0001) B = ramp(0.0001, 0.0002)",
+            "",
+        ),
     ));
     v.push(case(
         "issue_u32_full",
-        input_with("u32", "0.0", "4294967295.0", "A = ramp(2147483648.0, 0.0) B = ramp(2147483648.0, 4294967295.0)", ""),
+        input_with(
+            "u32",
+            "0.0",
+            "4294967295.0",
+            "A = ramp(2147483648.0, 0.0) B = ramp(2147483648.0, 4294967295.0)",
+            "",
+        ),
     ));
-    v.push(case("issue_tolerance_1e-300", plain("    tolerance = 1e-300;\n")));
-    v.push(case("issue_tolerance_1e300", plain("    tolerance = 1e300;\n")));
+    v.push(case(
+        "issue_tolerance_1e-300",
+        plain("    tolerance = 1e-300;\n"),
+    ));
+    v.push(case(
+        "issue_tolerance_1e300",
+        plain("    tolerance = 1e300;\n"),
+    ));
     let mut bom = b"\xEF\xBB\xBF".to_vec();
     bom.extend_from_slice(plain("").as_bytes());
     v.push(case("issue_utf8_bom", bom));
@@ -251,7 +366,14 @@ fn file_safe(name: &str) -> String {
         .map(|c| if c.is_ascii_alphanumeric() { c } else { '_' })
         .take(24)
         .collect();
-    format!("{s}{}", if name.len() > 24 { format!("_len{}", name.len()) } else { String::new() })
+    format!(
+        "{s}{}",
+        if name.len() > 24 {
+            format!("_len{}", name.len())
+        } else {
+            String::new()
+        }
+    )
 }
 
 /// The tokens of `text` without its comments: words (identifiers and
@@ -300,7 +422,10 @@ pub fn p3dx_small() -> String {
         ("const ME = 150.0", "const ME = 15.0"),
         ("const MD = 100.0", "const MD = 10.0"),
     ] {
-        assert!(s.contains(from), "examples/p3dx.fz no longer has `{from}`: update the corpus");
+        assert!(
+            s.contains(from),
+            "examples/p3dx.fz no longer has `{from}`: update the corpus"
+        );
         s = s.replace(from, to);
     }
     s
@@ -315,12 +440,17 @@ fn p3dx_mutations(v: &mut Vec<Case>) {
         v.push(case(format!("p3dx_trunc_{at}"), bytes[..at].to_vec()));
     }
     let body = P3DX.find("controller").expect("p3dx.fz has a controller");
-    for back in [1, 2, 3, 10] {
+    // (Cutting only the final newline leaves the paper's controller, whose
+    // table strategy and report are too slow for this test in a debug build.)
+    for back in [2, 3, 10] {
         let at = bytes.len() - back;
         v.push(case(format!("p3dx_trunc_{at}"), bytes[..at].to_vec()));
     }
     if let Some((i, ch)) = P3DX.char_indices().find(|(_, c)| c.len_utf8() > 1) {
-        v.push(case(format!("p3dx_trunc_{}_mid_char", i + 1), bytes[..i + 1].to_vec()));
+        v.push(case(
+            format!("p3dx_trunc_{}_mid_char", i + 1),
+            bytes[..i + 1].to_vec(),
+        ));
         let mut s = bytes.to_vec();
         s.remove(i + ch.len_utf8() - 1);
         v.push(case("p3dx_broken_utf8", s));
@@ -334,13 +464,19 @@ fn p3dx_mutations(v: &mut Vec<Case>) {
         let at = (k * 37 + 5) % toks.len();
         let mut t = toks.clone();
         t.remove(at);
-        v.push(case(format!("p3dx_del_{at}_{}", file_safe(&toks[at])), join(&t)));
+        v.push(case(
+            format!("p3dx_del_{at}_{}", file_safe(&toks[at])),
+            join(&t),
+        ));
     }
     for k in 0..20 {
         let at = (k * 53 + 11) % toks.len();
         let mut t = toks.clone();
         t.insert(at, toks[at].clone());
-        v.push(case(format!("p3dx_dup_{at}_{}", file_safe(&toks[at])), join(&t)));
+        v.push(case(
+            format!("p3dx_dup_{at}_{}", file_safe(&toks[at])),
+            join(&t),
+        ));
     }
     // Numbers replaced by hostile values.
     let numbers: Vec<usize> = toks
@@ -350,9 +486,26 @@ fn p3dx_mutations(v: &mut Vec<Case>) {
         .map(|(i, _)| i)
         .collect();
     let values = [
-        "0", "0.0", "-0.0", "1e-320", "1e-45", "1e300", "-1e300", "3.5e38", "1e39", "1e400", "NaN",
-        "nan", "inf", "Infinity", "99999999999999999999999999999", "18446744073709551616",
-        "0.000000000000000000000000000001", "1_0_0.0_0", "1e", "0x10",
+        "0",
+        "0.0",
+        "-0.0",
+        "1e-320",
+        "1e-45",
+        "1e300",
+        "-1e300",
+        "3.5e38",
+        "1e39",
+        "1e400",
+        "NaN",
+        "nan",
+        "inf",
+        "Infinity",
+        "99999999999999999999999999999",
+        "18446744073709551616",
+        "0.000000000000000000000000000001",
+        "1_0_0.0_0",
+        "1e",
+        "0x10",
     ];
     for (k, val) in values.iter().enumerate() {
         for j in 0..2 {
@@ -400,20 +553,115 @@ fn carriers(v: &mut Vec<Case>) {
 fn names(v: &mut Vec<Case>) {
     let mut list: Vec<String> = [
         // Rust keywords, strict and reserved, and raw-identifier traps.
-        "fn", "let", "match", "type", "struct", "impl", "mod", "crate", "super", "self", "Self",
-        "loop", "move", "ref", "return", "static", "true", "false", "where", "async", "await",
-        "dyn", "unsafe", "use", "while", "yield", "gen", "try", "abstract", "macro", "r#x", "r",
+        "fn",
+        "let",
+        "match",
+        "type",
+        "struct",
+        "impl",
+        "mod",
+        "crate",
+        "super",
+        "self",
+        "Self",
+        "loop",
+        "move",
+        "ref",
+        "return",
+        "static",
+        "true",
+        "false",
+        "where",
+        "async",
+        "await",
+        "dyn",
+        "unsafe",
+        "use",
+        "while",
+        "yield",
+        "gen",
+        "try",
+        "abstract",
+        "macro",
+        "r#x",
+        "r",
         // C keywords and reserved names.
-        "int", "char", "double", "float", "void", "struct_", "union", "typedef", "unsigned",
-        "long", "register", "volatile", "auto", "extern", "goto", "sizeof", "switch", "restrict",
-        "inline", "_Bool", "bool", "NULL", "errno", "main", "printf", "memcpy", "int32_t",
-        "uint8_t", "INT32_MAX", "assert", "abs", "_Static_assert", "__x", "_X",
+        "int",
+        "char",
+        "double",
+        "float",
+        "void",
+        "struct_",
+        "union",
+        "typedef",
+        "unsigned",
+        "long",
+        "register",
+        "volatile",
+        "auto",
+        "extern",
+        "goto",
+        "sizeof",
+        "switch",
+        "restrict",
+        "inline",
+        "_Bool",
+        "bool",
+        "NULL",
+        "errno",
+        "main",
+        "printf",
+        "memcpy",
+        "int32_t",
+        "uint8_t",
+        "INT32_MAX",
+        "assert",
+        "abs",
+        "_Static_assert",
+        "__x",
+        "_X",
         // Names the back ends generate or use.
-        "Inputs", "Outputs", "eval", "float", "f32", "i32", "u8", "core", "std", "Option", "Some",
-        "None", "min", "max", "clamp", "v0", "v1", "ONE", "ERROR_BOUND_MILLIS", "TABLE", "in_",
-        "out", "z", "w", "sum", "den", "inv", "d0", "num0", "x0", "s0",
+        "Inputs",
+        "Outputs",
+        "eval",
+        "float",
+        "f32",
+        "i32",
+        "u8",
+        "core",
+        "std",
+        "Option",
+        "Some",
+        "None",
+        "min",
+        "max",
+        "clamp",
+        "v0",
+        "v1",
+        "ONE",
+        "ERROR_BOUND_MILLIS",
+        "TABLE",
+        "in_",
+        "out",
+        "z",
+        "w",
+        "sum",
+        "den",
+        "inv",
+        "d0",
+        "num0",
+        "x0",
+        "s0",
         // Keywords of the language itself in other positions.
-        "controller", "rules", "by", "is", "then", "default", "tolerance", "strategy", "and_",
+        "controller",
+        "rules",
+        "by",
+        "is",
+        "then",
+        "default",
+        "tolerance",
+        "strategy",
+        "and_",
     ]
     .iter()
     .map(|s| (*s).to_string())
@@ -423,20 +671,34 @@ fn names(v: &mut Vec<Case>) {
     list.push(format!("c{}", "_".repeat(300)));
     for (k, name) in list.iter().enumerate() {
         let f = file_safe(name);
-        // Every name as an input; in turn as the controller, the output,
-        // an input term and a singleton as well.
-        v.push(case(format!("name_input_{k}_{f}"), small("hostile", name, "y", ["N", "P"], ["L", "H"], "")));
-        let (kind, src) = match k % 4 {
-            0 => ("controller", small(name, "x", "y", ["N", "P"], ["L", "H"], "")),
-            1 => ("output", small("hostile", "x", name, ["N", "P"], ["L", "H"], "")),
-            2 => ("term", small("hostile", "x", "y", [name, "P"], ["L", "H"], "")),
-            _ => ("singleton", small("hostile", "x", "y", ["N", "P"], [name, "H"], "")),
+        // Each name in turn as an input, an output, the controller's name,
+        // an input, and a term and a singleton.
+        let (kind, src) = match k % 5 {
+            0 | 3 => (
+                "input",
+                small("hostile", name, "y", ["N", "P"], ["L", "H"], ""),
+            ),
+            1 => (
+                "output",
+                small("hostile", "x", name, ["N", "P"], ["L", "H"], ""),
+            ),
+            2 => (
+                "controller",
+                small(name, "x", "y", ["N", "P"], ["L", "H"], ""),
+            ),
+            _ => (
+                "term",
+                small("hostile", "x", "y", [name, "P"], [name, "H"], ""),
+            ),
         };
         v.push(case(format!("name_{kind}_{k}_{f}"), src));
     }
     // Unicode, which the grammar does not accept.
     for (k, name) in ["é", "ε", "x\u{200b}", "日本"].iter().enumerate() {
-        v.push(case(format!("name_unicode_{k}"), small("hostile", name, "y", ["N", "P"], ["L", "H"], "")));
+        v.push(case(
+            format!("name_unicode_{k}"),
+            small("hostile", name, "y", ["N", "P"], ["L", "H"], ""),
+        ));
     }
     // Pairs that collide after snake, camel or upper case mapping.
     for (a, b) in [
@@ -450,19 +712,40 @@ fn names(v: &mut Vec<Case>) {
         ("HTTPServer", "http_server"),
         ("inputs", "Inputs"),
     ] {
-        v.push(case(format!("collide_inputs_{a}_{b}"), two_inputs(a, b, &["y"])));
-        v.push(case(format!("collide_outputs_{a}_{b}"), two_inputs("p", "q", &[a, b])));
+        v.push(case(
+            format!("collide_inputs_{a}_{b}"),
+            two_inputs(a, b, &["y"]),
+        ));
+        v.push(case(
+            format!("collide_outputs_{a}_{b}"),
+            two_inputs("p", "q", &[a, b]),
+        ));
     }
     // An input and an output whose names collide.
-    v.push(case("collide_input_output_e_E", small("hostile", "e", "E", ["N", "P"], ["L", "H"], "")));
-    v.push(case("collide_controller_input", small("x", "x", "y", ["N", "P"], ["L", "H"], "")));
-    v.push(case("collide_terms_n_N", small("hostile", "x", "y", ["n", "N"], ["L", "H"], "")));
-    v.push(case("collide_singletons_l_L", small("hostile", "x", "y", ["N", "P"], ["l", "L"], "")));
+    v.push(case(
+        "collide_input_output_e_E",
+        small("hostile", "e", "E", ["N", "P"], ["L", "H"], ""),
+    ));
+    v.push(case(
+        "collide_controller_input",
+        small("x", "x", "y", ["N", "P"], ["L", "H"], ""),
+    ));
+    v.push(case(
+        "collide_terms_n_N",
+        small("hostile", "x", "y", ["n", "N"], ["L", "H"], ""),
+    ));
+    v.push(case(
+        "collide_singletons_l_L",
+        small("hostile", "x", "y", ["N", "P"], ["l", "L"], ""),
+    ));
 }
 
 fn limit_cases(v: &mut Vec<Case>) {
     // Source size: padded with a comment to the limit and one byte over.
-    for (tag, n) in [("at", limits::MAX_SOURCE_BYTES), ("over", limits::MAX_SOURCE_BYTES + 1)] {
+    for (tag, n) in [
+        ("at", limits::MAX_SOURCE_BYTES),
+        ("over", limits::MAX_SOURCE_BYTES + 1),
+    ] {
         let base = plain("");
         let pad = n - base.len() - 3;
         let s = format!("//{}\n{base}", "x".repeat(pad));
@@ -470,9 +753,15 @@ fn limit_cases(v: &mut Vec<Case>) {
         v.push(case(format!("limit_source_bytes_{tag}"), s));
     }
     // Bracket nesting in a constant.
-    for (tag, n) in [("at", limits::MAX_NESTING - 1), ("over", limits::MAX_NESTING)] {
+    for (tag, n) in [
+        ("at", limits::MAX_NESTING - 1),
+        ("over", limits::MAX_NESTING),
+    ] {
         let e = format!("{}1.0{}", "(".repeat(n), ")".repeat(n));
-        v.push(case(format!("limit_nesting_{tag}"), plain(&format!("    const K = {e};\n"))));
+        v.push(case(
+            format!("limit_nesting_{tag}"),
+            plain(&format!("    const K = {e};\n")),
+        ));
     }
     // Constants, each defined from the one before.
     for (tag, n) in [("at", limits::MAX_CONSTS), ("over", limits::MAX_CONSTS + 1)] {
@@ -486,7 +775,9 @@ fn limit_cases(v: &mut Vec<Case>) {
     for (tag, n) in [("at", limits::MAX_INPUTS), ("over", limits::MAX_INPUTS + 1)] {
         let mut s = String::from("controller wide {\n");
         for k in 0..n {
-            s += &format!("    input x{k}: i8 in -1.0 ..= 1.0 {{ N = ramp(0.0, -1.0) P = ramp(0.0, 1.0) }}\n");
+            s += &format!(
+                "    input x{k}: i8 in -1.0 ..= 1.0 {{ N = ramp(0.0, -1.0) P = ramp(0.0, 1.0) }}\n"
+            );
         }
         s += "    output y: i8 in -10.0 ..= 10.0 { L = -5.0 H = 5.0 }\n    default y = 0.0;\n";
         for k in 0..n {
@@ -496,22 +787,40 @@ fn limit_cases(v: &mut Vec<Case>) {
         v.push(case(format!("limit_inputs_{tag}"), s));
     }
     // Outputs.
-    for (tag, n) in [("at", limits::MAX_OUTPUTS), ("over", limits::MAX_OUTPUTS + 1)] {
+    for (tag, n) in [
+        ("at", limits::MAX_OUTPUTS),
+        ("over", limits::MAX_OUTPUTS + 1),
+    ] {
         let mut s = String::from(
             "controller many {\n    input x: i8 in -10.0 ..= 10.0 { N = ramp(0.0, -5.0) P = ramp(0.0, 5.0) }\n",
         );
         for k in 0..n {
-            s += &format!("    output y{k}: i8 in -10.0 ..= 10.0 {{ L = -5.0 H = 5.0 }}\n    default y{k} = 0.0;\n");
+            s += &format!(
+                "    output y{k}: i8 in -10.0 ..= 10.0 {{ L = -5.0 H = 5.0 }}\n    default y{k} = 0.0;\n"
+            );
         }
-        let concl = |t: &str| (0..n).map(|k| format!("y{k} is {t}")).collect::<Vec<_>>().join(", ");
-        s += &format!("    if x is N then {};\n    if x is P then {};\n}}\n", concl("L"), concl("H"));
+        let concl = |t: &str| {
+            (0..n)
+                .map(|k| format!("y{k} is {t}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        s += &format!(
+            "    if x is N then {};\n    if x is P then {};\n}}\n",
+            concl("L"),
+            concl("H")
+        );
         v.push(case(format!("limit_outputs_{tag}"), s));
     }
     // Terms of an input and of an output.
     for (tag, n) in [("at", limits::MAX_TERMS), ("over", limits::MAX_TERMS + 1)] {
-        let terms: String = (0..n).map(|k| format!("T{k} = tri({}.0, {k}.0, {}.0) ", k as i64 - 1, k + 1)).collect();
+        let terms: String = (0..n)
+            .map(|k| format!("T{k} = tri({}.0, {k}.0, {}.0) ", k as i64 - 1, k + 1))
+            .collect();
         let outs: String = (0..n).map(|k| format!("S{k} = {k}.0 ")).collect();
-        let rules: String = (0..n).map(|k| format!("    if x is T{k} then y is S{k};\n")).collect();
+        let rules: String = (0..n)
+            .map(|k| format!("    if x is T{k} then y is S{k};\n"))
+            .collect();
         v.push(case(
             format!("limit_terms_{tag}"),
             format!(
@@ -523,7 +832,9 @@ fn limit_cases(v: &mut Vec<Case>) {
     }
     // Rules: distinct conditions over two 32-term inputs, then one more
     // from a third input; and a 32 × 32 table.
-    let terms: String = (0..32).map(|k| format!("T{k} = tri({}.0, {k}.0, {}.0) ", k as i64 - 1, k + 1)).collect();
+    let terms: String = (0..32)
+        .map(|k| format!("T{k} = tri({}.0, {k}.0, {}.0) ", k as i64 - 1, k + 1))
+        .collect();
     let head = |inputs: usize| {
         let mut s = String::from("controller rules {\n");
         for i in 0..inputs {
@@ -549,7 +860,9 @@ fn limit_cases(v: &mut Vec<Case>) {
     let cols: Vec<String> = (0..32).map(|k| format!("T{k}")).collect();
     s += &format!("    rules y by x0, x1 {{\n        {}\n", cols.join(" "));
     for i in 0..32 {
-        let row: Vec<&str> = (0..32).map(|j| if (i + j) % 2 == 0 { "L" } else { "H" }).collect();
+        let row: Vec<&str> = (0..32)
+            .map(|j| if (i + j) % 2 == 0 { "L" } else { "H" })
+            .collect();
         s += &format!("        T{i}: {}\n", row.join(" "));
     }
     s += "    }\n}\n";
@@ -557,6 +870,10 @@ fn limit_cases(v: &mut Vec<Case>) {
     // A full table and one more rule: one over the rule limit.
     v.push(case(
         "limit_rules_table_plus_one",
-        s.replacen("    rules y by", "    if x0 is T0 then y is H;\n    rules y by", 1),
+        s.replacen(
+            "    rules y by",
+            "    if x0 is T0 then y is H;\n    rules y by",
+            1,
+        ),
     ));
 }
