@@ -37,6 +37,30 @@ rustup toolchain list | grep -q '^nightly' || rustup toolchain install nightly -
 command -v cargo-fuzz >/dev/null 2>&1 || cargo install cargo-fuzz --locked
 (cd runtime && cargo +nightly fuzz run decoder -- -max_total_time=20 2>&1 | tail -n 1)
 
+# Each run: libFuzzer's closing statistics (runs, exec/s), or on a crash or
+# a hang the end of its log (the input is in targets/fuzz/artifacts/).
+fuzz() {
+  local target=$1 log=/tmp/fuzzy-fuzz-$1.log
+  shift
+  if (cd targets && cargo +nightly fuzz run "$target" -- -timeout=10 "$@") >"$log" 2>&1; then
+    grep -E '^#[0-9]+[[:space:]]+DONE' "$log"
+  else
+    tail -n 40 "$log" >&2
+    echo "fuzz target $target failed: $log" >&2
+    exit 1
+  fi
+}
+echo "==> fuzzing the front end and back ends for 25 s, seeded from examples/ and the hostile corpus ($SECONDS s)"
+# cargo test wrote the hostile corpus to target/tmp/hostile/corpus; inputs
+# over the target's 16 KiB are left out (the test covers them).
+mkdir -p targets/fuzz/corpus/frontend targets/fuzz/corpus/path_spec
+cp examples/*.fz targets/fuzz/corpus/frontend/
+find target/tmp/hostile/corpus -name '*.fz' -size -16k -exec cp {} targets/fuzz/corpus/frontend/ \;
+fuzz frontend -max_total_time=25 -max_len=16384
+echo "==> fuzzing --path, --start and the polyline reader for 20 s ($SECONDS s)"
+cp targets/fuzz/seeds/path_spec/* targets/fuzz/corpus/path_spec/
+fuzz path_spec -max_total_time=20
+
 echo "==> no_std builds of the runtime ($SECONDS s)"
 cargo build -q -p fuzzy-runtime --no-default-features --target thumbv6m-none-eabi
 cargo build -q -p fuzzy-runtime --no-default-features --target thumbv7em-none-eabihf

@@ -87,18 +87,29 @@ struct Outcome {
     elapsed: Duration,
 }
 
+/// Reads `r` to its end, keeping the first and the last KEEP / 2 bytes.
 fn drain(mut r: impl Read + Send + 'static) -> thread::JoinHandle<Vec<u8>> {
     thread::spawn(move || {
-        let mut kept = Vec::new();
+        let (mut head, mut tail) = (Vec::new(), std::collections::VecDeque::new());
+        let mut cut = false;
         let mut buf = [0u8; 8192];
         while let Ok(n) = r.read(&mut buf) {
             if n == 0 {
                 break;
             }
-            let room = KEEP.saturating_sub(kept.len());
-            kept.extend_from_slice(&buf[..n.min(room)]);
+            let room = (KEEP / 2).saturating_sub(head.len());
+            head.extend_from_slice(&buf[..n.min(room)]);
+            tail.extend(&buf[n.min(room)..n]);
+            while tail.len() > KEEP / 2 {
+                tail.pop_front();
+                cut = true;
+            }
         }
-        kept
+        if cut {
+            head.extend_from_slice(b"\n[...]\n");
+        }
+        head.extend(tail);
+        head
     })
 }
 
