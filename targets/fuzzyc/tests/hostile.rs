@@ -90,7 +90,7 @@ struct Outcome {
 /// Reads `r` to its end, keeping the first and the last KEEP / 2 bytes.
 fn drain(mut r: impl Read + Send + 'static) -> thread::JoinHandle<Vec<u8>> {
     thread::spawn(move || {
-        let (mut head, mut tail) = (Vec::new(), std::collections::VecDeque::new());
+        let (mut head, mut tail) = (Vec::new(), std::collections::VecDeque::<u8>::new());
         let mut cut = false;
         let mut buf = [0u8; 8192];
         while let Ok(n) = r.read(&mut buf) {
@@ -221,6 +221,9 @@ struct Report {
     runs: usize,
     built: Vec<Built>,
     slowest: Vec<(Duration, String)>,
+    /// Cases `check` accepts whose `build` with the declared strategy
+    /// refuses (the issue asks `check` to say why; reported, not failed).
+    disagree: Vec<String>,
 }
 
 fn root() -> PathBuf {
@@ -233,6 +236,7 @@ fn run_case(case: &Case, report: &Mutex<Report>) {
     std::fs::write(&file, &case.source).expect("write the case");
     let out = dir.join("out").join(&case.name);
     let _ = std::fs::remove_dir_all(&out);
+    let mut check_ok = false;
     for (k, run) in runs(case).iter().enumerate() {
         let mut args: Vec<String> = run
             .args
@@ -251,6 +255,32 @@ fn run_case(case: &Case, report: &Mutex<Report>) {
             args.push(odir.display().to_string());
         }
         let o = fuzzyc(&args);
+        if k == 0 {
+            check_ok = o.code == Some(0);
+        }
+        let declared = if String::from_utf8_lossy(&case.source).contains("strategy = table") {
+            "table"
+        } else {
+            "inline"
+        };
+        if check_ok
+            && o.code == Some(1)
+            && run.args[0] == "build"
+            && run.args.last().is_some_and(|s| s == declared)
+        {
+            let why = o
+                .stderr
+                .lines()
+                .rev()
+                .find(|l| !l.trim().is_empty())
+                .unwrap_or("");
+            report.lock().unwrap().disagree.push(format!(
+                "{}: `fuzzyc {}`: {}",
+                case.name,
+                run.args[1..].join(" ").replace("{}", "FILE"),
+                why.trim().chars().take(160).collect::<String>()
+            ));
+        }
         let shown = format!(
             "fuzzyc {}",
             run.args
@@ -446,7 +476,7 @@ fn hostile_corpus_exits_cleanly_and_builds_compile() {
     });
     let fails = fails.into_inner().unwrap();
     report.failures.extend(fails);
-    report.slowest.sort_by(|a, b| b.0.cmp(&a.0));
+    report.slowest.sort_by_key(|t| std::cmp::Reverse(t.0));
     println!("slowest runs:");
     for (t, what) in report.slowest.iter().take(8) {
         println!("  {:6.2} s  {what}", t.as_secs_f64());
@@ -462,6 +492,14 @@ fn hostile_corpus_exits_cleanly_and_builds_compile() {
         run_time.as_secs_f64(),
         (start.elapsed() - run_time).as_secs_f64()
     );
+    report.disagree.sort();
+    println!(
+        "{} builds with the declared strategy refuse what check accepts:",
+        report.disagree.len()
+    );
+    for d in &report.disagree {
+        println!("  {d}");
+    }
     assert!(
         report.failures.is_empty(),
         "hostile corpus: {} of {} runs or compilations failed ({} inputs):\n{}",
