@@ -17,10 +17,11 @@ fuzz_target!(|data: &[u8]| {
     let text = String::from_utf8_lossy(data);
     // The first line as a --path and a --start, the whole text as a CSV.
     let first = text.lines().next().unwrap_or("");
-    if !first.starts_with("polyline:") && !first.starts_with("arcs:") {
-        if let Ok(path) = spec::parse_path(first) {
-            let _ = spec::outline(&path, 64);
-        }
+    if !first.starts_with("polyline:")
+        && !first.starts_with("arcs:")
+        && let Ok(path) = spec::parse_path(first)
+    {
+        let _ = spec::outline(&path, 64);
     }
     if let Ok(pose) = spec::parse_start(first) {
         assert!(
@@ -31,7 +32,10 @@ fuzz_target!(|data: &[u8]| {
     let parsed = spec::parse_points(&text);
     if let Ok((points, _closed)) = &parsed {
         for &(x, y) in points {
-            assert!(x.is_finite() && y.is_finite(), "a polyline point ({x}, {y})");
+            assert!(
+                x.is_finite() && y.is_finite(),
+                "a polyline point ({x}, {y})"
+            );
         }
     }
     // A UTF-8 byte-order mark at the top (which editors on Windows write)
