@@ -277,7 +277,9 @@ fn run_case(case: &Case, report: &Mutex<Report>) {
             report.lock().unwrap().disagree.push(format!(
                 "{}: `fuzzyc {}`: {}",
                 case.name,
-                run.args[1..].join(" ").replace("{}", "FILE"),
+                run.args
+                    .join(" ")
+                    .replace("{}", &format!("{}.fz", case.name)),
                 why.trim().chars().take(160).collect::<String>()
             ));
         }
@@ -479,6 +481,10 @@ fn hostile_corpus_exits_cleanly_and_builds_compile() {
     report.slowest.sort_by_key(|t| std::cmp::Reverse(t.0));
     println!("slowest runs:");
     for (t, what) in report.slowest.iter().take(8) {
+        println!("  {:6.2} s  {what}", t.as_secs_f64());
+    }
+    println!("slowest runs that ended by themselves:");
+    for (t, what) in report.slowest.iter().filter(|(t, _)| *t < TIMEOUT).take(5) {
         println!("  {:6.2} s  {what}", t.as_secs_f64());
     }
     let ended: f64 = report
