@@ -169,6 +169,23 @@ impl fmt::Display for Diagnostic {
     }
 }
 
+/// A number as diagnostics print it: the shortest digits that read back as
+/// the same `f64`, in scientific notation when very small or very large
+/// (`1e-300`, not 300 zeros).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Num(pub f64);
+
+impl fmt::Display for Num {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let a = self.0.abs();
+        if a == 0.0 || !a.is_finite() || (1e-4..1e16).contains(&a) {
+            write!(f, "{}", self.0)
+        } else {
+            write!(f, "{:e}", self.0)
+        }
+    }
+}
+
 /// The 1-based line and column (in characters) of byte `offset`.
 pub fn line_col(source: &str, offset: usize) -> (usize, usize) {
     let offset = offset.min(source.len());

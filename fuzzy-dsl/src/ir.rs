@@ -207,11 +207,14 @@ impl Shape {
 
     /// The shape as `.fz` writes it, e.g. `tri(-150, 0, 150)`.
     pub fn to_fz(&self) -> String {
+        let n = crate::Num;
         match *self {
-            Shape::Triangle { a, b, c } => format!("tri({a}, {b}, {c})"),
-            Shape::Trapezoid { a, b, c, d } => format!("trap({a}, {b}, {c}, {d})"),
-            Shape::Ramp { from, to } => format!("ramp({from}, {to})"),
-            Shape::Rectangle { a, b } => format!("rect({a}, {b})"),
+            Shape::Triangle { a, b, c } => format!("tri({}, {}, {})", n(a), n(b), n(c)),
+            Shape::Trapezoid { a, b, c, d } => {
+                format!("trap({}, {}, {}, {})", n(a), n(b), n(c), n(d))
+            }
+            Shape::Ramp { from, to } => format!("ramp({}, {})", n(from), n(to)),
+            Shape::Rectangle { a, b } => format!("rect({}, {})", n(a), n(b)),
         }
     }
 }

@@ -28,7 +28,8 @@ pub mod diag;
 pub mod interp;
 pub mod ir;
 pub mod limits;
+pub mod names;
 pub mod syntax;
 
 pub use check::{Checked, check, compile};
-pub use diag::{Diagnostic, Diagnostics, Severity, Span};
+pub use diag::{Diagnostic, Diagnostics, Num, Severity, Span};

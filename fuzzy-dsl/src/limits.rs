@@ -6,6 +6,10 @@
 pub const MAX_SOURCE_BYTES: usize = 1 << 20;
 /// Deepest nesting of brackets (`(`, `{`, `[`) in the source.
 pub const MAX_NESTING: usize = 32;
+/// Most operators (`+ - * /` and unary minus) in one expression, counting
+/// those inside its brackets: it bounds the depth of the expression tree, so
+/// that no pass over it can exhaust the stack.
+pub const MAX_EXPR_OPS: usize = 256;
 /// Most constants in one controller.
 pub const MAX_CONSTS: usize = 256;
 /// Most inputs.

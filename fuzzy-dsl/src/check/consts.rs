@@ -14,22 +14,40 @@ pub(crate) struct Scope<'a> {
 }
 
 /// Evaluates the `const` items in order. A constant may use the ones above it.
+/// More than [`limits::MAX_CONSTS`] is an error that stops the check after
+/// this stage ([`Cx::over_limit`]).
 pub(crate) fn collect(cx: &mut Cx, def: &ast::ControllerDef) -> HashMap<String, (f64, Span)> {
     let mut consts: HashMap<String, (f64, Span)> = HashMap::new();
     let mut broken: HashMap<String, Span> = HashMap::new();
-    let mut count = 0;
-    for item in &def.items {
-        let Item::Const { name, value, .. } = item else {
-            continue;
-        };
-        count += 1;
-        if count == limits::MAX_CONSTS + 1 {
-            cx.error(Diagnostic::error(
-                name.span,
-                format!("more than {} constants", limits::MAX_CONSTS),
-                "one too many",
-            ));
-        }
+    let items: Vec<(&ast::Ident, &Expr)> = def
+        .items
+        .iter()
+        .filter_map(|i| match i {
+            Item::Const { name, value, .. } => Some((name, value)),
+            _ => None,
+        })
+        .collect();
+    if items.len() > limits::MAX_CONSTS {
+        cx.over_limit(Diagnostic::error(
+            items[limits::MAX_CONSTS].0.span,
+            format!(
+                "{} constants; the limit is {}",
+                items.len(),
+                limits::MAX_CONSTS
+            ),
+            "the first constant over the limit",
+        ));
+        return consts;
+    }
+    // Where each name is defined, for "used before it is defined".
+    let mut defined: HashMap<&str, Vec<Span>> = HashMap::new();
+    for (name, _) in &items {
+        defined
+            .entry(name.name.as_str())
+            .or_default()
+            .push(name.span);
+    }
+    for (name, value) in items {
         if let Some((_, first)) = consts.get(&name.name) {
             cx.error(
                 Diagnostic::error(
@@ -41,7 +59,10 @@ pub(crate) fn collect(cx: &mut Cx, def: &ast::ControllerDef) -> HashMap<String, 
             );
             continue;
         }
-        let later: Vec<(&str, Span)> = later_consts(def, name);
+        let later = Later {
+            defined: Some(&defined),
+            after: name.span.start,
+        };
         let v = Scope { consts: &consts }.eval_with(cx, value, &broken, &later);
         match v {
             Some(v) => {
@@ -55,22 +76,32 @@ pub(crate) fn collect(cx: &mut Cx, def: &ast::ControllerDef) -> HashMap<String, 
     consts
 }
 
-fn later_consts<'a>(def: &'a ast::ControllerDef, current: &ast::Ident) -> Vec<(&'a str, Span)> {
-    def.items
-        .iter()
-        .filter_map(|i| match i {
-            Item::Const { name, .. } if name.span.start > current.span.start => {
-                Some((name.name.as_str(), name.span))
-            }
-            _ => None,
-        })
-        .collect()
+/// The constants defined after the one being evaluated.
+struct Later<'a> {
+    defined: Option<&'a HashMap<&'a str, Vec<Span>>>,
+    after: usize,
+}
+
+impl Later<'_> {
+    const NONE: Later<'static> = Later {
+        defined: None,
+        after: usize::MAX,
+    };
+
+    /// Where `name` is defined after the current constant, if it is.
+    fn find(&self, name: &str) -> Option<Span> {
+        self.defined?
+            .get(name)?
+            .iter()
+            .copied()
+            .find(|s| s.start > self.after)
+    }
 }
 
 impl Scope<'_> {
     /// Evaluates `e`, reporting what is wrong with it; `None` if anything is.
     pub(crate) fn eval(&self, cx: &mut Cx, e: &Expr) -> Option<f64> {
-        self.eval_with(cx, e, &HashMap::new(), &[])
+        self.eval_with(cx, e, &HashMap::new(), &Later::NONE)
     }
 
     fn eval_with(
@@ -78,7 +109,7 @@ impl Scope<'_> {
         cx: &mut Cx,
         e: &Expr,
         broken: &HashMap<String, Span>,
-        later: &[(&str, Span)],
+        later: &Later<'_>,
     ) -> Option<f64> {
         let v = match e {
             Expr::Number { text, span } => {
@@ -100,14 +131,14 @@ impl Scope<'_> {
                     *v
                 } else if broken.contains_key(&id.name) {
                     return None; // already reported where it was defined
-                } else if let Some((_, at)) = later.iter().find(|(n, _)| *n == id.name) {
+                } else if let Some(at) = later.find(&id.name) {
                     cx.error(
                         Diagnostic::error(
                             id.span,
                             format!("constant `{}` is used before it is defined", id.name),
                             "used here",
                         )
-                        .with_label(*at, "defined later here"),
+                        .with_label(at, "defined later here"),
                     );
                     return None;
                 } else {

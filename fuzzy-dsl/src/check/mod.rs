@@ -7,6 +7,7 @@
 //! instead of reporting the same problem twice.
 
 mod consts;
+mod names;
 mod rules;
 mod vars;
 
@@ -40,13 +41,29 @@ pub fn compile(source: &str) -> Checked {
 /// Checks a parsed controller.
 pub fn check(def: &ast::ControllerDef) -> Checked {
     let mut cx = Cx::default();
+    // A stage that finds a size limit exceeded stops the check there: the
+    // later stages' work grows with the sizes the limits bound.
+    let stopped = |cx: Cx| Checked {
+        controller: None,
+        diagnostics: cx.diags.sorted(),
+    };
     let consts = consts::collect(&mut cx, def);
+    if cx.over {
+        return stopped(cx);
+    }
     let scope = consts::Scope { consts: &consts };
     let (inputs, outputs) = vars::collect(&mut cx, def, &scope);
+    if cx.over {
+        return stopped(cx);
+    }
     let settings = settings(&mut cx, def);
     let mut outputs = outputs;
     defaults_and_tolerances(&mut cx, def, &scope, &mut outputs);
     let rules = rules::collect(&mut cx, def, &inputs, &outputs);
+    if cx.over {
+        return stopped(cx);
+    }
+    names::check(&mut cx, def);
 
     let diagnostics = cx.diags.sorted();
     let controller = (!diagnostics.has_errors()).then(|| ir::Controller {
@@ -67,12 +84,20 @@ pub fn check(def: &ast::ControllerDef) -> Checked {
 #[derive(Default)]
 pub(crate) struct Cx {
     pub(crate) diags: Diagnostics,
+    /// Whether a size limit ([`crate::limits`]) was exceeded.
+    pub(crate) over: bool,
 }
 
 impl Cx {
     pub(crate) fn error(&mut self, d: Diagnostic) {
         debug_assert!(d.is_error());
         self.diags.push(d);
+    }
+
+    /// Reports a size limit exceeded: the check stops after this stage.
+    pub(crate) fn over_limit(&mut self, d: Diagnostic) {
+        self.over = true;
+        self.error(d);
     }
 
     pub(crate) fn warn(&mut self, d: Diagnostic) {
@@ -196,6 +221,9 @@ fn defaults_and_tolerances(
                     let Some(v) = scope.eval(cx, value) else {
                         continue;
                     };
+                    if !vars::float_value(cx, value.span(), v, "the default") {
+                        continue;
+                    }
                     let Some(&k) = index.get(name.name.as_str()) else {
                         cx.error(unknown(name, "output", index.keys().copied()));
                         continue;

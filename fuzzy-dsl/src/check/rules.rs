@@ -100,6 +100,9 @@ pub(crate) fn collect(
     outputs: &[Option<ir::Output>],
 ) -> Vec<ir::Rule> {
     let names = Names { inputs, outputs };
+    if !within_rule_limit(cx, def) {
+        return Vec::new();
+    }
     let errors_before = cx.diags.iter().filter(|d| d.is_error()).count();
     let mut rules = Vec::new();
     let mut any_rule_item = false;
@@ -130,19 +133,50 @@ pub(crate) fn collect(
             ),
         );
     }
-    if rules.len() > limits::MAX_RULES {
-        cx.error(Diagnostic::error(
-            rules[limits::MAX_RULES].span,
-            format!("{} rules; the limit is {}", rules.len(), limits::MAX_RULES),
-            "the first rule over the limit",
-        ));
-    }
     conflicts(cx, &rules);
     // With a broken rule, "unused" would only repeat that error.
     if cx.diags.iter().filter(|d| d.is_error()).count() == errors_before {
         unused(cx, def, &names, &rules);
     }
     rules
+}
+
+/// Counts the rules as written (each non-empty table cell one) before any is
+/// resolved; more than [`limits::MAX_RULES`] stops the check.
+fn within_rule_limit(cx: &mut Cx, def: &ast::ControllerDef) -> bool {
+    let written = def
+        .items
+        .iter()
+        .flat_map(|i| -> Box<dyn Iterator<Item = Span> + '_> {
+            match i {
+                Item::Table(t) => Box::new(
+                    t.rows
+                        .iter()
+                        .flat_map(|r| &r.cells)
+                        .filter(|c| !(c.parts.len() == 1 && c.parts[0].name == "_"))
+                        .map(|c| c.span),
+                ),
+                Item::Rule(r) => Box::new(std::iter::once(r.span)),
+                _ => Box::new(std::iter::empty()),
+            }
+        });
+    let mut count = 0usize;
+    let mut first_over = None;
+    for span in written {
+        count += 1;
+        if count == limits::MAX_RULES + 1 {
+            first_over = Some(span);
+        }
+    }
+    let Some(span) = first_over else {
+        return true;
+    };
+    cx.over_limit(Diagnostic::error(
+        span,
+        format!("{count} rules; the limit is {}", limits::MAX_RULES),
+        "the first rule over the limit",
+    ));
+    false
 }
 
 fn table(cx: &mut Cx, names: &Names<'_>, t: &ast::Table, rules: &mut Vec<ir::Rule>) {
@@ -362,8 +396,7 @@ fn cell_terms(
             })
         })
         .collect();
-    let mut parses = Vec::new();
-    split(&id.name, &terms, &mut Vec::new(), &mut parses);
+    let mut parses = split(&id.name, &terms);
     match parses.len() {
         1 => Some(
             parses
@@ -405,18 +438,54 @@ fn cell_terms(
     }
 }
 
-/// Every way to cut `s` into one term of each output, in order.
-fn split(s: &str, terms: &[Vec<&str>], acc: &mut Vec<usize>, out: &mut Vec<Vec<usize>>) {
-    let Some((first, rest)) = terms.split_first() else {
-        if s.is_empty() {
-            out.push(acc.clone());
+/// The ways to cut `s` into one term of each output, in order: all of them
+/// when there are fewer than two, else two (enough to call the cell
+/// ambiguous). Counting the ways to finish from each position first keeps
+/// this linear in the cell's length even when terms are prefixes of others.
+fn split(s: &str, terms: &[Vec<&str>]) -> Vec<Vec<usize>> {
+    let n = s.len();
+    let k = terms.len();
+    // ways[j][p]: ways (capped at 2) to cut s[p..] into terms of outputs j...
+    let mut ways = vec![vec![0u8; n + 1]; k + 1];
+    ways[k][n] = 1;
+    for j in (0..k).rev() {
+        for p in 0..=n {
+            let mut w = 0u8;
+            for t in &terms[j] {
+                if s[p..].starts_with(t) {
+                    w = (w + ways[j + 1][p + t.len()]).min(2);
+                }
+            }
+            ways[j][p] = w;
         }
+    }
+    let mut out = Vec::new();
+    let mut acc = Vec::new();
+    walk(s, 0, terms, &ways, &mut acc, &mut out);
+    out
+}
+
+/// Follows only the cuts that finish, until two are found.
+fn walk(
+    s: &str,
+    p: usize,
+    terms: &[Vec<&str>],
+    ways: &[Vec<u8>],
+    acc: &mut Vec<usize>,
+    out: &mut Vec<Vec<usize>>,
+) {
+    let j = acc.len();
+    if j == terms.len() {
+        out.push(acc.clone());
         return;
-    };
-    for (k, t) in first.iter().enumerate() {
-        if let Some(tail) = s.strip_prefix(t) {
-            acc.push(k);
-            split(tail, rest, acc, out);
+    }
+    for (t, term) in terms[j].iter().enumerate() {
+        if out.len() >= 2 {
+            return;
+        }
+        if s[p..].starts_with(term) && ways[j + 1][p + term.len()] > 0 {
+            acc.push(t);
+            walk(s, p + term.len(), terms, ways, acc, out);
             acc.pop();
         }
     }
@@ -484,6 +553,31 @@ fn split_error(
 }
 
 fn if_rule(cx: &mut Cx, names: &Names<'_>, r: &ast::IfRule) -> Option<ir::Rule> {
+    // One condition per input and one conclusion per output at most: a
+    // longer rule repeats one, and is refused before it is resolved.
+    for (clauses, what, max) in [
+        (&r.conditions, "conditions", limits::MAX_INPUTS),
+        (&r.conclusions, "conclusions", limits::MAX_OUTPUTS),
+    ] {
+        if clauses.len() > max {
+            let (one, each) = if what == "conditions" {
+                ("input", "tests each input")
+            } else {
+                ("output", "assigns each output")
+            };
+            cx.error(
+                Diagnostic::error(
+                    clauses[max].span,
+                    format!("this rule has {} {what}; the limit is {max}", clauses.len()),
+                    format!("{what} beyond the {max}th"),
+                )
+                .with_note(format!(
+                    "a rule {each} at most once, and a controller has at most {max} {one}s"
+                )),
+            );
+            return None;
+        }
+    }
     let mut antecedent: Vec<(usize, usize)> = Vec::new();
     let mut ok = true;
     let mut first_use: HashMap<usize, Span> = HashMap::new();
@@ -538,44 +632,112 @@ fn if_rule(cx: &mut Cx, names: &Names<'_>, r: &ast::IfRule) -> Option<ir::Rule> 
     })
 }
 
-/// Two rules with the same antecedent must agree on every output they share.
+/// Further places of a grouped diagnostic shown as labels; the rest are
+/// counted in a note.
+const MORE_LABELS: usize = 3;
+
+/// Two rules with the same antecedent must agree on every output they share;
+/// a rule whose every conclusion an earlier rule with the same antecedent
+/// already draws is a repeat. One diagnostic per antecedent with a conflict,
+/// one per rule that is repeated; hashed, so linear in the rules (each rule
+/// adds the subsets of its consequent, at most 2^MAX_OUTPUTS).
 fn conflicts(cx: &mut Cx, rules: &[ir::Rule]) {
-    let mut by_antecedent: HashMap<Vec<(usize, usize)>, Vec<usize>> = HashMap::new();
+    #[derive(Default)]
+    struct Group {
+        /// Per output, each term assigned and the first rule assigning it.
+        assigned: HashMap<usize, Vec<(usize, usize)>>,
+        /// Each subset of a consequent drawn so far, and its first rule.
+        covered: HashMap<Vec<(usize, usize)>, usize>,
+        /// The rules that disagree with an earlier one, with that one.
+        conflicts: Vec<(usize, usize)>,
+    }
+    let mut groups: HashMap<Vec<(usize, usize)>, Group> = HashMap::new();
+    let mut order: Vec<Vec<(usize, usize)>> = Vec::new();
+    // Per rule repeated, its repeats.
+    let mut repeats: HashMap<usize, Vec<usize>> = HashMap::new();
+    let mut repeated: Vec<usize> = Vec::new();
     for (k, r) in rules.iter().enumerate() {
         let mut key = r.antecedent.clone();
         key.sort_unstable();
-        let earlier = by_antecedent.entry(key).or_default();
-        for &j in earlier.iter() {
-            let prev = &rules[j];
-            let shared: Vec<(usize, usize, usize)> = r
-                .consequent
+        let g = groups.entry(key.clone()).or_insert_with(|| {
+            order.push(key);
+            Group::default()
+        });
+        let mut cons = r.consequent.clone();
+        cons.sort_unstable();
+        let disagrees = cons.iter().find_map(|&(o, t)| {
+            g.assigned
+                .get(&o)?
                 .iter()
-                .filter_map(|&(o, t)| {
-                    prev.consequent
-                        .iter()
-                        .find(|&&(po, _)| po == o)
-                        .map(|&(_, pt)| (o, t, pt))
-                })
-                .collect();
-            if shared.iter().any(|&(_, t, pt)| t != pt) {
-                cx.error(
-                    Diagnostic::error(
-                        r.span,
-                        "two rules with the same antecedent and different consequents",
-                        "this rule",
-                    )
-                    .with_label(prev.span, "disagrees with this one")
-                    .with_note("remove one, or merge them into one rule"),
-                );
-            } else if !shared.is_empty() && shared.len() == r.consequent.len() {
-                cx.warn(
-                    Diagnostic::warning(r.span, "this rule repeats an earlier one", "a repeat")
-                        .with_label(prev.span, "the earlier rule")
-                        .with_note("a repeated rule counts twice in the weighted average (10)"),
-                );
+                .find(|&&(pt, _)| pt != t)
+                .map(|&(_, j)| j)
+        });
+        if let Some(j) = disagrees {
+            g.conflicts.push((k, j));
+        } else if let Some(&j) = g.covered.get(&cons) {
+            let list = repeats.entry(j).or_default();
+            if list.is_empty() {
+                repeated.push(j);
+            }
+            list.push(k);
+        }
+        for &(o, t) in &cons {
+            let terms = g.assigned.entry(o).or_default();
+            if !terms.iter().any(|&(pt, _)| pt == t) {
+                terms.push((t, k));
             }
         }
-        earlier.push(k);
+        let n = cons.len().min(limits::MAX_OUTPUTS);
+        for mask in 1u32..(1 << n) {
+            let subset: Vec<(usize, usize)> = (0..n)
+                .filter(|b| mask & (1 << b) != 0)
+                .map(|b| cons[b])
+                .collect();
+            g.covered.entry(subset).or_insert(k);
+        }
+    }
+    for key in &order {
+        let g = &groups[key];
+        let Some(&(k, j)) = g.conflicts.first() else {
+            continue;
+        };
+        let mut d = Diagnostic::error(
+            rules[k].span,
+            "two rules with the same antecedent and different consequents",
+            "this rule",
+        )
+        .with_label(rules[j].span, "disagrees with this one");
+        let more = &g.conflicts[1..];
+        for &(m, _) in more.iter().take(MORE_LABELS) {
+            d = d.with_label(rules[m].span, "disagrees too");
+        }
+        if more.len() > MORE_LABELS {
+            d = d.with_note(format!(
+                "{} more rules with this antecedent disagree with an earlier one",
+                more.len() - MORE_LABELS
+            ));
+        }
+        cx.error(d.with_note("remove one, or merge them into one rule"));
+    }
+    for j in repeated {
+        let list = &repeats[&j];
+        let message = match list.len() {
+            1 => "this rule repeats an earlier one".to_string(),
+            n => format!("this rule repeats an earlier one, as do {} more", n - 1),
+        };
+        let mut d = Diagnostic::warning(rules[list[0]].span, message, "a repeat")
+            .with_label(rules[j].span, "the earlier rule");
+        let more = &list[1..];
+        for &m in more.iter().take(MORE_LABELS) {
+            d = d.with_label(rules[m].span, "repeated again");
+        }
+        if more.len() > MORE_LABELS {
+            d = d.with_note(format!(
+                "and {} more repeats of it, not shown",
+                more.len() - MORE_LABELS
+            ));
+        }
+        cx.warn(d.with_note("a repeated rule counts twice in the weighted average (10)"));
     }
 }
 

@@ -4,7 +4,7 @@ use std::collections::HashMap;
 
 use super::Cx;
 use super::consts::Scope;
-use crate::diag::{Diagnostic, Span};
+use crate::diag::{Diagnostic, Num, Span};
 use crate::ir::{self, Carrier, Shape};
 use crate::limits;
 use crate::syntax::ast::{self, Item};
@@ -20,28 +20,45 @@ pub(crate) fn collect(
     let mut names: HashMap<&str, Span> = HashMap::new();
     let mut inputs = Vec::new();
     let mut outputs = Vec::new();
+    let declared_in: Vec<&ast::Ident> = def
+        .items
+        .iter()
+        .filter_map(|i| match i {
+            Item::Input(i) => Some(&i.name),
+            _ => None,
+        })
+        .collect();
+    let declared_out: Vec<&ast::Ident> = def
+        .items
+        .iter()
+        .filter_map(|i| match i {
+            Item::Output(o) => Some(&o.name),
+            _ => None,
+        })
+        .collect();
+    for (what, declared, max) in [
+        ("inputs", &declared_in, limits::MAX_INPUTS),
+        ("outputs", &declared_out, limits::MAX_OUTPUTS),
+    ] {
+        if declared.len() > max {
+            cx.over_limit(Diagnostic::error(
+                declared[max].span,
+                format!("{} {what}; the limit is {max}", declared.len()),
+                "one too many",
+            ));
+        }
+    }
+    if cx.over {
+        return (inputs, outputs);
+    }
     for item in &def.items {
         match item {
             Item::Input(i) => {
                 cx.unique(&mut names, "variable", &i.name);
-                if inputs.len() == limits::MAX_INPUTS {
-                    cx.error(Diagnostic::error(
-                        i.name.span,
-                        format!("more than {} inputs", limits::MAX_INPUTS),
-                        "one too many",
-                    ));
-                }
                 inputs.push(Some(input(cx, i, scope)));
             }
             Item::Output(o) => {
                 cx.unique(&mut names, "variable", &o.name);
-                if outputs.len() == limits::MAX_OUTPUTS {
-                    cx.error(Diagnostic::error(
-                        o.name.span,
-                        format!("more than {} outputs", limits::MAX_OUTPUTS),
-                        "one too many",
-                    ));
-                }
                 outputs.push(Some(output(cx, o, scope)));
             }
             _ => {}
@@ -84,7 +101,7 @@ fn range(cx: &mut Cx, r: &ast::Range, scope: &Scope<'_>) -> Option<(f64, f64)> {
         cx.error(
             Diagnostic::error(
                 r.span,
-                format!("empty range: {lo} ..= {hi}"),
+                format!("empty range: {} ..= {}", Num(lo), Num(hi)),
                 "the lower end is not below the upper end",
             )
             .with_note("write the range as `lo ..= hi` with lo < hi"),
@@ -104,11 +121,144 @@ fn check_fits(cx: &mut Cx, c: Carrier, carrier_span: Span, lo: f64, hi: f64, spa
         cx.error(
             Diagnostic::error(
                 carrier_span,
-                format!("carrier type `{}` is too small for {lo} ..= {hi}", c.name()),
+                format!(
+                    "carrier type `{}` is too small for {} ..= {}",
+                    c.name(),
+                    Num(lo),
+                    Num(hi)
+                ),
                 format!("`{}` holds {} ..= {}", c.name(), c.min(), c.max()),
             )
             .with_label(span, "this needs a wider type")
             .with_note(better),
+        );
+    }
+}
+
+/// Why the float back end cannot print `v` as an `f32` constant: it
+/// overflows, or it is not zero and rounds to zero.
+pub(crate) fn not_f32(v: f64) -> Option<String> {
+    let x = v as f32;
+    if !x.is_finite() {
+        let inf = if v > 0.0 { "inf" } else { "-inf" };
+        Some(format!(
+            "{} is not representable as f32 (it rounds to {inf})",
+            Num(v)
+        ))
+    } else if v != 0.0 && x == 0.0 {
+        Some(format!(
+            "{} is not representable as f32 (it rounds to 0)",
+            Num(v)
+        ))
+    } else {
+        None
+    }
+}
+
+/// Reports a value the float back end prints that `f32` cannot hold;
+/// returns whether it can.
+pub(crate) fn float_value(cx: &mut Cx, span: Span, v: f64, what: &str) -> bool {
+    let Some(why) = not_f32(v) else {
+        return true;
+    };
+    cx.error(
+        Diagnostic::error(span, why, format!("{what} is printed in the f32 code"))
+            .with_note("the rust-float back end evaluates in f32: keep every value within ±3.4e38 and nonzero ones above 1e-45 in magnitude, or change the unit"),
+    );
+    false
+}
+
+/// The range's ends as `f32`, which the float code clamps the input to.
+fn float_range(cx: &mut Cx, r: &ast::Range, lo: f64, hi: f64) {
+    let ok = float_value(cx, r.lo.span(), lo, "the range's lower end")
+        & float_value(cx, r.hi.span(), hi, "the range's upper end");
+    if ok && lo as f32 >= hi as f32 {
+        cx.error(
+            Diagnostic::error(
+                r.span,
+                format!(
+                    "the range {} ..= {} is empty in f32: both ends round to {}",
+                    Num(lo),
+                    Num(hi),
+                    lo as f32
+                ),
+                "too narrow for f32",
+            )
+            .with_note("the rust-float back end clamps the input to the range in f32: widen it, or change the unit"),
+        );
+    }
+}
+
+/// The slopes `1 / (b − a)` of a term's sides, which the float code
+/// multiplies by: each must be an `f32`.
+fn float_slopes(cx: &mut Cx, t: &ast::TermDef, s: &Shape) {
+    let sides: Vec<(f64, f64)> = match *s {
+        Shape::Triangle { a, b, c } => vec![(a, b), (b, c)],
+        Shape::Trapezoid { a, b, c, d } => vec![(a, b), (c, d)],
+        Shape::Ramp { from, to } => vec![(from.min(to), from.max(to))],
+        Shape::Rectangle { .. } => vec![],
+    };
+    for (a, b) in sides {
+        if a >= b {
+            continue; // a step: no slope
+        }
+        let slope = 1.0 / (b - a);
+        let Some(why) = not_f32(slope) else {
+            continue;
+        };
+        cx.error(
+            Diagnostic::error(
+                t.span,
+                format!(
+                    "the slope of `{}` between {} and {} is 1 / {}: {why}",
+                    t.name.name,
+                    Num(a),
+                    Num(b),
+                    Num(b - a)
+                ),
+                "the float code multiplies by this slope",
+            )
+            .with_note("the rust-float back end evaluates in f32: make the side wider (or narrower), or change the unit"),
+        );
+        return;
+    }
+}
+
+/// The integers of the carrier in the declared range, which fixed-point
+/// code takes: none is an error, one a warning (the input is a constant).
+fn integers(cx: &mut Cx, i: &ast::InputDef, c: Carrier, lo: f64, hi: f64) {
+    let first = (lo.ceil() as i64).max(c.min());
+    let last = (hi.floor() as i64).min(c.max());
+    let note = "fixed-point code carries an input as an integer in its unit: scale the unit (e.g. µm for mm) so that the range holds many integers";
+    if first > last {
+        cx.error(
+            Diagnostic::error(
+                i.range.span,
+                format!(
+                    "input `{}` has no `{}` value: no integer lies in {} ..= {}",
+                    i.name.name,
+                    c.name(),
+                    Num(lo),
+                    Num(hi)
+                ),
+                "no integer in this range",
+            )
+            .with_note(note),
+        );
+    } else if first == last {
+        cx.warn(
+            Diagnostic::warning(
+                i.range.span,
+                format!(
+                    "input `{}` takes a single `{}` value, {first}, in {} ..= {}",
+                    i.name.name,
+                    c.name(),
+                    Num(lo),
+                    Num(hi)
+                ),
+                "one integer in this range",
+            )
+            .with_note(note),
         );
     }
 }
@@ -118,7 +268,12 @@ fn input(cx: &mut Cx, i: &ast::InputDef, scope: &Scope<'_>) -> ir::Input {
     let c = carrier(cx, &i.carrier);
     let r = range(cx, &i.range, scope);
     if let (Some(c), Some((lo, hi))) = (c, r) {
+        let errors = cx.diags.len();
         check_fits(cx, c, i.carrier.span, lo, hi, i.range.span);
+        if cx.diags.len() == errors {
+            integers(cx, i, c, lo, hi);
+        }
+        float_range(cx, &i.range, lo, hi);
     }
     if i.terms.is_empty() {
         cx.error(Diagnostic::error(
@@ -128,7 +283,7 @@ fn input(cx: &mut Cx, i: &ast::InputDef, scope: &Scope<'_>) -> ir::Input {
         ));
     }
     if i.terms.len() > limits::MAX_TERMS {
-        cx.error(Diagnostic::error(
+        cx.over_limit(Diagnostic::error(
             i.terms[limits::MAX_TERMS].span,
             format!(
                 "input `{}` has {} terms; the limit is {}",
@@ -143,7 +298,11 @@ fn input(cx: &mut Cx, i: &ast::InputDef, scope: &Scope<'_>) -> ir::Input {
     let mut terms = Vec::new();
     for t in &i.terms {
         cx.unique(&mut seen, "term", &t.name);
-        let shape = shape(cx, t, scope).unwrap_or(Shape::Rectangle { a: 0.0, b: 0.0 });
+        let shape = shape(cx, t, scope);
+        if let Some(s) = &shape {
+            float_slopes(cx, t, s);
+        }
+        let shape = shape.unwrap_or(Shape::Rectangle { a: 0.0, b: 0.0 });
         terms.push(ir::Term {
             name: t.name.name.clone(),
             shape,
@@ -194,6 +353,13 @@ fn shape(cx: &mut Cx, t: &ast::TermDef, scope: &Scope<'_>) -> Option<Shape> {
     }
     let vals: Vec<Option<f64>> = t.args.iter().map(|e| scope.eval(cx, e)).collect();
     let v: Vec<f64> = vals.into_iter().collect::<Option<_>>()?;
+    let mut printable = true;
+    for (e, &x) in t.args.iter().zip(&v) {
+        printable &= float_value(cx, e.span(), x, "this breakpoint");
+    }
+    if !printable {
+        return None;
+    }
     let ordered = |cx: &mut Cx, strict_ends: bool| {
         for k in 1..v.len() {
             if v[k] < v[k - 1] {
@@ -203,10 +369,10 @@ fn shape(cx: &mut Cx, t: &ast::TermDef, scope: &Scope<'_>) -> Option<Shape> {
                         format!(
                             "breakpoints of `{}` are out of order: {} comes after {}",
                             t.name.name,
-                            v[k],
-                            v[k - 1]
+                            Num(v[k]),
+                            Num(v[k - 1])
                         ),
-                        format!("{} is below {}", v[k], v[k - 1]),
+                        format!("{} is below {}", Num(v[k]), Num(v[k - 1])),
                     )
                     .with_label(t.args[k - 1].span(), "the breakpoint before it")
                     .with_note(format!(
@@ -300,6 +466,7 @@ fn coverage(cx: &mut Cx, input: &ir::Input, def: &ast::InputDef) {
         }
     }
     for (a, b) in gaps {
+        let (a, b) = (Num(a), Num(b));
         let (what, label) = if a == b {
             (
                 format!("at {a}", a = a),
@@ -336,7 +503,7 @@ fn output(cx: &mut Cx, o: &ast::OutputDef, scope: &Scope<'_>) -> ir::Output {
         ));
     }
     if o.terms.len() > limits::MAX_TERMS {
-        cx.error(Diagnostic::error(
+        cx.over_limit(Diagnostic::error(
             o.terms[limits::MAX_TERMS].span,
             format!(
                 "output `{}` has {} terms; the limit is {}",
@@ -361,7 +528,9 @@ fn output(cx: &mut Cx, o: &ast::OutputDef, scope: &Scope<'_>) -> ir::Output {
     let mut seen = HashMap::new();
     for s in &o.terms {
         cx.unique(&mut seen, "term", &s.name);
-        let v = scope.eval(cx, &s.value);
+        let v = scope
+            .eval(cx, &s.value)
+            .filter(|&v| float_value(cx, s.value.span(), v, "this singleton"));
         if let (Some(v), true) = (v, carrier_known) {
             check_output_value(
                 cx,
@@ -389,8 +558,11 @@ pub(crate) fn check_output_value(cx: &mut Cx, o: &ir::Output, v: f64, span: Span
         cx.error(Diagnostic::error(
             span,
             format!(
-                "{what} = {v} is outside the range of `{}` ({lo} ..= {hi})",
-                o.name
+                "{what} = {} is outside the range of `{}` ({} ..= {})",
+                Num(v),
+                o.name,
+                Num(lo),
+                Num(hi)
             ),
             "outside the output's range",
         ));
@@ -401,7 +573,8 @@ pub(crate) fn check_output_value(cx: &mut Cx, o: &ir::Output, v: f64, span: Span
         cx.error(Diagnostic::error(
             span,
             format!(
-                "{what} = {v} does not fit `{}`'s carrier type `{}`",
+                "{what} = {} does not fit `{}`'s carrier type `{}`",
+                Num(v),
                 o.name,
                 c.name()
             ),

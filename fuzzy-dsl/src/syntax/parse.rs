@@ -34,6 +34,9 @@ pub fn parse(source: &str) -> Result<ControllerDef, Diagnostics> {
     let mut pairs = FzParser::parse(Rule::file, source)
         .map_err(|e| Diagnostics(vec![syntax_error(e, source.len())]))?;
     let file = pairs.next().expect("grammar: file");
+    if let Some(d) = check_expr_size(file.clone()) {
+        return Err(Diagnostics(vec![d]));
+    }
     let controller = file.into_inner().next().expect("grammar: controller");
     Ok(controller_def(controller))
 }
@@ -86,6 +89,46 @@ fn check_nesting(source: &str) -> Option<Diagnostic> {
             _ => {}
         }
         i += 1;
+    }
+    None
+}
+
+/// Rejects an expression with more operators than the limit before its
+/// tree is built: every later pass over an expression recurses into it, and
+/// a chain of 20,000 `+` or `-` would exhaust the stack. One pass over the
+/// parse tree, which pest keeps flat.
+fn check_expr_size(file: Pair<'_, Rule>) -> Option<Diagnostic> {
+    let mut top_end = 0usize;
+    let mut ops = 0usize;
+    for p in file.into_inner().flatten() {
+        let s = p.as_span();
+        match p.as_rule() {
+            // A new outermost expression: nested ones start inside it.
+            Rule::expr if s.start() >= top_end => {
+                top_end = s.end();
+                ops = 0;
+            }
+            Rule::add_op | Rule::mul_op | Rule::neg => {
+                ops += 1;
+                if ops > limits::MAX_EXPR_OPS {
+                    return Some(
+                        Diagnostic::error(
+                            span_of(&p),
+                            format!(
+                                "expression nested too deeply: more than {} operators",
+                                limits::MAX_EXPR_OPS
+                            ),
+                            format!("operator {ops} of this expression"),
+                        )
+                        .with_note(
+                            "split the expression: name parts of it with `const`, or raise \
+                             fuzzy_dsl::limits::MAX_EXPR_OPS",
+                        ),
+                    );
+                }
+            }
+            _ => {}
+        }
     }
     None
 }
