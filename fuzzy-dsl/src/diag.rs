@@ -172,6 +172,15 @@ impl fmt::Display for Diagnostic {
 /// A number as diagnostics print it: the shortest digits that read back as
 /// the same `f64`, in scientific notation when very small or very large
 /// (`1e-300`, not 300 zeros).
+///
+/// ```
+/// use fuzzy_dsl::Num;
+/// assert_eq!(Num(1e-300).to_string(), "1e-300");
+/// assert_eq!(Num(-2.5e20).to_string(), "-2.5e20");
+/// assert_eq!(Num(0.0001).to_string(), "0.0001");
+/// assert_eq!(Num(150.0).to_string(), "150");
+/// assert_eq!(Num(0.1 + 0.2).to_string(), "0.30000000000000004");
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Num(pub f64);
 

@@ -28,6 +28,21 @@ proptest! {
         prop_assert_eq!(checked.controller.is_some(), !checked.diagnostics.has_errors());
     }
 
+    /// The namer splits words as `heck` does, which the back ends used
+    /// before it moved here: the same identifiers, up to keyword avoidance.
+    #[test]
+    fn names_map_as_heck_does(s in "[A-Za-z_][A-Za-z0-9_]{0,10}") {
+        use fuzzy_dsl::names;
+        use heck::{ToShoutySnakeCase, ToSnakeCase, ToUpperCamelCase};
+        let same = |ours: String, theirs: String| {
+            ours == theirs || ours == format!("{theirs}_") || ours == format!("_{theirs}")
+        };
+        prop_assert!(same(names::rust_snake(&s), s.to_snake_case()), "{s}");
+        prop_assert!(same(names::c_snake(&s), s.to_snake_case()), "{s}");
+        prop_assert!(same(names::shouty(&s), s.to_shouty_snake_case()), "{s}");
+        prop_assert!(same(names::rust_type(&s), s.to_upper_camel_case()), "{s}");
+    }
+
     #[test]
     fn paper_outputs_stay_within_the_singletons(e in -5000.0f64..5000.0, de in -5000.0f64..5000.0) {
         let c = fuzzy_dsl::compile(PAPER).controller.unwrap();

@@ -411,8 +411,10 @@ fn cell_terms(
             None
         }
         _ => {
+            let others = parses.len() > READINGS;
             let readings: Vec<String> = parses
                 .iter()
+                .take(READINGS)
                 .map(|p| {
                     p.iter()
                         .zip(&terms)
@@ -425,9 +427,10 @@ fn cell_terms(
                 Diagnostic::error(
                     id.span,
                     format!(
-                        "cell `{}` can be read as {}",
+                        "cell `{}` can be read as {}{}",
                         id.name,
-                        readings.join(" or ")
+                        readings.join(" or "),
+                        if others { ", and in more ways" } else { "" }
                     ),
                     "ambiguous",
                 )
@@ -439,24 +442,20 @@ fn cell_terms(
 }
 
 /// The ways to cut `s` into one term of each output, in order: all of them
-/// when there are fewer than two, else two (enough to call the cell
-/// ambiguous). Counting the ways to finish from each position first keeps
+/// when there are at most [`READINGS`], else one more (enough to call the
+/// cell ambiguous and say there are others). Counting the ways to finish from each position first keeps
 /// this linear in the cell's length even when terms are prefixes of others.
 fn split(s: &str, terms: &[Vec<&str>]) -> Vec<Vec<usize>> {
     let n = s.len();
     let k = terms.len();
-    // ways[j][p]: ways (capped at 2) to cut s[p..] into terms of outputs j...
-    let mut ways = vec![vec![0u8; n + 1]; k + 1];
-    ways[k][n] = 1;
+    // ways[j][p]: whether there is a way to cut s[p..] into terms of outputs j...
+    let mut ways = vec![vec![false; n + 1]; k + 1];
+    ways[k][n] = true;
     for j in (0..k).rev() {
         for p in 0..=n {
-            let mut w = 0u8;
-            for t in &terms[j] {
-                if s[p..].starts_with(t) {
-                    w = (w + ways[j + 1][p + t.len()]).min(2);
-                }
-            }
-            ways[j][p] = w;
+            ways[j][p] = terms[j]
+                .iter()
+                .any(|t| s[p..].starts_with(t) && ways[j + 1][p + t.len()]);
         }
     }
     let mut out = Vec::new();
@@ -465,12 +464,17 @@ fn split(s: &str, terms: &[Vec<&str>]) -> Vec<Vec<usize>> {
     out
 }
 
-/// Follows only the cuts that finish, until two are found.
+/// Readings of an ambiguous cell listed in its error.
+const READINGS: usize = 4;
+
+/// Follows only the cuts that finish, until one more than [`READINGS`] are
+/// found: each step leads to a reading, so this takes at most that many
+/// times the cell's length in steps.
 fn walk(
     s: &str,
     p: usize,
     terms: &[Vec<&str>],
-    ways: &[Vec<u8>],
+    ways: &[Vec<bool>],
     acc: &mut Vec<usize>,
     out: &mut Vec<Vec<usize>>,
 ) {
@@ -480,10 +484,10 @@ fn walk(
         return;
     }
     for (t, term) in terms[j].iter().enumerate() {
-        if out.len() >= 2 {
+        if out.len() > READINGS {
             return;
         }
-        if s[p..].starts_with(term) && ways[j + 1][p + term.len()] > 0 {
+        if s[p..].starts_with(term) && ways[j + 1][p + term.len()] {
             acc.push(t);
             walk(s, p + term.len(), terms, ways, acc, out);
             acc.pop();
@@ -712,9 +716,11 @@ fn conflicts(cx: &mut Cx, rules: &[ir::Rule]) {
             d = d.with_label(rules[m].span, "disagrees too");
         }
         if more.len() > MORE_LABELS {
+            let n = more.len() - MORE_LABELS;
             d = d.with_note(format!(
-                "{} more rules with this antecedent disagree with an earlier one",
-                more.len() - MORE_LABELS
+                "{n} more rule{} with this antecedent disagree{} with an earlier one",
+                if n == 1 { "" } else { "s" },
+                if n == 1 { "s" } else { "" }
             ));
         }
         cx.error(d.with_note("remove one, or merge them into one rule"));
@@ -732,9 +738,10 @@ fn conflicts(cx: &mut Cx, rules: &[ir::Rule]) {
             d = d.with_label(rules[m].span, "repeated again");
         }
         if more.len() > MORE_LABELS {
+            let n = more.len() - MORE_LABELS;
             d = d.with_note(format!(
-                "and {} more repeats of it, not shown",
-                more.len() - MORE_LABELS
+                "and {n} more repeat{} of it, not shown",
+                if n == 1 { "" } else { "s" }
             ));
         }
         cx.warn(d.with_note("a repeated rule counts twice in the weighted average (10)"));

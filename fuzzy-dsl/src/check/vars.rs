@@ -218,7 +218,14 @@ fn float_slopes(cx: &mut Cx, t: &ast::TermDef, s: &Shape) {
                 ),
                 "the float code multiplies by this slope",
             )
-            .with_note("the rust-float back end evaluates in f32: make the side wider (or narrower), or change the unit"),
+            .with_note(format!(
+                "the rust-float back end evaluates in f32: make the side {}, or change the unit",
+                if slope.abs() > 1.0 {
+                    "wider"
+                } else {
+                    "narrower"
+                }
+            )),
         );
         return;
     }
