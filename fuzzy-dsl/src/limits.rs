@@ -6,6 +6,9 @@
 pub const MAX_SOURCE_BYTES: usize = 1 << 20;
 /// Deepest nesting of brackets (`(`, `{`, `[`) in the source.
 pub const MAX_NESTING: usize = 32;
+/// Longest name (of a constant, variable, term, shape or table cell), in
+/// bytes: suggestions for a misspelt name compare it with every known one.
+pub const MAX_NAME_BYTES: usize = 64;
 /// Most operators (`+ - * /` and unary minus) in one expression, counting
 /// those inside its brackets: it bounds the depth of the expression tree, so
 /// that no pass over it can exhaust the stack.

@@ -169,8 +169,9 @@ fn too_many_constants_stop_the_check_at_once() {
 
 #[test]
 fn a_cell_with_countless_readings_is_split_in_linear_time() {
-    // Eight outputs whose terms are A, AA, ... (32 of them): a cell of 130
-    // A's can be cut into eight terms in billions of ways.
+    // Eight outputs whose terms are A, AA, ... (32 of them): a cell of 64
+    // A's can be cut into eight terms in half a billion ways, and a search
+    // for a cut of 63 A's and a B tries as many.
     let terms: String = (1..=32)
         .map(|k| format!("{} = {k}.0 ", "A".repeat(k)))
         .collect();
@@ -183,8 +184,8 @@ fn a_cell_with_countless_readings_is_split_in_linear_time() {
     {outs}
     rules (o0, o1, o2, o3, o4, o5, o6, o7) by x {{ N: {}  P: {} }}
 }}",
-        "A".repeat(130),
-        "A".repeat(300)
+        "A".repeat(64),
+        "A".repeat(63) + "B"
     );
     let (c, _, dt) = check(src);
     let m = messages(&c);
@@ -195,5 +196,23 @@ fn a_cell_with_countless_readings_is_split_in_linear_time() {
         "{}",
         m[1]
     );
+    assert!(dt < Duration::from_secs(10), "{dt:?}");
+}
+
+#[test]
+fn long_names_are_refused_before_any_is_compared() {
+    // Suggesting a name for a misspelt one compares them: two names of
+    // 300,000 bytes would take hours.
+    let a = "A".repeat(300_000);
+    let src = controller(&format!("const {a} = 1.0; const B = {a}B;"), TABLE);
+    let (c, text, dt) = check(src);
+    assert_eq!(
+        messages(&c),
+        [format!(
+            "error: a name of 300000 bytes; the limit is {}",
+            fuzzy_dsl::limits::MAX_NAME_BYTES
+        )]
+    );
+    assert!(text.contains("h.fz:2:11"), "{}", &text[..200]);
     assert!(dt < Duration::from_secs(10), "{dt:?}");
 }

@@ -34,7 +34,7 @@ pub fn parse(source: &str) -> Result<ControllerDef, Diagnostics> {
     let mut pairs = FzParser::parse(Rule::file, source)
         .map_err(|e| Diagnostics(vec![syntax_error(e, source.len())]))?;
     let file = pairs.next().expect("grammar: file");
-    if let Some(d) = check_expr_size(file.clone()) {
+    if let Some(d) = check_sizes(file.clone()) {
         return Err(Diagnostics(vec![d]));
     }
     let controller = file.into_inner().next().expect("grammar: controller");
@@ -94,10 +94,10 @@ fn check_nesting(source: &str) -> Option<Diagnostic> {
 }
 
 /// Rejects an expression with more operators than the limit before its
-/// tree is built: every later pass over an expression recurses into it, and
-/// a chain of 20,000 `+` or `-` would exhaust the stack. One pass over the
-/// parse tree, which pest keeps flat.
-fn check_expr_size(file: Pair<'_, Rule>) -> Option<Diagnostic> {
+/// tree is built (every later pass over an expression recurses into it, and
+/// a chain of 20,000 `+` or `-` would exhaust the stack), and a name longer
+/// than the limit. One pass over the parse tree, which pest keeps flat.
+fn check_sizes(file: Pair<'_, Rule>) -> Option<Diagnostic> {
     let mut top_end = 0usize;
     let mut ops = 0usize;
     for p in file.into_inner().flatten() {
@@ -107,6 +107,21 @@ fn check_expr_size(file: Pair<'_, Rule>) -> Option<Diagnostic> {
             Rule::expr if s.start() >= top_end => {
                 top_end = s.end();
                 ops = 0;
+            }
+            Rule::ident if p.as_str().len() > limits::MAX_NAME_BYTES => {
+                let start = s.start();
+                return Some(
+                    Diagnostic::error(
+                        Span::new(start, start + p.as_str().len()),
+                        format!(
+                            "a name of {} bytes; the limit is {}",
+                            p.as_str().len(),
+                            limits::MAX_NAME_BYTES
+                        ),
+                        "this name",
+                    )
+                    .with_note("shorten it, or raise fuzzy_dsl::limits::MAX_NAME_BYTES"),
+                );
             }
             Rule::add_op | Rule::mul_op | Rule::neg => {
                 ops += 1;
