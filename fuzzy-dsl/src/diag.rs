@@ -115,7 +115,10 @@ impl Diagnostic {
     }
 
     /// Renders the diagnostic with a source snippet, as `fuzzyc check` shows it.
-    /// `file` names the source in the header line (`file:line:col`).
+    /// `file` names the source in the header line (`file:line:col`). A line
+    /// longer than [`LONG_LINE`] bytes is shown only around the labels on it,
+    /// so that rendering costs no more than the labels, however long the
+    /// line (the header's `line:col` is the original's).
     pub fn render(&self, file: &str, source: &str, color: bool) -> String {
         use ariadne::{Config, IndexType, Label as ALabel, Report, ReportKind, Source};
         let kind = match self.severity {
@@ -127,8 +130,20 @@ impl Diagnostic {
             let end = source.ceil_char_boundary(s.end.min(source.len()));
             source.floor_char_boundary(s.start.min(end))..end
         };
+        let spans: Vec<std::ops::Range<usize>> = std::iter::once(&self.primary)
+            .chain(&self.secondary)
+            .map(|l| clamp(l.span))
+            .collect();
+        let view = View::new(source, &spans);
+        let (text, at) = match &view {
+            Some(v) => (
+                v.text.as_str(),
+                spans.iter().map(|r| v.map(r.start)..v.map(r.end)).collect(),
+            ),
+            None => (source, spans),
+        };
         let (line, col) = self.line_col(source);
-        let mut report = Report::build(kind, (file, clamp(self.primary.span)))
+        let mut report = Report::build(kind, (file, at[0].clone()))
             .with_config(
                 Config::default()
                     .with_color(color)
@@ -136,13 +151,13 @@ impl Diagnostic {
             )
             .with_message(format!("{file}:{line}:{col}: {}", self.message))
             .with_label(
-                ALabel::new((file, clamp(self.primary.span)))
+                ALabel::new((file, at[0].clone()))
                     .with_message(&self.primary.message)
                     .with_order(0),
             );
-        for (i, l) in self.secondary.iter().enumerate() {
+        for (i, (l, r)) in self.secondary.iter().zip(&at[1..]).enumerate() {
             report = report.with_label(
-                ALabel::new((file, clamp(l.span)))
+                ALabel::new((file, r.clone()))
                     .with_message(&l.message)
                     .with_order(i as i32 + 1),
             );
@@ -152,10 +167,95 @@ impl Diagnostic {
         }
         let mut out = Vec::new();
         // Writing into a Vec cannot fail.
-        let _ = report
-            .finish()
-            .write((file, Source::from(source)), &mut out);
+        let _ = report.finish().write((file, Source::from(text)), &mut out);
         String::from_utf8_lossy(&out).into_owned()
+    }
+}
+
+/// Lines longer than this many bytes are shown in pieces around the labels.
+pub const LONG_LINE: usize = 400;
+/// Bytes shown either side of a label's end on a long line.
+const CONTEXT: usize = 40;
+
+/// The source with every long line cut down to the pieces around the label
+/// ends on it (joined by `…`), and the map from old offsets to new.
+struct View {
+    text: String,
+    /// `(old start, old end, new start)` of each piece kept, in order.
+    pieces: Vec<(usize, usize, usize)>,
+}
+
+impl View {
+    /// `None` when no label touches a long line.
+    fn new(source: &str, spans: &[std::ops::Range<usize>]) -> Option<View> {
+        let line_of = |o: usize| {
+            let start = source[..o].rfind('\n').map_or(0, |k| k + 1);
+            let end = source[o..].find('\n').map_or(source.len(), |k| o + k);
+            (start, end)
+        };
+        let ends: Vec<usize> = spans.iter().flat_map(|r| [r.start, r.end]).collect();
+        if ends.iter().all(|&o| {
+            let (a, b) = line_of(o);
+            b - a <= LONG_LINE
+        }) {
+            return None;
+        }
+        let mut ends = ends;
+        ends.sort_unstable();
+        let mut text = String::new();
+        let mut pieces = Vec::new();
+        let mut keep = |text: &mut String, a: usize, b: usize| {
+            pieces.push((a, b, text.len()));
+            text.push_str(&source[a..b]);
+        };
+        let mut at = 0; // start of the next line
+        let mut k = 0; // next label end
+        while at <= source.len() {
+            let end = source[at..].find('\n').map_or(source.len(), |n| at + n);
+            if end - at <= LONG_LINE {
+                keep(&mut text, at, end);
+            } else {
+                // Windows around the label ends on this line, merged.
+                let mut windows: Vec<(usize, usize)> = Vec::new();
+                while k < ends.len() && ends[k] <= end {
+                    let o = ends[k];
+                    if o >= at {
+                        let a = source.floor_char_boundary(o.saturating_sub(CONTEXT).max(at));
+                        let b = source.ceil_char_boundary((o + CONTEXT).min(end));
+                        match windows.last_mut() {
+                            Some(w) if w.1 >= a => w.1 = w.1.max(b),
+                            _ => windows.push((a, b)),
+                        }
+                    }
+                    k += 1;
+                }
+                for (j, &(a, b)) in windows.iter().enumerate() {
+                    if j > 0 || a > at {
+                        text.push('…');
+                    }
+                    keep(&mut text, a, b);
+                }
+                if windows.last().is_some_and(|w| w.1 < end) {
+                    text.push('…');
+                }
+            }
+            while k < ends.len() && ends[k] <= end {
+                k += 1;
+            }
+            if end == source.len() {
+                break;
+            }
+            text.push('\n');
+            at = end + 1;
+        }
+        Some(View { text, pieces })
+    }
+
+    /// Where old offset `o` (a label end) stands in the view.
+    fn map(&self, o: usize) -> usize {
+        let k = self.pieces.partition_point(|p| p.0 <= o).saturating_sub(1);
+        let (a, b, n) = self.pieces[k];
+        n + o.clamp(a, b) - a
     }
 }
 

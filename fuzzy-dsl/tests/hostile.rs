@@ -216,3 +216,16 @@ fn long_names_are_refused_before_any_is_compared() {
     assert!(text.contains("h.fz:2:11"), "{}", &text[..200]);
     assert!(dt < Duration::from_secs(10), "{dt:?}");
 }
+
+#[test]
+fn errors_on_one_long_line_render_in_pieces() {
+    // A thousand errors on one line that a comment pads to 900 kB: each
+    // rendering used to print the whole line.
+    let rules = vec!["if x is Q then y is L;"; 1000].join(" ");
+    let pad = format!("/*{}*/", "x".repeat(900_000));
+    let (c, text, dt) = check(controller("", &format!("{rules} {pad}")));
+    assert_eq!(c.diagnostics.len(), 1000);
+    assert!(text.len() < 1_000_000, "{} bytes", text.len());
+    assert!(text.contains("h.fz:6:"), "{}", &text[..300]);
+    assert!(dt < Duration::from_secs(10), "{dt:?}");
+}
