@@ -28,6 +28,21 @@ proptest! {
         prop_assert_eq!(checked.controller.is_some(), !checked.diagnostics.has_errors());
     }
 
+    /// A long line anywhere (with multi-byte characters) is cut around the
+    /// labels without a panic, and every header keeps the original place.
+    #[test]
+    fn long_lines_render_in_pieces(pos in 0usize..PAPER.len(), len in 401usize..3000, with in "[ -~]{0,6}") {
+        let start = PAPER.floor_char_boundary(pos);
+        let s = format!("{}{with}/*{}*/ {}", &PAPER[..start], "é".repeat(len / 2), &PAPER[start..]);
+        let checked = fuzzy_dsl::compile(&s);
+        for d in checked.diagnostics.iter() {
+            let (line, col) = d.line_col(&s);
+            let text = d.render("m.fz", &s, false);
+            let header = format!("m.fz:{line}:{col}:");
+            prop_assert!(text.contains(&header), "{}", text);
+        }
+    }
+
     /// The namer splits words as `heck` does, which the back ends used
     /// before it moved here: the same identifiers, up to keyword avoidance.
     #[test]
