@@ -28,6 +28,36 @@ proptest! {
         prop_assert_eq!(checked.controller.is_some(), !checked.diagnostics.has_errors());
     }
 
+    /// A long line anywhere (with multi-byte characters) is cut around the
+    /// labels without a panic, and every header keeps the original place.
+    #[test]
+    fn long_lines_render_in_pieces(pos in 0usize..PAPER.len(), len in 401usize..3000, with in "[ -~]{0,6}") {
+        let start = PAPER.floor_char_boundary(pos);
+        let s = format!("{}{with}/*{}*/ {}", &PAPER[..start], "é".repeat(len / 2), &PAPER[start..]);
+        let checked = fuzzy_dsl::compile(&s);
+        for d in checked.diagnostics.iter() {
+            let (line, col) = d.line_col(&s);
+            let text = d.render("m.fz", &s, false);
+            let header = format!("m.fz:{line}:{col}:");
+            prop_assert!(text.contains(&header), "{}", text);
+        }
+    }
+
+    /// The namer splits words as `heck` does, which the back ends used
+    /// before it moved here: the same identifiers, up to keyword avoidance.
+    #[test]
+    fn names_map_as_heck_does(s in "[A-Za-z_][A-Za-z0-9_]{0,10}") {
+        use fuzzy_dsl::names;
+        use heck::{ToShoutySnakeCase, ToSnakeCase, ToUpperCamelCase};
+        let same = |ours: String, theirs: String| {
+            ours == theirs || ours == format!("{theirs}_") || ours == format!("_{theirs}")
+        };
+        prop_assert!(same(names::rust_snake(&s), s.to_snake_case()), "{s}");
+        prop_assert!(same(names::c_snake(&s), s.to_snake_case()), "{s}");
+        prop_assert!(same(names::shouty(&s), s.to_shouty_snake_case()), "{s}");
+        prop_assert!(same(names::rust_type(&s), s.to_upper_camel_case()), "{s}");
+    }
+
     #[test]
     fn paper_outputs_stay_within_the_singletons(e in -5000.0f64..5000.0, de in -5000.0f64..5000.0) {
         let c = fuzzy_dsl::compile(PAPER).controller.unwrap();
