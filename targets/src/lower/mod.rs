@@ -177,7 +177,7 @@ pub enum LowerError {
 }
 
 /// What the lowering does not do.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum Unsupported {
     /// The table strategy takes one or two inputs.
     TableInputs {
@@ -195,6 +195,22 @@ pub enum Unsupported {
     Density {
         /// The density asked for.
         density: u32,
+    },
+    /// The density is 0 or above the most a table can take.
+    DensityRange {
+        /// The density asked for.
+        density: u32,
+        /// The largest density taken ([`table::MAX_DENSITY`]).
+        max: u32,
+    },
+    /// An output's table values span more than the widest entry type.
+    TableEntries {
+        /// The output.
+        output: String,
+        /// Its smallest value at a node.
+        lo: f64,
+        /// Its largest value at a node.
+        hi: f64,
     },
     /// An input's terms span no interval to lay a grid axis on.
     EmptyAxis {
@@ -224,6 +240,16 @@ impl fmt::Display for Unsupported {
                     table::DENSITIES
                 )
             }
+            Unsupported::DensityRange { density, max } => write!(
+                f,
+                "density {density} is outside 1..={max} (sub-cells per breakpoint cell; \
+                 a table has at most {} nodes)",
+                table::MAX_NODES
+            ),
+            Unsupported::TableEntries { output, lo, hi } => write!(
+                f,
+                "the table of `{output}` spans {lo}..={hi}, wider than an i32 entry holds"
+            ),
             Unsupported::EmptyAxis { input } => {
                 write!(f, "input `{input}` has an empty range")
             }

@@ -35,6 +35,55 @@ use super::{LowerError, LowerOptions, Plan, Strategy, Unsupported};
 pub const FRAC_BITS: u32 = 8;
 /// Densities tried when choosing automatically.
 pub const DENSITIES: [u32; 14] = [1, 2, 3, 4, 5, 6, 7, 8, 10, 12, 16, 24, 32, 64];
+/// The largest density taken: a table has at most [`MAX_NODES`] nodes, so
+/// one breakpoint cell split further could not be addressed anyway.
+pub const MAX_DENSITY: u32 = 1 << 12;
+/// The most nodes a table may have (its index is 16 bits).
+pub const MAX_NODES: usize = 1 << 16;
+
+/// Refuses a density the table strategy cannot take: 0, above
+/// [`MAX_DENSITY`], or neither a power of two nor one of [`DENSITIES`].
+pub fn check_density(n: u32) -> Result<(), LowerError> {
+    if n == 0 || n > MAX_DENSITY {
+        return Err(LowerError::Unsupported(Unsupported::DensityRange {
+            density: n,
+            max: MAX_DENSITY,
+        }));
+    }
+    if !(n.is_power_of_two() || DENSITIES.contains(&n)) {
+        return Err(LowerError::Unsupported(Unsupported::Density { density: n }));
+    }
+    Ok(())
+}
+
+/// The sorted, deduplicated breakpoints of `i` within its range (or its
+/// range's ends): the cell edges of its axis.
+fn breakpoints(i: &fuzzy_dsl::ir::Input) -> Vec<f64> {
+    let mut bp: Vec<f64> = i
+        .terms
+        .iter()
+        .flat_map(|t| t.shape.breakpoints())
+        .map(|b| b.clamp(i.lo, i.hi))
+        .collect();
+    bp.sort_by(f64::total_cmp);
+    bp.dedup();
+    if bp.len() < 2 {
+        bp = vec![i.lo, i.hi];
+    }
+    bp
+}
+
+/// Nodes per table at density `n`, counted before anything is allocated
+/// (saturating: a count that does not fit is above [`MAX_NODES`] anyway).
+pub fn table_nodes(c: &Controller, n: u32) -> usize {
+    c.inputs
+        .iter()
+        .map(|i| {
+            let cells = breakpoints(i).len() - 1;
+            cells.saturating_mul(n as usize).saturating_add(1)
+        })
+        .fold(1usize, usize::saturating_mul)
+}
 
 /// How one output's table entries encode its values.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -81,8 +130,9 @@ pub struct AxisMap {
 impl AxisMap {
     /// `(shift, k)` for `cells` equal cells over a width `w`: in 16 bits
     /// when that keeps the scale within 1 % and the last node within half a
-    /// cell of the end, else in 32.
-    fn scale(w: i64, cells: i64) -> (u32, i64) {
+    /// cell of the end, else in 32; none if even 32 bits take no `k >= 1`
+    /// (an axis wider than 2^30 units: it takes the per-cell map instead).
+    fn scale(w: i64, cells: i64) -> Option<(u32, i64)> {
         let w = w.max(1);
         let top = cells << FRAC_BITS;
         let pick = |limit: i64| {
@@ -94,19 +144,26 @@ impl AxisMap {
         };
         let covers = |(s, k): (u32, i64)| (w * k) >> s >= top - (1 << (FRAC_BITS - 1));
         let narrow = pick(1 << 16).filter(|&(s, k)| k >= 100 && covers((s, k)));
-        narrow.or_else(|| pick(1 << 30)).unwrap_or((0, 1))
+        narrow.or_else(|| pick(1 << 30))
     }
 
     /// The map for `cells` equal cells from the first breakpoint `first`
     /// (clamped inputs from `lo`) to `hi`, whose inner cell edges (input
     /// units, node numbers) are `inner`; `floor` is the smallest integer the
-    /// map may start at.
-    fn new(first: f64, lo: i64, hi: i64, cells: i64, inner: &[(f64, i64)], floor: i64) -> AxisMap {
+    /// map may start at. None if no scale fits ([`AxisMap::scale`]).
+    fn new(
+        first: f64,
+        lo: i64,
+        hi: i64,
+        cells: i64,
+        inner: &[(f64, i64)],
+        floor: i64,
+    ) -> Option<AxisMap> {
         let cell = (hi as f64 - first) / cells as f64;
         let reach = (cell.ceil() as i64).clamp(0, 64);
         let mut best: Option<(f64, AxisMap)> = None;
         for start in ((lo - reach).max(floor)..=lo).rev() {
-            let (shift, k) = Self::scale(hi - start, cells);
+            let (shift, k) = Self::scale(hi - start, cells)?;
             let m = AxisMap {
                 lo: start,
                 hi,
@@ -121,7 +178,7 @@ impl AxisMap {
                 best = Some((err, m));
             }
         }
-        best.map(|(_, m)| m).expect("the range has a start")
+        best.map(|(_, m)| m)
     }
 
     /// The input value where the coordinate reaches node `j`.
@@ -151,17 +208,7 @@ impl Grid {
 }
 
 fn axis(i: &fuzzy_dsl::ir::Input, density: u32, dom: (i64, i64)) -> Result<Axis, LowerError> {
-    let mut bp: Vec<f64> = i
-        .terms
-        .iter()
-        .flat_map(|t| t.shape.breakpoints())
-        .map(|b| b.clamp(i.lo, i.hi))
-        .collect();
-    bp.sort_by(f64::total_cmp);
-    bp.dedup();
-    if bp.len() < 2 {
-        bp = vec![i.lo, i.hi];
-    }
+    let bp = breakpoints(i);
     let (first, last) = (bp[0], bp[bp.len() - 1]);
     if first >= last {
         return Err(LowerError::Unsupported(Unsupported::EmptyAxis {
@@ -181,12 +228,13 @@ fn axis(i: &fuzzy_dsl::ir::Input, density: u32, dom: (i64, i64)) -> Result<Axis,
             .enumerate()
             .map(|(j, &x)| (x, (j as i64 + 1) * density as i64))
             .collect();
-        let map = AxisMap::new(first, lo, hi, cells, &inner, i.carrier.min());
-        return Ok(Axis {
-            breakpoints: bp,
-            nodes: (0..=cells).map(|j| map.node(j)).collect(),
-            map: Some(map),
-        });
+        if let Some(map) = AxisMap::new(first, lo, hi, cells, &inner, i.carrier.min()) {
+            return Ok(Axis {
+                breakpoints: bp,
+                nodes: (0..=cells).map(|j| map.node(j)).collect(),
+                map: Some(map),
+            });
+        }
     }
     let mut nodes = vec![];
     for w in bp.windows(2) {
@@ -255,10 +303,20 @@ fn formats(vals: &[f64]) -> Vec<EntryFormat> {
     let mut out = vec![];
     for ty in [Ty::U8, Ty::I8, Ty::U16, Ty::I16, Ty::I32] {
         let (tmin, tmax) = ty.range();
-        let offset = if tmin == 0 {
-            lo.floor() as i64
+        // The offsets that put `lo..=hi` within the type at shift 0 are
+        // `hi − tmax ..= lo − tmin`; the centre (signed types) or `lo`
+        // (unsigned) is taken within them, so that a range as wide as the
+        // type (a full-range `i32` output) still fits.
+        let (least, most) = ((hi - tmax as f64).ceil(), (lo - tmin as f64).floor());
+        let want = if tmin == 0 {
+            lo.floor()
         } else {
-            ((lo + hi) / 2.0).round() as i64
+            ((lo + hi) / 2.0).round()
+        };
+        let offset = if least <= most {
+            want.clamp(least, most) as i64
+        } else {
+            want as i64
         };
         let fits = |s: u32| {
             let k = (1u64 << s) as f64;
@@ -272,6 +330,29 @@ fn formats(vals: &[f64]) -> Vec<EntryFormat> {
         }
     }
     out
+}
+
+/// The entry formats of every output's table, narrowest first; refused if
+/// an output's values fit no entry type.
+fn all_formats(c: &Controller, s: &Surface) -> Result<Vec<Vec<EntryFormat>>, LowerError> {
+    s.vals
+        .iter()
+        .zip(&c.outputs)
+        .map(|(v, o)| {
+            let f = formats(v);
+            if f.is_empty() {
+                let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
+                let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                Err(LowerError::Unsupported(Unsupported::TableEntries {
+                    output: o.name.clone(),
+                    lo,
+                    hi,
+                }))
+            } else {
+                Ok(f)
+            }
+        })
+        .collect()
 }
 
 /// Maps input `k` to its grid coordinate, with [`FRAC_BITS`] fraction bits.
@@ -500,6 +581,14 @@ struct Surface {
 }
 
 fn surface(c: &Controller, n: u32) -> Result<Surface, LowerError> {
+    check_density(n)?;
+    let nodes = table_nodes(c, n);
+    if nodes > MAX_NODES {
+        return Err(LowerError::Unsupported(Unsupported::TableNodes {
+            nodes,
+            max: MAX_NODES,
+        }));
+    }
     let dom = super::domain(c)?;
     let axes: Vec<Axis> = c
         .inputs
@@ -508,10 +597,10 @@ fn surface(c: &Controller, n: u32) -> Result<Surface, LowerError> {
         .map(|(i, &d)| axis(i, n, d))
         .collect::<Result<_, _>>()?;
     let total: usize = axes.iter().map(|a| a.nodes.len()).product();
-    if total > 1 << 16 {
+    if total > MAX_NODES {
         return Err(LowerError::Unsupported(Unsupported::TableNodes {
             nodes: total,
-            max: 1 << 16,
+            max: MAX_NODES,
         }));
     }
     let mut vals = vec![Vec::with_capacity(total); c.outputs.len()];
@@ -558,6 +647,13 @@ fn surface(c: &Controller, n: u32) -> Result<Surface, LowerError> {
             }
         }
         stride *= n;
+    }
+    // An extended entry may lie beyond the output's carrier (a full-range
+    // `i32` output): no code could return it, and no entry type might hold it.
+    for (v, o) in vals.iter_mut().zip(&c.outputs) {
+        for x in v.iter_mut() {
+            *x = x.clamp(o.carrier.min() as f64, o.carrier.max() as f64);
+        }
     }
     let flips = if axes.len() == 2 {
         splits(c, &axes, &vals)
@@ -680,9 +776,9 @@ pub(super) fn lower(c: &Controller, opts: &LowerOptions) -> Result<Plan, LowerEr
     let dom = super::domain(c)?;
     let cache = reference(c, &dom, opts);
     let densities: Vec<u32> = match opts.density {
-        Some(n) if n.is_power_of_two() || DENSITIES.contains(&n) => vec![n],
         Some(n) => {
-            return Err(LowerError::Unsupported(Unsupported::Density { density: n }));
+            check_density(n)?;
+            vec![n]
         }
         None => DENSITIES.to_vec(),
     };
@@ -697,7 +793,13 @@ pub(super) fn lower(c: &Controller, opts: &LowerOptions) -> Result<Plan, LowerEr
                 continue;
             }
         };
-        let per: Vec<Vec<EntryFormat>> = s.vals.iter().map(|v| formats(v)).collect();
+        let per = match all_formats(c, &s) {
+            Ok(p) => p,
+            Err(e) => {
+                refused.get_or_insert(e);
+                continue;
+            }
+        };
         let widest = per.iter().map(Vec::len).max().unwrap_or(0);
         for w in 0..widest {
             let f: Vec<EntryFormat> = per.iter().map(|p| p[w.min(p.len() - 1)]).collect();
@@ -751,7 +853,7 @@ pub fn table_tradeoff(
     let mut out = vec![];
     for &n in densities {
         let s = surface(c, n)?;
-        let f: Vec<EntryFormat> = s.vals.iter().map(|v| formats(v)[0]).collect();
+        let f: Vec<EntryFormat> = all_formats(c, &s)?.iter().map(|p| p[0]).collect();
         let mut plan = plan_of(c, &opts, &s, n, &f)?;
         measure(c, &mut plan, cache.as_deref(), &opts);
         out.push((n, plan.table_bytes(), plan.bound.max()));

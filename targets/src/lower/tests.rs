@@ -1,5 +1,6 @@
 //! Tests of the lowering against the interpreter.
 
+use super::table::{MAX_DENSITY, MAX_NODES};
 use super::*;
 
 pub(crate) fn p3dx() -> Controller {
@@ -366,4 +367,108 @@ fn errors_carry_what_failed() {
         }
         other => panic!("{other:?}"),
     }
+}
+
+/// One input `x` of `carrier` over `range` with terms `L`, `H`; one output
+/// `y` of `out` over `orange` with singletons `A`, `B`.
+fn two_terms(carrier: &str, range: &str, l: &str, h: &str, out: &str, orange: &str) -> String {
+    let (a, b) = orange.split_once(" ..= ").expect("a range");
+    format!(
+        "controller t {{ input x: {carrier} in {range} {{ L = {l} H = {h} }} \
+         output y: {out} in {orange} {{ A = {a} B = {b} }} default y = 0.0; \
+         if x is L then y is A; if x is H then y is B; }}"
+    )
+}
+
+#[test]
+fn a_full_range_i32_output_gets_a_table() {
+    let c = compile(&two_terms(
+        "i16",
+        "-100.0 ..= 100.0",
+        "ramp(100.0, -100.0)",
+        "ramp(-100.0, 100.0)",
+        "i32",
+        "-2147483648.0 ..= 2147483647.0",
+    ));
+    // It panicked indexing the (empty) entry formats.
+    let rows = table_tradeoff(&c, &[2, 4, 8]).unwrap();
+    assert_eq!(rows.len(), 3);
+    let plan = lower(
+        &c,
+        &LowerOptions {
+            strategy: Some(Strategy::Table),
+            density: Some(4),
+            // y is linear in x; the last node lies beyond the range's end,
+            // where its entry is cut to i32::MAX, which costs a little there.
+            tolerance: Some(1e-2 * 2f64.powi(32)),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let g = plan.grid.as_ref().unwrap();
+    assert_eq!(g.entries[0].ty, Ty::I32);
+    // The ends of the range, where the entries are the extremes of i32.
+    let at = |x: i64| plan.eval(&[x])[0];
+    assert_eq!(at(-100), i32::MIN as i64);
+    assert!(at(100) <= i32::MAX as i64 && at(100) > i32::MAX as i64 / 100 * 99);
+    assert!(at(0).abs() < 1 << 25, "{}", at(0));
+}
+
+#[test]
+fn densities_outside_the_range_are_refused_before_any_work() {
+    let c = p3dx();
+    for n in [0, MAX_DENSITY + 1, u32::MAX] {
+        let t = std::time::Instant::now();
+        let opts = LowerOptions {
+            strategy: Some(Strategy::Table),
+            density: Some(n),
+            ..Default::default()
+        };
+        let want = LowerError::Unsupported(Unsupported::DensityRange {
+            density: n,
+            max: MAX_DENSITY,
+        });
+        assert_eq!(lower(&c, &opts).unwrap_err(), want);
+        assert_eq!(table_tradeoff(&c, &[n]).unwrap_err(), want);
+        assert!(t.elapsed().as_secs() < 5, "{n}: {:?}", t.elapsed());
+        assert!(want.to_string().contains("outside 1..=4096"), "{want}");
+    }
+    // A density within the range whose table has too many nodes: refused
+    // by counting, not by laying out the grid.
+    let err = table_tradeoff(&c, &[MAX_DENSITY]).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            LowerError::Unsupported(Unsupported::TableNodes { max: MAX_NODES, .. })
+        ),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_full_range_u32_input_maps_onto_its_table() {
+    let c = compile(&two_terms(
+        "u32",
+        "0.0 ..= 4294967295.0",
+        "ramp(4294967295.0, 0.0)",
+        "ramp(0.0, 4294967295.0)",
+        "i16",
+        "0.0 ..= 100.0",
+    ));
+    let plan = lower(
+        &c,
+        &LowerOptions {
+            strategy: Some(Strategy::Table),
+            density: Some(2),
+            tolerance: Some(1.0),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    // It mapped every input to the first cell: 0 at the top end.
+    let at = |x: i64| plan.eval(&[x])[0];
+    assert_eq!(at(0), 0);
+    assert_eq!(at(u32::MAX as i64), 100);
+    assert_eq!(at(1 << 31), 50);
+    assert!(plan.bound.max() <= 1.0, "{:?}", plan.bound);
 }
