@@ -80,6 +80,7 @@ fn options_line(c: &Controller, opts: &LowerOptions) -> String {
         max_exhaustive,
         samples,
         seed,
+        max_work,
         measure: _,
     } = opts;
     let strategy = strategy.or(c.strategy).unwrap_or(Strategy::Inline);
@@ -88,9 +89,17 @@ fn options_line(c: &Controller, opts: &LowerOptions) -> String {
         .as_deref()
         .map_or("search".to_string(), entries_text);
     let tolerance = tolerance.map_or("declared".to_string(), |t| format!("{t:?}"));
+    // The work limit decides between the exhaustive and the sampled bound;
+    // written only when it is not the default, so that the keys of files
+    // written before it existed still hold.
+    let work = if *max_work == crate::lower::DEFAULT_MAX_WORK {
+        String::new()
+    } else {
+        format!(", work up to {max_work}")
+    };
     format!(
         "strategy {}, density {density}, entries {entries}, tolerance {tolerance}, \
-         exhaustive up to {max_exhaustive}, samples {samples}, seed {seed:#x}",
+         exhaustive up to {max_exhaustive}, samples {samples}, seed {seed:#x}{work}",
         strategy.name()
     )
 }

@@ -14,7 +14,7 @@ use std::fmt;
 
 use fuzzy_dsl::ir::Controller;
 
-use super::{LowerOptions, Plan};
+use super::{Budget, LowerError, LowerOptions, Plan, Task, interpreter_steps};
 
 /// The worst error on one output.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -184,20 +184,65 @@ pub(crate) fn domain_points(plan: &Plan) -> u128 {
 /// else by the sampled method with `extra` special values per axis.
 /// With `opts.measure` false, measures nothing ([`Method::None`]).
 pub fn measure(c: &Controller, plan: &Plan, extra: &[Vec<f64>], opts: &LowerOptions) -> Bound {
+    let opts = LowerOptions {
+        max_work: u64::MAX,
+        ..opts.clone()
+    };
+    let mut budget = Budget::new(&opts);
+    measure_within(c, plan, extra, &opts, &mut budget).unwrap_or_default()
+}
+
+/// Steps of one point of a measurement: the interpreter and the plan.
+pub(crate) fn point_steps(c: &Controller, plan: &Plan) -> u64 {
+    interpreter_steps(c) + plan.program.ops.len() as u64
+}
+
+/// As [`measure`], within `budget`: exhaustively only if that fits it too,
+/// and refused with [`LowerError::Cost`] if even the sampled method does not.
+pub(crate) fn measure_within(
+    c: &Controller,
+    plan: &Plan,
+    extra: &[Vec<f64>],
+    opts: &LowerOptions,
+    budget: &mut Budget,
+) -> Result<Bound, LowerError> {
     if !opts.measure {
-        return Bound::default();
+        return Ok(Bound::default());
     }
     let dom: Vec<(i64, i64)> = plan.inputs.iter().map(|i| (i.lo, i.hi)).collect();
+    let per_point = point_steps(c, plan);
+    let points = domain_points(plan);
+    let axes = if points <= opts.max_exhaustive as u128 && budget.fits(points * per_point as u128) {
+        budget.charge(
+            Task::SampledBound {
+                points: points as u64,
+                per_point,
+            },
+            points * per_point as u128,
+        )?;
+        None
+    } else {
+        let axes = special_values(c, &dom, extra);
+        let combos: u128 = axes.iter().map(|a| a.len() as u128).product();
+        let n = combos.min(1 << 20) + opts.samples as u128;
+        budget.charge(
+            Task::SampledBound {
+                points: u64::try_from(n).unwrap_or(u64::MAX),
+                per_point,
+            },
+            n * per_point as u128,
+        )?;
+        Some(axes)
+    };
     let mut t = Tracker::new(c, plan);
-    if domain_points(plan) <= opts.max_exhaustive as u128 {
+    let Some(axes) = axes else {
         for_each_point(&dom, |x| t.point(x, None));
-        return Bound {
+        return Ok(Bound {
             errors: t.errors,
             method: Method::Exhaustive,
             points: t.points,
-        };
-    }
-    let axes = special_values(c, &dom, extra);
+        });
+    };
     let mut rng = Rng::new(opts.seed);
     let combos: u128 = axes.iter().map(|a| a.len() as u128).product();
     let mut x = vec![0i64; dom.len()];
@@ -224,7 +269,7 @@ pub fn measure(c: &Controller, plan: &Plan, extra: &[Vec<f64>], opts: &LowerOpti
         }
         t.point(&x, None);
     }
-    Bound {
+    Ok(Bound {
         errors: t.errors,
         method: Method::Sampled {
             special,
@@ -232,7 +277,7 @@ pub fn measure(c: &Controller, plan: &Plan, extra: &[Vec<f64>], opts: &LowerOpti
             seed: opts.seed,
         },
         points: t.points,
-    }
+    })
 }
 
 /// The special values of each axis, sorted and within the domain.

@@ -49,6 +49,13 @@ pub struct LowerOptions {
     pub samples: u64,
     /// Seed of the sampled method.
     pub seed: u64,
+    /// The most work lowering may do, in evaluation steps (one membership
+    /// term, one rule's antecedent or consequent, or one program operation
+    /// evaluated at one point; see [`Cost`]). Estimated before each stage:
+    /// an exhaustive bound that would exceed it is measured by sampling
+    /// instead, and a table search or a sampled bound that would exceed it
+    /// is refused with [`LowerError::Cost`].
+    pub max_work: u64,
     /// Whether to measure the error. Without, the plan's bound is empty
     /// ([`Method::None`], so no tolerance is checked) and the table strategy
     /// takes the given [`LowerOptions::density`] (else its smallest
@@ -67,9 +74,137 @@ impl Default for LowerOptions {
             max_exhaustive: 1 << 24,
             samples: 1 << 20,
             seed: 0x5eed_f00d,
+            max_work: DEFAULT_MAX_WORK,
             measure: true,
         }
     }
+}
+
+/// The default [`LowerOptions::max_work`]: about twice what the largest
+/// example needs (`examples/avoid.fz`, inline, exhaustive over 9·10⁶
+/// points: 1.3·10⁹ steps), some 8 s of an optimised build.
+pub const DEFAULT_MAX_WORK: u64 = 2_500_000_000;
+
+/// Evaluation steps per second of an optimised build, for the estimates in
+/// messages (measured on the examples; an unoptimised build does about a
+/// tenth as many).
+pub const STEPS_PER_SECOND: u64 = 300_000_000;
+
+/// What would cost more than [`LowerOptions::max_work`].
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Task {
+    /// Measuring the error of a plan by the sampled method.
+    SampledBound {
+        /// Points it would evaluate.
+        points: u64,
+        /// Steps per point (interpreter and plan).
+        per_point: u64,
+    },
+    /// Sampling the control surface at every density the table search tries
+    /// (with the reference values over the domain, when exhaustive).
+    TableSearch {
+        /// The densities.
+        densities: Vec<u32>,
+    },
+    /// Measuring the table candidates one after another.
+    TableCandidates {
+        /// Candidates measured within the limit.
+        measured: usize,
+    },
+}
+
+/// A refusal for work: what, how much, and the limit.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Cost {
+    /// The task.
+    pub task: Task,
+    /// The steps it would take, with what was done before it.
+    pub steps: u64,
+    /// The limit ([`LowerOptions::max_work`]).
+    pub limit: u64,
+}
+
+impl fmt::Display for Cost {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let secs = |s: u64| s as f64 / STEPS_PER_SECOND as f64;
+        let what = match &self.task {
+            Task::SampledBound { points, per_point } => {
+                format!("measuring the error at {points} points ({per_point} steps each)")
+            }
+            Task::TableSearch { densities } => {
+                format!("sampling the control surface at the densities {densities:?}")
+            }
+            Task::TableCandidates { measured } => format!(
+                "measuring the table candidates ({measured} measured within the limit, \
+                 none meets the tolerance yet)"
+            ),
+        };
+        let hint = match &self.task {
+            Task::SampledBound { .. } => "use fewer rules or terms, or fewer random samples",
+            Task::TableSearch { densities } if densities.len() > 1 => {
+                "give one small density (e.g. `--density 4`), or use `strategy = inline`"
+            }
+            Task::TableSearch { .. } => "give a smaller density, or use `strategy = inline`",
+            Task::TableCandidates { .. } => {
+                "give one density (e.g. `--density 4`), or use `strategy = inline`"
+            }
+        };
+        write!(
+            f,
+            "{what} would take about {:.1e} evaluation steps (~{:.0} s optimised), \
+             above the limit of {:.1e} (~{:.0} s): {hint}",
+            self.steps as f64,
+            secs(self.steps),
+            self.limit as f64,
+            secs(self.limit),
+        )
+    }
+}
+
+/// Work done so far against [`LowerOptions::max_work`].
+#[derive(Debug, Clone)]
+pub(crate) struct Budget {
+    limit: u64,
+    spent: u64,
+}
+
+impl Budget {
+    pub(crate) fn new(opts: &LowerOptions) -> Budget {
+        Budget {
+            limit: opts.max_work,
+            spent: 0,
+        }
+    }
+
+    /// Whether `steps` more fit.
+    pub(crate) fn fits(&self, steps: u128) -> bool {
+        self.spent as u128 + steps <= self.limit as u128
+    }
+
+    /// Counts `steps` for `task`, or refuses it.
+    pub(crate) fn charge(&mut self, task: Task, steps: u128) -> Result<(), LowerError> {
+        let total = self.spent as u128 + steps;
+        if total > self.limit as u128 {
+            return Err(LowerError::Cost(Cost {
+                task,
+                steps: u64::try_from(total).unwrap_or(u64::MAX),
+                limit: self.limit,
+            }));
+        }
+        self.spent = total as u64;
+        Ok(())
+    }
+}
+
+/// Steps of one evaluation of the interpreter on `c`.
+pub(crate) fn interpreter_steps(c: &Controller) -> u64 {
+    let terms: usize = c.inputs.iter().map(|i| i.terms.len()).sum();
+    let rules: usize = c
+        .rules
+        .iter()
+        .map(|r| r.antecedent.len() + r.consequent.len())
+        .sum();
+    (terms + rules + c.inputs.len() + c.outputs.len()).max(1) as u64
 }
 
 /// An input of a plan.
@@ -159,6 +294,9 @@ pub enum LowerError {
     /// An intermediate could not be proven to fit 64 bits, or an operation
     /// to be safe (values numbered as in the builder).
     Overflow(Unprovable),
+    /// Lowering would take more work than [`LowerOptions::max_work`]
+    /// (estimated before the work starts).
+    Cost(Cost),
     /// The measured error exceeds an output's tolerance.
     Tolerance {
         /// The strategy.
@@ -336,6 +474,7 @@ impl fmt::Display for LowerError {
             LowerError::Unsupported(u) => write!(f, "unsupported: {u}"),
             LowerError::Range(r) => write!(f, "out of range: {r}"),
             LowerError::Overflow(u) => write!(f, "cannot prove overflow-free: {u}"),
+            LowerError::Cost(c) => write!(f, "too much work: {c}"),
             LowerError::Tolerance {
                 strategy,
                 output,
@@ -443,7 +582,8 @@ pub fn lower(c: &Controller, opts: &LowerOptions) -> Result<Plan, LowerError> {
             let dom = domain(c)?;
             let (program, summary) = inline::lower(c, &dom)?;
             let mut plan = skeleton(c, opts, strategy, program, None, summary)?;
-            plan.bound = bound::measure(c, &plan, &[], opts);
+            let mut budget = Budget::new(opts);
+            plan.bound = bound::measure_within(c, &plan, &[], opts, &mut budget)?;
             plan
         }
         Strategy::Table => table::lower(c, opts)?,

@@ -29,7 +29,9 @@ use fuzzy_dsl::ir::Controller;
 
 use super::bound::{self, Tracker};
 use super::ops::{Builder, Program, Table, Ty, Unprovable, V};
-use super::{LowerError, LowerOptions, Plan, Strategy, Unsupported};
+use super::{
+    Budget, LowerError, LowerOptions, Plan, Strategy, Task, Unsupported, interpreter_steps,
+};
 
 /// Fraction bits of the grid coordinate (interpolation weights).
 pub const FRAC_BITS: u32 = 8;
@@ -737,11 +739,29 @@ fn reference(c: &Controller, dom: &[(i64, i64)], opts: &LowerOptions) -> Option<
     Some(v)
 }
 
-fn measure(c: &Controller, plan: &mut Plan, cache: Option<&[f64]>, opts: &LowerOptions) {
+fn measure(
+    c: &Controller,
+    plan: &mut Plan,
+    cache: Option<&[f64]>,
+    opts: &LowerOptions,
+    budget: &mut Budget,
+    measured: usize,
+) -> Result<(), LowerError> {
     let extra = extra(plan.grid.as_ref().expect("a table plan has a grid"));
+    let refused = |e: LowerError| match e {
+        LowerError::Cost(mut cost) => {
+            cost.task = Task::TableCandidates { measured };
+            LowerError::Cost(cost)
+        }
+        e => e,
+    };
     match cache {
         Some(r) => {
             let dom: Vec<(i64, i64)> = plan.inputs.iter().map(|i| (i.lo, i.hi)).collect();
+            let steps = bound::domain_points(plan) * plan.program.ops.len() as u128;
+            budget
+                .charge(Task::TableCandidates { measured }, steps)
+                .map_err(refused)?;
             let p = plan.clone();
             let mut t = Tracker::new(c, &p);
             let n = p.outputs.len();
@@ -756,8 +776,63 @@ fn measure(c: &Controller, plan: &mut Plan, cache: Option<&[f64]>, opts: &LowerO
                 points: t.points,
             };
         }
-        None => plan.bound = bound::measure(c, plan, &extra, opts),
+        None => {
+            plan.bound = bound::measure_within(c, plan, &extra, opts, budget).map_err(refused)?
+        }
     }
+    Ok(())
+}
+
+/// Steps of sampling the surface at density `n` (nodes, and the splits of
+/// two inputs: 25 points per sub-cell).
+fn surface_steps(c: &Controller, n: u32) -> u128 {
+    let nodes = table_nodes(c, n) as u128;
+    let interp = interpreter_steps(c) as u128;
+    let splits = if c.inputs.len() == 2 {
+        25 * nodes * (interp + 8 * c.outputs.len() as u128)
+    } else {
+        0
+    };
+    nodes * interp + splits
+}
+
+/// Charges the surfaces of `densities` (those that can give a table), then
+/// computes the reference values over the domain if they and one exhaustive
+/// measurement fit too.
+fn start(
+    c: &Controller,
+    dom: &[(i64, i64)],
+    densities: &[u32],
+    opts: &LowerOptions,
+    budget: &mut Budget,
+) -> Result<Option<Vec<f64>>, LowerError> {
+    let steps: u128 = densities
+        .iter()
+        .filter(|&&n| check_density(n).is_ok() && table_nodes(c, n) <= MAX_NODES)
+        .map(|&n| surface_steps(c, n))
+        .sum();
+    budget.charge(
+        Task::TableSearch {
+            densities: densities.to_vec(),
+        },
+        steps,
+    )?;
+    let pts: u128 = dom.iter().map(|d| (d.1 - d.0) as u128 + 1).product();
+    // A table program has some 30 operations per output.
+    let per_point = interpreter_steps(c) as u128 + 40 * c.outputs.len() as u128;
+    if !opts.measure || !budget.fits(pts * per_point) {
+        return Ok(None);
+    }
+    let cache = reference(c, dom, opts);
+    if cache.is_some() {
+        budget.charge(
+            Task::TableSearch {
+                densities: densities.to_vec(),
+            },
+            pts * interpreter_steps(c) as u128,
+        )?;
+    }
+    Ok(cache)
 }
 
 fn check_inputs(c: &Controller) -> Result<(), LowerError> {
@@ -774,7 +849,6 @@ fn check_inputs(c: &Controller) -> Result<(), LowerError> {
 pub(super) fn lower(c: &Controller, opts: &LowerOptions) -> Result<Plan, LowerError> {
     check_inputs(c)?;
     let dom = super::domain(c)?;
-    let cache = reference(c, &dom, opts);
     let densities: Vec<u32> = match opts.density {
         Some(n) => {
             check_density(n)?;
@@ -782,6 +856,9 @@ pub(super) fn lower(c: &Controller, opts: &LowerOptions) -> Result<Plan, LowerEr
         }
         None => DENSITIES.to_vec(),
     };
+    let mut budget = Budget::new(opts);
+    let cache = start(c, &dom, &densities, opts, &mut budget)?;
+    let mut measured = 0;
     let mut cands: Vec<(usize, usize, Vec<EntryFormat>)> = vec![];
     let mut surfaces = vec![];
     let mut refused = None;
@@ -824,7 +901,8 @@ pub(super) fn lower(c: &Controller, opts: &LowerOptions) -> Result<Plan, LowerEr
                 continue;
             }
         };
-        measure(c, &mut plan, cache.as_deref(), opts);
+        measure(c, &mut plan, cache.as_deref(), opts, &mut budget, measured)?;
+        measured += 1;
         let ok = super::check_tolerance(&plan);
         if ok.is_ok() || opts.density.is_some() {
             return Ok(plan);
@@ -849,13 +927,17 @@ pub fn table_tradeoff(
     check_inputs(c)?;
     let opts = LowerOptions::default();
     let dom = super::domain(c)?;
-    let cache = reference(c, &dom, &opts);
-    let mut out = vec![];
     for &n in densities {
+        check_density(n)?;
+    }
+    let mut budget = Budget::new(&opts);
+    let cache = start(c, &dom, densities, &opts, &mut budget)?;
+    let mut out = vec![];
+    for (k, &n) in densities.iter().enumerate() {
         let s = surface(c, n)?;
         let f: Vec<EntryFormat> = all_formats(c, &s)?.iter().map(|p| p[0]).collect();
         let mut plan = plan_of(c, &opts, &s, n, &f)?;
-        measure(c, &mut plan, cache.as_deref(), &opts);
+        measure(c, &mut plan, cache.as_deref(), &opts, &mut budget, k)?;
         out.push((n, plan.table_bytes(), plan.bound.max()));
     }
     Ok(out)

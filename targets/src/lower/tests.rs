@@ -472,3 +472,139 @@ fn a_full_range_u32_input_maps_onto_its_table() {
     assert_eq!(at(1 << 31), 50);
     assert!(plan.bound.max() <= 1.0, "{:?}", plan.bound);
 }
+
+/// One input of 32 triangles and 32 rules; with `second`, a second input
+/// of 9 triangles and every pair of terms a rule.
+fn many_terms(second: bool) -> Controller {
+    let tri = |k: usize, w: f64| {
+        let b = -1000.0 + k as f64 * w;
+        format!("tri({:?}, {b:?}, {:?})", b - w, b + w)
+    };
+    let terms: Vec<String> = (0..32)
+        .map(|k| format!("T{k} = {}", tri(k, 62.5)))
+        .collect();
+    let outs: Vec<String> = (0..32)
+        .map(|k| format!("S{k} = {:?}", k as f64 * 3.0))
+        .collect();
+    let (z, rules) = if second {
+        let u: Vec<String> = (0..9)
+            .map(|k| format!("U{k} = {}", tri(k, 250.0)))
+            .collect();
+        let r: Vec<String> = (0..32)
+            .flat_map(|k| {
+                (0..9).map(move |j| {
+                    format!("if x is T{k} and z is U{j} then y is S{};", (k + j) % 32)
+                })
+            })
+            .collect();
+        (
+            format!("input z: i16 in -1000.0 ..= 1000.0 {{ {} }}", u.join(" ")),
+            r,
+        )
+    } else {
+        let r = (0..32)
+            .map(|k| format!("if x is T{k} then y is S{k};"))
+            .collect();
+        (String::new(), r)
+    };
+    compile(&format!(
+        "controller many {{ input x: i16 in -1000.0 ..= 1000.0 {{ {} }} {z} \
+         output y: i16 in 0.0 ..= 100.0 {{ {} }} default y = 0.0; {} }}",
+        terms.join(" "),
+        outs.join(" "),
+        rules.join(" ")
+    ))
+}
+
+#[test]
+fn a_table_search_beyond_the_work_limit_is_refused_before_it_starts() {
+    // It took minutes: 14 densities of a 33×10-cell grid, 4·10⁶ points.
+    let c = many_terms(true);
+    let t = std::time::Instant::now();
+    let opts = LowerOptions {
+        strategy: Some(Strategy::Table),
+        ..Default::default()
+    };
+    let err = lower(&c, &opts).unwrap_err();
+    let LowerError::Cost(cost) = &err else {
+        panic!("{err}")
+    };
+    assert!(matches!(cost.task, Task::TableSearch { .. }), "{err}");
+    assert!(
+        cost.steps > cost.limit && cost.limit == DEFAULT_MAX_WORK,
+        "{err}"
+    );
+    assert!(t.elapsed().as_secs() < 2, "{:?}", t.elapsed());
+    let msg = err.to_string();
+    assert!(
+        msg.contains("--density") && msg.contains("strategy = inline"),
+        "{msg}"
+    );
+    // One small density fits, and finishes (its error is its own business).
+    let one = LowerOptions {
+        density: Some(1),
+        tolerance: Some(100.0),
+        ..opts
+    };
+    assert!(lower(&c, &one).is_ok());
+}
+
+#[test]
+fn the_work_limit_bounds_every_stage() {
+    let c = many_terms(false);
+    let tiny = |strategy| LowerOptions {
+        strategy: Some(strategy),
+        tolerance: Some(100.0),
+        max_work: 3_000_000,
+        ..Default::default()
+    };
+    // Inline: the exhaustive bound (2001 points, 661 steps each) fits; the sampled one
+    // (over 10⁶ points) would not.
+    let plan = lower(&c, &tiny(Strategy::Inline)).unwrap();
+    assert_eq!(plan.bound.method, Method::Exhaustive);
+    let sampled = LowerOptions {
+        max_exhaustive: 0,
+        ..tiny(Strategy::Inline)
+    };
+    let err = lower(&c, &sampled).unwrap_err();
+    assert!(
+        matches!(
+            &err,
+            LowerError::Cost(Cost {
+                task: Task::SampledBound { .. },
+                ..
+            })
+        ),
+        "{err}"
+    );
+    // An exhaustive bound beyond the limit is measured by sampling instead
+    // (its special points only, here).
+    let exhaustive_too_dear = LowerOptions {
+        max_work: 1_000_000,
+        samples: 0,
+        ..tiny(Strategy::Inline)
+    };
+    let plan = lower(&c, &exhaustive_too_dear).unwrap();
+    assert!(
+        matches!(plan.bound.method, Method::Sampled { .. }),
+        "{:?}",
+        plan.bound
+    );
+    // The table search (14 densities, 6222 nodes of 98 steps): refused as a
+    // whole before it starts.
+    let table = LowerOptions {
+        max_work: 300_000,
+        ..tiny(Strategy::Table)
+    };
+    let err = lower(&c, &table).unwrap_err();
+    assert!(
+        matches!(
+            &err,
+            LowerError::Cost(Cost {
+                task: Task::TableSearch { .. },
+                ..
+            })
+        ),
+        "{err}"
+    );
+}
