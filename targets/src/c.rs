@@ -257,6 +257,11 @@ pub fn emit(plan: &Plan, source_file: &str) -> CFiles {
         }
     }
     let _ = writeln!(s, "{outputs_t} {base}_eval({inputs_t} in)\n{{");
+    if !c.out.contains(")in.") {
+        // No output depends on an input (no rule can fire): `in` is
+        // unused, which `-Wunused-parameter` would reject.
+        let _ = writeln!(s, "    (void)in;");
+    }
     s.push_str(&c.out);
     let _ = writeln!(s, "    {outputs_t} out;");
     for (o, &val) in plan.outputs.iter().zip(&p.outputs) {

@@ -403,7 +403,8 @@ fn module_tokens(input: &Input) -> syn::Result<TokenStream> {
         .module
         .clone()
         .unwrap_or_else(|| format_ident!("{}", names::rust_snake(&c.name)));
-    let float = rust_float::tokens(c, &rust_float::FloatOptions::default());
+    let float = rust_float::try_tokens(c, &rust_float::FloatOptions::default())
+        .map_err(|e| syn::Error::new(input.span, format!("{}: {e}", c.name)))?;
     let opts = LowerOptions {
         strategy: input.opts.strategy.or(c.strategy),
         ..LowerOptions::default()

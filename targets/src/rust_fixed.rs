@@ -32,7 +32,7 @@ impl Default for RustOptions {
 }
 
 /// Why a plan could not be printed.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum EmitError {
     /// A name is not usable as a Rust identifier.
     Name {
@@ -50,6 +50,14 @@ pub enum EmitError {
         dividend: (i64, i64),
         /// The divisor's interval.
         divisor: (i64, i64),
+    },
+    /// A constant of the float code that is not finite in its float type
+    /// (a term narrower than the type resolves, a value beyond its range).
+    Literal {
+        /// The constant, as computed in `f64`.
+        value: f64,
+        /// The float type.
+        ty: &'static str,
     },
 }
 
@@ -71,6 +79,11 @@ impl std::fmt::Display for EmitError {
                 "division v{value} of {}..={} by {}..={}: the dividend must be proven \
                  non-negative and the divisor positive",
                 dividend.0, dividend.1, divisor.0, divisor.1
+            ),
+            EmitError::Literal { value, ty } => write!(
+                f,
+                "the float code needs the constant {value:e}, which is not a finite {ty}: \
+                 a term narrower or a value wider than {ty} resolves"
             ),
         }
     }

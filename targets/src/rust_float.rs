@@ -19,6 +19,7 @@ use fuzzy_dsl::ir::{And, Controller};
 
 use crate::float::{BinOp, CmpOp, Cond, Expr, FloatProgram, Real};
 use crate::names;
+use crate::rust_fixed::EmitError;
 
 /// The float type of the generated code.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -60,6 +61,8 @@ struct Printer<'a> {
     fields: &'a [Ident],
     /// The names of the bindings.
     vars: Vec<Ident>,
+    /// The first constant that is not finite in the float type.
+    bad: std::cell::Cell<Option<f64>>,
 }
 
 impl Printer<'_> {
@@ -85,6 +88,9 @@ impl Printer<'_> {
                 )
             }
         };
+        if !finite && self.bad.get().is_none() {
+            self.bad.set(Some(v));
+        }
         match (finite, negative, lit) {
             (true, false, Some(l)) => quote!(#l),
             (true, true, Some(l)) => quote!(-#l),
@@ -161,14 +167,52 @@ impl Printer<'_> {
 }
 
 /// The items of the float evaluator: `Inputs`, `Outputs`, `eval`, and the
-/// `min`/`max` it calls.
+/// `min`/`max` it calls. A constant that is not finite in the float type
+/// is printed as its infinity; [`try_tokens`] refuses it instead.
 pub fn tokens(c: &Controller, opts: &FloatOptions) -> TokenStream {
     print(&FloatProgram::new(c), c, opts)
+}
+
+/// As [`tokens`], refused with [`EmitError::Literal`] if a constant is not
+/// finite in the float type (the code would compute with an infinity).
+pub fn try_tokens(c: &Controller, opts: &FloatOptions) -> Result<TokenStream, EmitError> {
+    try_print(&FloatProgram::new(c), c, opts)
+}
+
+/// As [`try_tokens`], formatted ([`emit`]).
+pub fn try_emit(c: &Controller, opts: &FloatOptions) -> Result<String, EmitError> {
+    try_tokens(c, opts).map(crate::format_rust)
 }
 
 /// The items of the float evaluator of `program`, the [`FloatProgram`] of
 /// `c` (which gives the names, units and ranges of the docs).
 pub fn print(program: &FloatProgram, c: &Controller, opts: &FloatOptions) -> TokenStream {
+    print_checked(program, c, opts).0
+}
+
+/// As [`print`], refused with [`EmitError::Literal`] if a constant is not
+/// finite in the float type.
+pub fn try_print(
+    program: &FloatProgram,
+    c: &Controller,
+    opts: &FloatOptions,
+) -> Result<TokenStream, EmitError> {
+    let ty = match opts.precision {
+        Precision::F32 => "f32",
+        Precision::F64 => "f64",
+    };
+    match print_checked(program, c, opts) {
+        (t, None) => Ok(t),
+        (_, Some(value)) => Err(EmitError::Literal { value, ty }),
+    }
+}
+
+/// The printed items and the first constant not finite in the float type.
+fn print_checked(
+    program: &FloatProgram,
+    c: &Controller,
+    opts: &FloatOptions,
+) -> (TokenStream, Option<f64>) {
     let (fty, fname) = match opts.precision {
         Precision::F32 => (quote!(f32), "f32"),
         Precision::F64 => (quote!(f64), "f64"),
@@ -215,6 +259,7 @@ pub fn print(program: &FloatProgram, c: &Controller, opts: &FloatOptions) -> Tok
         fty: fty.clone(),
         fields: &in_names,
         vars: program.lets.iter().map(|l| ident(&l.name)).collect(),
+        bad: std::cell::Cell::new(None),
     };
     let mut body = TokenStream::new();
     for (l, v) in program.lets.iter().zip(&printer.vars) {
@@ -273,7 +318,8 @@ pub fn print(program: &FloatProgram, c: &Controller, opts: &FloatOptions) -> Tok
     let eval_doc: Vec<String> = eval_doc.lines().map(str::to_string).collect();
     let inputs_doc = format!(" The inputs of `{}`, in their declared units.", c.name);
     let outputs_doc = format!(" The outputs of `{}`, in their declared units.", c.name);
-    quote! {
+    let results: Vec<TokenStream> = results.collect();
+    let tokens = quote! {
         #[doc = #inputs_doc]
         #[derive(Debug, Clone, Copy, PartialEq, Default)]
         pub struct Inputs {
@@ -295,7 +341,8 @@ pub fn print(program: &FloatProgram, c: &Controller, opts: &FloatOptions) -> Tok
             #body
             Outputs { #( #out_names: #results, )* }
         }
-    }
+    };
+    (tokens, printer.bad.get())
 }
 
 /// The float evaluator as formatted Rust source (a module body).
@@ -336,6 +383,50 @@ mod tests {
         for code in [&f32_code, &f64_code] {
             assert!(!code.contains(".min(") && !code.contains(".max("), "{code}");
         }
+    }
+
+    #[test]
+    fn a_constant_beyond_the_float_type_is_an_error_not_a_panic() {
+        // A term 1e-320 wide: its reciprocal is infinite in f64 and f32.
+        let narrow = compile(
+            "controller n { input x: i16 in -1.0 ..= 1.0 { A = tri(-1.0, 0.0, 1e-320) } \
+             output y: i16 { L = 100.0 } default y = 0.0; if x is A then y is L; }",
+        );
+        for precision in [Precision::F32, Precision::F64] {
+            let opts = FloatOptions { precision };
+            match try_emit(&narrow, &opts) {
+                Err(EmitError::Literal { value, .. }) => assert!(value.is_infinite()),
+                other => panic!("{other:?}"),
+            }
+        }
+        // A term 1e-40 wide: its reciprocal 1e40 is beyond f32, not f64.
+        let wide = compile(
+            "controller w { input x: i16 in -1.0 ..= 1.0 { A = tri(-1.0, 0.0, 1e-40) } \
+             output y: i16 { L = 100.0 } default y = 0.0; if x is A then y is L; }",
+        );
+        let err = try_emit(&wide, &FloatOptions::default()).unwrap_err();
+        assert_eq!(
+            err,
+            EmitError::Literal {
+                value: 1.0 / 1e-40,
+                ty: "f32"
+            }
+        );
+        assert!(err.to_string().contains("not a finite f32"), "{err}");
+        let f64_code = try_emit(
+            &wide,
+            &FloatOptions {
+                precision: Precision::F64,
+            },
+        )
+        .unwrap();
+        assert!(f64_code.contains("e40"), "{f64_code}");
+        // The paper's controller has none.
+        let c = compile(include_str!("../../examples/p3dx.fz"));
+        assert_eq!(
+            try_emit(&c, &FloatOptions::default()).unwrap(),
+            emit(&c, &FloatOptions::default())
+        );
     }
 
     #[test]

@@ -406,3 +406,21 @@ fn a_sampled_bound_says_sampled() {
         );
     }
 }
+
+#[test]
+fn rules_that_never_fire_leave_no_unused_parameter() {
+    // The only term lies beyond the input's range: every output is its
+    // default, and `in` was left unused (`-Werror=unused-parameter`).
+    let c = fuzzy_dsl::compile(
+        "controller idle { input x: i16 in 0.0 ..= 10.0 { A = tri(20.0, 30.0, 40.0) } \
+         output y: i16 in 0.0 ..= 100.0 { L = 100.0 } default y = 7.0; \
+         if x is A then y is L; }",
+    )
+    .controller
+    .expect("the controller checks");
+    let plan = lower::lower(&c, &LowerOptions::default()).unwrap();
+    let files = fuzzy_targets::c::emit(&plan, "idle.fz");
+    assert!(files.source.contains("(void)in;"), "{}", files.source);
+    let points = vec![vec![0], vec![5], vec![10]];
+    assert_eq!(run_c("idle.fz", &plan, &points), vec![vec![7]; 3]);
+}

@@ -115,7 +115,9 @@ impl Deg<'_> {
 
     /// `clamp(round((t + off) / w · one), 0, one)` by multiply-shift.
     fn affine(&mut self, t: V, w: f64, off: f64) -> V {
-        let s = (w.log2().ceil().max(0.0) as u32) + 8;
+        // At most 62 bits of shift: a term wider than 2^54 units (which
+        // no carrier spans) gets a scale of 0, and its error is measured.
+        let s = ((w.log2().ceil().max(0.0) as u32) + 8).min(62);
         let scale = self.one as f64 * (1u64 << s) as f64 / w;
         let k = scale.round() as i64;
         let c = (off * scale + (1u64 << (s - 1)) as f64).round() as i64;
@@ -169,7 +171,7 @@ fn build(
     dom: &[(i64, i64)],
     one: i64,
     exact: bool,
-) -> Result<(Program, String), Unprovable> {
+) -> Result<(Program, String), (Unprovable, Option<String>)> {
     let mut b = Builder::new();
     let xs: Vec<V> = c
         .inputs
@@ -177,6 +179,7 @@ fn build(
         .zip(dom)
         .enumerate()
         .map(|(k, (i, &(lo, hi)))| {
+            b.during(format!("input `{}` (clamped to {lo}..={hi})", i.name));
             let x = b.input(k, i.carrier.into());
             b.clamp(x, lo, hi)
         })
@@ -191,20 +194,34 @@ fn build(
         .unwrap_or(0) as u32;
     let product_exact = exact && c.and == And::Product;
     let z_one = if product_exact {
-        one.checked_pow(nmax).ok_or(Unprovable::Power {
-            base: one,
-            exp: nmax,
-        })?
+        one.checked_pow(nmax).ok_or((
+            Unprovable::Power {
+                base: one,
+                exp: nmax,
+            },
+            Some(format!(
+                "the product AND of {nmax} degrees on the scale {one} (the longest rule)"
+            )),
+        ))?
     } else {
         one
     };
     let mut zs = Vec::with_capacity(c.rules.len());
-    for r in &c.rules {
+    for (ri, r) in c.rules.iter().enumerate() {
         let mut z: Option<V> = None;
         for &(i, t) in &r.antecedent {
             let d = match degs[i][t] {
                 Some(d) => d,
                 None => {
+                    let input = &c.inputs[i];
+                    b.during(format!(
+                        "the degree of term `{}` of input `{}` ({} over {}..={})",
+                        input.terms[t].name,
+                        input.name,
+                        shape_words(&input.terms[t].shape),
+                        dom[i].0,
+                        dom[i].1
+                    ));
                     let mut dg = Deg {
                         b: &mut b,
                         x: xs[i],
@@ -216,6 +233,11 @@ fn build(
                     d
                 }
             };
+            b.during(format!(
+                "the strength of rule {} ({})",
+                ri + 1,
+                rule_words(c, r)
+            ));
             z = Some(match (z, c.and) {
                 (None, _) => d,
                 (Some(z), And::Min) => b.min(z, d),
@@ -245,6 +267,11 @@ fn build(
         // The terms of (10), grouped as the float program groups them; an
         // output's Σ z shared with another is one value (value numbering).
         let rules = crate::float::singletons_of(c, o);
+        b.during(format!(
+            "the weighted average of output `{}` ({} rules)",
+            out.name,
+            rules.len()
+        ));
         let def = out.default.round() as i64;
         if rules.is_empty() {
             let v = b.c(def);
@@ -303,7 +330,7 @@ fn build(
     }
     let ty: Vec<Ty> = outs.iter().map(|o| o.1).collect();
     let _ = ty;
-    let p = b.finish(outs)?;
+    let p = b.finish_in_context(outs)?;
     let mode = if exact {
         format!("exact degrees on the scale ONE = {one}")
     } else {
@@ -314,6 +341,31 @@ fn build(
         And::Product => "product AND",
     };
     Ok((p, format!("inline: {mode}, {and}; {}", notes.join("; "))))
+}
+
+/// A shape as written: `tri(0, 10, 20)`.
+fn shape_words(s: &Shape) -> String {
+    match *s {
+        Shape::Triangle { a, b, c } => format!("tri({a}, {b}, {c})"),
+        Shape::Trapezoid { a, b, c, d } => format!("trap({a}, {b}, {c}, {d})"),
+        Shape::Ramp { from, to } => format!("ramp({from}, {to})"),
+        Shape::Rectangle { a, b } => format!("rect({a}, {b})"),
+    }
+}
+
+/// A rule as written: `if x is A and y is B then z is C`.
+pub(crate) fn rule_words(c: &Controller, r: &fuzzy_dsl::ir::Rule) -> String {
+    let cond: Vec<String> = r
+        .antecedent
+        .iter()
+        .map(|&(i, t)| format!("{} is {}", c.inputs[i].name, c.inputs[i].terms[t].name))
+        .collect();
+    let then: Vec<String> = r
+        .consequent
+        .iter()
+        .map(|&(o, s)| format!("{} is {}", c.outputs[o].name, c.outputs[o].terms[s].name))
+        .collect();
+    format!("`if {} then {}`", cond.join(" and "), then.join(", "))
 }
 
 /// `floor(n / d)` for `n >= 0` and a constant `d > 0`: a shift when `d` is a

@@ -80,15 +80,15 @@ impl Default for LowerOptions {
     }
 }
 
-/// The default [`LowerOptions::max_work`]: about twice what the largest
-/// example needs (`examples/avoid.fz`, inline, exhaustive over 9·10⁶
-/// points: 1.3·10⁹ steps), some 8 s of an optimised build.
-pub const DEFAULT_MAX_WORK: u64 = 2_500_000_000;
+/// The default [`LowerOptions::max_work`]: a little above what the largest
+/// example needs (`examples/avoid.fz`: its table search, exhaustive over
+/// 9·10⁶ points for each of 4 candidates, takes 6.5·10⁹ steps).
+pub const DEFAULT_MAX_WORK: u64 = 8_000_000_000;
 
-/// Evaluation steps per second of an optimised build, for the estimates in
-/// messages (measured on the examples; an unoptimised build does about a
-/// tenth as many).
-pub const STEPS_PER_SECOND: u64 = 300_000_000;
+/// Evaluation steps per second, for the estimates in messages: measured on
+/// the table search of `examples/avoid.fz` (6.5·10⁹ steps in 30 s with
+/// this crate at `opt-level = 1`; `opt-level = 0` is some 10 times slower).
+pub const STEPS_PER_SECOND: u64 = 200_000_000;
 
 /// What would cost more than [`LowerOptions::max_work`].
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -151,7 +151,7 @@ impl fmt::Display for Cost {
         };
         write!(
             f,
-            "{what} would take about {:.1e} evaluation steps (~{:.0} s optimised), \
+            "{what} would take about {:.1e} evaluation steps (~{:.0} s at opt-level 1), \
              above the limit of {:.1e} (~{:.0} s): {hint}",
             self.steps as f64,
             secs(self.steps),
@@ -292,8 +292,14 @@ pub enum LowerError {
     /// A value does not fit its carrier type.
     Range(RangeError),
     /// An intermediate could not be proven to fit 64 bits, or an operation
-    /// to be safe (values numbered as in the builder).
-    Overflow(Unprovable),
+    /// to be safe.
+    Overflow {
+        /// What failed (values numbered as in the builder).
+        why: Unprovable,
+        /// What was being computed, in the controller's words: the input,
+        /// term, rule or output, with its interval.
+        during: Option<String>,
+    },
     /// Lowering would take more work than [`LowerOptions::max_work`]
     /// (estimated before the work starts).
     Cost(Cost),
@@ -453,7 +459,10 @@ impl fmt::Display for RangeError {
 
 impl LowerError {
     /// The error for what the builder of `c`'s program could not prove.
-    pub(crate) fn unprovable(c: &Controller, u: Unprovable) -> LowerError {
+    pub(crate) fn unprovable(
+        c: &Controller,
+        (u, during): (Unprovable, Option<String>),
+    ) -> LowerError {
         match u {
             Unprovable::Output { output, range, ty } => LowerError::Range(RangeError::Output {
                 output: c
@@ -463,7 +472,7 @@ impl LowerError {
                 carrier: ty,
                 range,
             }),
-            u => LowerError::Overflow(u),
+            why => LowerError::Overflow { why, during },
         }
     }
 }
@@ -473,7 +482,10 @@ impl fmt::Display for LowerError {
         match self {
             LowerError::Unsupported(u) => write!(f, "unsupported: {u}"),
             LowerError::Range(r) => write!(f, "out of range: {r}"),
-            LowerError::Overflow(u) => write!(f, "cannot prove overflow-free: {u}"),
+            LowerError::Overflow { why, during } => match during {
+                Some(d) => write!(f, "cannot prove overflow-free: in {d}, {why}"),
+                None => write!(f, "cannot prove overflow-free: {why}"),
+            },
             LowerError::Cost(c) => write!(f, "too much work: {c}"),
             LowerError::Tolerance {
                 strategy,

@@ -299,32 +299,48 @@ pub enum Unprovable {
     },
 }
 
+/// What an operation computes, in words (no value numbers).
+fn op_words(op: &Op) -> &'static str {
+    match op {
+        Op::Input(_) | Op::Const(_) => "a value",
+        Op::Add(..) => "a sum",
+        Op::Sub(..) => "a difference",
+        Op::Mul(..) => "a product",
+        Op::Shr(..) | Op::ShrV(..) => "a shift",
+        Op::Div(..) => "a quotient",
+        Op::Tri(..) => "an interpolation",
+        _ => "an intermediate value",
+    }
+}
+
 impl fmt::Display for Unprovable {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Unprovable::Wide { value, op, range } => write!(
+            Unprovable::Wide { op, range, .. } => write!(
                 f,
-                "v{value} = {op:?} lies in {}..={}, beyond 64 bits",
+                "{} lies in {}..={}, beyond 64 bits",
+                op_words(op),
+                range.0,
+                range.1
+            ),
+            Unprovable::ShiftAmount { range, .. } => write!(
+                f,
+                "a shift amount lies in {}..={}, not within 0..16",
                 range.0, range.1
             ),
-            Unprovable::ShiftAmount { value, range } => write!(
+            Unprovable::Divisor { range, .. } => write!(
                 f,
-                "shift amount v{value} lies in {}..={}, not within 0..16",
+                "a divisor lies in {}..={}, not proven positive",
                 range.0, range.1
             ),
-            Unprovable::Divisor { value, range } => write!(
+            Unprovable::Selector { range, .. } => write!(
                 f,
-                "divisor v{value} lies in {}..={}, not proven positive",
+                "a selector lies in {}..={}, not within 0..=1",
                 range.0, range.1
             ),
-            Unprovable::Selector { value, range } => write!(
+            Unprovable::NegativeXor { range, .. } => write!(
                 f,
-                "selector v{value} lies in {}..={}, not within 0..=1",
-                range.0, range.1
-            ),
-            Unprovable::NegativeXor { value, range } => write!(
-                f,
-                "exclusive-or operand v{value} lies in {}..={}, not proven non-negative",
+                "an exclusive-or operand lies in {}..={}, not proven non-negative",
                 range.0, range.1
             ),
             Unprovable::Weights { hi, lo, one } => write!(
@@ -363,6 +379,10 @@ pub struct Builder {
     p: Program,
     err: Option<Unprovable>,
     known: HashMap<Op, V>,
+    /// What is being built, in the controller's words ([`Builder::during`]).
+    context: Option<String>,
+    /// The context of the first failure.
+    err_context: Option<String>,
 }
 
 fn div_range(a: (i64, i64), b: (i64, i64)) -> (i64, i64) {
@@ -417,7 +437,24 @@ impl Builder {
     fn fail(&mut self, why: Unprovable) {
         if self.err.is_none() {
             self.err = Some(why);
+            self.err_context.clone_from(&self.context);
         }
+    }
+
+    /// Names what the following operations compute, in the controller's
+    /// words (`the degree of term `A` of input `x``), for the message of a
+    /// failure among them.
+    pub fn during(&mut self, what: impl Into<String>) {
+        self.context = Some(what.into());
+    }
+
+    /// As [`Builder::finish`], a failure with what was being built then.
+    pub fn finish_in_context(
+        mut self,
+        outputs: Vec<(V, Ty)>,
+    ) -> Result<Program, (Unprovable, Option<String>)> {
+        let during = self.err_context.take();
+        self.finish(outputs).map_err(|u| (u, during))
     }
 
     /// The interval of `v`.

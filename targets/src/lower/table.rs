@@ -140,7 +140,7 @@ impl AxisMap {
         let pick = |limit: i64| {
             (0..=40u32)
                 .rev()
-                .filter(|&s| (top << s) <= limit)
+                .filter(|&s| top.checked_mul(1 << s).is_some_and(|t| t <= limit))
                 .map(|s| (s, ((top << s) - 1) / w))
                 .find(|&(_, k)| k >= 1)
         };
@@ -449,12 +449,19 @@ fn build(
     vals: &[Vec<f64>],
     fmts: &[EntryFormat],
     flips: &[bool],
-) -> Result<Program, Unprovable> {
+) -> Result<Program, (Unprovable, Option<String>)> {
     let mut b = Builder::new();
     let one = 1i64 << FRAC_BITS;
     let mut idx = vec![];
     let mut frac = vec![];
     for (k, (i, a)) in c.inputs.iter().zip(ax).enumerate() {
+        b.during(format!(
+            "the grid coordinate of input `{}` ({}..={}, {} nodes)",
+            i.name,
+            dom[k].0,
+            dom[k].1,
+            a.nodes.len()
+        ));
         let g = coordinate(&mut b, k, i, a, n, dom[k]);
         // The coordinate within the last cell at most: an index and a
         // byte of fraction (at the very end, 255/256 of the last cell for
@@ -490,6 +497,14 @@ fn build(
         })
         .collect();
     let mut outs = vec![];
+    b.during(format!(
+        "the table interpolation of {}",
+        c.outputs
+            .iter()
+            .map(|o| format!("`{}`", o.name))
+            .collect::<Vec<_>>()
+            .join(", ")
+    ));
     if c.inputs.len() == 1 {
         let i0 = idx[0];
         let i1 = b.addc(i0, 1);
@@ -563,7 +578,7 @@ fn build(
             outs.push((finish(&mut b, v, f), c.outputs[o].carrier.into()));
         }
     }
-    b.finish(outs)
+    b.finish_in_context(outs)
 }
 
 /// Rounds an interpolated entry value (with [`FRAC_BITS`] fraction bits) to

@@ -350,7 +350,7 @@ fn errors_carry_what_failed() {
             ty: Ty::I16
         }
     );
-    let e = LowerError::unprovable(&c, err);
+    let e = LowerError::unprovable(&c, (err, None));
     assert_eq!(
         e.to_string(),
         "out of range: output `v_l` lies in -32767..=32768, beyond i16"
@@ -607,4 +607,36 @@ fn the_work_limit_bounds_every_stage() {
         ),
         "{err}"
     );
+}
+
+#[test]
+fn an_unprovable_intermediate_is_named_in_the_controller_s_words() {
+    let c = compile(&two_terms(
+        "i16",
+        "-100.0 ..= 100.0",
+        "ramp(1e30, -1e30)",
+        "ramp(-1e30, 1e30)",
+        "i16",
+        "0.0 ..= 100.0",
+    ));
+    let err = lower(&c, &LowerOptions::default()).unwrap_err();
+    let msg = err.to_string();
+    assert!(
+        matches!(
+            &err,
+            LowerError::Overflow {
+                during: Some(_),
+                ..
+            }
+        ),
+        "{err:?}"
+    );
+    // It said "Sub(1, 2) may exceed 64 bits".
+    assert!(
+        msg.contains("in the degree of term `L` of input `x` (ramp(")
+            && msg.contains("over -100..=100)")
+            && msg.contains("beyond 64 bits"),
+        "{msg}"
+    );
+    assert!(!msg.contains("Sub(") && !msg.contains(" v1"), "{msg}");
 }
