@@ -823,4 +823,61 @@ mod tests {
         seen.dedup();
         assert_eq!(seen.len(), names.len(), "{names:?}");
     }
+
+    #[test]
+    fn no_input_name_collides_with_a_generated_binding() {
+        // Names shaped like the bindings and the printed code's own, with
+        // pseudo-random ones; every pair that checks as two inputs.
+        let mut pool: Vec<String> = [
+            "d0_0", "d0_1", "d1_0", "D0_0", "z0", "z1", "Z0", "num0", "den0", "inv0", "inv1",
+            "inputs", "Inputs", "min", "max", "eval", "Outputs", "x", "in", "d0_0_", "z0_",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        let chars: Vec<char> = "dzn0_1iv".chars().collect();
+        let mut x = 0x2545_f491_4f6c_dd1du64;
+        for _ in 0..40 {
+            let mut s = String::from("d");
+            for _ in 0..(x % 5) {
+                x ^= x << 13;
+                x ^= x >> 7;
+                x ^= x << 17;
+                s.push(chars[(x % chars.len() as u64) as usize]);
+            }
+            pool.push(s);
+        }
+        let mut checked = 0;
+        for a in &pool {
+            for b in &pool {
+                let src = format!(
+                    "controller k {{ input {a}: i16 in 0.0 ..= 100.0 {{ L = ramp(100.0, 0.0) \
+                     H = ramp(0.0, 100.0) }} input {b}: i16 in 0.0 ..= 100.0 {{ A = \
+                     ramp(0.0, 100.0) }} output y: i16 {{ P = 0.0 Q = 100.0 }} default y = 0.0; \
+                     if {a} is L then y is P; if {a} is H and {b} is A then y is Q; }}"
+                );
+                let Some(c) = fuzzy_dsl::compile(&src).controller else {
+                    continue;
+                };
+                let Ok(code) = crate::rust_float::try_emit(&c, &Default::default()) else {
+                    // Two names that are one field: refused, not printed.
+                    assert_eq!(names::rust_snake(a), names::rust_snake(b), "{a} {b}");
+                    continue;
+                };
+                checked += 1;
+                let p = FloatProgram::new(&c);
+                let mut lets: Vec<&str> = p.lets.iter().map(|l| l.name.as_str()).collect();
+                assert!(
+                    lets.iter().all(|n| !RESERVED.contains(n)),
+                    "{a} {b}: {lets:?}"
+                );
+                lets.sort_unstable();
+                let n = lets.len();
+                lets.dedup();
+                assert_eq!(lets.len(), n, "{a} {b}: a binding shadows another");
+                syn::parse_file(&code).unwrap_or_else(|e| panic!("{a} {b}: {e}\n{code}"));
+            }
+        }
+        assert!(checked > 1000, "{checked}");
+    }
 }

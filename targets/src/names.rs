@@ -105,3 +105,49 @@ mod tests {
         assert_eq!(rust_snake("vL"), "v_l");
     }
 }
+
+#[cfg(test)]
+mod properties {
+    use heck::ToSnakeCase;
+
+    /// Every string of `alphabet` up to `len` characters.
+    fn all(alphabet: &[char], len: usize) -> Vec<String> {
+        let mut out = vec![String::new()];
+        let mut last = vec![String::new()];
+        for _ in 0..len {
+            last = last
+                .iter()
+                .flat_map(|s| alphabet.iter().map(move |c| format!("{s}{c}")))
+                .collect();
+            out.extend(last.iter().cloned());
+        }
+        out
+    }
+
+    #[test]
+    fn heck_snake_case_never_makes_a_double_or_an_edge_underscore() {
+        // What a mangling scheme of `__` or a leading `_` relies on: no user
+        // name becomes such an identifier (heck 0.5).
+        let mut names = all(&['a', 'B', '0', '_', 'é'], 6);
+        // And longer ones, pseudo-random (xorshift), of identifier characters.
+        let chars: Vec<char> = "aZz0_9Xé".chars().collect();
+        let mut x = 0x9e37_79b9_7f4a_7c15u64;
+        for _ in 0..20_000 {
+            let mut s = String::new();
+            for _ in 0..(x % 24) {
+                x ^= x << 13;
+                x ^= x >> 7;
+                x ^= x << 17;
+                s.push(chars[(x % chars.len() as u64) as usize]);
+            }
+            names.push(s);
+        }
+        for n in &names {
+            let s = n.to_snake_case();
+            assert!(
+                !s.contains("__") && !s.starts_with('_') && !s.ends_with('_'),
+                "{n:?} -> {s:?}"
+            );
+        }
+    }
+}

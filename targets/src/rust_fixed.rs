@@ -51,6 +51,15 @@ pub enum EmitError {
         /// The divisor's interval.
         divisor: (i64, i64),
     },
+    /// Two names of one struct are one identifier after the case mapping.
+    Collision {
+        /// The first name in the controller.
+        first: String,
+        /// The second.
+        second: String,
+        /// The identifier both became.
+        ident: String,
+    },
     /// A constant of the float code that is not finite in its float type
     /// (a term narrower than the type resolves, a value beyond its range).
     Literal {
@@ -80,6 +89,14 @@ impl std::fmt::Display for EmitError {
                  non-negative and the divisor positive",
                 dividend.0, dividend.1, divisor.0, divisor.1
             ),
+            EmitError::Collision {
+                first,
+                second,
+                ident,
+            } => write!(
+                f,
+                "`{first}` and `{second}` are both `{ident}` in Rust: rename one"
+            ),
             EmitError::Literal { value, ty } => write!(
                 f,
                 "the float code needs the constant {value:e}, which is not a finite {ty}: \
@@ -98,6 +115,26 @@ fn ident(name: &str) -> Result<Ident, EmitError> {
         name: name.to_string(),
         ident: id,
     })
+}
+
+/// The identifiers of `names` (one struct's fields), refused if one is
+/// not usable or two are the same.
+pub(crate) fn fields<'a>(
+    names: impl IntoIterator<Item = &'a str>,
+) -> Result<Vec<Ident>, EmitError> {
+    let mut out: Vec<(String, Ident)> = vec![];
+    for n in names {
+        let id = ident(n)?;
+        if let Some((first, _)) = out.iter().find(|(_, i)| *i == id) {
+            return Err(EmitError::Collision {
+                first: first.clone(),
+                second: n.to_string(),
+                ident: id.to_string(),
+            });
+        }
+        out.push((n.to_string(), id));
+    }
+    Ok(out.into_iter().map(|(_, i)| i).collect())
 }
 
 /// The type's name as a token.
@@ -353,16 +390,8 @@ fn doc(text: &str) -> TokenStream {
 
 /// The generated module body as tokens (for the proc macro).
 pub fn emit_tokens(plan: &Plan, opts: &RustOptions) -> Result<TokenStream, EmitError> {
-    let fields: Vec<Ident> = plan
-        .inputs
-        .iter()
-        .map(|i| ident(&i.name))
-        .collect::<Result<_, _>>()?;
-    let outs: Vec<Ident> = plan
-        .outputs
-        .iter()
-        .map(|o| ident(&o.name))
-        .collect::<Result<_, _>>()?;
+    let fields: Vec<Ident> = fields(plan.inputs.iter().map(|i| i.name.as_str()))?;
+    let outs: Vec<Ident> = self::fields(plan.outputs.iter().map(|o| o.name.as_str()))?;
     let fn_name = ident(&opts.fn_name)?;
     let p = &plan.program;
     for (value, op) in p.ops.iter().enumerate() {

@@ -174,7 +174,9 @@ pub fn tokens(c: &Controller, opts: &FloatOptions) -> TokenStream {
 }
 
 /// As [`tokens`], refused with [`EmitError::Literal`] if a constant is not
-/// finite in the float type (the code would compute with an infinity).
+/// finite in the float type (the code would compute with an infinity), and
+/// with [`EmitError::Name`] or [`EmitError::Collision`] if a name is not a
+/// usable identifier or two become one.
 pub fn try_tokens(c: &Controller, opts: &FloatOptions) -> Result<TokenStream, EmitError> {
     try_print(&FloatProgram::new(c), c, opts)
 }
@@ -201,6 +203,8 @@ pub fn try_print(
         Precision::F32 => "f32",
         Precision::F64 => "f64",
     };
+    crate::rust_fixed::fields(c.inputs.iter().map(|i| i.name.as_str()))?;
+    crate::rust_fixed::fields(c.outputs.iter().map(|o| o.name.as_str()))?;
     match print_checked(program, c, opts) {
         (t, None) => Ok(t),
         (_, Some(value)) => Err(EmitError::Literal { value, ty }),
@@ -420,7 +424,10 @@ mod tests {
             },
         )
         .unwrap();
-        assert!(f64_code.contains("e40"), "{f64_code}");
+        assert!(
+            f64_code.contains(&format!("{}{}", 1, "0".repeat(40))),
+            "{f64_code}"
+        );
         // The paper's controller has none.
         let c = compile(include_str!("../../examples/p3dx.fz"));
         assert_eq!(

@@ -49,6 +49,58 @@ fuzzy_macros::fuzzy!(
     module = fixed_table
 );
 
+// Inputs named like the float code's own bindings and parameter: each
+// must read its own value (`d0_0` shadowed a degree and returned 0).
+fuzzy_macros::fuzzy! {
+    module = clash;
+    controller clash {
+        input d0_0: i16 in 0.0 ..= 100.0 { L = ramp(100.0, 0.0) H = ramp(0.0, 100.0) }
+        input inputs: i16 in 0.0 ..= 100.0 { A = ramp(0.0, 100.0) }
+        input z0: i16 in 0.0 ..= 100.0 { B = ramp(0.0, 100.0) }
+        input den0: i16 in 0.0 ..= 100.0 { C = ramp(0.0, 100.0) }
+        output y: i16 in 0.0 ..= 100.0 { P = 0.0 Q = 100.0 }
+        default y = 0.0;
+        if d0_0 is L then y is P;
+        if d0_0 is H and inputs is A and z0 is B and den0 is C then y is Q;
+    }
+}
+
+#[test]
+fn inputs_named_like_generated_bindings_read_their_own_values() {
+    let c = fuzzy_dsl::compile(
+        "controller clash { input d0_0: i16 in 0.0 ..= 100.0 { L = ramp(100.0, 0.0) \
+         H = ramp(0.0, 100.0) } input inputs: i16 in 0.0 ..= 100.0 { A = ramp(0.0, 100.0) } \
+         input z0: i16 in 0.0 ..= 100.0 { B = ramp(0.0, 100.0) } \
+         input den0: i16 in 0.0 ..= 100.0 { C = ramp(0.0, 100.0) } \
+         output y: i16 in 0.0 ..= 100.0 { P = 0.0 Q = 100.0 } default y = 0.0; \
+         if d0_0 is L then y is P; \
+         if d0_0 is H and inputs is A and z0 is B and den0 is C then y is Q; }",
+    )
+    .controller
+    .unwrap();
+    for (x, want) in [(100.0f32, 100.0f32), (50.0, 50.0), (0.0, 0.0)] {
+        let o = clash::float::eval(clash::float::Inputs {
+            d0_0: x,
+            inputs: 100.0,
+            z0: 100.0,
+            den0: 100.0,
+        });
+        let reference = c.eval(&[x as f64, 100.0, 100.0, 100.0])[0] as f32;
+        assert!(
+            (o.y - want).abs() < 1e-4 && (reference - want).abs() < 1e-4,
+            "{x}: {}",
+            o.y
+        );
+        let f = clash::eval(clash::Inputs {
+            d0_0: x as i16,
+            inputs: 100,
+            z0: 100,
+            den0: 100,
+        });
+        assert_eq!(f.y as f32, want, "{x}");
+    }
+}
+
 /// The examples this file covers; a new `.fz` under `examples/` must be added.
 const COVERED: [&str; 4] = ["avoid.fz", "p3dx-5x5.fz", "p3dx-corrected.fz", "p3dx.fz"];
 

@@ -10,7 +10,7 @@
 
 use fuzzy_dsl::ir::{And, Controller, Shape};
 
-use super::ops::{Builder, Program, Ty, Unprovable, V};
+use super::ops::{Builder, Failed, Program, Ty, Unprovable, V};
 use super::{LowerError, full_grid, strong_partition};
 
 /// Largest exact degree scale.
@@ -162,7 +162,7 @@ pub(super) fn lower(c: &Controller, dom: &[(i64, i64)]) -> Result<(Program, Stri
     let first = exact.map(|one| build(c, dom, one, true));
     match first {
         Some(Ok(p)) => Ok(p),
-        _ => build(c, dom, 1 << SCALED_BITS, false).map_err(|u| LowerError::unprovable(c, u)),
+        _ => build(c, dom, 1 << SCALED_BITS, false).map_err(|u| LowerError::unprovable(c, *u)),
     }
 }
 
@@ -171,7 +171,7 @@ fn build(
     dom: &[(i64, i64)],
     one: i64,
     exact: bool,
-) -> Result<(Program, String), (Unprovable, Option<String>)> {
+) -> Result<(Program, String), Box<Failed>> {
     let mut b = Builder::new();
     let xs: Vec<V> = c
         .inputs
@@ -194,15 +194,17 @@ fn build(
         .unwrap_or(0) as u32;
     let product_exact = exact && c.and == And::Product;
     let z_one = if product_exact {
-        one.checked_pow(nmax).ok_or((
-            Unprovable::Power {
-                base: one,
-                exp: nmax,
-            },
-            Some(format!(
-                "the product AND of {nmax} degrees on the scale {one} (the longest rule)"
-            )),
-        ))?
+        one.checked_pow(nmax).ok_or_else(|| {
+            Box::new(Failed {
+                why: Unprovable::Power {
+                    base: one,
+                    exp: nmax,
+                },
+                during: Some(format!(
+                    "the product AND of {nmax} degrees on the scale {one} (the longest rule)"
+                )),
+            })
+        })?
     } else {
         one
     };

@@ -27,7 +27,7 @@ pub mod ops;
 pub mod table;
 
 pub use bound::{Bound, Method, OutputError};
-pub use ops::{Op, OpCounts, Program, Table, Ty, Unprovable};
+pub use ops::{Failed, Op, OpCounts, Program, Table, Ty, Unprovable};
 pub use table::{EntryFormat, Grid, table_tradeoff};
 
 /// How to lower.
@@ -181,17 +181,22 @@ impl Budget {
         self.spent as u128 + steps <= self.limit as u128
     }
 
+    /// The refusal of `steps` more for `task`.
+    pub(crate) fn refusal(&self, task: Task, steps: u128) -> LowerError {
+        let total = self.spent as u128 + steps;
+        LowerError::Cost(Cost {
+            task,
+            steps: u64::try_from(total).unwrap_or(u64::MAX),
+            limit: self.limit,
+        })
+    }
+
     /// Counts `steps` for `task`, or refuses it.
     pub(crate) fn charge(&mut self, task: Task, steps: u128) -> Result<(), LowerError> {
-        let total = self.spent as u128 + steps;
-        if total > self.limit as u128 {
-            return Err(LowerError::Cost(Cost {
-                task,
-                steps: u64::try_from(total).unwrap_or(u64::MAX),
-                limit: self.limit,
-            }));
+        if !self.fits(steps) {
+            return Err(self.refusal(task, steps));
         }
-        self.spent = total as u64;
+        self.spent += steps as u64;
         Ok(())
     }
 }
@@ -459,10 +464,8 @@ impl fmt::Display for RangeError {
 
 impl LowerError {
     /// The error for what the builder of `c`'s program could not prove.
-    pub(crate) fn unprovable(
-        c: &Controller,
-        (u, during): (Unprovable, Option<String>),
-    ) -> LowerError {
+    pub(crate) fn unprovable(c: &Controller, failed: ops::Failed) -> LowerError {
+        let ops::Failed { why: u, during } = failed;
         match u {
             Unprovable::Output { output, range, ty } => LowerError::Range(RangeError::Output {
                 output: c
@@ -508,6 +511,18 @@ impl std::error::Error for LowerError {}
 /// Slack for the interpreter's own `f64` rounding when comparing with a
 /// tolerance.
 pub const TOLERANCE_SLACK: f64 = 1e-9;
+
+/// The slack for an output of `carrier`: [`TOLERANCE_SLACK`], or a few
+/// units in the last place of the carrier's largest magnitude where that is
+/// more (a full-range `i32` output: the interpreter's values near 2³¹ are
+/// rounded to some 10⁻⁷).
+pub fn tolerance_slack(carrier: Carrier) -> f64 {
+    let m = carrier
+        .min()
+        .unsigned_abs()
+        .max(carrier.max().unsigned_abs()) as f64;
+    TOLERANCE_SLACK.max(8.0 * f64::EPSILON * m)
+}
 
 /// Whether the terms of `i` sum to 1 over its whole range (checked at every
 /// breakpoint and between: the sum is piecewise linear).
@@ -608,7 +623,7 @@ pub fn lower(c: &Controller, opts: &LowerOptions) -> Result<Plan, LowerError> {
 /// tolerance.
 pub fn check_tolerance(plan: &Plan) -> Result<(), LowerError> {
     for (o, e) in plan.outputs.iter().zip(&plan.bound.errors) {
-        if e.max > o.tolerance + TOLERANCE_SLACK {
+        if e.max > o.tolerance + tolerance_slack(o.carrier) {
             return Err(LowerError::Tolerance {
                 strategy: plan.strategy,
                 output: o.name.clone(),

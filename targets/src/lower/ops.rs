@@ -299,6 +299,15 @@ pub enum Unprovable {
     },
 }
 
+/// What the builder could not prove, and what it was building then.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Failed {
+    /// What failed.
+    pub why: Unprovable,
+    /// What was being computed, in the controller's words ([`Builder::during`]).
+    pub during: Option<String>,
+}
+
 /// What an operation computes, in words (no value numbers).
 fn op_words(op: &Op) -> &'static str {
     match op {
@@ -449,12 +458,10 @@ impl Builder {
     }
 
     /// As [`Builder::finish`], a failure with what was being built then.
-    pub fn finish_in_context(
-        mut self,
-        outputs: Vec<(V, Ty)>,
-    ) -> Result<Program, (Unprovable, Option<String>)> {
+    pub fn finish_in_context(mut self, outputs: Vec<(V, Ty)>) -> Result<Program, Box<Failed>> {
         let during = self.err_context.take();
-        self.finish(outputs).map_err(|u| (u, during))
+        self.finish(outputs)
+            .map_err(|why| Box::new(Failed { why, during }))
     }
 
     /// The interval of `v`.

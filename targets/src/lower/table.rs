@@ -28,7 +28,7 @@
 use fuzzy_dsl::ir::Controller;
 
 use super::bound::{self, Tracker};
-use super::ops::{Builder, Program, Table, Ty, Unprovable, V};
+use super::ops::{Builder, Failed, Program, Table, Ty, V};
 use super::{
     Budget, LowerError, LowerOptions, Plan, Strategy, Task, Unsupported, interpreter_steps,
 };
@@ -449,7 +449,7 @@ fn build(
     vals: &[Vec<f64>],
     fmts: &[EntryFormat],
     flips: &[bool],
-) -> Result<Program, (Unprovable, Option<String>)> {
+) -> Result<Program, Box<Failed>> {
     let mut b = Builder::new();
     let one = 1i64 << FRAC_BITS;
     let mut idx = vec![];
@@ -689,7 +689,7 @@ fn plan_of(
 ) -> Result<Plan, LowerError> {
     let dom = super::domain(c)?;
     let program = build(c, &dom, &s.axes, n, &s.vals, fmts, &s.flips)
-        .map_err(|u| LowerError::unprovable(c, u))?;
+        .map_err(|u| LowerError::unprovable(c, *u))?;
     let flipped =
         (s.axes.len() == 2).then(|| (s.flips.iter().filter(|&&f| f).count(), s.flips.len()));
     let grid = Grid {
@@ -826,15 +826,28 @@ fn start(
         .filter(|&&n| check_density(n).is_ok() && table_nodes(c, n) <= MAX_NODES)
         .map(|&n| surface_steps(c, n))
         .sum();
-    budget.charge(
-        Task::TableSearch {
-            densities: densities.to_vec(),
-        },
-        steps,
-    )?;
     let pts: u128 = dom.iter().map(|d| (d.1 - d.0) as u128 + 1).product();
     // A table program has some 30 operations per output.
     let per_point = interpreter_steps(c) as u128 + 40 * c.outputs.len() as u128;
+    // The surfaces and at least one measurement, the cheaper of exhaustive
+    // (with the reference values) and sampled, must fit before any starts.
+    let first = if opts.measure {
+        let sampled = ((1u128 << 20) + opts.samples as u128) * per_point;
+        if pts <= opts.max_exhaustive as u128 {
+            sampled.min(pts * per_point)
+        } else {
+            sampled
+        }
+    } else {
+        0
+    };
+    let task = Task::TableSearch {
+        densities: densities.to_vec(),
+    };
+    if !budget.fits(steps + first) {
+        return Err(budget.refusal(task, steps + first));
+    }
+    budget.charge(task, steps)?;
     if !opts.measure || !budget.fits(pts * per_point) {
         return Ok(None);
     }

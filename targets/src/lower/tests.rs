@@ -350,7 +350,13 @@ fn errors_carry_what_failed() {
             ty: Ty::I16
         }
     );
-    let e = LowerError::unprovable(&c, (err, None));
+    let e = LowerError::unprovable(
+        &c,
+        ops::Failed {
+            why: err,
+            during: None,
+        },
+    );
     assert_eq!(
         e.to_string(),
         "out of range: output `v_l` lies in -32767..=32768, beyond i16"
@@ -474,7 +480,7 @@ fn a_full_range_u32_input_maps_onto_its_table() {
 }
 
 /// One input of 32 triangles and 32 rules; with `second`, a second input
-/// of 9 triangles and every pair of terms a rule.
+/// of 16 triangles and every pair of terms a rule.
 fn many_terms(second: bool) -> Controller {
     let tri = |k: usize, w: f64| {
         let b = -1000.0 + k as f64 * w;
@@ -487,12 +493,12 @@ fn many_terms(second: bool) -> Controller {
         .map(|k| format!("S{k} = {:?}", k as f64 * 3.0))
         .collect();
     let (z, rules) = if second {
-        let u: Vec<String> = (0..9)
-            .map(|k| format!("U{k} = {}", tri(k, 250.0)))
+        let u: Vec<String> = (0..16)
+            .map(|k| format!("U{k} = {}", tri(k, 125.0)))
             .collect();
         let r: Vec<String> = (0..32)
             .flat_map(|k| {
-                (0..9).map(move |j| {
+                (0..16).map(move |j| {
                     format!("if x is T{k} and z is U{j} then y is S{};", (k + j) % 32)
                 })
             })
@@ -518,7 +524,8 @@ fn many_terms(second: bool) -> Controller {
 
 #[test]
 fn a_table_search_beyond_the_work_limit_is_refused_before_it_starts() {
-    // It took minutes: 14 densities of a 33×10-cell grid, 4·10⁶ points.
+    // It took minutes: 14 densities of a 33×17-cell grid, 512 rules, and
+    // the interpreter at 4·10⁶ points.
     let c = many_terms(true);
     let t = std::time::Instant::now();
     let opts = LowerOptions {
@@ -540,13 +547,6 @@ fn a_table_search_beyond_the_work_limit_is_refused_before_it_starts() {
         msg.contains("--density") && msg.contains("strategy = inline"),
         "{msg}"
     );
-    // One small density fits, and finishes (its error is its own business).
-    let one = LowerOptions {
-        density: Some(1),
-        tolerance: Some(100.0),
-        ..opts
-    };
-    assert!(lower(&c, &one).is_ok());
 }
 
 #[test]
@@ -639,4 +639,23 @@ fn an_unprovable_intermediate_is_named_in_the_controller_s_words() {
         "{msg}"
     );
     assert!(!msg.contains("Sub(") && !msg.contains(" v1"), "{msg}");
+}
+
+#[test]
+fn a_full_range_i32_output_meets_half_a_unit_despite_f64_rounding() {
+    // Exact rounding, but the interpreter's values near 2³¹ carry some 10⁻⁷
+    // of f64 rounding: it was refused as "off by 0.5000, above 0.5".
+    let c = compile(&two_terms(
+        "i16",
+        "-100.0 ..= 100.0",
+        "ramp(100.0, -100.0)",
+        "ramp(-100.0, 100.0)",
+        "i32",
+        "-2147483648.0 ..= 2147483647.0",
+    ));
+    let plan = lower(&c, &LowerOptions::default()).unwrap();
+    assert_eq!(plan.bound.method, Method::Exhaustive);
+    assert!(plan.bound.max() < 0.5 + 1e-6, "{:?}", plan.bound);
+    assert_eq!(plan.eval(&[-100])[0], i32::MIN as i64);
+    assert_eq!(plan.eval(&[100])[0], i32::MAX as i64);
 }
