@@ -348,10 +348,10 @@ fn build(
 /// A shape as written: `tri(0, 10, 20)`.
 fn shape_words(s: &Shape) -> String {
     match *s {
-        Shape::Triangle { a, b, c } => format!("tri({a}, {b}, {c})"),
-        Shape::Trapezoid { a, b, c, d } => format!("trap({a}, {b}, {c}, {d})"),
-        Shape::Ramp { from, to } => format!("ramp({from}, {to})"),
-        Shape::Rectangle { a, b } => format!("rect({a}, {b})"),
+        Shape::Triangle { a, b, c } => format!("tri({a:?}, {b:?}, {c:?})"),
+        Shape::Trapezoid { a, b, c, d } => format!("trap({a:?}, {b:?}, {c:?}, {d:?})"),
+        Shape::Ramp { from, to } => format!("ramp({from:?}, {to:?})"),
+        Shape::Rectangle { a, b } => format!("rect({a:?}, {b:?})"),
     }
 }
 

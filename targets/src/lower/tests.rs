@@ -634,7 +634,7 @@ fn an_unprovable_intermediate_is_named_in_the_controller_s_words() {
     // It said "Sub(1, 2) may exceed 64 bits".
     assert!(
         msg.contains("in the degree of term `L` of input `x` (ramp(")
-            && msg.contains("over -100..=100)")
+            && msg.contains("ramp(1e30, -1e30) over -100..=100)")
             && msg.contains("beyond 64 bits"),
         "{msg}"
     );
