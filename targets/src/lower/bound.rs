@@ -1,7 +1,8 @@
 //! The worst-case error of a plan against the reference interpreter.
 //!
 //! - **Exhaustive** when the integer input domain has at most
-//!   [`super::LowerOptions::max_exhaustive`] points: every point is evaluated.
+//!   [`super::LowerOptions::max_exhaustive`] points and evaluating them all
+//!   fits [`super::LowerOptions::max_work`]: every point is evaluated.
 //! - **Sampled** otherwise: on each axis a set of *special* values — the
 //!   domain's ends, every breakpoint of every term rounded down and up and
 //!   ±2 units around it, and (table strategy) every grid node and sub-cell

@@ -15,6 +15,13 @@
 //! integer input domain when it has at most [`LowerOptions::max_exhaustive`]
 //! points, otherwise by the sampling method of [`bound`]; a plan whose error
 //! exceeds an output's tolerance is refused with [`LowerError::Tolerance`].
+//!
+//! The work of each stage (the table search's surfaces, the reference
+//! values, each measurement) is estimated before it starts, in evaluation
+//! steps, against [`LowerOptions::max_work`]: an exhaustive measurement that
+//! would exceed it is sampled instead, anything else is refused with
+//! [`LowerError::Cost`], which names the estimate, the limit and what to
+//! change.
 
 use std::fmt;
 
