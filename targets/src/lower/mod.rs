@@ -307,7 +307,7 @@ pub enum LowerError {
     /// to be safe.
     Overflow {
         /// What failed (values numbered as in the builder).
-        why: Unprovable,
+        why: Box<Unprovable>,
         /// What was being computed, in the controller's words: the input,
         /// term, rule or output, with its interval.
         during: Option<String>,
@@ -482,7 +482,10 @@ impl LowerError {
                 carrier: ty,
                 range,
             }),
-            why => LowerError::Overflow { why, during },
+            why => LowerError::Overflow {
+                why: Box::new(why),
+                during,
+            },
         }
     }
 }
