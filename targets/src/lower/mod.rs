@@ -15,6 +15,13 @@
 //! integer input domain when it has at most [`LowerOptions::max_exhaustive`]
 //! points, otherwise by the sampling method of [`bound`]; a plan whose error
 //! exceeds an output's tolerance is refused with [`LowerError::Tolerance`].
+//!
+//! The work of each stage (the table search's surfaces, the reference
+//! values, each measurement) is estimated before it starts, in evaluation
+//! steps, against [`LowerOptions::max_work`]: an exhaustive measurement that
+//! would exceed it is sampled instead, anything else is refused with
+//! [`LowerError::Cost`], which names the estimate, the limit and what to
+//! change.
 
 use std::fmt;
 
@@ -27,7 +34,7 @@ pub mod ops;
 pub mod table;
 
 pub use bound::{Bound, Method, OutputError};
-pub use ops::{Op, OpCounts, Program, Table, Ty, Unprovable};
+pub use ops::{Failed, Op, OpCounts, Program, Table, Ty, Unprovable};
 pub use table::{EntryFormat, Grid, table_tradeoff};
 
 /// How to lower.
@@ -49,6 +56,13 @@ pub struct LowerOptions {
     pub samples: u64,
     /// Seed of the sampled method.
     pub seed: u64,
+    /// The most work lowering may do, in evaluation steps (one membership
+    /// term, one rule's antecedent or consequent, or one program operation
+    /// evaluated at one point; see [`Cost`]). Estimated before each stage:
+    /// an exhaustive bound that would exceed it is measured by sampling
+    /// instead, and a table search or a sampled bound that would exceed it
+    /// is refused with [`LowerError::Cost`].
+    pub max_work: u64,
     /// Whether to measure the error. Without, the plan's bound is empty
     /// ([`Method::None`], so no tolerance is checked) and the table strategy
     /// takes the given [`LowerOptions::density`] (else its smallest
@@ -67,9 +81,142 @@ impl Default for LowerOptions {
             max_exhaustive: 1 << 24,
             samples: 1 << 20,
             seed: 0x5eed_f00d,
+            max_work: DEFAULT_MAX_WORK,
             measure: true,
         }
     }
+}
+
+/// The default [`LowerOptions::max_work`]: a little above what the largest
+/// example needs (`examples/avoid.fz`: its table search, exhaustive over
+/// 9·10⁶ points for each of 4 candidates, takes 6.5·10⁹ steps).
+pub const DEFAULT_MAX_WORK: u64 = 8_000_000_000;
+
+/// Evaluation steps per second, for the estimates in messages: measured on
+/// the table search of `examples/avoid.fz` (6.5·10⁹ steps in 30 s with
+/// this crate at `opt-level = 1`; `opt-level = 0` is some 10 times slower).
+pub const STEPS_PER_SECOND: u64 = 200_000_000;
+
+/// What would cost more than [`LowerOptions::max_work`].
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Task {
+    /// Measuring the error of a plan by the sampled method.
+    SampledBound {
+        /// Points it would evaluate.
+        points: u64,
+        /// Steps per point (interpreter and plan).
+        per_point: u64,
+    },
+    /// Sampling the control surface at every density the table search tries
+    /// (with the reference values over the domain, when exhaustive).
+    TableSearch {
+        /// The densities.
+        densities: Vec<u32>,
+    },
+    /// Measuring the table candidates one after another.
+    TableCandidates {
+        /// Candidates measured within the limit.
+        measured: usize,
+    },
+}
+
+/// A refusal for work: what, how much, and the limit.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Cost {
+    /// The task.
+    pub task: Task,
+    /// The steps it would take, with what was done before it.
+    pub steps: u64,
+    /// The limit ([`LowerOptions::max_work`]).
+    pub limit: u64,
+}
+
+impl fmt::Display for Cost {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let secs = |s: u64| s as f64 / STEPS_PER_SECOND as f64;
+        let what = match &self.task {
+            Task::SampledBound { points, per_point } => {
+                format!("measuring the error at {points} points ({per_point} steps each)")
+            }
+            Task::TableSearch { densities } => {
+                format!("sampling the control surface at the densities {densities:?}")
+            }
+            Task::TableCandidates { measured } => format!(
+                "measuring the table candidates ({measured} measured within the limit, \
+                 none meets the tolerance yet)"
+            ),
+        };
+        let hint = match &self.task {
+            Task::SampledBound { .. } => "use fewer rules or terms, or fewer random samples",
+            Task::TableSearch { densities } if densities.len() > 1 => {
+                "give one small density (e.g. `--density 4`), or use `strategy = inline`"
+            }
+            Task::TableSearch { .. } => "give a smaller density, or use `strategy = inline`",
+            Task::TableCandidates { .. } => {
+                "give one density (e.g. `--density 4`), or use `strategy = inline`"
+            }
+        };
+        write!(
+            f,
+            "{what} would take about {:.1e} evaluation steps (~{:.0} s at opt-level 1), \
+             above the limit of {:.1e} (~{:.0} s): {hint}",
+            self.steps as f64,
+            secs(self.steps),
+            self.limit as f64,
+            secs(self.limit),
+        )
+    }
+}
+
+/// Work done so far against [`LowerOptions::max_work`].
+#[derive(Debug, Clone)]
+pub(crate) struct Budget {
+    limit: u64,
+    spent: u64,
+}
+
+impl Budget {
+    pub(crate) fn new(opts: &LowerOptions) -> Budget {
+        Budget {
+            limit: opts.max_work,
+            spent: 0,
+        }
+    }
+
+    /// Whether `steps` more fit.
+    pub(crate) fn fits(&self, steps: u128) -> bool {
+        self.spent as u128 + steps <= self.limit as u128
+    }
+
+    /// The refusal of `steps` more for `task`.
+    pub(crate) fn refusal(&self, task: Task, steps: u128) -> LowerError {
+        let total = self.spent as u128 + steps;
+        LowerError::Cost(Cost {
+            task,
+            steps: u64::try_from(total).unwrap_or(u64::MAX),
+            limit: self.limit,
+        })
+    }
+
+    /// Counts `steps` for `task`, or refuses it.
+    pub(crate) fn charge(&mut self, task: Task, steps: u128) -> Result<(), LowerError> {
+        if !self.fits(steps) {
+            return Err(self.refusal(task, steps));
+        }
+        self.spent += steps as u64;
+        Ok(())
+    }
+}
+
+/// Steps of one evaluation of the interpreter on `c`.
+pub(crate) fn interpreter_steps(c: &Controller) -> u64 {
+    let terms: usize = c.inputs.iter().map(|i| i.terms.len()).sum();
+    let rules: usize = c
+        .rules
+        .iter()
+        .map(|r| r.antecedent.len() + r.consequent.len())
+        .sum();
+    (terms + rules + c.inputs.len() + c.outputs.len()).max(1) as u64
 }
 
 /// An input of a plan.
@@ -157,8 +304,17 @@ pub enum LowerError {
     /// A value does not fit its carrier type.
     Range(RangeError),
     /// An intermediate could not be proven to fit 64 bits, or an operation
-    /// to be safe (values numbered as in the builder).
-    Overflow(Unprovable),
+    /// to be safe.
+    Overflow {
+        /// What failed (values numbered as in the builder).
+        why: Box<Unprovable>,
+        /// What was being computed, in the controller's words: the input,
+        /// term, rule or output, with its interval.
+        during: Option<String>,
+    },
+    /// Lowering would take more work than [`LowerOptions::max_work`]
+    /// (estimated before the work starts).
+    Cost(Cost),
     /// The measured error exceeds an output's tolerance.
     Tolerance {
         /// The strategy.
@@ -177,7 +333,7 @@ pub enum LowerError {
 }
 
 /// What the lowering does not do.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum Unsupported {
     /// The table strategy takes one or two inputs.
     TableInputs {
@@ -195,6 +351,22 @@ pub enum Unsupported {
     Density {
         /// The density asked for.
         density: u32,
+    },
+    /// The density is 0 or above the most a table can take.
+    DensityRange {
+        /// The density asked for.
+        density: u32,
+        /// The largest density taken ([`table::MAX_DENSITY`]).
+        max: u32,
+    },
+    /// An output's table values span more than the widest entry type.
+    TableEntries {
+        /// The output.
+        output: String,
+        /// Its smallest value at a node.
+        lo: f64,
+        /// Its largest value at a node.
+        hi: f64,
     },
     /// An input's terms span no interval to lay a grid axis on.
     EmptyAxis {
@@ -224,6 +396,16 @@ impl fmt::Display for Unsupported {
                     table::DENSITIES
                 )
             }
+            Unsupported::DensityRange { density, max } => write!(
+                f,
+                "density {density} is outside 1..={max} (sub-cells per breakpoint cell; \
+                 a table has at most {} nodes)",
+                table::MAX_NODES
+            ),
+            Unsupported::TableEntries { output, lo, hi } => write!(
+                f,
+                "the table of `{output}` spans {lo}..={hi}, wider than an i32 entry holds"
+            ),
             Unsupported::EmptyAxis { input } => {
                 write!(f, "input `{input}` has an empty range")
             }
@@ -289,7 +471,8 @@ impl fmt::Display for RangeError {
 
 impl LowerError {
     /// The error for what the builder of `c`'s program could not prove.
-    pub(crate) fn unprovable(c: &Controller, u: Unprovable) -> LowerError {
+    pub(crate) fn unprovable(c: &Controller, failed: ops::Failed) -> LowerError {
+        let ops::Failed { why: u, during } = failed;
         match u {
             Unprovable::Output { output, range, ty } => LowerError::Range(RangeError::Output {
                 output: c
@@ -299,7 +482,10 @@ impl LowerError {
                 carrier: ty,
                 range,
             }),
-            u => LowerError::Overflow(u),
+            why => LowerError::Overflow {
+                why: Box::new(why),
+                during,
+            },
         }
     }
 }
@@ -309,7 +495,11 @@ impl fmt::Display for LowerError {
         match self {
             LowerError::Unsupported(u) => write!(f, "unsupported: {u}"),
             LowerError::Range(r) => write!(f, "out of range: {r}"),
-            LowerError::Overflow(u) => write!(f, "cannot prove overflow-free: {u}"),
+            LowerError::Overflow { why, during } => match during {
+                Some(d) => write!(f, "cannot prove overflow-free: in {d}, {why}"),
+                None => write!(f, "cannot prove overflow-free: {why}"),
+            },
+            LowerError::Cost(c) => write!(f, "too much work: {c}"),
             LowerError::Tolerance {
                 strategy,
                 output,
@@ -331,6 +521,18 @@ impl std::error::Error for LowerError {}
 /// Slack for the interpreter's own `f64` rounding when comparing with a
 /// tolerance.
 pub const TOLERANCE_SLACK: f64 = 1e-9;
+
+/// The slack for an output of `carrier`: [`TOLERANCE_SLACK`], or a few
+/// units in the last place of the carrier's largest magnitude where that is
+/// more (a full-range `i32` output: the interpreter's values near 2³¹ are
+/// rounded to some 10⁻⁷).
+pub fn tolerance_slack(carrier: Carrier) -> f64 {
+    let m = carrier
+        .min()
+        .unsigned_abs()
+        .max(carrier.max().unsigned_abs()) as f64;
+    TOLERANCE_SLACK.max(8.0 * f64::EPSILON * m)
+}
 
 /// Whether the terms of `i` sum to 1 over its whole range (checked at every
 /// breakpoint and between: the sum is piecewise linear).
@@ -417,7 +619,8 @@ pub fn lower(c: &Controller, opts: &LowerOptions) -> Result<Plan, LowerError> {
             let dom = domain(c)?;
             let (program, summary) = inline::lower(c, &dom)?;
             let mut plan = skeleton(c, opts, strategy, program, None, summary)?;
-            plan.bound = bound::measure(c, &plan, &[], opts);
+            let mut budget = Budget::new(opts);
+            plan.bound = bound::measure_within(c, &plan, &[], opts, &mut budget)?;
             plan
         }
         Strategy::Table => table::lower(c, opts)?,
@@ -430,7 +633,7 @@ pub fn lower(c: &Controller, opts: &LowerOptions) -> Result<Plan, LowerError> {
 /// tolerance.
 pub fn check_tolerance(plan: &Plan) -> Result<(), LowerError> {
     for (o, e) in plan.outputs.iter().zip(&plan.bound.errors) {
-        if e.max > o.tolerance + TOLERANCE_SLACK {
+        if e.max > o.tolerance + tolerance_slack(o.carrier) {
             return Err(LowerError::Tolerance {
                 strategy: plan.strategy,
                 output: o.name.clone(),

@@ -1,5 +1,6 @@
 //! Tests of the lowering against the interpreter.
 
+use super::table::{MAX_DENSITY, MAX_NODES};
 use super::*;
 
 pub(crate) fn p3dx() -> Controller {
@@ -349,7 +350,13 @@ fn errors_carry_what_failed() {
             ty: Ty::I16
         }
     );
-    let e = LowerError::unprovable(&c, err);
+    let e = LowerError::unprovable(
+        &c,
+        ops::Failed {
+            why: err,
+            during: None,
+        },
+    );
     assert_eq!(
         e.to_string(),
         "out of range: output `v_l` lies in -32767..=32768, beyond i16"
@@ -366,4 +373,289 @@ fn errors_carry_what_failed() {
         }
         other => panic!("{other:?}"),
     }
+}
+
+/// One input `x` of `carrier` over `range` with terms `L`, `H`; one output
+/// `y` of `out` over `orange` with singletons `A`, `B`.
+fn two_terms(carrier: &str, range: &str, l: &str, h: &str, out: &str, orange: &str) -> String {
+    let (a, b) = orange.split_once(" ..= ").expect("a range");
+    format!(
+        "controller t {{ input x: {carrier} in {range} {{ L = {l} H = {h} }} \
+         output y: {out} in {orange} {{ A = {a} B = {b} }} default y = 0.0; \
+         if x is L then y is A; if x is H then y is B; }}"
+    )
+}
+
+#[test]
+fn a_full_range_i32_output_gets_a_table() {
+    let c = compile(&two_terms(
+        "i16",
+        "-100.0 ..= 100.0",
+        "ramp(100.0, -100.0)",
+        "ramp(-100.0, 100.0)",
+        "i32",
+        "-2147483648.0 ..= 2147483647.0",
+    ));
+    // It panicked indexing the (empty) entry formats.
+    let rows = table_tradeoff(&c, &[2, 4, 8]).unwrap();
+    assert_eq!(rows.len(), 3);
+    let plan = lower(
+        &c,
+        &LowerOptions {
+            strategy: Some(Strategy::Table),
+            density: Some(4),
+            // y is linear in x; the last node lies beyond the range's end,
+            // where its entry is cut to i32::MAX, which costs a little there.
+            tolerance: Some(1e-2 * 2f64.powi(32)),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let g = plan.grid.as_ref().unwrap();
+    assert_eq!(g.entries[0].ty, Ty::I32);
+    // The ends of the range, where the entries are the extremes of i32.
+    let at = |x: i64| plan.eval(&[x])[0];
+    assert_eq!(at(-100), i32::MIN as i64);
+    assert!(at(100) <= i32::MAX as i64 && at(100) > i32::MAX as i64 / 100 * 99);
+    assert!(at(0).abs() < 1 << 25, "{}", at(0));
+}
+
+#[test]
+fn densities_outside_the_range_are_refused_before_any_work() {
+    let c = p3dx();
+    for n in [0, MAX_DENSITY + 1, u32::MAX] {
+        let t = std::time::Instant::now();
+        let opts = LowerOptions {
+            strategy: Some(Strategy::Table),
+            density: Some(n),
+            ..Default::default()
+        };
+        let want = LowerError::Unsupported(Unsupported::DensityRange {
+            density: n,
+            max: MAX_DENSITY,
+        });
+        assert_eq!(lower(&c, &opts).unwrap_err(), want);
+        assert_eq!(table_tradeoff(&c, &[n]).unwrap_err(), want);
+        assert!(t.elapsed().as_secs() < 5, "{n}: {:?}", t.elapsed());
+        assert!(want.to_string().contains("outside 1..=4096"), "{want}");
+    }
+    // A density within the range whose table has too many nodes: refused
+    // by counting, not by laying out the grid.
+    let err = table_tradeoff(&c, &[MAX_DENSITY]).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            LowerError::Unsupported(Unsupported::TableNodes { max: MAX_NODES, .. })
+        ),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_full_range_u32_input_maps_onto_its_table() {
+    let c = compile(&two_terms(
+        "u32",
+        "0.0 ..= 4294967295.0",
+        "ramp(4294967295.0, 0.0)",
+        "ramp(0.0, 4294967295.0)",
+        "i16",
+        "0.0 ..= 100.0",
+    ));
+    let plan = lower(
+        &c,
+        &LowerOptions {
+            strategy: Some(Strategy::Table),
+            density: Some(2),
+            tolerance: Some(1.0),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    // It mapped every input to the first cell: 0 at the top end.
+    let at = |x: i64| plan.eval(&[x])[0];
+    assert_eq!(at(0), 0);
+    assert_eq!(at(u32::MAX as i64), 100);
+    assert_eq!(at(1 << 31), 50);
+    assert!(plan.bound.max() <= 1.0, "{:?}", plan.bound);
+}
+
+/// One input of 32 triangles and 32 rules; with `second`, a second input
+/// of 16 triangles and every pair of terms a rule.
+fn many_terms(second: bool) -> Controller {
+    let tri = |k: usize, w: f64| {
+        let b = -1000.0 + k as f64 * w;
+        format!("tri({:?}, {b:?}, {:?})", b - w, b + w)
+    };
+    let terms: Vec<String> = (0..32)
+        .map(|k| format!("T{k} = {}", tri(k, 62.5)))
+        .collect();
+    let outs: Vec<String> = (0..32)
+        .map(|k| format!("S{k} = {:?}", k as f64 * 3.0))
+        .collect();
+    let (z, rules) = if second {
+        let u: Vec<String> = (0..16)
+            .map(|k| format!("U{k} = {}", tri(k, 125.0)))
+            .collect();
+        let r: Vec<String> = (0..32)
+            .flat_map(|k| {
+                (0..16).map(move |j| {
+                    format!("if x is T{k} and z is U{j} then y is S{};", (k + j) % 32)
+                })
+            })
+            .collect();
+        (
+            format!("input z: i16 in -1000.0 ..= 1000.0 {{ {} }}", u.join(" ")),
+            r,
+        )
+    } else {
+        let r = (0..32)
+            .map(|k| format!("if x is T{k} then y is S{k};"))
+            .collect();
+        (String::new(), r)
+    };
+    compile(&format!(
+        "controller many {{ input x: i16 in -1000.0 ..= 1000.0 {{ {} }} {z} \
+         output y: i16 in 0.0 ..= 100.0 {{ {} }} default y = 0.0; {} }}",
+        terms.join(" "),
+        outs.join(" "),
+        rules.join(" ")
+    ))
+}
+
+#[test]
+fn a_table_search_beyond_the_work_limit_is_refused_before_it_starts() {
+    // It took minutes: 14 densities of a 33×17-cell grid, 512 rules, and
+    // the interpreter at 4·10⁶ points.
+    let c = many_terms(true);
+    let t = std::time::Instant::now();
+    let opts = LowerOptions {
+        strategy: Some(Strategy::Table),
+        ..Default::default()
+    };
+    let err = lower(&c, &opts).unwrap_err();
+    let LowerError::Cost(cost) = &err else {
+        panic!("{err}")
+    };
+    assert!(matches!(cost.task, Task::TableSearch { .. }), "{err}");
+    assert!(
+        cost.steps > cost.limit && cost.limit == DEFAULT_MAX_WORK,
+        "{err}"
+    );
+    assert!(t.elapsed().as_secs() < 2, "{:?}", t.elapsed());
+    let msg = err.to_string();
+    assert!(
+        msg.contains("--density") && msg.contains("strategy = inline"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn the_work_limit_bounds_every_stage() {
+    let c = many_terms(false);
+    let tiny = |strategy| LowerOptions {
+        strategy: Some(strategy),
+        tolerance: Some(100.0),
+        max_work: 3_000_000,
+        ..Default::default()
+    };
+    // Inline: the exhaustive bound (2001 points, 661 steps each) fits; the sampled one
+    // (over 10⁶ points) would not.
+    let plan = lower(&c, &tiny(Strategy::Inline)).unwrap();
+    assert_eq!(plan.bound.method, Method::Exhaustive);
+    let sampled = LowerOptions {
+        max_exhaustive: 0,
+        ..tiny(Strategy::Inline)
+    };
+    let err = lower(&c, &sampled).unwrap_err();
+    assert!(
+        matches!(
+            &err,
+            LowerError::Cost(Cost {
+                task: Task::SampledBound { .. },
+                ..
+            })
+        ),
+        "{err}"
+    );
+    // An exhaustive bound beyond the limit is measured by sampling instead
+    // (its special points only, here).
+    let exhaustive_too_dear = LowerOptions {
+        max_work: 1_000_000,
+        samples: 0,
+        ..tiny(Strategy::Inline)
+    };
+    let plan = lower(&c, &exhaustive_too_dear).unwrap();
+    assert!(
+        matches!(plan.bound.method, Method::Sampled { .. }),
+        "{:?}",
+        plan.bound
+    );
+    // The table search (14 densities, 6222 nodes of 98 steps): refused as a
+    // whole before it starts.
+    let table = LowerOptions {
+        max_work: 300_000,
+        ..tiny(Strategy::Table)
+    };
+    let err = lower(&c, &table).unwrap_err();
+    assert!(
+        matches!(
+            &err,
+            LowerError::Cost(Cost {
+                task: Task::TableSearch { .. },
+                ..
+            })
+        ),
+        "{err}"
+    );
+}
+
+#[test]
+fn an_unprovable_intermediate_is_named_in_the_controller_s_words() {
+    let c = compile(&two_terms(
+        "i16",
+        "-100.0 ..= 100.0",
+        "ramp(1e30, -1e30)",
+        "ramp(-1e30, 1e30)",
+        "i16",
+        "0.0 ..= 100.0",
+    ));
+    let err = lower(&c, &LowerOptions::default()).unwrap_err();
+    let msg = err.to_string();
+    assert!(
+        matches!(
+            &err,
+            LowerError::Overflow {
+                during: Some(_),
+                ..
+            }
+        ),
+        "{err:?}"
+    );
+    // It said "Sub(1, 2) may exceed 64 bits".
+    assert!(
+        msg.contains("in the degree of term `L` of input `x` (ramp(")
+            && msg.contains("ramp(1e30, -1e30) over -100..=100)")
+            && msg.contains("beyond 64 bits"),
+        "{msg}"
+    );
+    assert!(!msg.contains("Sub(") && !msg.contains(" v1"), "{msg}");
+}
+
+#[test]
+fn a_full_range_i32_output_meets_half_a_unit_despite_f64_rounding() {
+    // Exact rounding, but the interpreter's values near 2³¹ carry some 10⁻⁷
+    // of f64 rounding: it was refused as "off by 0.5000, above 0.5".
+    let c = compile(&two_terms(
+        "i16",
+        "-100.0 ..= 100.0",
+        "ramp(100.0, -100.0)",
+        "ramp(-100.0, 100.0)",
+        "i32",
+        "-2147483648.0 ..= 2147483647.0",
+    ));
+    let plan = lower(&c, &LowerOptions::default()).unwrap();
+    assert_eq!(plan.bound.method, Method::Exhaustive);
+    assert!(plan.bound.max() < 0.5 + 1e-6, "{:?}", plan.bound);
+    assert_eq!(plan.eval(&[-100])[0], i32::MIN as i64);
+    assert_eq!(plan.eval(&[100])[0], i32::MAX as i64);
 }

@@ -74,7 +74,8 @@ pub fn run(args: &BuildArgs) -> Result<ExitCode, Failure> {
             )?
         }
         Target::RustFloat => {
-            let text = fuzzy_targets::rust_float::emit(&c, &Default::default());
+            let text = fuzzy_targets::rust_float::try_emit(&c, &Default::default())
+                .map_err(|e| Failure::Emit(args.file.clone(), e))?;
             failure::write_output(out, &format!("{name}_float.rs"), &text)?
         }
         Target::C | Target::RustFixed => {
