@@ -82,6 +82,7 @@ fn options_line(c: &Controller, opts: &LowerOptions) -> String {
         seed,
         max_work,
         measure: _,
+        progress: _,
     } = opts;
     let strategy = strategy.or(c.strategy).unwrap_or(Strategy::Inline);
     let density = density.map_or("search".to_string(), |n| n.to_string());

@@ -192,6 +192,22 @@ impl Rust<'_> {
         }
     }
 
+    /// Value `v` as type `t`, as a method's argument: as [`Self::operand`],
+    /// without the parentheses an argument does not need.
+    fn arg(w: &Walk, v: usize, t: Ty) -> TokenStream {
+        match w.konst(v) {
+            Some(c) => int(c),
+            None if w.ty(v) == t => {
+                let l = local(v);
+                quote!(#l)
+            }
+            None => {
+                let (l, t) = (local(v), ty(t));
+                quote!(#l as #t)
+            }
+        }
+    }
+
     /// The narrowest arithmetic type holding the locals `vs`, the literals
     /// among them and `t`.
     fn common(w: &Walk, vs: &[usize], t: Ty) -> Ty {
@@ -302,12 +318,12 @@ impl Syntax for Rust<'_> {
 
     fn min(&mut self, w: &Walk, k: usize, a: usize, b: usize) -> TokenStream {
         let c = Self::common(w, &[a, b], w.ty(k));
-        Self::method(w, k, a, c, "min", &[Self::operand(w, b, c)])
+        Self::method(w, k, a, c, "min", &[Self::arg(w, b, c)])
     }
 
     fn max(&mut self, w: &Walk, k: usize, a: usize, b: usize) -> TokenStream {
         let c = Self::common(w, &[a, b], w.ty(k));
-        Self::method(w, k, a, c, "max", &[Self::operand(w, b, c)])
+        Self::method(w, k, a, c, "max", &[Self::arg(w, b, c)])
     }
 
     fn clamp(&mut self, w: &Walk, k: usize, a: usize, lo: i64, hi: i64) -> TokenStream {

@@ -16,7 +16,7 @@ use fuzzy_dsl::ir::Controller as Ir;
 use fuzzy_runtime::Controller;
 
 use fuzzy_targets::float::FloatProgram;
-use fuzzy_targets::lower::{self, LowerError, LowerOptions, Plan, Strategy};
+use fuzzy_targets::lower::{self, LowerError, Plan, Strategy};
 
 /// Which evaluator the closed loop uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -105,10 +105,7 @@ impl Evaluator {
             Backend::Interp => Evaluator::Interp(c.clone()),
             Backend::Float => Evaluator::Float(FloatEval::new(c)),
             Backend::Fixed(strategy) => {
-                let opts = LowerOptions {
-                    strategy: Some(strategy),
-                    ..LowerOptions::default()
-                };
+                let opts = crate::commands::lower_options(Some(strategy));
                 Evaluator::Fixed(Box::new(
                     lower::lower(c, &opts).map_err(EvaluatorError::Lower)?,
                 ))

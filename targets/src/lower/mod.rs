@@ -69,6 +69,42 @@ pub struct LowerOptions {
     /// candidate) without searching: for callers that hold a bound measured
     /// for the very same program (a plan file, [`crate::plan_file`]).
     pub measure: bool,
+    /// Called before each stage is started, with its estimate: for a
+    /// caller that shows progress on long work (`fuzzyc` prints the stages
+    /// estimated at more than a few seconds).
+    pub progress: Option<Progress>,
+}
+
+/// A caller's progress report ([`LowerOptions::progress`]). Two are always
+/// equal: reporting changes nothing lowering computes.
+#[derive(Debug, Clone, Copy)]
+pub struct Progress(pub fn(&Stage));
+
+impl PartialEq for Progress {
+    fn eq(&self, _: &Progress) -> bool {
+        true
+    }
+}
+
+/// A stage of lowering about to start, with its estimated work.
+#[derive(Debug, Clone, Copy)]
+pub struct Stage<'a> {
+    /// What it does.
+    pub task: &'a Task,
+    /// Its estimated steps.
+    pub steps: u64,
+    /// The steps of the stages before it.
+    pub spent: u64,
+    /// The limit ([`LowerOptions::max_work`]).
+    pub limit: u64,
+}
+
+impl Stage<'_> {
+    /// The stage's estimated time, in seconds at `opt-level = 1`
+    /// ([`STEPS_PER_SECOND`]).
+    pub fn seconds(&self) -> f64 {
+        self.steps as f64 / STEPS_PER_SECOND as f64
+    }
 }
 
 impl Default for LowerOptions {
@@ -83,6 +119,7 @@ impl Default for LowerOptions {
             seed: 0x5eed_f00d,
             max_work: DEFAULT_MAX_WORK,
             measure: true,
+            progress: None,
         }
     }
 }
@@ -120,6 +157,29 @@ pub enum Task {
     },
 }
 
+impl fmt::Display for Task {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Task::SampledBound { points, per_point } => {
+                write!(
+                    f,
+                    "measuring the error at {points} points ({per_point} steps each)"
+                )
+            }
+            Task::TableSearch { densities } => {
+                write!(
+                    f,
+                    "sampling the control surface at the densities {densities:?}"
+                )
+            }
+            Task::TableCandidates { measured } => write!(
+                f,
+                "measuring the table candidates ({measured} measured so far)"
+            ),
+        }
+    }
+}
+
 /// A refusal for work: what, how much, and the limit.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Cost {
@@ -134,17 +194,9 @@ pub struct Cost {
 impl fmt::Display for Cost {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let secs = |s: u64| s as f64 / STEPS_PER_SECOND as f64;
-        let what = match &self.task {
-            Task::SampledBound { points, per_point } => {
-                format!("measuring the error at {points} points ({per_point} steps each)")
-            }
-            Task::TableSearch { densities } => {
-                format!("sampling the control surface at the densities {densities:?}")
-            }
-            Task::TableCandidates { measured } => format!(
-                "measuring the table candidates ({measured} measured within the limit, \
-                 none meets the tolerance yet)"
-            ),
+        let what = match self.task {
+            Task::TableCandidates { .. } => format!("{}, none within the tolerance", self.task),
+            _ => self.task.to_string(),
         };
         let hint = match &self.task {
             Task::SampledBound { .. } => "use fewer rules or terms, or fewer random samples",
@@ -173,6 +225,7 @@ impl fmt::Display for Cost {
 pub(crate) struct Budget {
     limit: u64,
     spent: u64,
+    progress: Option<Progress>,
 }
 
 impl Budget {
@@ -180,6 +233,7 @@ impl Budget {
         Budget {
             limit: opts.max_work,
             spent: 0,
+            progress: opts.progress,
         }
     }
 
@@ -202,6 +256,14 @@ impl Budget {
     pub(crate) fn charge(&mut self, task: Task, steps: u128) -> Result<(), LowerError> {
         if !self.fits(steps) {
             return Err(self.refusal(task, steps));
+        }
+        if let Some(progress) = self.progress.filter(|_| steps > 0) {
+            (progress.0)(&Stage {
+                task: &task,
+                steps: steps as u64,
+                spent: self.spent,
+                limit: self.limit,
+            });
         }
         self.spent += steps as u64;
         Ok(())

@@ -920,6 +920,16 @@ pub(super) fn lower(c: &Controller, opts: &LowerOptions) -> Result<Plan, LowerEr
         cands.retain(|c| &c.2 == want);
     }
     let mut last = None;
+    let pts: u128 = dom.iter().map(|d| (d.1 - d.0) as u128 + 1).product();
+    let prescreen = opts.measure
+        && cache.is_none()
+        && pts <= opts.max_exhaustive as u128
+        && pts > 4 * (2 * opts.samples.min(1 << 16) as u128);
+    let sampled = LowerOptions {
+        max_exhaustive: 0,
+        samples: opts.samples.min(1 << 16),
+        ..opts.clone()
+    };
     for (_, si, f) in cands {
         let (n, s) = &surfaces[si];
         let mut plan = match plan_of(c, opts, s, *n, &f) {
@@ -929,6 +939,18 @@ pub(super) fn lower(c: &Controller, opts: &LowerOptions) -> Result<Plan, LowerEr
                 continue;
             }
         };
+        // On a domain too large for the reference values to be kept, a
+        // candidate is first measured at sampled points, a subset of the
+        // domain: one over the tolerance there is over it exhaustively too,
+        // so the choice is the same, for a fraction of the work.
+        if prescreen && opts.density.is_none() {
+            measure(c, &mut plan, None, &sampled, &mut budget, measured)?;
+            if super::check_tolerance(&plan).is_err() {
+                measured += 1;
+                last = Some(Ok(plan));
+                continue;
+            }
+        }
         measure(c, &mut plan, cache.as_deref(), opts, &mut budget, measured)?;
         measured += 1;
         let ok = super::check_tolerance(&plan);

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Args, ValueEnum};
-use fuzzy_targets::lower::{self, LowerOptions};
+use fuzzy_targets::lower;
 use fuzzy_targets::plan_file;
 
 use crate::failure::{self, Failure};
@@ -84,14 +84,8 @@ pub fn run(args: &BuildArgs) -> Result<ExitCode, Failure> {
                 "lowering `{}` to fixed point and measuring its error ...",
                 c.name
             );
-            let plan = lower::lower(
-                &c,
-                &LowerOptions {
-                    strategy,
-                    ..LowerOptions::default()
-                },
-            )
-            .map_err(|e| Failure::Lower(args.file.clone(), Box::new(e)))?;
+            let plan = lower::lower(&c, &super::lower_options(strategy))
+                .map_err(|e| Failure::Lower(args.file.clone(), Box::new(e)))?;
             for (o, e) in plan.outputs.iter().zip(&plan.bound.errors) {
                 eprintln!(
                     "  {}: worst-case error {:.3} ({})",

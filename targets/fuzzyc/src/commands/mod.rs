@@ -11,3 +11,30 @@ pub mod plot;
 pub mod report;
 pub mod robot;
 pub mod sim;
+
+use fuzzy_targets::lower::{LowerOptions, Progress, Stage, Strategy};
+
+/// Stages estimated at less than this many seconds go unannounced.
+const ANNOUNCE_SECONDS: f64 = 2.0;
+
+/// Lowering options with `strategy` (else the controller's) whose long
+/// stages are announced on stderr with their estimate before they start.
+pub(crate) fn lower_options(strategy: Option<Strategy>) -> LowerOptions {
+    LowerOptions {
+        strategy,
+        progress: Some(Progress(announce)),
+        ..LowerOptions::default()
+    }
+}
+
+fn announce(stage: &Stage) {
+    if stage.seconds() >= ANNOUNCE_SECONDS {
+        eprintln!(
+            "  {}: about {:.1e} evaluation steps (~{:.0} s at opt-level 1; at most {:.1e} in all)",
+            stage.task,
+            stage.steps as f64,
+            stage.seconds(),
+            stage.limit as f64
+        );
+    }
+}

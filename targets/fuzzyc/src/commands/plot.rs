@@ -5,7 +5,7 @@ use std::process::ExitCode;
 
 use crate::plot::surface::{Grid2, membership, surfaces};
 use clap::Args;
-use fuzzy_targets::lower::{self, LowerOptions, Method, Strategy};
+use fuzzy_targets::lower::{self, Method, Strategy};
 
 use crate::failure::{self, Failure};
 use crate::values::{self, StrategyArg};
@@ -62,14 +62,8 @@ pub fn run(args: &PlotArgs) -> Result<ExitCode, Failure> {
         "lowering `{}` to fixed point ({s:?}) and measuring its error ...",
         c.name
     );
-    let plan = lower::lower(
-        &c,
-        &LowerOptions {
-            strategy: Some(s),
-            ..LowerOptions::default()
-        },
-    )
-    .map_err(|e| Failure::Lower(args.file.clone(), Box::new(e)))?;
+    let plan = lower::lower(&c, &super::lower_options(Some(s)))
+        .map_err(|e| Failure::Lower(args.file.clone(), Box::new(e)))?;
     let g = Grid2::evaluate(&c, &plan, args.grid as usize);
     let label = s.name();
     let kind = if plan.bound.method == Method::Exhaustive {

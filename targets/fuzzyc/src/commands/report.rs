@@ -2,7 +2,7 @@
 
 use std::process::ExitCode;
 
-use fuzzy_targets::lower::{self, LowerOptions, Strategy};
+use fuzzy_targets::lower::{self, Strategy};
 
 use crate::failure::{self, Failure};
 use clap::Args;
@@ -51,10 +51,7 @@ pub fn run(args: &ReportArgs) -> Result<ExitCode, Failure> {
     for strategy in [Strategy::Inline, Strategy::Table] {
         eprintln!("lowering with the {strategy:?} strategy and measuring its error ...");
         // The table strategy picks the smallest grid within the declared tolerance.
-        let opts = LowerOptions {
-            strategy: Some(strategy),
-            ..LowerOptions::default()
-        };
+        let opts = super::lower_options(Some(strategy));
         let name = format!("{strategy:?}").to_lowercase();
         match lower::lower(&c, &opts) {
             Ok(plan) => {
