@@ -391,11 +391,18 @@ mod tests {
 
     #[test]
     fn a_constant_beyond_the_float_type_is_an_error_not_a_panic() {
+        // The check pass refuses such terms; the emitter is held to refuse
+        // them too, given a controller whose term is narrowed after it.
+        let narrowed = |c: f64| {
+            let mut ctl = compile(
+                "controller n { input x: i16 in -1.0 ..= 1.0 { A = tri(-1.0, 0.0, 0.5) } \
+                 output y: i16 { L = 100.0 } default y = 0.0; if x is A then y is L; }",
+            );
+            ctl.inputs[0].terms[0].shape = fuzzy_dsl::ir::Shape::Triangle { a: -1.0, b: 0.0, c };
+            ctl
+        };
         // A term 1e-320 wide: its reciprocal is infinite in f64 and f32.
-        let narrow = compile(
-            "controller n { input x: i16 in -1.0 ..= 1.0 { A = tri(-1.0, 0.0, 1e-320) } \
-             output y: i16 { L = 100.0 } default y = 0.0; if x is A then y is L; }",
-        );
+        let narrow = narrowed(1e-320);
         for precision in [Precision::F32, Precision::F64] {
             let opts = FloatOptions { precision };
             match try_emit(&narrow, &opts) {
@@ -404,10 +411,7 @@ mod tests {
             }
         }
         // A term 1e-40 wide: its reciprocal 1e40 is beyond f32, not f64.
-        let wide = compile(
-            "controller w { input x: i16 in -1.0 ..= 1.0 { A = tri(-1.0, 0.0, 1e-40) } \
-             output y: i16 { L = 100.0 } default y = 0.0; if x is A then y is L; }",
-        );
+        let wide = narrowed(1e-40);
         let err = try_emit(&wide, &FloatOptions::default()).unwrap_err();
         assert_eq!(
             err,
