@@ -170,6 +170,8 @@ struct Rust<'a> {
     divisions: Vec<Ty>,
     /// The statements so far.
     body: TokenStream,
+    /// Whether they read an input (none does when no rule can fire).
+    reads_input: bool,
 }
 
 impl Rust<'_> {
@@ -251,6 +253,7 @@ impl Syntax for Rust<'_> {
 
     fn input(&mut self, w: &Walk, k: usize, input: usize) -> TokenStream {
         let f = &self.fields[input];
+        self.reads_input = true;
         Self::cast(quote!(inputs.#f), w.p.tys[k], w.ty(k))
     }
 
@@ -427,6 +430,7 @@ pub fn emit_tokens(plan: &Plan, opts: &RustOptions) -> Result<TokenStream, EmitE
         fields: &fields,
         divisions: vec![],
         body: TokenStream::new(),
+        reads_input: false,
     };
     print::body(&walk, &mut r);
     let routines: Vec<_> = r
@@ -507,6 +511,13 @@ pub fn emit_tokens(plan: &Plan, opts: &RustOptions) -> Result<TokenStream, EmitE
             quote!(#f: #e,)
         });
     let body = r.body;
+    // No output depends on an input (no rule can fire): the parameter is
+    // unused, which `-D warnings` would reject.
+    let param = if r.reads_input {
+        quote!(inputs)
+    } else {
+        quote!(_inputs)
+    };
     Ok(quote! {
         #inputs_doc
         #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
@@ -523,7 +534,7 @@ pub fn emit_tokens(plan: &Plan, opts: &RustOptions) -> Result<TokenStream, EmitE
         #(#tables)*
         #eval_doc
         #[must_use]
-        pub fn #fn_name(inputs: Inputs) -> Outputs {
+        pub fn #fn_name(#param: Inputs) -> Outputs {
             #body
             Outputs { #(#results)* }
         }
@@ -712,6 +723,51 @@ mod tests {
     #[test]
     fn table_code_compiles_and_equals_the_plan() {
         check(Strategy::Table, Some(6.0), "table");
+    }
+
+    #[test]
+    fn rules_that_never_fire_leave_no_unused_parameter() {
+        // Every term lies beyond its input's range: every output is its
+        // default, and `inputs` was left unused (`-D unused-variables`).
+        let c = fuzzy_dsl::compile(
+            "controller idle { input x: i16 in 0.0 ..= 10.0 { A = tri(20.0, 30.0, 40.0) } \
+             input z: i16 in 0.0 ..= 10.0 { B = tri(20.0, 30.0, 40.0) } \
+             output y: i16 in 0.0 ..= 100.0 { L = 100.0 } default y = 7.0; \
+             if x is A and z is B then y is L; }",
+        )
+        .controller
+        .expect("the controller checks");
+        let plan = lower(&c, &LowerOptions::default()).unwrap();
+        let code = emit(&plan, &RustOptions::default()).unwrap();
+        assert!(code.contains("_inputs: Inputs"), "{code}");
+        let dir =
+            std::env::temp_dir().join(format!("fuzzy-rust-fixed-idle-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join("generated.rs"), &code).unwrap();
+        let lib =
+            "#![no_std]\n#![deny(warnings)]\npub mod generated { include!(\"generated.rs\"); }\n";
+        std::fs::write(dir.join("lib.rs"), lib).unwrap();
+        let rustc = std::env::var("RUSTC").unwrap_or_else(|_| "rustc".into());
+        let out = Command::new(&rustc)
+            .args([
+                "--edition",
+                "2024",
+                "--crate-type",
+                "lib",
+                "--emit",
+                "metadata",
+                "-o",
+            ])
+            .arg(dir.join("lib.rmeta"))
+            .arg(dir.join("lib.rs"))
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "rustc: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert_eq!(plan.eval(&[5, 5]), vec![7]);
     }
 
     /// The calls (`bl`) in the thumbv6m assembly of `code`'s `eval`.

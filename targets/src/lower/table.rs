@@ -968,12 +968,14 @@ pub(super) fn lower(c: &Controller, opts: &LowerOptions) -> Result<Plan, LowerEr
     }
 }
 
-/// `(density, table bytes, max error over all outputs)` for each of
-/// `densities` with the narrowest entries, measured as [`super::lower`] does.
+/// `(density, table bytes, max error over all outputs, how it was
+/// measured)` for each of `densities` with the narrowest entries, measured
+/// as [`super::lower`] does; on a domain too large for its reference values
+/// to be kept (over 2²³ values), by the sampled method, which the rows say.
 pub fn table_tradeoff(
     c: &Controller,
     densities: &[u32],
-) -> Result<Vec<(u32, usize, f64)>, LowerError> {
+) -> Result<Vec<(u32, usize, f64, bound::Method)>, LowerError> {
     check_inputs(c)?;
     let opts = LowerOptions::default();
     let dom = super::domain(c)?;
@@ -982,13 +984,20 @@ pub fn table_tradeoff(
     }
     let mut budget = Budget::new(&opts);
     let cache = start(c, &dom, densities, &opts, &mut budget)?;
+    let opts = match cache {
+        Some(_) => opts,
+        None => LowerOptions {
+            max_exhaustive: 0,
+            ..opts
+        },
+    };
     let mut out = vec![];
     for (k, &n) in densities.iter().enumerate() {
         let s = surface(c, n)?;
         let f: Vec<EntryFormat> = all_formats(c, &s)?.iter().map(|p| p[0]).collect();
         let mut plan = plan_of(c, &opts, &s, n, &f)?;
         measure(c, &mut plan, cache.as_deref(), &opts, &mut budget, k)?;
-        out.push((n, plan.table_bytes(), plan.bound.max()));
+        out.push((n, plan.table_bytes(), plan.bound.max(), plan.bound.method));
     }
     Ok(out)
 }

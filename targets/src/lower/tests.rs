@@ -57,8 +57,10 @@ fn table_p3dx_meets_six_in_a_kib() {
     assert!(plan.bound.max() <= 6.0);
     assert!(plan.table_bytes() <= 1024);
     assert_eq!(plan.ops().divs, 0);
-    for (d, b, e) in table_tradeoff(&c, &[2, 4, 5, 6, 8, 16]).unwrap() {
+    for (d, b, e, m) in table_tradeoff(&c, &[2, 4, 5, 6, 8, 16]).unwrap() {
         println!("density {d}: {b} bytes, max error {e:.3}");
+        assert_eq!(m, Method::Exhaustive, "density {d}");
+        assert!(e.is_finite() && b > 0, "density {d}");
     }
 }
 
@@ -658,4 +660,41 @@ fn a_full_range_i32_output_meets_half_a_unit_despite_f64_rounding() {
     assert!(plan.bound.max() < 0.5 + 1e-6, "{:?}", plan.bound);
     assert_eq!(plan.eval(&[-100])[0], i32::MIN as i64);
     assert_eq!(plan.eval(&[100])[0], i32::MAX as i64);
+}
+
+#[test]
+fn a_table_on_a_domain_of_2_24_points_is_chosen_and_traded_off_by_sampling_first() {
+    // 4096 × 4096 integer inputs: too many reference values to keep, so
+    // each candidate is screened at sampled points before any is measured
+    // over every point, and the trade-off is sampled (and says so).
+    let c = fuzzy_dsl::compile(
+        "controller big {
+            input a: u16 in 0.0 ..= 4095.0 { N = ramp(4095.0, 0.0) P = ramp(0.0, 4095.0) }
+            input b: u16 in 0.0 ..= 4095.0 { N = ramp(4095.0, 0.0) P = ramp(0.0, 4095.0) }
+            output y: i16 in -100.0 ..= 100.0 { L = -50.0 H = 50.0 }
+            default y = 0.0;
+            tolerance y = 0.5;
+            rules y by a, b { N P N: L H P: H L }
+        }",
+    )
+    .controller
+    .expect("checks");
+    let rows = table_tradeoff(&c, &[2, 4]).unwrap();
+    assert_eq!(rows.len(), 2);
+    for (d, _, e, m) in &rows {
+        assert!(matches!(m, Method::Sampled { .. }), "density {d}: {m:?}");
+        assert!(e.is_finite());
+    }
+    let plan = lower(
+        &c,
+        &LowerOptions {
+            strategy: Some(Strategy::Table),
+            tolerance: Some(40.0),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    // The chosen candidate is the one measured over every point.
+    assert_eq!(plan.bound.method, Method::Exhaustive);
+    assert!(plan.bound.max() <= 40.0);
 }

@@ -2,7 +2,7 @@
 
 use std::process::ExitCode;
 
-use fuzzy_targets::lower::{self, Strategy};
+use fuzzy_targets::lower::{self, Method, Strategy};
 
 use crate::failure::{self, Failure};
 use clap::Args;
@@ -88,8 +88,11 @@ pub fn run(args: &ReportArgs) -> Result<ExitCode, Failure> {
                 println!("\n## Table strategy: error against table size\n");
                 println!("| sub-cells per breakpoint cell | table bytes | worst-case error |");
                 println!("|---|---|---|");
-                for (d, bytes, err) in rows {
+                for (d, bytes, err, _) in &rows {
                     println!("| {d} | {bytes} | {err:.3} |");
+                }
+                if let Some((.., method)) = rows.iter().find(|r| r.3 != Method::Exhaustive) {
+                    println!("\nErrors measured by the method: {method}.");
                 }
             }
             Err(e) => println!("\n(no table trade-off: {e})"),
