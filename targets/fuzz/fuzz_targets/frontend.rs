@@ -7,8 +7,10 @@
 //! Bounded per input: sources over 16 KiB are skipped (the parser's own
 //! limits are tested by the hostile corpus), the error bound is measured
 //! exhaustively only on domains of at most 4,096 points and otherwise on
-//! 512 random points, and the table strategy is given its smallest density
-//! rather than searching for the one that meets the tolerance.
+//! 512 random points, the table strategy is given its smallest density
+//! rather than searching for the one that meets the tolerance, and the work
+//! of lowering is capped at 10⁷ evaluation steps (a larger job is refused
+//! with `LowerError::Cost` before it starts, which is itself exercised).
 #![no_main]
 
 use fuzzy_targets::lower::{self, LowerOptions, Strategy};
@@ -34,13 +36,14 @@ fuzz_target!(|data: &[u8]| {
         return;
     };
     let _ = fuzzy_targets::fll::emit(&c);
-    let _ = fuzzy_targets::rust_float::emit(&c, &Default::default());
+    let _ = fuzzy_targets::rust_float::try_emit(&c, &Default::default());
     for strategy in Strategy::ALL {
         let opts = LowerOptions {
             strategy: Some(strategy),
             density: (strategy == Strategy::Table).then_some(2),
             max_exhaustive: 1 << 12,
             samples: 512,
+            max_work: 10_000_000,
             ..LowerOptions::default()
         };
         // A typed refusal is a clean answer; only a panic is a failure.
