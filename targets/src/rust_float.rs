@@ -192,7 +192,7 @@ pub fn print(program: &FloatProgram, c: &Controller, opts: &FloatOptions) -> Tok
     print_checked(program, c, opts).0
 }
 
-/// As [`print`], refused with [`EmitError::Literal`] if a constant is not
+/// As [`print()`], refused with [`EmitError::Literal`] if a constant is not
 /// finite in the float type.
 pub fn try_print(
     program: &FloatProgram,

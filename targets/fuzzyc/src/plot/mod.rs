@@ -48,7 +48,7 @@ pub const MAX_EXTENT: f64 = 1e12;
 /// against the values' own rounding (a span of 0.1 at 3·10¹⁶) no step ever
 /// fits and the search never ends, so every axis is widened to at least
 /// this fraction of its magnitude first.
-const MIN_RELATIVE_SPAN: f64 = 1e-6;
+pub const MIN_RELATIVE_SPAN: f64 = 1e-6;
 
 /// An axis from `lo` to `hi` for plotters: refused if an end is not finite
 /// or beyond ±[`MAX_EXTENT`] (`what` names the axis), widened about its
