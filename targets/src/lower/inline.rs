@@ -52,14 +52,22 @@ fn exact_one(c: &Controller) -> Option<i64> {
 struct Deg<'a> {
     b: &'a mut Builder,
     x: V,
+    /// The input's integer domain: `x` lies in it.
+    dom: (i64, i64),
     one: i64,
     exact: bool,
 }
 
+/// How far beyond its input's domain a breakpoint may lie and still be
+/// lowered as written; a side reaching farther is lowered from its part
+/// over the domain ([`Deg::far_rise`]), so that no constant saturates or
+/// overflows.
+const FAR: i64 = 1 << 31;
+
 impl Deg<'_> {
     /// `one` for `x >= t`, 0 below (integer `x`).
     fn step_up(&mut self, t: f64) -> V {
-        let t = t.ceil() as i64;
+        let t = self.near(t.ceil());
         let xc = self.b.clamp(self.x, t - 1, t);
         let lo = self.b.c(t - 1);
         let d = self.b.sub(xc, lo);
@@ -68,11 +76,74 @@ impl Deg<'_> {
 
     /// `one` for `x <= t`, 0 above.
     fn step_down(&mut self, t: f64) -> V {
-        let t = t.floor() as i64;
+        let t = self.near(t.floor());
         let xc = self.b.clamp(self.x, t, t + 1);
         let hi = self.b.c(t + 1);
         let d = self.b.sub(hi, xc);
         self.b.mulc(d, self.one)
+    }
+
+    /// Integer `t` moved to within [`FAR`] of the domain: the same step for
+    /// every `x` in it.
+    fn near(&self, t: f64) -> i64 {
+        t.clamp((self.dom.0 - FAR) as f64, (self.dom.1 + FAR) as f64) as i64
+    }
+
+    /// Whether a side from `a` to `b` reaches farther than [`FAR`] beyond
+    /// the domain.
+    fn far(&self, a: f64, b: f64) -> bool {
+        a < (self.dom.0 - FAR) as f64 || b > (self.dom.1 + FAR) as f64
+    }
+
+    /// `round((t + off) / w · one)` clamped to `0..=one`, for `t` in
+    /// `0..=span` and `(t + off) / w` in `0..=1`: a side of width `w` seen
+    /// over a stretch `span` of the domain. The shift follows `span`, not
+    /// `w`, so every constant stays within 2⁵⁶ however wide the side.
+    fn far_affine(&mut self, t: V, span: i64, w: f64, off: f64) -> V {
+        let s = (((span + 1) as f64).log2().ceil() as u32) + 8;
+        let unit = self.one as f64 * (1u64 << s) as f64;
+        let k = (unit / w).round() as i64;
+        let c = ((off / w) * unit + (1u64 << (s - 1)) as f64).round() as i64;
+        let m = self.b.mulc(t, k);
+        let m = self.b.addc(m, c);
+        let d = self.b.shr(m, s);
+        self.b.clamp(d, 0, self.one)
+    }
+
+    /// [`Self::rise`] for a side reaching far beyond the domain: over the
+    /// domain the degree is `(x − a) / (b − a)`, taken from the domain's
+    /// part of the side.
+    fn far_rise(&mut self, a: f64, b: f64) -> V {
+        let (lo, hi) = self.dom;
+        if b <= lo as f64 {
+            return self.b.c(self.one);
+        }
+        if a >= hi as f64 {
+            return self.b.c(0);
+        }
+        let fa = a.floor().max(lo as f64) as i64;
+        let cb = b.ceil().min(hi as f64) as i64;
+        let xc = self.b.clamp(self.x, fa, cb);
+        let base = self.b.c(fa);
+        let t = self.b.sub(xc, base);
+        self.far_affine(t, cb - fa, b - a, fa as f64 - a)
+    }
+
+    /// [`Self::fall`] for a side reaching far beyond the domain.
+    fn far_fall(&mut self, b: f64, c: f64) -> V {
+        let (lo, hi) = self.dom;
+        if c <= lo as f64 {
+            return self.b.c(0);
+        }
+        if b >= hi as f64 {
+            return self.b.c(self.one);
+        }
+        let fb = b.floor().max(lo as f64) as i64;
+        let cc = c.ceil().min(hi as f64) as i64;
+        let xc = self.b.clamp(self.x, fb, cc);
+        let top = self.b.c(cc);
+        let t = self.b.sub(top, xc);
+        self.far_affine(t, cc - fb, c - b, c - cc as f64)
     }
 
     /// 0 at `a`, `one` at `b` and beyond; 0 before `a`.
@@ -86,6 +157,9 @@ impl Deg<'_> {
             let lo = self.b.c(a);
             let t = self.b.sub(xc, lo);
             return self.b.mulc(t, self.one / (b - a));
+        }
+        if self.far(a, b) {
+            return self.far_rise(a, b);
         }
         let (fa, cb) = (a.floor() as i64, b.ceil() as i64);
         let xc = self.b.clamp(self.x, fa, cb);
@@ -105,6 +179,9 @@ impl Deg<'_> {
             let hi = self.b.c(c);
             let t = self.b.sub(hi, xc);
             return self.b.mulc(t, self.one / (c - b));
+        }
+        if self.far(b, c) {
+            return self.far_fall(b, c);
         }
         let (fb, cc) = (b.floor() as i64, c.ceil() as i64);
         let xc = self.b.clamp(self.x, fb, cc);
@@ -227,6 +304,7 @@ fn build(
                     let mut dg = Deg {
                         b: &mut b,
                         x: xs[i],
+                        dom: dom[i],
                         one,
                         exact,
                     };

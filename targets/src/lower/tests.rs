@@ -613,16 +613,25 @@ fn the_work_limit_bounds_every_stage() {
 
 #[test]
 fn an_unprovable_intermediate_is_named_in_the_controller_s_words() {
+    // What the builder was computing (the inline strategy names each term's
+    // degree, rule's strength and output's sums as it builds them) goes into
+    // the refusal; the op and its value numbers do not. It said
+    // "Sub(1, 2) may exceed 64 bits".
     let c = compile(&two_terms(
         "i16",
         "-100.0 ..= 100.0",
-        "ramp(1e30, -1e30)",
-        "ramp(-1e30, 1e30)",
+        "ramp(100.0, -100.0)",
+        "ramp(-100.0, 100.0)",
         "i16",
         "0.0 ..= 100.0",
     ));
-    let err = lower(&c, &LowerOptions::default()).unwrap_err();
-    let msg = err.to_string();
+    let mut b = ops::Builder::new();
+    let x = b.input(0, Ty::I16);
+    b.during("the degree of term `L` of input `x` (ramp(1e30, -1e30) over -100..=100)");
+    let big = b.mulc(x, i64::MAX / 50);
+    let sum = b.addc(big, i64::MAX / 2);
+    let failed = b.finish_in_context(vec![(sum, Ty::I64)]).unwrap_err();
+    let err = LowerError::unprovable(&c, *failed);
     assert!(
         matches!(
             &err,
@@ -633,14 +642,13 @@ fn an_unprovable_intermediate_is_named_in_the_controller_s_words() {
         ),
         "{err:?}"
     );
-    // It said "Sub(1, 2) may exceed 64 bits".
+    let msg = err.to_string();
     assert!(
-        msg.contains("in the degree of term `L` of input `x` (ramp(")
-            && msg.contains("ramp(1e30, -1e30) over -100..=100)")
+        msg.contains("in the degree of term `L` of input `x` (ramp(1e30, -1e30) over -100..=100)")
             && msg.contains("beyond 64 bits"),
         "{msg}"
     );
-    assert!(!msg.contains("Sub(") && !msg.contains(" v1"), "{msg}");
+    assert!(!msg.contains("Add(") && !msg.contains(" v1"), "{msg}");
 }
 
 #[test]
@@ -697,4 +705,31 @@ fn a_table_on_a_domain_of_2_24_points_is_chosen_and_traded_off_by_sampling_first
     // The chosen candidate is the one measured over every point.
     assert_eq!(plan.bound.method, Method::Exhaustive);
     assert!(plan.bound.max() <= 40.0);
+}
+
+#[test]
+fn sides_and_steps_far_beyond_the_domain_lower_inline() {
+    // Breakpoints at ±1.8e19 and ±1e38 on an i16 input: the constants of the
+    // sides once saturated i64 (refused as a 64-bit overflow, before that a
+    // shift overflow panic), and a step's `t + 1` overflowed.
+    for far in ["1e12", "1.8e19", "1e38"] {
+        let src = format!(
+            "controller w {{ input e: i16 in -100.0 ..= 100.0 {{ N = ramp(0.0, -{far}) \
+             Z = tri(-{far}, 0.0, {far}) P = ramp(0.0, {far}) B = rect(-{far}, {far}) }} \
+             output y: i16 in -100.0 ..= 100.0 {{ L = -50.0 M = 0.0 H = 50.0 }} default y = 0.0; \
+             if e is N then y is L; if e is Z then y is M; if e is P then y is H; \
+             if e is B then y is M; }}"
+        );
+        let c = fuzzy_dsl::compile(&src).controller.expect("checks");
+        let plan = lower(
+            &c,
+            &LowerOptions {
+                strategy: Some(Strategy::Inline),
+                ..Default::default()
+            },
+        )
+        .unwrap_or_else(|e| panic!("{far}: {e}"));
+        assert_eq!(plan.bound.method, Method::Exhaustive);
+        assert!(plan.bound.max() <= 0.5, "{far}: {}", plan.bound.max());
+    }
 }
