@@ -293,7 +293,10 @@ pub(crate) fn facts(plan: &Plan, timing: &Timing) -> Vec<String> {
     for (o, e) in plan.outputs.iter().zip(&b.errors) {
         errors.push_str(&format!(
             "\n- `{}`: {:.3} (at {:?}; tolerance {})",
-            o.name, e.max, e.at, o.tolerance
+            o.name,
+            e.max,
+            e.at,
+            fuzzy_dsl::Num(o.tolerance)
         ));
     }
     let p = &plan.program;

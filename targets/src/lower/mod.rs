@@ -572,7 +572,8 @@ impl fmt::Display for LowerError {
             } => write!(
                 f,
                 "{strategy:?} code is off by {error:.4} on `{output}` at {at:?}, \
-                 above its tolerance {tolerance} ({method})"
+                 above its tolerance {} ({method})",
+                fuzzy_dsl::Num(*tolerance)
             ),
         }
     }

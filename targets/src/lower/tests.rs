@@ -733,3 +733,23 @@ fn sides_and_steps_far_beyond_the_domain_lower_inline() {
         assert!(plan.bound.max() <= 0.5, "{far}: {}", plan.bound.max());
     }
 }
+
+#[test]
+fn a_tiny_tolerance_prints_in_scientific_notation() {
+    // It printed 0.000…0001 with some 300 zeros.
+    let c = compile(&two_terms(
+        "i16",
+        "-100.0 ..= 100.0",
+        "ramp(100.0, -100.0)",
+        "ramp(-100.0, 100.0)",
+        "i16",
+        "0.0 ..= 100.0",
+    ));
+    let opts = LowerOptions {
+        tolerance: Some(1e-300),
+        ..Default::default()
+    };
+    let msg = lower(&c, &opts).unwrap_err().to_string();
+    assert!(msg.contains("above its tolerance 1e-300 ("), "{msg}");
+    assert!(msg.len() < 300, "{msg}");
+}
