@@ -570,6 +570,28 @@ mod tests {
         v
     }
 
+    /// Compiles `dir/generated.rs` as a module of a `no_std` library with
+    /// warnings denied, with rustc's `args`, into `dir/out`.
+    fn rustc_lib(dir: &std::path::Path, args: &[&str], out: &str) {
+        let lib =
+            "#![no_std]\n#![deny(warnings)]\npub mod generated { include!(\"generated.rs\"); }\n";
+        std::fs::write(dir.join("lib.rs"), lib).unwrap();
+        let rustc = std::env::var("RUSTC").unwrap_or_else(|_| "rustc".into());
+        let o = Command::new(&rustc)
+            .args(["--edition", "2024", "--crate-type", "lib"])
+            .args(args)
+            .arg("-o")
+            .arg(dir.join(out))
+            .arg(dir.join("lib.rs"))
+            .output()
+            .unwrap();
+        assert!(
+            o.status.success(),
+            "rustc lib: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    }
+
     /// Compiles `code` into a program that prints `eval` on a grid, runs it,
     /// and checks every line against [`Plan::eval`].
     fn compile_and_compare(plan: &Plan, code: &str, tag: &str) {
@@ -618,31 +640,17 @@ mod tests {
             String::from_utf8_lossy(&out.stderr)
         );
         // No panic path survives optimisation in a no_std library.
-        let lib =
-            "#![no_std]\n#![deny(warnings)]\npub mod generated { include!(\"generated.rs\"); }\n";
-        std::fs::write(dir.join("lib.rs"), lib).unwrap();
-        let out = Command::new(&rustc)
-            .args([
-                "--edition",
-                "2024",
-                "--crate-type",
-                "lib",
+        rustc_lib(
+            &dir,
+            &[
                 "-C",
                 "opt-level=3",
                 "-C",
                 "panic=abort",
                 "--emit",
                 "llvm-ir",
-                "-o",
-            ])
-            .arg(dir.join("lib.ll"))
-            .arg(dir.join("lib.rs"))
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "rustc lib: {}",
-            String::from_utf8_lossy(&out.stderr)
+            ],
+            "lib.ll",
         );
         let ir = std::fs::read_to_string(dir.join("lib.ll")).unwrap();
         assert!(ir.contains("define"), "the library has code");
@@ -744,29 +752,7 @@ mod tests {
             std::env::temp_dir().join(format!("fuzzy-rust-fixed-idle-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         std::fs::write(dir.join("generated.rs"), &code).unwrap();
-        let lib =
-            "#![no_std]\n#![deny(warnings)]\npub mod generated { include!(\"generated.rs\"); }\n";
-        std::fs::write(dir.join("lib.rs"), lib).unwrap();
-        let rustc = std::env::var("RUSTC").unwrap_or_else(|_| "rustc".into());
-        let out = Command::new(&rustc)
-            .args([
-                "--edition",
-                "2024",
-                "--crate-type",
-                "lib",
-                "--emit",
-                "metadata",
-                "-o",
-            ])
-            .arg(dir.join("lib.rmeta"))
-            .arg(dir.join("lib.rs"))
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "rustc: {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        rustc_lib(&dir, &["--emit", "metadata"], "lib.rmeta");
         assert_eq!(plan.eval(&[5, 5]), vec![7]);
     }
 
