@@ -7,8 +7,7 @@
 //!   domain's ends, every breakpoint of every term rounded down and up and
 //!   ±2 units around it, and (table strategy) every grid node and sub-cell
 //!   centre likewise — combined as a Cartesian product (or, if that has more
-//!   than 2²⁰ points, or than the random samples when those are fewer, as
-//!   many seeded random picks from it), plus
+//!   than 2²⁰ points, 2²⁰ seeded random picks from it), plus
 //!   [`super::LowerOptions::samples`] seeded uniform random points. It is a
 //!   lower bound on the true maximum; the seed and counts are recorded.
 
@@ -191,7 +190,7 @@ pub fn measure(c: &Controller, plan: &Plan, extra: &[Vec<f64>], opts: &LowerOpti
         ..opts.clone()
     };
     let mut budget = Budget::new(&opts);
-    measure_within(c, plan, extra, &opts, &mut budget).unwrap_or_default()
+    measure_within(c, plan, extra, &opts, &mut budget, SPECIAL).unwrap_or_default()
 }
 
 /// Steps of one point of a measurement: the interpreter and the plan.
@@ -199,20 +198,20 @@ pub(crate) fn point_steps(c: &Controller, plan: &Plan) -> u64 {
     interpreter_steps(c) + plan.program.ops.len() as u64
 }
 
-/// Combinations of special values the sampled method evaluates at most:
-/// 2²⁰, or as many as its random samples when those are fewer.
-fn special_cap(opts: &LowerOptions) -> u128 {
-    (1u128 << 20).min(opts.samples.max(1) as u128)
-}
+/// Combinations of special values the sampled method evaluates at most.
+pub(crate) const SPECIAL: u128 = 1 << 20;
 
 /// As [`measure`], within `budget`: exhaustively only if that fits it too,
-/// and refused with [`LowerError::Cost`] if even the sampled method does not.
+/// and refused with [`LowerError::Cost`] if even the sampled method does not;
+/// at most `special` combinations of special values ([`SPECIAL`], or fewer
+/// for a quick screening).
 pub(crate) fn measure_within(
     c: &Controller,
     plan: &Plan,
     extra: &[Vec<f64>],
     opts: &LowerOptions,
     budget: &mut Budget,
+    special: u128,
 ) -> Result<Bound, LowerError> {
     if !opts.measure {
         return Ok(Bound::default());
@@ -232,7 +231,7 @@ pub(crate) fn measure_within(
     } else {
         let axes = special_values(c, &dom, extra);
         let combos: u128 = axes.iter().map(|a| a.len() as u128).product();
-        let n = combos.min(special_cap(opts)) + opts.samples as u128;
+        let n = combos.min(special) + opts.samples as u128;
         budget.charge(
             Task::SampledBound {
                 points: u64::try_from(n).unwrap_or(u64::MAX),
@@ -254,7 +253,7 @@ pub(crate) fn measure_within(
     let mut rng = Rng::new(opts.seed);
     let combos: u128 = axes.iter().map(|a| a.len() as u128).product();
     let mut x = vec![0i64; dom.len()];
-    if combos <= special_cap(opts) {
+    if combos <= special {
         let idx: Vec<(i64, i64)> = axes.iter().map(|a| (0, a.len() as i64 - 1)).collect();
         for_each_point(&idx, |i| {
             for k in 0..i.len() {
@@ -263,7 +262,7 @@ pub(crate) fn measure_within(
             t.point(&x, None);
         });
     } else {
-        for _ in 0..special_cap(opts) {
+        for _ in 0..special {
             for k in 0..x.len() {
                 x[k] = axes[k][rng.range(0, axes[k].len() as i64 - 1) as usize];
             }

@@ -683,7 +683,7 @@ pub fn lower(c: &Controller, opts: &LowerOptions) -> Result<Plan, LowerError> {
             let (program, summary) = inline::lower(c, &dom)?;
             let mut plan = skeleton(c, opts, strategy, program, None, summary)?;
             let mut budget = Budget::new(opts);
-            plan.bound = bound::measure_within(c, &plan, &[], opts, &mut budget)?;
+            plan.bound = bound::measure_within(c, &plan, &[], opts, &mut budget, bound::SPECIAL)?;
             plan
         }
         Strategy::Table => table::lower(c, opts)?,

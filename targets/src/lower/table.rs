@@ -754,6 +754,10 @@ fn reference(c: &Controller, dom: &[(i64, i64)], opts: &LowerOptions) -> Option<
     Some(v)
 }
 
+/// Special and random points at most of the sampled screening of a table
+/// candidate.
+const SCREEN: u128 = 1 << 16;
+
 fn measure(
     c: &Controller,
     plan: &mut Plan,
@@ -761,6 +765,7 @@ fn measure(
     opts: &LowerOptions,
     budget: &mut Budget,
     measured: usize,
+    special: u128,
 ) -> Result<(), LowerError> {
     let extra = extra(plan.grid.as_ref().expect("a table plan has a grid"));
     let refused = |e: LowerError| match e {
@@ -792,7 +797,8 @@ fn measure(
             };
         }
         None => {
-            plan.bound = bound::measure_within(c, plan, &extra, opts, budget).map_err(refused)?
+            plan.bound =
+                bound::measure_within(c, plan, &extra, opts, budget, special).map_err(refused)?
         }
     }
     Ok(())
@@ -921,13 +927,11 @@ pub(super) fn lower(c: &Controller, opts: &LowerOptions) -> Result<Plan, LowerEr
     }
     let mut last = None;
     let pts: u128 = dom.iter().map(|d| (d.1 - d.0) as u128 + 1).product();
-    let prescreen = opts.measure
-        && cache.is_none()
-        && pts <= opts.max_exhaustive as u128
-        && pts > 4 * (2 * opts.samples.min(1 << 16) as u128);
+    let prescreen =
+        opts.measure && cache.is_none() && pts <= opts.max_exhaustive as u128 && pts > 8 * SCREEN;
     let sampled = LowerOptions {
         max_exhaustive: 0,
-        samples: opts.samples.min(1 << 16),
+        samples: opts.samples.min(SCREEN as u64),
         ..opts.clone()
     };
     for (_, si, f) in cands {
@@ -944,14 +948,22 @@ pub(super) fn lower(c: &Controller, opts: &LowerOptions) -> Result<Plan, LowerEr
         // domain: one over the tolerance there is over it exhaustively too,
         // so the choice is the same, for a fraction of the work.
         if prescreen && opts.density.is_none() {
-            measure(c, &mut plan, None, &sampled, &mut budget, measured)?;
+            measure(c, &mut plan, None, &sampled, &mut budget, measured, SCREEN)?;
             if super::check_tolerance(&plan).is_err() {
                 measured += 1;
                 last = Some(Ok(plan));
                 continue;
             }
         }
-        measure(c, &mut plan, cache.as_deref(), opts, &mut budget, measured)?;
+        measure(
+            c,
+            &mut plan,
+            cache.as_deref(),
+            opts,
+            &mut budget,
+            measured,
+            bound::SPECIAL,
+        )?;
         measured += 1;
         let ok = super::check_tolerance(&plan);
         if ok.is_ok() || opts.density.is_some() {
@@ -996,7 +1008,15 @@ pub fn table_tradeoff(
         let s = surface(c, n)?;
         let f: Vec<EntryFormat> = all_formats(c, &s)?.iter().map(|p| p[0]).collect();
         let mut plan = plan_of(c, &opts, &s, n, &f)?;
-        measure(c, &mut plan, cache.as_deref(), &opts, &mut budget, k)?;
+        measure(
+            c,
+            &mut plan,
+            cache.as_deref(),
+            &opts,
+            &mut budget,
+            k,
+            bound::SPECIAL,
+        )?;
         out.push((n, plan.table_bytes(), plan.bound.max(), plan.bound.method));
     }
     Ok(out)
