@@ -222,7 +222,8 @@ struct Report {
     built: Vec<Built>,
     slowest: Vec<(Duration, String)>,
     /// Cases `check` accepts whose `build` with the declared strategy
-    /// refuses (the issue asks `check` to say why; reported, not failed).
+    /// refuses: for its tolerance or its work, reported; for the
+    /// controller's shape (overflow, unsupported, out of range), failed.
     disagree: Vec<String>,
 }
 
@@ -274,14 +275,30 @@ fn run_case(case: &Case, report: &Mutex<Report>) {
                 .rev()
                 .find(|l| !l.trim().is_empty())
                 .unwrap_or("");
-            report.lock().unwrap().disagree.push(format!(
+            let line = format!(
                 "{}: `fuzzyc {}`: {}",
                 case.name,
                 run.args
                     .join(" ")
                     .replace("{}", &format!("{}.fz", case.name)),
                 why.trim().chars().take(160).collect::<String>()
-            ));
+            );
+            // A tolerance or a work refusal depends on measuring; any other
+            // is about the controller's shape, which `check` must give.
+            let structural = [
+                "cannot prove overflow-free",
+                "unsupported:",
+                "out of range:",
+            ]
+            .iter()
+            .any(|w| o.stderr.contains(w));
+            let mut r = report.lock().unwrap();
+            if structural {
+                r.failures.push(format!(
+                    "{line} (check accepted it: the check pass must refuse or warn of this)"
+                ));
+            }
+            r.disagree.push(line);
         }
         let shown = format!(
             "fuzzyc {}",
