@@ -35,6 +35,8 @@ pub enum Failure {
     Robot(DriveError),
     /// A server or pseudo-terminal for the virtual robot could not be set up.
     Serve(String),
+    /// A data file (FLD) is malformed or does not fit the controller.
+    Data(PathBuf, crate::fld::FldError),
 }
 
 impl Failure {
@@ -47,7 +49,7 @@ impl Failure {
             | Failure::Lower(..)
             | Failure::Evaluator(..)
             | Failure::Emit(..) => 1,
-            Failure::Io(..) | Failure::Usage(_) | Failure::Serve(_) => 2,
+            Failure::Io(..) | Failure::Usage(_) | Failure::Serve(_) | Failure::Data(..) => 2,
             Failure::Robot(_) => 3,
             Failure::Plot(_) => 4,
         }
@@ -69,6 +71,7 @@ impl fmt::Display for Failure {
             Failure::Emit(p, e) => write!(f, "{}: {e}", p.display()),
             Failure::Plot(e) => write!(f, "{e}"),
             Failure::Robot(e) => write!(f, "{e}"),
+            Failure::Data(p, e) => write!(f, "{}:{e}", p.display()),
         }
     }
 }

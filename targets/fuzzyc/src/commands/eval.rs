@@ -11,7 +11,7 @@ use std::path::PathBuf;
 
 /// `fuzzyc eval`
 #[derive(Debug, Args)]
-#[command(group(clap::ArgGroup::new("mode").required(true).args(["at", "grid"])))]
+#[command(group(clap::ArgGroup::new("mode").required(true).args(["at", "grid", "data"])))]
 pub struct EvalArgs {
     /// The `.fz` file.
     pub file: PathBuf,
@@ -24,6 +24,20 @@ pub struct EvalArgs {
     /// Print the outputs on an N×N grid (N points for one input) as CSV.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(2..=2001))]
     pub grid: Option<u32>,
+    /// Evaluate every row of an FLD file (fuzzylite's data format: a header
+    /// of names, then whitespace-separated columns). Columns named as inputs
+    /// are read, others ignored, so fuzzylite's reference data can be fed
+    /// back; writes FLD (inputs, then outputs, 9 decimals, `nan` for NaN).
+    #[arg(long, value_name = "IN.fld")]
+    pub data: Option<PathBuf>,
+    /// With `--data`: write the FLD here instead of to standard output.
+    #[arg(
+        short = 'o',
+        long = "output",
+        value_name = "OUT.fld",
+        requires = "data"
+    )]
+    pub output: Option<PathBuf>,
 }
 
 /// Runs `fuzzyc eval`.
@@ -39,14 +53,72 @@ pub fn run(args: &EvalArgs) -> Result<ExitCode, Failure> {
             }
         }
         (None, Some(n)) => grid(&c, n as usize)?,
-        (None, None) => {
-            return Err(Failure::Usage(
-                "give `--at NAME=VALUE,...` or `--grid N`".into(),
-            ));
-        }
+        (None, None) => match &args.data {
+            Some(path) => data(&c, path)?,
+            None => {
+                return Err(Failure::Usage(
+                    "give `--at NAME=VALUE,...`, `--grid N` or `--data IN.fld`".into(),
+                ));
+            }
+        },
     };
-    print!("{text}");
+    match &args.output {
+        Some(path) => {
+            std::fs::write(path, &text).map_err(|e| Failure::Io(path.clone(), e))?;
+            eprintln!("wrote {}", path.display());
+        }
+        None => print!("{text}"),
+    }
     Ok(ExitCode::SUCCESS)
+}
+
+/// Every row of the FLD file at `path` evaluated: FLD text with the inputs,
+/// then the outputs.
+fn data(c: &Controller, path: &std::path::Path) -> Result<String, Failure> {
+    let text = std::fs::read_to_string(path).map_err(|e| Failure::Io(path.into(), e))?;
+    let table = crate::fld::parse(&text).map_err(|e| Failure::Data(path.into(), e))?;
+    let mut columns = Vec::with_capacity(c.inputs.len());
+    for i in &c.inputs {
+        let k = table
+            .names
+            .iter()
+            .position(|n| *n == i.name)
+            .ok_or_else(|| {
+                Failure::Data(
+                    path.into(),
+                    crate::fld::FldError {
+                        line: 1,
+                        column: 1,
+                        message: format!(
+                            "no column is named after input `{}` (columns: {})",
+                            i.name,
+                            table.names.join(", ")
+                        ),
+                    },
+                )
+            })?;
+        columns.push(k);
+    }
+    let names: Vec<String> = c
+        .inputs
+        .iter()
+        .map(|i| i.name.clone())
+        .chain(c.outputs.iter().map(|o| o.name.clone()))
+        .collect();
+    let long = table.rows.len() >= 100_000;
+    let mut rows = Vec::with_capacity(table.rows.len());
+    for (n, row) in table.rows.iter().enumerate() {
+        let x: Vec<f64> = columns.iter().map(|&k| row[k]).collect();
+        let y = c.eval(&x);
+        rows.push(x.into_iter().chain(y).collect::<Vec<f64>>());
+        if long && n % 50_000 == 0 {
+            eprint!("\r  {} of {} rows", n, table.rows.len());
+        }
+    }
+    if long {
+        eprintln!("\r  {} of {} rows", table.rows.len(), table.rows.len());
+    }
+    Ok(crate::fld::write(&names, &rows))
 }
 
 /// Parses `e=12,de=-3` into one value per input, in declaration order.
