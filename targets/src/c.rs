@@ -113,6 +113,7 @@ pub fn emit(plan: &Plan, source_file: &str) -> CFiles {
         divisions: vec![],
         masks: HashMap::new(),
         out: String::new(),
+        reads_input: false,
     };
     print::body(&walk, &mut c);
     let routines: Vec<_> = c
@@ -257,7 +258,7 @@ pub fn emit(plan: &Plan, source_file: &str) -> CFiles {
         }
     }
     let _ = writeln!(s, "{outputs_t} {base}_eval({inputs_t} in)\n{{");
-    if !c.out.contains(")in.") {
+    if !c.reads_input {
         // No output depends on an input (no rule can fire): `in` is
         // unused, which `-Wunused-parameter` would reject.
         let _ = writeln!(s, "    (void)in;");
@@ -312,6 +313,8 @@ struct C<'a> {
     masks: HashMap<(usize, usize), usize>,
     /// The function body so far.
     out: String,
+    /// Whether it reads an input (none does when no rule can fire).
+    reads_input: bool,
 }
 
 impl C<'_> {
@@ -453,6 +456,7 @@ impl Syntax for C<'_> {
     type Expr = String;
 
     fn input(&mut self, w: &Walk, k: usize, input: usize) -> String {
+        self.reads_input = true;
         format!("({})in.{}", cty(w.ty(k)), self.fields[input])
     }
 

@@ -98,7 +98,8 @@ impl Deg<'_> {
     /// `round((t + off) / w · one)` clamped to `0..=one`, for `t` in
     /// `0..=span` and `(t + off) / w` in `0..=1`: a side of width `w` seen
     /// over a stretch `span` of the domain. The shift follows `span`, not
-    /// `w`, so every constant stays within 2⁵⁶ however wide the side.
+    /// `w`, so the constants stay small however wide the side (the builder
+    /// proves every value fits its type, as for any term).
     fn far_affine(&mut self, t: V, span: i64, w: f64, off: f64) -> V {
         let s = (((span + 1) as f64).log2().ceil() as u32) + 8;
         let unit = self.one as f64 * (1u64 << s) as f64;
