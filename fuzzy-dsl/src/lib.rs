@@ -25,6 +25,10 @@
 
 pub mod check;
 pub mod diag;
+pub mod engine;
+pub mod fis;
+pub mod fll;
+mod format;
 pub mod interp;
 pub mod ir;
 pub mod limits;
@@ -33,3 +37,4 @@ pub mod syntax;
 
 pub use check::{Checked, check, compile};
 pub use diag::{Diagnostic, Diagnostics, Num, Severity, Span};
+pub use format::Format;

@@ -21,10 +21,29 @@ use crate::syntax::ast::{self, Item};
 /// diagnostic (warnings too) in source order.
 #[derive(Debug, Clone)]
 pub struct Checked {
-    /// The controller, if there was no error.
+    /// The engine, if there was no error.
+    pub engine: Option<crate::engine::Engine>,
+    /// The controller the fixed-point back ends compile, if there was no
+    /// error and the engine is in their class.
     pub controller: Option<ir::Controller>,
     /// Every error and warning.
     pub diagnostics: Diagnostics,
+}
+
+impl Checked {
+    /// The result of a reader of another format: the engine, and the
+    /// controller where [`Engine::to_controller`](crate::engine::Engine::to_controller)
+    /// accepts it.
+    pub fn from_engine(
+        (engine, diagnostics): (Option<crate::engine::Engine>, Diagnostics),
+    ) -> Checked {
+        let controller = engine.as_ref().and_then(|e| e.to_controller().ok());
+        Checked {
+            engine,
+            controller,
+            diagnostics,
+        }
+    }
 }
 
 /// Parses and checks `source` in one go.
@@ -32,6 +51,7 @@ pub fn compile(source: &str) -> Checked {
     match crate::syntax::parse(source) {
         Ok(ast) => check(&ast),
         Err(diagnostics) => Checked {
+            engine: None,
             controller: None,
             diagnostics,
         },
@@ -44,6 +64,7 @@ pub fn check(def: &ast::ControllerDef) -> Checked {
     // A stage that finds a size limit exceeded stops the check there: the
     // later stages' work grows with the sizes the limits bound.
     let stopped = |cx: Cx| Checked {
+        engine: None,
         controller: None,
         diagnostics: cx.diags.sorted(),
     };
@@ -75,6 +96,9 @@ pub fn check(def: &ast::ControllerDef) -> Checked {
         strategy: settings.strategy,
     });
     Checked {
+        engine: controller
+            .as_ref()
+            .map(crate::engine::Engine::from_controller),
         controller,
         diagnostics,
     }

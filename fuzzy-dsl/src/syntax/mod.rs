@@ -4,3 +4,6 @@ pub mod ast;
 mod parse;
 
 pub use parse::parse;
+mod write;
+
+pub use write::write;

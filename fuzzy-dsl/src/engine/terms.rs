@@ -1,0 +1,1 @@
+//! Membership functions of fuzzylite 6's terms.
