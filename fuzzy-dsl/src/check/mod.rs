@@ -26,6 +26,9 @@ pub struct Checked {
     /// The controller the fixed-point back ends compile, if there was no
     /// error and the engine is in their class.
     pub controller: Option<ir::Controller>,
+    /// Why there is an engine but no controller: its first feature outside
+    /// the fixed-point class.
+    pub unsupported: Option<crate::engine::Unsupported>,
     /// Every error and warning.
     pub diagnostics: Diagnostics,
 }
@@ -37,22 +40,35 @@ impl Checked {
     pub fn from_engine(
         (engine, diagnostics): (Option<crate::engine::Engine>, Diagnostics),
     ) -> Checked {
-        let controller = engine.as_ref().and_then(|e| e.to_controller().ok());
         Checked {
             engine,
-            controller,
+            controller: None,
+            unsupported: None,
             diagnostics,
         }
+        .projected()
+    }
+
+    /// Fills in the controller from the engine where the reader did not.
+    fn projected(mut self) -> Checked {
+        if let (Some(e), None) = (&self.engine, &self.controller) {
+            match e.to_controller() {
+                Ok(c) => self.controller = Some(c),
+                Err(u) => self.unsupported = Some(u),
+            }
+        }
+        self
     }
 }
 
 /// Parses and checks `source` in one go.
 pub fn compile(source: &str) -> Checked {
     match crate::syntax::parse(source) {
-        Ok(ast) => check(&ast),
+        Ok(ast) => check(&ast).projected(),
         Err(diagnostics) => Checked {
             engine: None,
             controller: None,
+            unsupported: None,
             diagnostics,
         },
     }
@@ -66,6 +82,7 @@ pub fn check(def: &ast::ControllerDef) -> Checked {
     let stopped = |cx: Cx| Checked {
         engine: None,
         controller: None,
+        unsupported: None,
         diagnostics: cx.diags.sorted(),
     };
     let consts = consts::collect(&mut cx, def);
@@ -100,6 +117,7 @@ pub fn check(def: &ast::ControllerDef) -> Checked {
             .as_ref()
             .map(crate::engine::Engine::from_controller),
         controller,
+        unsupported: None,
         diagnostics,
     }
 }

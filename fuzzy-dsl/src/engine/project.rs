@@ -16,7 +16,7 @@ use crate::engine::{
     Activation, Antecedent, Conclusion, Defuzzifier, Engine, InputVariable, OutputVariable,
     Proposition, Rule, RuleBlock, TNorm, Term, TermKind, VarRef, WeightedKind,
 };
-use crate::ir::{And, Controller, Shape};
+use crate::ir::{And, Carrier, Controller, Shape};
 
 impl Engine {
     /// The engine of a fixed-point controller: inputs locked to their
@@ -163,12 +163,293 @@ fn singleton_hull(o: &crate::ir::Output) -> (f64, f64) {
 }
 
 impl Engine {
+    /// The first feature outside the fixed-point back ends' class, if any:
+    /// inputs with piecewise-linear terms of height 1 (triangle,
+    /// trapezoid, rectangle, ramp), locked to a finite range or flat beyond
+    /// it; outputs of constant terms read by a weighted average with a
+    /// number for default, no lock-previous; rules that are conjunctions
+    /// (minimum or algebraic product) of propositions on inputs, without
+    /// hedges or weights, concluding at most once on each output; every
+    /// variable and block enabled.
+    pub fn unsupported(&self) -> Option<Unsupported> {
+        let at = |feature: String, span: Span| Some(Unsupported { feature, span });
+        for i in &self.inputs {
+            let what = format!("input `{}`", i.name);
+            if !i.enabled {
+                return at(format!("{what} is disabled"), i.span);
+            }
+            if !(i.range.0.is_finite() && i.range.1.is_finite()) {
+                return at(format!("{what} has an infinite range"), i.span);
+            }
+            for t in &i.terms {
+                if as_shape(&t.kind).is_none() {
+                    return at(
+                        format!(
+                            "term `{}` of {what} is a {} (fixed point takes triangle, trapezoid, rectangle and ramp)",
+                            t.name,
+                            t.kind.name()
+                        ),
+                        t.span,
+                    );
+                }
+                if t.height != 1.0 {
+                    return at(
+                        format!("term `{}` of {what} has a height other than 1", t.name),
+                        t.span,
+                    );
+                }
+            }
+            if !i.lock_range {
+                let outside = i.terms.iter().filter_map(|t| as_shape(&t.kind)).any(|s| {
+                    s.breakpoints()
+                        .iter()
+                        .any(|&b| b < i.range.0 || b > i.range.1)
+                });
+                if outside {
+                    return at(
+                        format!(
+                            "{what} is not locked to its range and a term changes beyond it (fixed point clamps inputs to their range)"
+                        ),
+                        i.span,
+                    );
+                }
+            }
+        }
+        for o in &self.outputs {
+            let what = format!("output `{}`", o.name);
+            if !o.enabled {
+                return at(format!("{what} is disabled"), o.span);
+            }
+            for t in &o.terms {
+                if !matches!(t.kind, TermKind::Constant { .. }) {
+                    return at(
+                        format!(
+                            "term `{}` of {what} is a {} (fixed point takes constant terms)",
+                            t.name,
+                            t.kind.name()
+                        ),
+                        t.span,
+                    );
+                }
+            }
+            match o.defuzzifier {
+                Some(Defuzzifier::WeightedAverage {
+                    kind: WeightedKind::TakagiSugeno | WeightedKind::Automatic,
+                }) => {}
+                Some(d) => {
+                    return at(
+                        format!(
+                            "{what} is defuzzified by {} (fixed point takes WeightedAverage)",
+                            d.name()
+                        ),
+                        o.span,
+                    );
+                }
+                None => return at(format!("{what} has no defuzzifier"), o.span),
+            }
+            if !o.default.is_finite() {
+                return at(
+                    format!(
+                        "{what} has default {} (fixed point needs a number)",
+                        crate::Num(o.default)
+                    ),
+                    o.span,
+                );
+            }
+            if o.lock_previous {
+                return at(format!("{what} locks its previous value"), o.span);
+            }
+            if o.lock_range {
+                let (lo, hi) = o.range;
+                let leaves = o.terms.iter().any(|t| match t.kind {
+                    TermKind::Constant { value } => !(lo..=hi).contains(&value),
+                    _ => false,
+                });
+                if leaves || !(lo..=hi).contains(&o.default) {
+                    return at(
+                        format!("{what} is locked to a range its terms or default leave"),
+                        o.span,
+                    );
+                }
+            }
+        }
+        let mut and = None;
+        for b in &self.blocks {
+            let what = if b.name.is_empty() {
+                "a rule block".to_string()
+            } else {
+                format!("rule block `{}`", b.name)
+            };
+            if !b.enabled {
+                return at(format!("{what} is disabled"), b.span);
+            }
+            for r in &b.rules {
+                if r.weight != 1.0 {
+                    return at(
+                        format!(
+                            "a rule has weight {} (fixed point takes weight 1)",
+                            crate::Num(r.weight)
+                        ),
+                        r.span,
+                    );
+                }
+                let mut uses_and = false;
+                if let Some(u) = conjunctive(&r.antecedent, &mut uses_and) {
+                    return Some(u);
+                }
+                if uses_and {
+                    match b.conjunction {
+                        Some(TNorm::Minimum | TNorm::AlgebraicProduct) => {}
+                        Some(t) => {
+                            return at(
+                                format!(
+                                    "{what} has conjunction {} (fixed point takes Minimum and AlgebraicProduct)",
+                                    t.name()
+                                ),
+                                b.span,
+                            );
+                        }
+                        None => {
+                            return at(format!("{what} uses `and` but has no conjunction"), r.span);
+                        }
+                    }
+                    if and.is_some_and(|a| Some(a) != b.conjunction) {
+                        return at(
+                            format!("{what}'s conjunction differs from an earlier block's"),
+                            b.span,
+                        );
+                    }
+                    and = b.conjunction;
+                }
+                for (k, c) in r.consequent.iter().enumerate() {
+                    if !c.hedges.is_empty() {
+                        return at("a hedge in a conclusion".into(), c.span);
+                    }
+                    if r.consequent[..k].iter().any(|p| p.output == c.output) {
+                        return at(
+                            format!(
+                                "a rule concludes twice on output `{}`",
+                                self.outputs[c.output].name
+                            ),
+                            c.span,
+                        );
+                    }
+                }
+            }
+        }
+        None
+    }
+}
+
+/// The first feature of `a` that is not a conjunction of plain
+/// propositions on inputs; sets `uses_and` where there is an `and`.
+fn conjunctive(a: &Antecedent, uses_and: &mut bool) -> Option<Unsupported> {
+    match a {
+        Antecedent::Is(p) => {
+            let feature = if let Some(h) = p.hedges.first() {
+                format!("the hedge `{}`", h.name())
+            } else if matches!(p.variable, VarRef::Output(_)) {
+                "a condition on an output".to_string()
+            } else {
+                return None;
+            };
+            Some(Unsupported {
+                feature,
+                span: p.span,
+            })
+        }
+        Antecedent::And(l, r) => {
+            *uses_and = true;
+            conjunctive(l, uses_and).or_else(|| conjunctive(r, uses_and))
+        }
+        Antecedent::Or(l, _) => Some(Unsupported {
+            feature: "`or`".into(),
+            span: span_of(l),
+        }),
+    }
+}
+
+fn span_of(a: &Antecedent) -> Span {
+    match a {
+        Antecedent::Is(p) => p.span,
+        Antecedent::And(l, _) | Antecedent::Or(l, _) => span_of(l),
+    }
+}
+
+/// The fixed-point shape of a piecewise-linear term.
+fn as_shape(k: &TermKind) -> Option<Shape> {
+    Some(match *k {
+        TermKind::Triangle { a, b, c } => Shape::Triangle { a, b, c },
+        TermKind::Trapezoid { a, b, c, d } => Shape::Trapezoid { a, b, c, d },
+        TermKind::Rectangle { start, end } => Shape::Rectangle { a: start, b: end },
+        TermKind::Ramp { start, end } => Shape::Ramp {
+            from: start,
+            to: end,
+        },
+        _ => return None,
+    })
+}
+
+impl Engine {
     /// The fixed-point controller of this engine, or the first feature
-    /// outside the fixed-point back ends' class.
+    /// outside the fixed-point back ends' class ([`Engine::unsupported`]).
+    ///
+    /// The controller is the one the `.fz` checker builds from the
+    /// engine's `.fz` text ([`crate::syntax::write`]), so every check of
+    /// the language holds for it. A variable without an integer type takes
+    /// the narrowest that holds its range (for an output, the range of its
+    /// values and default).
     pub fn to_controller(&self) -> Result<Controller, Unsupported> {
-        Err(Unsupported {
-            feature: "an engine read from FLL or FIS (not yet projected)".into(),
+        if let Some(u) = self.unsupported() {
+            return Err(u);
+        }
+        let mut e = self.clone();
+        for i in &mut e.inputs {
+            i.carrier = i.carrier.or_else(|| narrowest(i.range));
+        }
+        for o in &mut e.outputs {
+            if o.carrier.is_none() {
+                let values = o.terms.iter().filter_map(|t| match t.kind {
+                    TermKind::Constant { value } => Some(value),
+                    _ => None,
+                });
+                let hull = values
+                    .chain([o.default, o.range.0, o.range.1])
+                    .filter(|v| v.is_finite())
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+                        (lo.min(v), hi.max(v))
+                    });
+                o.carrier = narrowest(hull);
+            }
+        }
+        let text = crate::syntax::write(&e);
+        // `check`, not `compile`: no projection again.
+        let checked = match crate::syntax::parse(&text) {
+            Ok(ast) => crate::check(&ast),
+            Err(diagnostics) => crate::Checked {
+                engine: None,
+                controller: None,
+                unsupported: None,
+                diagnostics,
+            },
+        };
+        checked.controller.ok_or_else(|| Unsupported {
+            feature: checked
+                .diagnostics
+                .iter()
+                .find(|d| d.is_error())
+                .map_or_else(
+                    || "an engine the `.fz` checker refuses".to_string(),
+                    |d| format!("its `.fz` form is refused: {}", d.message),
+                ),
             span: Span::default(),
         })
     }
+}
+
+/// The narrowest integer type holding `lo..=hi` (rounded out).
+fn narrowest((lo, hi): (f64, f64)) -> Option<Carrier> {
+    Carrier::ALL
+        .into_iter()
+        .find(|c| c.min() as f64 <= lo.floor() && hi.ceil() <= c.max() as f64)
 }
