@@ -29,7 +29,9 @@ use proc_macro::TokenStream;
 /// Options, `key = value` separated by commas, are the same in both forms
 /// (inline, they come before the controller and end with `;`):
 /// - `file = "path.fz"` (file form only): the controller's file, relative to
-///   `CARGO_MANIFEST_DIR`;
+///   `CARGO_MANIFEST_DIR`; a `.fll` (fuzzylite) or `.fis` (MATLAB) file is
+///   read as such, and compiles when its engine is in the fixed-point class
+///   (else the error names its first feature outside it);
 /// - `strategy = inline | table`: the fixed-point strategy (default: the
 ///   controller's `strategy`, else inline);
 /// - `module = name`: the module's name (default: the controller's, in

@@ -284,7 +284,8 @@ fn try_expand(input: TokenStream) -> syn::Result<TokenStream> {
             let source = std::fs::read_to_string(&path).map_err(|e| {
                 syn::Error::new(span, format!("cannot read `{}`: {e}", path.display()))
             })?;
-            let checked = fuzzy_dsl::compile(&source);
+            let format = fuzzy_dsl::Format::from_path(&path).unwrap_or(fuzzy_dsl::Format::Fz);
+            let checked = format.read(&source);
             if let Some(e) = diagnostics_error(
                 &checked.diagnostics,
                 |_| span,
@@ -292,9 +293,20 @@ fn try_expand(input: TokenStream) -> syn::Result<TokenStream> {
             ) {
                 return Err(e);
             }
-            let controller = checked
-                .controller
-                .ok_or_else(|| syn::Error::new(span, "invalid controller"))?;
+            let controller = match (checked.controller, checked.unsupported) {
+                (Some(c), _) => c,
+                (None, Some(u)) => {
+                    let (line, col) = fuzzy_dsl::diag::line_col(&source, u.span.start);
+                    return Err(syn::Error::new(
+                        span,
+                        format!(
+                            "{file}:{line}:{col}: fixed-point code cannot be generated for this engine: {}",
+                            u.feature
+                        ),
+                    ));
+                }
+                (None, None) => return Err(syn::Error::new(span, "invalid controller")),
+            };
             let plan_path = plan_file::path_for(&path);
             let plan = match std::fs::read_to_string(&plan_path) {
                 Ok(text) => Some(PlanFile::parse(&text).map_err(|e| {

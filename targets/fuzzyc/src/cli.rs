@@ -7,16 +7,20 @@ use clap::{Parser, Subcommand};
 
 use crate::commands;
 
-/// Check, evaluate and compile fuzzy controllers written in `.fz`.
+/// Check, evaluate and compile fuzzy controllers written in `.fz`,
+/// fuzzylite's FLL or MATLAB's FIS.
 ///
-/// A `.fz` file describes a zero-order Sugeno controller: inputs with
-/// membership terms, singleton outputs and a rule table. `fuzzyc` checks it,
-/// evaluates it with the reference interpreter, and compiles it for
-/// microcontrollers and for peers such as fuzzylite.
+/// A controller has inputs with membership terms, outputs and rules:
+/// Mamdani, Takagi–Sugeno or Tsukamoto, as fuzzylite 6 defines them.
+/// `fuzzyc` checks it, evaluates it with the reference interpreter (the
+/// same answers as fuzzylite), converts between the formats, and compiles
+/// zero-order Sugeno controllers for microcontrollers.
 #[derive(Debug, Parser)]
 #[command(name = "fuzzyc", version, propagate_version = true)]
 #[command(after_help = "Examples:
   fuzzyc check examples/p3dx.fz
+  fuzzyc eval tipper.fll --data tipper.fld -o out.fld
+  fuzzyc convert tipper.fis -o tipper.fz
   fuzzyc eval examples/p3dx.fz --at e=120,de=-30 --explain
   fuzzyc eval examples/p3dx.fz --grid 21 > surface.csv
   fuzzyc build examples/p3dx.fz --target fll -o out/
@@ -49,6 +53,9 @@ pub enum Command {
     /// term and the strength of every rule); `--grid N` prints the control
     /// surface on an N×N grid over the inputs' ranges as CSV.
     Eval(commands::eval::EvalArgs),
+    /// Convert a controller between `.fz`, FLL and FIS (read) and `.fz`,
+    /// FLL (written).
+    Convert(commands::convert::ConvertArgs),
     /// Compile a controller for a target.
     Build(commands::build::BuildArgs),
     /// Compare the fixed-point strategies: error bound, table bytes, operations.
@@ -95,6 +102,7 @@ pub fn main() -> ExitCode {
     let result = match cli.command {
         Command::Check(args) => commands::check::run(&args),
         Command::Eval(args) => commands::eval::run(&args),
+        Command::Convert(args) => commands::convert::run(&args),
         Command::Build(args) => commands::build::run(&args),
         Command::Report(args) => commands::report::run(&args),
         Command::P2os(commands::p2os::P2osCommand::Decode(args)) => commands::p2os::decode(&args),

@@ -5,6 +5,8 @@ use std::fmt;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
+use fuzzy_dsl::Format;
+use fuzzy_dsl::engine::Engine;
 use fuzzy_dsl::ir::Controller;
 use fuzzy_targets::lower::LowerError;
 
@@ -37,6 +39,9 @@ pub enum Failure {
     Serve(String),
     /// A data file (FLD) is malformed or does not fit the controller.
     Data(PathBuf, crate::fld::FldError),
+    /// The engine is valid but outside the class the command's back end
+    /// compiles: the file, the line and column, and the feature.
+    Unsupported(PathBuf, usize, usize, String),
 }
 
 impl Failure {
@@ -48,7 +53,8 @@ impl Failure {
             Failure::Invalid(_)
             | Failure::Lower(..)
             | Failure::Evaluator(..)
-            | Failure::Emit(..) => 1,
+            | Failure::Emit(..)
+            | Failure::Unsupported(..) => 1,
             Failure::Io(..) | Failure::Usage(_) | Failure::Serve(_) | Failure::Data(..) => 2,
             Failure::Robot(_) => 3,
             Failure::Plot(_) => 4,
@@ -72,38 +78,75 @@ impl fmt::Display for Failure {
             Failure::Plot(e) => write!(f, "{e}"),
             Failure::Robot(e) => write!(f, "{e}"),
             Failure::Data(p, e) => write!(f, "{}:{e}", p.display()),
+            Failure::Unsupported(p, line, col, feature) => write!(
+                f,
+                "{}:{line}:{col}: the fixed-point and simulator back ends do not take this engine: {feature}",
+                p.display()
+            ),
         }
     }
 }
 
-/// A checked controller and where it came from.
+/// A checked engine, its fixed-point controller if it has one, and where
+/// they came from.
 pub struct Loaded {
-    /// The checked controller.
-    pub controller: Controller,
+    /// The file.
+    pub path: PathBuf,
+    /// The engine.
+    pub engine: Engine,
+    /// The fixed-point controller, or the line, column and name of the
+    /// engine's first feature outside that class.
+    pub controller: Result<Controller, (usize, usize, String)>,
+}
+
+impl Loaded {
+    /// The fixed-point controller, for commands that compile or simulate
+    /// it; an engine outside that class is refused, naming the feature.
+    pub fn into_controller(self) -> Result<Controller, Failure> {
+        self.controller
+            .map_err(|(line, col, feature)| Failure::Unsupported(self.path, line, col, feature))
+    }
 }
 
 fn color() -> bool {
     std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none()
 }
 
-/// Reads, parses and checks `path`, printing every diagnostic to stderr.
-/// Returns the controller and the number of warnings.
-pub fn compile(path: &Path) -> Result<(Controller, usize), Failure> {
+/// Reads, parses and checks `path` — `.fll` as fuzzylite's FLL, `.fis` as
+/// MATLAB's FIS, anything else as `.fz` — printing every diagnostic to
+/// stderr. Returns what was loaded and the number of warnings.
+pub fn compile(path: &Path) -> Result<(Loaded, usize), Failure> {
     let source = std::fs::read_to_string(path).map_err(|e| Failure::Io(path.to_path_buf(), e))?;
-    let checked = fuzzy_dsl::compile(&source);
+    let format = Format::from_path(path).unwrap_or(Format::Fz);
+    let checked = format.read(&source);
     let name = path.display().to_string();
     eprint!("{}", checked.diagnostics.render(&name, &source, color()));
     let errors = checked.diagnostics.iter().filter(|d| d.is_error()).count();
     let warnings = checked.diagnostics.len() - errors;
-    match checked.controller {
-        Some(c) => Ok((c, warnings)),
-        None => Err(Failure::Invalid(errors)),
-    }
+    let Some(engine) = checked.engine else {
+        return Err(Failure::Invalid(errors.max(1)));
+    };
+    let controller = checked.controller.ok_or_else(|| {
+        let u = checked.unsupported.unwrap_or(fuzzy_dsl::engine::Unsupported {
+            feature: "an engine outside the fixed-point class".into(),
+            span: fuzzy_dsl::Span::default(),
+        });
+        let (line, col) = fuzzy_dsl::diag::line_col(&source, u.span.start);
+        (line, col, u.feature)
+    });
+    Ok((
+        Loaded {
+            path: path.to_path_buf(),
+            engine,
+            controller,
+        },
+        warnings,
+    ))
 }
 
-/// Loads a controller for a command that goes on to use it.
+/// Loads an engine for a command that goes on to use it.
 pub fn load(path: &Path) -> Result<Loaded, Failure> {
-    compile(path).map(|(controller, _)| Loaded { controller })
+    compile(path).map(|(loaded, _)| loaded)
 }
 
 /// Makes sure `dir` can take a command's outputs before a long run (a

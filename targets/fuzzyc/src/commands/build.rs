@@ -45,7 +45,7 @@ pub enum Target {
 
 /// Runs `fuzzyc build`.
 pub fn run(args: &BuildArgs) -> Result<ExitCode, Failure> {
-    let c = failure::load(&args.file)?.controller;
+    let c = failure::load(&args.file)?.into_controller()?;
     let name = fuzzy_targets::names::c_snake(&c.name);
     let out = args.output.as_deref();
     match args.target {

@@ -10,21 +10,32 @@ use crate::failure::{Failure, compile};
 /// `fuzzyc check`
 #[derive(Debug, Args)]
 pub struct CheckArgs {
-    /// The `.fz` file.
+    /// The controller: `.fz`, fuzzylite's `.fll` or MATLAB's `.fis`.
     pub file: PathBuf,
 }
 
 /// `fuzzyc check`
 pub fn run(args: &CheckArgs) -> Result<ExitCode, Failure> {
-    let (c, warnings) = compile(&args.file)?;
+    let (loaded, warnings) = compile(&args.file)?;
+    let e = &loaded.engine;
+    let blocks = match e.blocks.len() {
+        1 => String::new(),
+        n => format!(" in {n} blocks"),
+    };
     eprintln!(
-        "{}: controller `{}` is valid: {} inputs, {} outputs, {} rules, {warnings} warning{}",
+        "{}: controller `{}` is valid: {} inputs, {} outputs, {} rules{blocks}, {warnings} warning{}",
         args.file.display(),
-        c.name,
-        c.inputs.len(),
-        c.outputs.len(),
-        c.rules.len(),
+        e.name,
+        e.inputs.len(),
+        e.outputs.len(),
+        e.rule_count(),
         if warnings == 1 { "" } else { "s" }
     );
+    if let Err((line, col, feature)) = &loaded.controller {
+        eprintln!(
+            "{}:{line}:{col}: float evaluation only (no fixed-point code or simulation): {feature}",
+            args.file.display()
+        );
+    }
     Ok(ExitCode::SUCCESS)
 }

@@ -88,7 +88,7 @@ pub fn run(args: &DriveArgs) -> Result<ExitCode, Failure> {
     let seconds = args.seconds;
     // Before connecting: a run's log must have somewhere to go.
     failure::prepare_dir(&args.out, "--out")?;
-    let c = failure::load(&args.file)?.controller;
+    let c = failure::load(&args.file)?.into_controller()?;
     let b = backend(args.backend, args.strategy, c.strategy);
     let ev =
         Evaluator::new(&c, b).map_err(|e| Failure::Evaluator(args.file.clone(), Box::new(e)))?;

@@ -3,6 +3,7 @@
 use std::fmt::Write as _;
 use std::process::ExitCode;
 
+use fuzzy_dsl::engine::Engine;
 use fuzzy_dsl::ir::Controller;
 
 use crate::failure::{self, Failure};
@@ -13,12 +14,13 @@ use std::path::PathBuf;
 #[derive(Debug, Args)]
 #[command(group(clap::ArgGroup::new("mode").required(true).args(["at", "grid", "data"])))]
 pub struct EvalArgs {
-    /// The `.fz` file.
+    /// The controller: `.fz`, fuzzylite's `.fll` or MATLAB's `.fis`.
     pub file: PathBuf,
     /// Input values, as `name=value` pairs separated by commas: `e=12,de=-3`.
     #[arg(long, value_name = "NAME=VALUE,...", allow_hyphen_values = true)]
     pub at: Option<String>,
-    /// With `--at`: show each term's degree and each rule's strength.
+    /// With `--at`: show each term's degree and each rule's strength (for
+    /// controllers in the fixed-point class).
     #[arg(long, requires = "at")]
     pub explain: bool,
     /// Print the outputs on an N×N grid (N points for one input) as CSV.
@@ -42,19 +44,21 @@ pub struct EvalArgs {
 
 /// Runs `fuzzyc eval`.
 pub fn run(args: &EvalArgs) -> Result<ExitCode, Failure> {
-    let c = failure::load(&args.file)?.controller;
+    let loaded = failure::load(&args.file)?;
+    let e = &loaded.engine;
     let text = match (&args.at, args.grid) {
         (Some(at), _) => {
-            let x = parse_point(&c, at)?;
+            let x = parse_point(e, at)?;
             if args.explain {
+                let c = loaded.into_controller()?;
                 explain(&c, &x)
             } else {
-                outputs(&c, &c.eval(&x))
+                outputs(e, &e.eval(&mut e.state(), &x))
             }
         }
-        (None, Some(n)) => grid(&c, n as usize)?,
+        (None, Some(n)) => grid(e, n as usize)?,
         (None, None) => match &args.data {
-            Some(path) => data(&c, path)?,
+            Some(path) => data(e, path)?,
             None => {
                 return Err(Failure::Usage(
                     "give `--at NAME=VALUE,...`, `--grid N` or `--data IN.fld`".into(),
@@ -72,9 +76,10 @@ pub fn run(args: &EvalArgs) -> Result<ExitCode, Failure> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// Every row of the FLD file at `path` evaluated: FLD text with the inputs,
-/// then the outputs.
-fn data(c: &Controller, path: &std::path::Path) -> Result<String, Failure> {
+/// Every row of the FLD file at `path` evaluated in order (an output that
+/// locks its previous value carries it from row to row, as fuzzylite
+/// does): FLD text with the inputs, then the outputs.
+fn data(c: &Engine, path: &std::path::Path) -> Result<String, Failure> {
     let text = std::fs::read_to_string(path).map_err(|e| Failure::Io(path.into(), e))?;
     let table = crate::fld::parse(&text).map_err(|e| Failure::Data(path.into(), e))?;
     let mut columns = Vec::with_capacity(c.inputs.len());
@@ -107,9 +112,10 @@ fn data(c: &Controller, path: &std::path::Path) -> Result<String, Failure> {
         .collect();
     let long = table.rows.len() >= 100_000;
     let mut rows = Vec::with_capacity(table.rows.len());
+    let mut state = c.state();
     for (n, row) in table.rows.iter().enumerate() {
         let x: Vec<f64> = columns.iter().map(|&k| row[k]).collect();
-        let y = c.eval(&x);
+        let y = c.eval(&mut state, &x);
         rows.push(x.into_iter().chain(y).collect::<Vec<f64>>());
         if long && n % 50_000 == 0 {
             eprint!("\r  {} of {} rows", n, table.rows.len());
@@ -122,7 +128,7 @@ fn data(c: &Controller, path: &std::path::Path) -> Result<String, Failure> {
 }
 
 /// Parses `e=12,de=-3` into one value per input, in declaration order.
-pub fn parse_point(c: &Controller, at: &str) -> Result<Vec<f64>, Failure> {
+pub fn parse_point(c: &Engine, at: &str) -> Result<Vec<f64>, Failure> {
     let mut values: Vec<Option<f64>> = vec![None; c.inputs.len()];
     let names = || {
         c.inputs
@@ -187,7 +193,7 @@ fn unit(u: &Option<String>) -> String {
     u.as_ref().map(|u| format!(" {u}")).unwrap_or_default()
 }
 
-fn outputs(c: &Controller, y: &[f64]) -> String {
+fn outputs(c: &Engine, y: &[f64]) -> String {
     let mut s = String::new();
     for (o, v) in c.outputs.iter().zip(y) {
         let _ = writeln!(s, "{} = {}{}", o.name, fmt(*v), unit(&o.unit));
@@ -252,7 +258,7 @@ fn explain(c: &Controller, x: &[f64]) -> String {
     s
 }
 
-fn grid(c: &Controller, n: usize) -> Result<String, Failure> {
+fn grid(c: &Engine, n: usize) -> Result<String, Failure> {
     if c.inputs.len() > 2 {
         return Err(Failure::Usage(format!(
             "--grid covers one or two inputs; `{}` has {}: evaluate points with --at",
@@ -260,12 +266,23 @@ fn grid(c: &Controller, n: usize) -> Result<String, Failure> {
             c.inputs.len()
         )));
     }
+    if let Some(i) = c
+        .inputs
+        .iter()
+        .find(|i| !(i.range.0.is_finite() && i.range.1.is_finite()))
+    {
+        return Err(Failure::Usage(format!(
+            "--grid spans each input's range; input `{}` has an infinite end: evaluate points with --at or --data",
+            i.name
+        )));
+    }
     let axis = |k: usize| -> Vec<f64> {
-        let i = &c.inputs[k];
+        let (lo, hi) = c.inputs[k].range;
         (0..n)
-            .map(|j| i.lo + (i.hi - i.lo) * j as f64 / (n - 1) as f64)
+            .map(|j| lo + (hi - lo) * j as f64 / (n - 1) as f64)
             .collect()
     };
+    let mut state = c.state();
     let mut s = String::new();
     let header: Vec<&str> = c
         .inputs
@@ -283,7 +300,7 @@ fn grid(c: &Controller, n: usize) -> Result<String, Failure> {
     for &x in &a {
         for &y in &b {
             let point: Vec<f64> = if y.is_nan() { vec![x] } else { vec![x, y] };
-            let out = c.eval(&point);
+            let out = c.eval(&mut state, &point);
             let row: Vec<String> = point.iter().chain(&out).map(|v| fmt(*v)).collect();
             let _ = writeln!(s, "{}", row.join(","));
         }

@@ -3,6 +3,7 @@
 
 pub mod build;
 pub mod check;
+pub mod convert;
 pub mod drive;
 pub mod eval;
 pub mod p2os;

@@ -37,8 +37,8 @@ pub struct PaperArgs {
 
 /// Runs `fuzzyc paper`.
 pub fn run(args: &PaperArgs) -> Result<ExitCode, Failure> {
-    let printed = failure::load(&args.printed)?.controller;
-    let corrected = failure::load(&args.corrected)?.controller;
+    let printed = failure::load(&args.printed)?.into_controller()?;
+    let corrected = failure::load(&args.corrected)?.into_controller()?;
     let tables = Tables {
         printed: &printed,
         corrected: &corrected,

@@ -39,7 +39,7 @@ pub struct PlotArgs {
 
 /// Runs `fuzzyc plot`.
 pub fn run(args: &PlotArgs) -> Result<ExitCode, Failure> {
-    let c = failure::load(&args.file)?.controller;
+    let c = failure::load(&args.file)?.into_controller()?;
     let name = fuzzy_targets::names::c_snake(&c.name);
     let out = Some(args.out.as_path());
     let draw = Failure::Plot;

@@ -40,7 +40,7 @@ pub fn run(args: &ReportArgs) -> Result<ExitCode, Failure> {
             args.densities.len()
         )));
     }
-    let c = failure::load(&args.file)?.controller;
+    let c = failure::load(&args.file)?.into_controller()?;
     let names: Vec<&str> = c.outputs.iter().map(|o| o.name.as_str()).collect();
     println!("# {} — fixed-point strategies\n", c.name);
     println!(

@@ -106,7 +106,7 @@ pub fn run(args: &SimArgs) -> Result<ExitCode, Failure> {
     let start = args.start.unwrap_or_else(|| path.default_start());
     let seconds = args.seconds;
     failure::prepare_dir(&args.out, "--out")?;
-    let c = failure::load(&args.file)?.controller;
+    let c = failure::load(&args.file)?.into_controller()?;
     let b = backend(args.backend, args.strategy, c.strategy);
     if matches!(b, Backend::Fixed(_)) {
         eprintln!(
