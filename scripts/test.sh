@@ -57,6 +57,17 @@ mkdir -p targets/fuzz/corpus/frontend targets/fuzz/corpus/path_spec
 cp examples/*.fz targets/fuzz/corpus/frontend/
 find target/tmp/hostile/corpus -name '*.fz' -size -16k -exec cp {} targets/fuzz/corpus/frontend/ \;
 fuzz frontend -max_total_time=25 -max_len=16384
+echo "==> fuzzing the FLL, FIS and .fz readers for 25 s, seeded from fuzzylite's examples ($SECONDS s)"
+# The installed examples are read where they are and copied only into the
+# (uncommitted) corpus, each behind the byte that picks its format.
+mkdir -p targets/fuzz/corpus/readers
+for f in $(find /usr/share/doc/fuzzylite/examples -path '*/original' -prune -o \( -name '*.fll' -o -name '*.fis' \) -print); do
+  case "$f" in *.fll) b='\000' ;; *.fis) b='\001' ;; esac
+  { printf "$b"; cat "$f"; } > "targets/fuzz/corpus/readers/$(basename "$f")-$(printf '%s' "$f" | cksum | cut -d' ' -f1)"
+done
+for f in examples/*.fz; do { printf '\002'; cat "$f"; } > "targets/fuzz/corpus/readers/$(basename "$f")"; done
+fuzz readers -max_total_time=25 -max_len=16385
+
 echo "==> fuzzing --path, --start and the polyline reader for 20 s ($SECONDS s)"
 cp targets/fuzz/seeds/path_spec/* targets/fuzz/corpus/path_spec/
 fuzz path_spec -max_total_time=20

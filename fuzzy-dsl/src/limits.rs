@@ -25,3 +25,11 @@ pub const MAX_TERMS: usize = 32;
 pub const MAX_RULES: usize = 1024;
 /// Most cells in one rule table (rows × columns).
 pub const MAX_TABLE_CELLS: usize = 1024;
+/// Most cells an integral defuzzifier (Centroid, Bisector, …) divides an
+/// output's range into: each evaluation costs this many memberships per
+/// activated term.
+pub const MAX_RESOLUTION: u32 = 100_000;
+/// Most points of a Discrete term.
+pub const MAX_POINTS: usize = 1024;
+/// Most rule blocks of an engine.
+pub const MAX_BLOCKS: usize = 64;

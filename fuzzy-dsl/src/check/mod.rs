@@ -38,8 +38,15 @@ impl Checked {
     /// controller where [`Engine::to_controller`](crate::engine::Engine::to_controller)
     /// accepts it.
     pub fn from_engine(
-        (engine, diagnostics): (Option<crate::engine::Engine>, Diagnostics),
+        (engine, mut diagnostics): (Option<crate::engine::Engine>, Diagnostics),
     ) -> Checked {
+        let engine = engine.filter(|e| {
+            let over = e.check_limits();
+            let ok = over.is_empty();
+            diagnostics.0.extend(over.0);
+            ok
+        });
+        let diagnostics = diagnostics.sorted();
         Checked {
             engine,
             controller: None,

@@ -16,6 +16,7 @@ pub mod function;
 mod norms;
 mod project;
 mod terms;
+mod validate;
 
 pub use eval::State;
 pub use function::{Function, FunctionError};

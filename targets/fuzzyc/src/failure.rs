@@ -127,10 +127,12 @@ pub fn compile(path: &Path) -> Result<(Loaded, usize), Failure> {
         return Err(Failure::Invalid(errors.max(1)));
     };
     let controller = checked.controller.ok_or_else(|| {
-        let u = checked.unsupported.unwrap_or(fuzzy_dsl::engine::Unsupported {
-            feature: "an engine outside the fixed-point class".into(),
-            span: fuzzy_dsl::Span::default(),
-        });
+        let u = checked
+            .unsupported
+            .unwrap_or(fuzzy_dsl::engine::Unsupported {
+                feature: "an engine outside the fixed-point class".into(),
+                span: fuzzy_dsl::Span::default(),
+            });
         let (line, col) = fuzzy_dsl::diag::line_col(&source, u.span.start);
         (line, col, u.feature)
     });

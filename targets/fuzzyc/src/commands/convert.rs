@@ -10,13 +10,15 @@ use crate::failure::{self, Failure};
 
 /// `fuzzyc convert`
 #[derive(Debug, Args)]
-#[command(after_help = "The output's format is its extension's (`.fz`, `.fll`); without -o,
+#[command(
+    after_help = "The output's format is its extension's (`.fz`, `.fll`); without -o,
 `.fz` goes to standard output (or the format given by --to).
 
 Examples:
   fuzzyc convert tipper.fll -o tipper.fz     fuzzylite's FLL as .fz
   fuzzyc convert tipper.fis -o tipper.fz     MATLAB's FIS as .fz
-  fuzzyc convert examples/p3dx.fz --to fll   .fz as FLL, for fuzzylite")]
+  fuzzyc convert examples/p3dx.fz --to fll   .fz as FLL, for fuzzylite"
+)]
 pub struct ConvertArgs {
     /// The controller: `.fz`, fuzzylite's `.fll` or MATLAB's `.fis`.
     pub file: PathBuf,
