@@ -1115,6 +1115,61 @@ mod tests {
         assert!(at("nan", v, 0.0).is_nan());
         assert_eq!(at("~inf", v, 0.0), f64::NEG_INFINITY);
         assert_eq!(at("0.1 + 0.2", v, 0.0), 0.1 + 0.2);
+        // fuzzylite 6 reads both as numbers (105).
+        assert_eq!(at("1.e2 + 0.5e1", v, 0.0), 105.0);
+        // `x` is the argument even where a variable is called `x`.
+        let shadow = Function::parse("x", &|_| Some(VarRef::Input(0))).map(|f| f.root);
+        assert_eq!(shadow, Ok(Expr::X));
+    }
+
+    fn tree() -> impl proptest::strategy::Strategy<Value = Expr> {
+        use proptest::prelude::*;
+        let leaf = prop_oneof![
+            (0u32..2000).prop_map(|n| Expr::Number(f64::from(n) / 8.0)),
+            Just(Expr::Number(1e300)),
+            Just(Expr::Number(f64::NAN)),
+            Just(Expr::X),
+            (0usize..3).prop_map(|i| Expr::Variable(VarRef::Input(i))),
+        ];
+        leaf.prop_recursive(6, 48, 2, |inner| {
+            prop_oneof![
+                (0usize..2, inner.clone()).prop_map(|(k, a)| {
+                    Expr::Unary([UnaryOp::Negate, UnaryOp::Not][k], Box::new(a))
+                }),
+                (0usize..8, inner.clone(), inner.clone()).prop_map(|(k, a, b)| {
+                    Expr::Binary(BinaryOp::ALL[k], Box::new(a), Box::new(b))
+                }),
+                (0usize..22, inner.clone())
+                    .prop_map(|(k, a)| Expr::Call1(Func1::ALL[k], Box::new(a))),
+                (0usize..11, inner.clone(), inner)
+                    .prop_map(|(k, a, b)| { Expr::Call2(Func2::ALL[k], Box::new(a), Box::new(b)) }),
+            ]
+        })
+    }
+
+    proptest::proptest! {
+        /// Every tree is written as a formula that reads back to it.
+        #[test]
+        fn every_tree_is_written_back_to_itself(root in tree()) {
+            let written = root.to_fll(&name);
+            let back = Function::parse(&written, &lookup).map(|f| f.root);
+            proptest::prop_assert_eq!(back, Ok(root), "written as `{}`", written);
+        }
+
+
+        /// Any text: an error with an offset inside it, or a tree that
+        /// writes back to itself; never a panic.
+        #[test]
+        fn any_text_parses_or_is_refused(text in "[a-dx0-9.eE()~!^*/%+, -]{0,40}|(sin|pow|and|or|nan|inf|[ab(),~^ ]){0,30}") {
+            match Function::parse(&text, &lookup) {
+                Err(e) => proptest::prop_assert!(e.offset <= text.len(), "{e} in `{text}`"),
+                Ok(f) => {
+                    let written = f.to_fll(&name);
+                    let back = Function::parse(&written, &lookup);
+                    proptest::prop_assert_eq!(back.map(|b| b.root), Ok(f.root.clone()), "`{}` as `{}`", text, written);
+                }
+            }
+        }
     }
 
     #[test]
@@ -1296,6 +1351,17 @@ mod tests {
             "a - b * ~d ^ 2 / (1 + d)",
             "sqrt(~d) + 1",
         ];
+        // And random trees written with the fewest brackets: fuzzylite
+        // groups them as this parser does only if the precedences agree.
+        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
+        let generated: Vec<String> = (0..150)
+            .map(|_| random_tree(&mut seed, 4).to_fll(&name))
+            .collect();
+        let formulas: Vec<&str> = formulas
+            .iter()
+            .copied()
+            .chain(generated.iter().map(String::as_str))
+            .collect();
         let rows: [[f64; 3]; 7] = [
             [2.5, 1.0, 0.5],
             [-2.5, 1.0, 0.25],
@@ -1349,6 +1415,40 @@ mod tests {
                     (ours - theirs).abs() <= 1e-9 * ours.abs().max(1.0)
                 };
                 assert!(same, "`{f}` at {r:?}: ours {ours}, fuzzylite {theirs}");
+            }
+        }
+    }
+
+    /// A random expression of depth at most `depth`, by a xorshift over
+    /// `seed`.
+    fn random_tree(seed: &mut u64, depth: u32) -> Expr {
+        let mut next = |n: u64| {
+            *seed ^= *seed << 13;
+            *seed ^= *seed >> 7;
+            *seed ^= *seed << 17;
+            (*seed % n) as usize
+        };
+        if depth == 0 || next(4) == 0 {
+            return match next(3) {
+                0 => Expr::Number(next(9) as f64 / 2.0),
+                1 => Expr::X,
+                _ => Expr::Variable(VarRef::Input(next(3))),
+            };
+        }
+        match next(10) {
+            0 => {
+                let op = [UnaryOp::Negate, UnaryOp::Not][next(2)];
+                Expr::Unary(op, Box::new(random_tree(seed, depth - 1)))
+            }
+            1 => {
+                let f = [Func2::Min, Func2::Max, Func2::Gt][next(3)];
+                let a = random_tree(seed, depth - 1);
+                Expr::Call2(f, Box::new(a), Box::new(random_tree(seed, depth - 1)))
+            }
+            _ => {
+                let op = BinaryOp::ALL[next(8)];
+                let a = random_tree(seed, depth - 1);
+                Expr::Binary(op, Box::new(a), Box::new(random_tree(seed, depth - 1)))
             }
         }
     }
