@@ -577,6 +577,25 @@ fn approximation_reads_back_as_fuzzylites_example() {
     assert_read_back(&ours);
 }
 
+#[test]
+fn every_shape_keeps_its_height() {
+    let mut e = all_terms();
+    for (k, t) in e.inputs[0].terms.iter_mut().enumerate() {
+        t.height = 0.5 + k as f64 / 64.0;
+    }
+    let fll = write(&e);
+    assert!(fll.contains("  term: A Sigmoid 0.5 -20 0.5\n"), "{fll}");
+    assert!(
+        fll.contains("  term: H Discrete 2 0 2.25 1 2.5 0.5 2.75 1 3 0 0.609375\n"),
+        "{fll}"
+    );
+    assert!(fll.contains("  term: T Sigmoid 6 20 0.796875\n"), "{fll}");
+    assert_read_back(&fll);
+    // The rules' degrees scale with the heights, so the values differ from
+    // the example's wherever a rule fires.
+    assert_ne!(grid(&fll, 50), grid(&example("mamdani/AllTerms.fll"), 50));
+}
+
 // ---------------------------------------------------------------- norms
 
 fn tnorm(t: TNorm, a: f64, b: f64) -> f64 {
