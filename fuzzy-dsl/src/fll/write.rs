@@ -43,8 +43,11 @@
 //! operand of the same connective, so the tree reads back as it is whatever
 //! the precedence of `and` and `or`: `a and b and c` is `(a and b) and c`.
 //!
-//! Names are written as they are: fuzzylite reads back only names of
-//! `[a-zA-Z_0-9.]` that are no keyword of its rules. Every text is written
+//! Names are written as they are where fuzzylite reads them back: names of
+//! `[a-zA-Z_0-9.]` that are no word of its rules (`if`, `is`, `and`, a
+//! hedge such as `very` …). Any other character becomes `_`, and a name
+//! that is such a word, or that collides after that, gets `_` appended
+//! until it is free in its scope (the variables; one variable's terms). Every text is written
 //! on one line (a line break in a description becomes a space); fuzzylite
 //! reads a `#` as the start of a comment. The integer carriers, units,
 //! tolerances and the fixed-point strategy of a `.fz` have no place in FLL
@@ -92,6 +95,7 @@ use crate::engine::{
 /// assert!(fll.contains("  term: low Ramp 1 0 0.5\n"));
 /// ```
 pub fn write(engine: &Engine) -> String {
+    let engine = &fll_names(engine);
     let mut s = String::new();
     let _ = writeln!(s, "Engine: {}", line(&engine.name));
     description(&mut s, "", &engine.description);
@@ -374,4 +378,66 @@ fn conclusion(s: &mut String, engine: &Engine, c: &Conclusion) {
     s.push_str(" is ");
     hedges(s, &c.hedges);
     s.push_str(&line(term_name(engine, output, c.term)));
+}
+
+/// Words fuzzylite's rule parser reads as keywords or hedges, so they cannot
+/// name a variable or a term.
+const RESERVED: [&str; 12] = [
+    "if",
+    "is",
+    "then",
+    "and",
+    "or",
+    "with",
+    "not",
+    "any",
+    "very",
+    "somewhat",
+    "extremely",
+    "seldom",
+];
+
+/// `engine` with every name fuzzylite could not read back made readable
+/// (see the module's documentation).
+fn fll_names(engine: &Engine) -> Engine {
+    let mut e = engine.clone();
+    let mut vars: Vec<&mut String> = Vec::new();
+    let (inputs, outputs) = (&mut e.inputs, &mut e.outputs);
+    for i in inputs.iter_mut() {
+        escape(i.terms.iter_mut().map(|t| &mut t.name).collect());
+    }
+    for o in outputs.iter_mut() {
+        escape(o.terms.iter_mut().map(|t| &mut t.name).collect());
+    }
+    vars.extend(inputs.iter_mut().map(|i| &mut i.name));
+    vars.extend(outputs.iter_mut().map(|o| &mut o.name));
+    escape(vars);
+    e
+}
+
+/// Makes the names of one scope readable and distinct; a name that already
+/// is stays as it is.
+fn escape(mut names: Vec<&mut String>) {
+    let readable =
+        |n: &str| !n.is_empty() && n.bytes().all(|b| b.is_ascii_alphanumeric() || b == b'_' || b == b'.');
+    let bad = |n: &str| !readable(n) || RESERVED.contains(&n);
+    let mut taken: std::collections::HashSet<String> = names
+        .iter()
+        .filter(|n| !bad(n))
+        .map(|n| n.to_string())
+        .collect();
+    for name in names.iter_mut().filter(|n| bad(n)) {
+        let mut n: String = name
+            .chars()
+            .map(|c| if c.is_ascii_alphanumeric() || c == '.' { c } else { '_' })
+            .collect();
+        if n.is_empty() {
+            n.push('_');
+        }
+        while taken.contains(&n) || RESERVED.contains(&n.as_str()) {
+            n.push('_');
+        }
+        taken.insert(n.clone());
+        **name = n;
+    }
 }

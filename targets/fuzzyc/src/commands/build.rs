@@ -13,7 +13,7 @@ use crate::values::{self, StrategyArg};
 /// `fuzzyc build`
 #[derive(Debug, Args)]
 pub struct BuildArgs {
-    /// The `.fz` file.
+    /// The controller: `.fz`, fuzzylite's `.fll` or MATLAB's `.fis`.
     pub file: PathBuf,
     /// What to generate.
     #[arg(long, value_enum)]

@@ -43,7 +43,7 @@ Examples:
   fuzzyc drive examples/p3dx.fz --serial /dev/ttyUSB0 --baud 9600 --path polyline:route.csv"
 )]
 pub struct DriveArgs {
-    /// The `.fz` controller: inputs (e mm, e′ mm/s), outputs (v_L, v_R mm/s).
+    /// The controller (`.fz`, `.fll` or `.fis`): inputs (e mm, e′ mm/s), outputs (v_L, v_R mm/s).
     pub file: PathBuf,
     /// A robot or simulator over TCP, `HOST:PORT` (simulators use port 8101).
     #[arg(long, value_name = "HOST:PORT")]

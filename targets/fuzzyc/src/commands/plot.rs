@@ -3,7 +3,9 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+use crate::plot::engine;
 use crate::plot::surface::{Grid2, membership, surfaces};
+use fuzzy_dsl::engine::{Engine, VarRef};
 use clap::Args;
 use fuzzy_targets::lower::{self, Method, Strategy};
 
@@ -18,13 +20,17 @@ use crate::values::{self, StrategyArg};
                               surface, the fixed-point code's and the error map between
                               them, side by side, at the same integer input points
 
+An engine outside the fixed-point class (Mamdani, first-order Takagi-Sugeno,
+Gaussian terms, ...) gets each variable's terms and, with two inputs, each
+output's surface from the interpreter alone.
+
 Each input is drawn over its breakpoints widened by half their span on each
 side (within its declared range), where the surface changes.
 
 Example:
   fuzzyc plot examples/p3dx.fz --out out/plots --strategy table")]
 pub struct PlotArgs {
-    /// The `.fz` file.
+    /// The controller: `.fz`, fuzzylite's `.fll` or MATLAB's `.fis`.
     pub file: PathBuf,
     /// Directory to write into (created if missing).
     #[arg(long, default_value = "out/plot", value_name = "DIR")]
@@ -39,10 +45,14 @@ pub struct PlotArgs {
 
 /// Runs `fuzzyc plot`.
 pub fn run(args: &PlotArgs) -> Result<ExitCode, Failure> {
-    let c = failure::load(&args.file)?.into_controller()?;
-    let name = fuzzy_targets::names::c_snake(&c.name);
+    let loaded = failure::load(&args.file)?;
     let out = Some(args.out.as_path());
     let draw = Failure::Plot;
+    let c = match loaded.controller {
+        Ok(c) => c,
+        Err(_) => return plot_engine(&loaded.engine, args),
+    };
+    let name = fuzzy_targets::names::c_snake(&c.name);
     for (k, input) in c.inputs.iter().enumerate() {
         let svg = membership(&c, k).map_err(draw)?;
         failure::write_output(out, &format!("{name}-{}-membership.svg", input.name), &svg)?;
@@ -82,6 +92,38 @@ pub fn run(args: &PlotArgs) -> Result<ExitCode, Failure> {
             g.max_error(o),
             plan.bound.errors[o].max
         );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// An engine outside the fixed-point class: each variable's terms, and each
+/// output's surface from the interpreter when there are two inputs.
+fn plot_engine(e: &Engine, args: &PlotArgs) -> Result<ExitCode, Failure> {
+    let name = fuzzy_targets::names::c_snake(&e.name);
+    let out = Some(args.out.as_path());
+    let vars = (0..e.inputs.len())
+        .map(|k| (VarRef::Input(k), &e.inputs[k].name))
+        .chain((0..e.outputs.len()).map(|k| (VarRef::Output(k), &e.outputs[k].name)));
+    for (var, var_name) in vars {
+        if let Some(svg) = engine::terms(e, var).map_err(Failure::Plot)? {
+            failure::write_output(out, &format!("{name}-{var_name}-membership.svg"), &svg)?;
+        }
+    }
+    let finite = e
+        .inputs
+        .iter()
+        .all(|i| i.range.0.is_finite() && i.range.1.is_finite());
+    if e.inputs.len() != 2 || !finite {
+        eprintln!(
+            "`{}` has {} input(s): control surfaces are drawn for two inputs with finite ranges",
+            e.name,
+            e.inputs.len()
+        );
+        return Ok(ExitCode::SUCCESS);
+    }
+    for (o, output) in e.outputs.iter().enumerate() {
+        let svg = engine::surface(e, o, args.grid as usize).map_err(Failure::Plot)?;
+        failure::write_output(out, &format!("{name}-{}-surface.svg", output.name), &svg)?;
     }
     Ok(ExitCode::SUCCESS)
 }

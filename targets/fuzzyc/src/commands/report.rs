@@ -11,7 +11,7 @@ use std::path::PathBuf;
 /// `fuzzyc report`
 #[derive(Debug, Args)]
 pub struct ReportArgs {
-    /// The `.fz` file.
+    /// The controller: `.fz`, fuzzylite's `.fll` or MATLAB's `.fis`.
     pub file: PathBuf,
     /// Table densities (sub-cells per breakpoint cell) for the trade-off
     /// table: at most 32 of them, each 1 to 65535 (a table has at most 2^16

@@ -34,7 +34,7 @@ Examples:
   fuzzyc sim examples/p3dx.fz --path polyline:docs/fig10-path.csv --start -500,-400,0 --noise-seed 1"
 )]
 pub struct SimArgs {
-    /// The `.fz` controller: inputs (e mm, e′ mm/s), outputs (v_L, v_R mm/s).
+    /// The controller (`.fz`, `.fll` or `.fis`): inputs (e mm, e′ mm/s), outputs (v_L, v_R mm/s).
     pub file: PathBuf,
     /// The path to follow (see below).
     #[arg(long, value_name = "SPEC", allow_hyphen_values = true, value_parser = values::path)]

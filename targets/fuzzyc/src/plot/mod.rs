@@ -9,6 +9,7 @@
 //! - [`surface`]: membership functions, control surfaces as heat maps and
 //!   the fixed-point code's error against the interpreter.
 
+pub mod engine;
 pub mod surface;
 
 use std::fmt;
