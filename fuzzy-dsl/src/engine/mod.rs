@@ -17,7 +17,8 @@ mod norms;
 mod project;
 mod terms;
 
-pub use eval::State;
+pub use eval::{Activated, Explanation, State};
+pub use terms::Values;
 pub use function::{Function, FunctionError};
 pub use project::Unsupported;
 
