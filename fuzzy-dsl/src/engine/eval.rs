@@ -280,33 +280,24 @@ fn activation_degree(set: &[Activated], term: usize, output: &OutputVariable) ->
 }
 
 /// The membership of an output's aggregated fuzzy set at `z` (fuzzylite 6's
-/// `Aggregated::membership`); `None` where fuzzylite throws: a term
-/// without an implication, or several terms without an aggregation.
-fn aggregated(
-    output: &OutputVariable,
-    set: &[Activated],
-    z: f64,
-    values: Values<'_>,
-) -> Option<f64> {
-    if set.len() > 1 && output.aggregation.is_none() {
-        return None;
-    }
+/// `Aggregated::membership`), once [`integrable`] holds.
+fn aggregated(output: &OutputVariable, set: &[Activated], z: f64, values: Values<'_>) -> f64 {
     let mut mu = 0.0;
     for a in set {
-        let term = output.terms.get(a.term)?;
-        let m = a.implication?.compute(term.membership_in(z, values), a.degree);
-        mu = match output.aggregation {
-            Some(s) => s.compute(mu, m),
-            None => m,
-        };
+        if let (Some(term), Some(imp), Some(agg)) =
+            (output.terms.get(a.term), a.implication, output.aggregation)
+        {
+            mu = agg.compute(mu, imp.compute(term.membership_in(z, values), a.degree));
+        }
     }
-    Some(mu)
+    mu
 }
 
-/// Checks once that every activated term can be computed, so that the
-/// integral defuzzifiers need not.
+/// Whether an integral defuzzifier can read the fuzzy set; fuzzylite 6
+/// throws (and the output takes its default, or its previous value) when
+/// the output has no aggregation or an activated term no implication.
 fn integrable(output: &OutputVariable, set: &[Activated]) -> bool {
-    (set.len() <= 1 || output.aggregation.is_some())
+    output.aggregation.is_some()
         && set
             .iter()
             .all(|a| a.implication.is_some() && a.term < output.terms.len())
@@ -321,7 +312,7 @@ fn defuzzify(
     values: Values<'_>,
 ) -> Option<f64> {
     let (min, max) = output.range;
-    let mu = |z: f64| aggregated(output, set, z, values).unwrap_or(f64::NAN);
+    let mu = |z: f64| aggregated(output, set, z, values);
     match d {
         Defuzzifier::WeightedAverage { kind } | Defuzzifier::WeightedSum { kind } => {
             let kind = match kind {
