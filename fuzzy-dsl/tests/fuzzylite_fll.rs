@@ -60,7 +60,9 @@ fn parse_fld(text: &str) -> Fld {
                     "nan" | "-nan" => f64::NAN,
                     "inf" => f64::INFINITY,
                     "-inf" => f64::NEG_INFINITY,
-                    _ => w.parse().unwrap_or_else(|e| panic!("bad FLD number `{w}`: {e}")),
+                    _ => w
+                        .parse()
+                        .unwrap_or_else(|e| panic!("bad FLD number `{w}`: {e}")),
                 })
                 .collect();
             assert_eq!(row.len(), names.len(), "FLD row `{l}` has the wrong width");
@@ -184,7 +186,13 @@ fn fuzzylite_eval(name: &str, fll: &str, inputs: &[&str], rows: &[Vec<f64>]) -> 
     for r in rows {
         let line: Vec<String> = r
             .iter()
-            .map(|x| if x.is_nan() { "nan".to_string() } else { format!("{x:.17e}") })
+            .map(|x| {
+                if x.is_nan() {
+                    "nan".to_string()
+                } else {
+                    format!("{x:.17e}")
+                }
+            })
             .collect();
         data.push_str(&line.join(" "));
         data.push('\n');
@@ -243,7 +251,15 @@ fn peer(name: &str, fll: &str, rows: &[Vec<f64>]) -> usize {
 /// them and of 0.5, and NaN.
 fn degrees() -> Vec<f64> {
     let mut v: Vec<f64> = (0..=20).map(|i| i as f64 / 20.0).collect();
-    v.extend([1e-7, 2e-6, 0.5 - 1e-7, 0.5 + 1e-7, 1.0 - 1e-7, 0.3333, 0.7777]);
+    v.extend([
+        1e-7,
+        2e-6,
+        0.5 - 1e-7,
+        0.5 + 1e-7,
+        1.0 - 1e-7,
+        0.3333,
+        0.7777,
+    ]);
     v
 }
 
@@ -330,8 +346,16 @@ fn aggregations_match_fuzzylite() {
 fn hedges_match_fuzzylite() {
     let rows: Vec<Vec<f64>> = degrees().into_iter().map(|a| vec![a, 0.0]).collect();
     for hedges in [
-        "not", "very", "somewhat", "seldom", "extremely", "any", "not very", "very not",
-        "seldom extremely", "not any",
+        "not",
+        "very",
+        "somewhat",
+        "seldom",
+        "extremely",
+        "any",
+        "not very",
+        "very not",
+        "seldom extremely",
+        "not any",
     ] {
         let fll = format!(
             "Engine: h\n{TWO_DEGREES}RuleBlock: \n  enabled: true\n  conjunction: none\n  \
@@ -488,25 +512,73 @@ fn malformed_fll_gives_diagnostics() {
         .unwrap_or_else(|e| panic!("cannot read the tipper example: {e}; {INSTALL}"));
     let cases: Vec<(String, &str)> = vec![
         (good.replace("Trapezoid", "Trapezium"), "unknown term class"),
-        (good.replace("range: 0.000 10.000", "range: 0.000 1O"), "expected the range's maximum"),
+        (
+            good.replace("range: 0.000 10.000", "range: 0.000 1O"),
+            "expected the range's maximum",
+        ),
         (good.replace("range: 0.000 10.000\n", ""), "has no range"),
-        (good.replace("conjunction: AlgebraicProduct", "conjunction: Product"), "unknown T-norm"),
-        (good.replace("disjunction: AlgebraicSum", "disjunction: Sum"), "unknown S-norm"),
-        (good.replace("activation: General", "activation: Highest"), "`Highest` is not supported"),
-        (good.replace("service is poor", "service is awful"), "has no term `awful`"),
-        (good.replace("service is poor", "servise is poor"), "unknown variable `servise`"),
-        (good.replace("service is poor", "service is very very poor"), ""),
-        (good.replace("service is poor", "service is rather poor"), "has no term `rather`"),
-        (good.replace("defuzzifier: Centroid 100", "defuzzifier: Middle 100"), "unknown defuzzifier"),
-        (good.replace("defuzzifier: Centroid 100", "defuzzifier: Centroid 1e12"), "resolution"),
-        (good.replace("lock-range: false", "lock-range: maybe"), "expected `true` or `false`"),
+        (
+            good.replace("conjunction: AlgebraicProduct", "conjunction: Product"),
+            "unknown T-norm",
+        ),
+        (
+            good.replace("disjunction: AlgebraicSum", "disjunction: Sum"),
+            "unknown S-norm",
+        ),
+        (
+            good.replace("activation: General", "activation: Highest"),
+            "`Highest` is not supported",
+        ),
+        (
+            good.replace("service is poor", "service is awful"),
+            "has no term `awful`",
+        ),
+        (
+            good.replace("service is poor", "servise is poor"),
+            "unknown variable `servise`",
+        ),
+        (
+            good.replace("service is poor", "service is very very poor"),
+            "",
+        ),
+        (
+            good.replace("service is poor", "service is rather poor"),
+            "has no term `rather`",
+        ),
+        (
+            good.replace("defuzzifier: Centroid 100", "defuzzifier: Middle 100"),
+            "unknown defuzzifier",
+        ),
+        (
+            good.replace("defuzzifier: Centroid 100", "defuzzifier: Centroid 1e12"),
+            "resolution",
+        ),
+        (
+            good.replace("lock-range: false", "lock-range: maybe"),
+            "expected `true` or `false`",
+        ),
         (good.replace(" then ", " than "), "expected `then`"),
-        (good.replace("enabled: true", "enabled"), "expected `key: value`"),
-        (format!("{good}\n  rule: if service is good then mTip is generous with\n"), "weight"),
-        (format!("{good}\n  rule: if (service is good then mTip is generous\n"), "expected `)`"),
-        (format!("{good}\n  rule: if service is good then food is rancid\n"), "unknown output"),
+        (
+            good.replace("enabled: true", "enabled"),
+            "expected `key: value`",
+        ),
+        (
+            format!("{good}\n  rule: if service is good then mTip is generous with\n"),
+            "weight",
+        ),
+        (
+            format!("{good}\n  rule: if (service is good then mTip is generous\n"),
+            "expected `)`",
+        ),
+        (
+            format!("{good}\n  rule: if service is good then food is rancid\n"),
+            "unknown output",
+        ),
         (format!("{good}\n  unknown: 3\n"), "unknown property"),
-        (format!("{good}\nOutputVariable: mTip\n"), "a second variable"),
+        (
+            format!("{good}\nOutputVariable: mTip\n"),
+            "a second variable",
+        ),
     ];
     for (k, (src, expect)) in cases.iter().enumerate() {
         let (engine, diags) = fuzzy_dsl::fll::read(src);
@@ -540,7 +612,10 @@ fn malformed_fll_gives_diagnostics() {
         .collect();
     let (e, d) = fuzzy_dsl::fll::read(&format!("Engine: e\n{many_inputs}"));
     assert!(e.is_none() && d.iter().any(|d| d.message.contains("more than 8 inputs")));
-    let long = format!("Engine: e\nInputVariable: {}\n  range: 0 1\n", "x".repeat(100));
+    let long = format!(
+        "Engine: e\nInputVariable: {}\n  range: 0 1\n",
+        "x".repeat(100)
+    );
     let (e, d) = fuzzy_dsl::fll::read(&long);
     assert!(e.is_none() && d.iter().any(|d| d.message.contains("name is 100 bytes")));
     let deep = format!(
@@ -660,8 +735,85 @@ RuleBlock: disabled
   rule: if a is id then outside is near
 ";
     let mut rows = Vec::new();
-    for i in [0.0, 0.3, 1.0, 0.9, f64::NAN, 0.2, 0.0, 1.2, 0.05, -0.5, 0.95] {
+    for i in [
+        0.0,
+        0.3,
+        1.0,
+        0.9,
+        f64::NAN,
+        0.2,
+        0.0,
+        1.2,
+        0.05,
+        -0.5,
+        0.95,
+    ] {
         rows.push(vec![i, 0.5]);
     }
     peer("edges", fll, &rows);
+}
+
+/// Function terms on an input and on an output (reading the outputs
+/// declared, so defuzzified, before it), Linear with more coefficients than
+/// inputs, and a non-monotonic term under Tsukamoto, against fuzzylite.
+#[test]
+fn value_terms_match_fuzzylite() {
+    let fll = "Engine: values
+InputVariable: a
+  enabled: true
+  range: -1 2
+  lock-range: false
+  term: f Function 1 / (1 + (x - 0.5) ^ 2)
+  term: g Function max(0, min(1, x * x - 0.25))
+InputVariable: b
+  enabled: true
+  range: 0 1
+  lock-range: true
+  term: id Ramp 0 1
+OutputVariable: lin
+  enabled: true
+  range: -5 5
+  lock-range: false
+  aggregation: none
+  defuzzifier: WeightedAverage TakagiSugeno
+  default: 0.5
+  lock-previous: false
+  term: l Linear 2.0 -1.0 7.0 0.25
+  term: l1 Linear 3.0
+OutputVariable: late
+  enabled: true
+  range: -5 5
+  lock-range: false
+  aggregation: none
+  defuzzifier: WeightedSum Tsukamoto
+  default: -3
+  lock-previous: true
+  term: tri Triangle 0 0.5 1
+  term: r Ramp 1 0
+OutputVariable: reads
+  enabled: true
+  range: -5 5
+  lock-range: false
+  aggregation: none
+  defuzzifier: WeightedAverage Automatic
+  default: nan
+  lock-previous: false
+  term: reads_late Function late * lin + x
+RuleBlock: 
+  enabled: true
+  conjunction: AlgebraicProduct
+  disjunction: AlgebraicSum
+  implication: none
+  activation: General
+  rule: if a is f then reads is reads_late and lin is l
+  rule: if a is g or b is very id then lin is l1 and late is tri with 0.7
+  rule: if a is f and b is id then late is r
+";
+    let mut rows = Vec::new();
+    for i in -4..=8 {
+        for j in [-0.5, 0.0, 0.25, 0.5, 1.0, 1.5] {
+            rows.push(vec![i as f64 / 4.0, j]);
+        }
+    }
+    peer("value_terms", fll, &rows);
 }

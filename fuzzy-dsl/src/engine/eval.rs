@@ -133,6 +133,7 @@ impl Engine {
                 let ctx = Ctx {
                     engine: self,
                     x,
+                    outputs: &state.values,
                     fuzzy,
                     conjunction: block.conjunction,
                     disjunction: block.disjunction,
@@ -213,6 +214,7 @@ fn fit(state: &mut State, n: usize) {
 struct Ctx<'a> {
     engine: &'a Engine,
     x: &'a [f64],
+    outputs: &'a [f64],
     fuzzy: &'a [Vec<Activated>],
     conjunction: Option<TNorm>,
     disjunction: Option<SNorm>,
@@ -253,7 +255,7 @@ impl Ctx<'_> {
                         };
                         let values = Values {
                             inputs: self.x,
-                            outputs: &[],
+                            outputs: self.outputs,
                         };
                         term.membership_in(self.x[i], values)
                     }
@@ -271,12 +273,12 @@ impl Ctx<'_> {
 /// `Aggregated::activationDegree`): the aggregation of the degrees it was
 /// activated with, their sum without one.
 fn activation_degree(set: &[Activated], term: usize, output: &OutputVariable) -> f64 {
-    set.iter().filter(|a| a.term == term).fold(0.0, |acc, a| {
-        match output.aggregation {
+    set.iter()
+        .filter(|a| a.term == term)
+        .fold(0.0, |acc, a| match output.aggregation {
             Some(s) => s.compute(acc, a.degree),
             None => acc + a.degree,
-        }
-    })
+        })
 }
 
 /// The membership of an output's aggregated fuzzy set at `z` (fuzzylite 6's
@@ -433,11 +435,8 @@ fn defuzzify(
 /// A `Function` term's value at `x` with the variables in `values` (NaN
 /// for a variable beyond them).
 pub(crate) fn function_value(f: &Function, x: f64, values: Values<'_>) -> f64 {
-    use crate::engine::function::Expr;
-    match f.root {
-        Expr::Number(n) => n,
-        Expr::X => x,
-        Expr::Variable(VarRef::Input(i)) => values.inputs.get(i).copied().unwrap_or(f64::NAN),
-        Expr::Variable(VarRef::Output(o)) => values.outputs.get(o).copied().unwrap_or(f64::NAN),
-    }
+    f.eval(x, &|v| match v {
+        VarRef::Input(i) => values.inputs.get(i).copied().unwrap_or(f64::NAN),
+        VarRef::Output(o) => values.outputs.get(o).copied().unwrap_or(f64::NAN),
+    })
 }

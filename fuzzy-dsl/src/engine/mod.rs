@@ -18,9 +18,9 @@ mod project;
 mod terms;
 
 pub use eval::{Activated, Explanation, State};
-pub use terms::Values;
 pub use function::{Function, FunctionError};
 pub use project::Unsupported;
+pub use terms::Values;
 
 use crate::Span;
 use crate::ir::{Carrier, Strategy};

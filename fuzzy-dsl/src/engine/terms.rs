@@ -307,7 +307,9 @@ fn discrete(points: &[(f64, f64)], x: f64) -> f64 {
     }
     // The first point beyond x (as std::upper_bound); x is inside, so
     // 0 < upper < len.
-    let upper = points.partition_point(|p| p.0 <= x).clamp(1, points.len() - 1);
+    let upper = points
+        .partition_point(|p| p.0 <= x)
+        .clamp(1, points.len() - 1);
     let (ux, uy) = points[upper];
     if is_eq(x, ux) {
         return uy;

@@ -55,7 +55,10 @@ struct Tok<'a> {
 fn words(text: &str, base: usize) -> Vec<Tok<'_>> {
     let mut out = Vec::new();
     let mut start = None;
-    for (i, c) in text.char_indices().chain(std::iter::once((text.len(), ' '))) {
+    for (i, c) in text
+        .char_indices()
+        .chain(std::iter::once((text.len(), ' ')))
+    {
         match (c.is_whitespace(), start) {
             (true, Some(s)) => {
                 out.push(Tok {
@@ -92,6 +95,9 @@ struct PendingFunction<'a> {
     var: VarRef,
     term: usize,
     formula: Tok<'a>,
+    /// How many inputs and outputs were declared before the term's
+    /// variable: fuzzylite 6 resolves a formula's names among those.
+    before: (usize, usize),
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -227,7 +233,11 @@ impl<'a> Reader<'a> {
             if empty_ok {
                 return true;
             }
-            self.error(t.span, format!("expected the {what}'s name"), "missing name");
+            self.error(
+                t.span,
+                format!("expected the {what}'s name"),
+                "missing name",
+            );
             return false;
         }
         if t.s.len() > limits::MAX_NAME_BYTES {
@@ -245,10 +255,9 @@ impl<'a> Reader<'a> {
             );
             return false;
         }
-        if let Some((k, c)) = t
-            .s
-            .char_indices()
-            .find(|&(_, c)| !(c.is_ascii_alphanumeric() || c == '_' || c == '.'))
+        if let Some((k, c)) =
+            t.s.char_indices()
+                .find(|&(_, c)| !(c.is_ascii_alphanumeric() || c == '_' || c == '.'))
         {
             let at = Span::new(t.span.start + k, t.span.start + k + c.len_utf8());
             self.diags.push(
@@ -548,7 +557,10 @@ impl<'a> Reader<'a> {
                     }
                     return;
                 }
-                self.rules.push(PendingRule { block: b, text: value });
+                self.rules.push(PendingRule {
+                    block: b,
+                    text: value,
+                });
             }
             _ => self.unknown_key(
                 key,
@@ -767,7 +779,11 @@ impl<'a> Reader<'a> {
     fn term(&mut self, var: VarRef, n: usize, v: Tok<'a>) -> Option<Term> {
         let w = words(v.s, v.span.start);
         let Some(&name) = w.first() else {
-            self.error(v.span, "expected `NAME CLASS PARAMETERS...`", "missing term");
+            self.error(
+                v.span,
+                "expected `NAME CLASS PARAMETERS...`",
+                "missing term",
+            );
             return None;
         };
         if !self.name(name, "term", false) {
@@ -821,9 +837,14 @@ impl<'a> Reader<'a> {
             };
             let end = v.span.end;
             let text = &v.s[first.span.start - v.span.start..];
+            let before = match var {
+                VarRef::Input(i) => (i, self.outputs.len()),
+                VarRef::Output(o) => (self.inputs.len(), o),
+            };
             self.functions.push(PendingFunction {
                 var,
                 term: n,
+                before,
                 formula: Tok {
                     s: text,
                     span: Span::new(first.span.start, end),
@@ -846,9 +867,8 @@ impl<'a> Reader<'a> {
         }
         let arity: usize = match class.s {
             "Triangle" => 3,
-            "Trapezoid" | "PiShape" | "SigmoidDifference" | "SigmoidProduct" | "GaussianProduct" => {
-                4
-            }
+            "Trapezoid" | "PiShape" | "SigmoidDifference" | "SigmoidProduct"
+            | "GaussianProduct" => 4,
             "Rectangle" | "Ramp" | "Gaussian" | "SShape" | "ZShape" | "Sigmoid" | "Cosine"
             | "Concave" | "Spike" | "Binary" => 2,
             "Bell" => 3,
@@ -889,7 +909,10 @@ impl<'a> Reader<'a> {
                     return None;
                 }
                 let points: Vec<(f64, f64)> = nums.chunks(2).map(|p| (p[0], p[1])).collect();
-                if let Some(k) = points.windows(2).position(|p| !(p[0].0 <= p[1].0)) {
+                if let Some(k) = points
+                    .windows(2)
+                    .position(|p| p[0].0.partial_cmp(&p[1].0).is_none_or(|o| o.is_gt()))
+                {
                     let at = params.get(2 * k + 2).map_or(class.span, |t| t.span);
                     self.error(
                         at,
@@ -900,9 +923,7 @@ impl<'a> Reader<'a> {
                 }
                 TermKind::Discrete { points }
             }
-            "Linear" => TermKind::Linear {
-                coefficients: nums,
-            },
+            "Linear" => TermKind::Linear { coefficients: nums },
             "Constant" => {
                 if nums.len() != 1 {
                     self.error(
@@ -1059,7 +1080,8 @@ impl<'a> Reader<'a> {
         }
         let functions = std::mem::take(&mut self.functions);
         for f in functions {
-            let lookup = |n: &str| variable(&self.inputs, &self.outputs, n);
+            let (ni, no) = f.before;
+            let lookup = |n: &str| variable(&self.inputs[..ni], &self.outputs[..no], n);
             match Function::parse(f.formula.s, &lookup) {
                 Ok(func) => {
                     let term = match f.var {
@@ -1074,11 +1096,23 @@ impl<'a> Reader<'a> {
                         .chars()
                         .next()
                         .map_or(at, |c| at + c.len_utf8());
-                    self.error(
+                    let mut d = Diagnostic::error(
                         Span::new(at, end),
                         format!("in the formula of a Function term: {}", e.message),
                         "here",
                     );
+                    let later = self.inputs[ni..]
+                        .iter()
+                        .map(|v| &v.name)
+                        .chain(self.outputs[no..].iter().map(|v| &v.name))
+                        .find(|n| f.formula.s.contains(n.as_str()));
+                    if let Some(n) = later {
+                        d = d.with_note(format!(
+                            "a formula names only the variables declared before its own \
+                             (fuzzylite 6 resolves them as it reads the term); `{n}` is not"
+                        ));
+                    }
+                    self.diags.push(d);
                 }
             }
         }
@@ -1326,7 +1360,12 @@ fn variable(inputs: &[InputVariable], outputs: &[OutputVariable], name: &str) ->
         .iter()
         .position(|v| v.name == name)
         .map(VarRef::Input)
-        .or_else(|| outputs.iter().position(|v| v.name == name).map(VarRef::Output))
+        .or_else(|| {
+            outputs
+                .iter()
+                .position(|v| v.name == name)
+                .map(VarRef::Output)
+        })
 }
 
 /// Whether `a` uses `and` (`conj`) or `or`.
@@ -1427,12 +1466,10 @@ impl CondParser<'_, '_> {
             self.pos += 1;
             let a = self.or(r)?;
             if self.peek() != Some(")") {
-                return Err(Diagnostic::error(
-                    self.here(),
-                    "expected `)`",
-                    "unclosed bracket",
-                )
-                .with_label(t.span, "opened here"));
+                return Err(
+                    Diagnostic::error(self.here(), "expected `)`", "unclosed bracket")
+                        .with_label(t.span, "opened here"),
+                );
             }
             self.pos += 1;
             self.depth -= 1;
