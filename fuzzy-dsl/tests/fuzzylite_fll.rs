@@ -603,6 +603,14 @@ fn malformed_fll_gives_diagnostics() {
             let _ = fuzzy_dsl::fll::read(&good[..cut]);
         }
     }
+    // A formula names only the variables declared before its own.
+    let later = "Engine: e\nInputVariable: x\n  range: 0 1\n  term: t Ramp 0 1\n\
+        OutputVariable: y\n  range: 0 1\n  defuzzifier: WeightedAverage\n  \
+        term: f Function z + x\nOutputVariable: z\n  range: 0 1\n  \
+        defuzzifier: WeightedAverage\n  term: c Constant 1\n";
+    let (e, d) = fuzzy_dsl::fll::read(later);
+    let text = d.render("later.fll", later, false);
+    assert!(e.is_none() && text.contains("`z` is not"), "{text}");
     // Huge inputs are refused by the limits.
     let big = "#".repeat(fuzzy_dsl::limits::MAX_SOURCE_BYTES + 1);
     let (e, d) = fuzzy_dsl::fll::read(&big);
@@ -816,4 +824,116 @@ RuleBlock:
         }
     }
     peer("value_terms", fll, &rows);
+}
+
+/// A small deterministic generator for the mutation test.
+struct Lcg(u64);
+
+impl Lcg {
+    fn next(&mut self) -> u64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        self.0 >> 33
+    }
+
+    fn below(&mut self, n: usize) -> usize {
+        (self.next() % n.max(1) as u64) as usize
+    }
+}
+
+/// Every example, mutated many ways (bytes cut, lines doubled or dropped,
+/// words swapped for others or for junk): reading never panics, every span
+/// lies in the source, and an engine that reads evaluates.
+#[test]
+fn mutated_examples_never_panic() {
+    const JUNK: &[&str] = &[
+        "",
+        "nan",
+        "-inf",
+        "1e308",
+        "-0",
+        "(",
+        ")",
+        "((",
+        "is",
+        "and",
+        "or",
+        "then",
+        "with",
+        "any",
+        "very",
+        ":",
+        "#",
+        "é",
+        "\u{1F600}",
+        "Function",
+        "Discrete",
+        "none",
+        "1 2 3 4 5",
+        "0.0.0",
+        "--1",
+    ];
+    let mut rng = Lcg(12);
+    let mut read_ok = 0;
+    let mut total = 0;
+    for path in example_engines() {
+        let good = std::fs::read_to_string(&path).unwrap();
+        let words: Vec<&str> = good.split_whitespace().collect();
+        for _ in 0..150 {
+            let mut src = good.clone();
+            for _ in 0..1 + rng.below(3) {
+                let lines: Vec<&str> = src.lines().collect();
+                src = match rng.below(5) {
+                    0 => {
+                        let a = src.floor_char_boundary(rng.below(src.len()));
+                        let b = src.floor_char_boundary((a + rng.below(40)).min(src.len()));
+                        format!("{}{}", &src[..a], &src[b..])
+                    }
+                    1 => {
+                        let k = rng.below(lines.len());
+                        let mut l = lines.clone();
+                        l.insert(k, lines[k]);
+                        l.join("\n")
+                    }
+                    2 => {
+                        let k = rng.below(lines.len());
+                        let mut l = lines.clone();
+                        l.remove(k);
+                        l.join("\n")
+                    }
+                    3 => {
+                        let w = words[rng.below(words.len())];
+                        let by = words[rng.below(words.len())];
+                        src.replacen(w, by, 1)
+                    }
+                    _ => {
+                        let w = words[rng.below(words.len())];
+                        src.replacen(w, JUNK[rng.below(JUNK.len())], 1)
+                    }
+                };
+            }
+            total += 1;
+            let (engine, diags) = fuzzy_dsl::fll::read(&src);
+            for d in diags.iter() {
+                let s = d.primary.span;
+                assert!(s.start <= s.end && s.end <= src.len(), "span {s:?} outside");
+            }
+            let _ = diags.render("m.fll", &src, false);
+            if let Some(e) = engine {
+                read_ok += 1;
+                let mut state = e.state();
+                for x in [0.0, 0.5, -1.0, f64::NAN, 1e9] {
+                    let y = e.eval(&mut state, &vec![x; e.inputs.len()]);
+                    assert_eq!(y.len(), e.outputs.len());
+                }
+            }
+        }
+    }
+    println!("{read_ok} of {total} mutated files read");
+    assert!(
+        read_ok > 0 && read_ok < total,
+        "mutations should both break and keep files"
+    );
 }

@@ -250,18 +250,22 @@ impl Ctx<'_> {
                 };
                 let d = match p.variable {
                     VarRef::Input(i) => {
-                        let Some(term) = self.engine.inputs[i].terms.get(t) else {
+                        let (Some(term), Some(&x)) = (
+                            self.engine.inputs.get(i).and_then(|v| v.terms.get(t)),
+                            self.x.get(i),
+                        ) else {
                             return f64::NAN;
                         };
                         let values = Values {
                             inputs: self.x,
                             outputs: self.outputs,
                         };
-                        term.membership_in(self.x[i], values)
+                        term.membership_in(x, values)
                     }
-                    VarRef::Output(o) => {
-                        activation_degree(self.fuzzy[o].as_slice(), t, &self.engine.outputs[o])
-                    }
+                    VarRef::Output(o) => match (self.fuzzy.get(o), self.engine.outputs.get(o)) {
+                        (Some(set), Some(output)) => activation_degree(set, t, output),
+                        _ => f64::NAN,
+                    },
                 };
                 Hedge::apply_all(&p.hedges, d)
             }

@@ -253,7 +253,7 @@ pub enum SNorm {
     HamacherSum,
     /// `max(a, b)` where `a + b < 1`, else 1.
     NilpotentMaximum,
-    /// `(a + b) / max(1, max(a, b))`.
+    /// `(a + b) / max(1, a + b)`.
     NormalizedSum,
     /// `a + b`.
     UnboundedSum,

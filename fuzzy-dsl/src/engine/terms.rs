@@ -302,7 +302,7 @@ fn discrete(points: &[(f64, f64)], x: f64) -> f64 {
     if is_le(x, first.0) {
         return first.1;
     }
-    if is_ge(x, last.0) {
+    if is_ge(x, last.0) || points.len() < 2 {
         return last.1;
     }
     // The first point beyond x (as std::upper_bound); x is inside, so

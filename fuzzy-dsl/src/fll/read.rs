@@ -123,6 +123,12 @@ struct Reader<'a> {
     ranged: (Vec<bool>, Vec<bool>),
     rules: Vec<PendingRule<'a>>,
     functions: Vec<PendingFunction<'a>>,
+    /// Variables and terms that were refused, so that a rule naming them
+    /// adds no second error.
+    failed_vars: Vec<String>,
+    failed_terms: Vec<(VarRef, String)>,
+    /// Blocks whose conjunction (`true`) or disjunction could not be read.
+    failed_norms: Vec<(usize, bool)>,
 }
 
 impl<'a> Reader<'a> {
@@ -302,6 +308,10 @@ impl<'a> Reader<'a> {
             _ => ("rule block", usize::MAX, self.blocks.len()),
         };
         let is_block = key.s == "RuleBlock";
+        if !is_block {
+            // Refused below or not, a rule naming it needs no second error.
+            self.failed_vars.push(value.s.to_string());
+        }
         if !self.name(value, what, is_block) {
             return Section::Ignored;
         }
@@ -338,6 +348,7 @@ impl<'a> Reader<'a> {
                     span,
                 });
                 self.ranged.0.push(false);
+                self.failed_vars.pop();
                 Section::Input(self.inputs.len() - 1)
             }
             "OutputVariable" => {
@@ -358,6 +369,7 @@ impl<'a> Reader<'a> {
                     span,
                 });
                 self.ranged.1.push(false);
+                self.failed_vars.pop();
                 Section::Output(self.outputs.len() - 1)
             }
             _ => {
@@ -386,9 +398,10 @@ impl<'a> Reader<'a> {
                 }
             }
             "range" => {
+                // A bad range is reported here, not again as a missing one.
+                self.ranged.0[i] = true;
                 if let Some(r) = self.range(value) {
                     self.inputs[i].range = r;
-                    self.ranged.0[i] = true;
                 }
             }
             "lock-range" => {
@@ -398,8 +411,12 @@ impl<'a> Reader<'a> {
             }
             "term" => {
                 let n = self.inputs[i].terms.len();
-                if let Some(t) = self.term(VarRef::Input(i), n, value) {
-                    self.inputs[i].terms.push(t);
+                match self.term(VarRef::Input(i), n, value) {
+                    Some(t) => self.inputs[i].terms.push(t),
+                    None => {
+                        let name = value.s.split_whitespace().next().unwrap_or("");
+                        self.failed_terms.push((VarRef::Input(i), name.to_string()));
+                    }
                 }
             }
             _ => self.unknown_key(
@@ -419,9 +436,10 @@ impl<'a> Reader<'a> {
                 }
             }
             "range" => {
+                // A bad range is reported here, not again as a missing one.
+                self.ranged.1[o] = true;
                 if let Some(r) = self.range(value) {
                     self.outputs[o].range = r;
-                    self.ranged.1[o] = true;
                 }
             }
             "lock-range" => {
@@ -451,8 +469,13 @@ impl<'a> Reader<'a> {
             }
             "term" => {
                 let n = self.outputs[o].terms.len();
-                if let Some(t) = self.term(VarRef::Output(o), n, value) {
-                    self.outputs[o].terms.push(t);
+                match self.term(VarRef::Output(o), n, value) {
+                    Some(t) => self.outputs[o].terms.push(t),
+                    None => {
+                        let name = value.s.split_whitespace().next().unwrap_or("");
+                        self.failed_terms
+                            .push((VarRef::Output(o), name.to_string()));
+                    }
                 }
             }
             "accumulation" | "lock-valid" => {
@@ -496,21 +519,19 @@ impl<'a> Reader<'a> {
                     self.blocks[b].enabled = e;
                 }
             }
-            "conjunction" => {
-                if let Some(t) = self.tnorm(value, "conjunction") {
-                    self.blocks[b].conjunction = t;
-                }
-            }
+            "conjunction" => match self.tnorm(value, "conjunction") {
+                Some(t) => self.blocks[b].conjunction = t,
+                None => self.failed_norms.push((b, true)),
+            },
             "implication" => {
                 if let Some(t) = self.tnorm(value, "implication") {
                     self.blocks[b].implication = t;
                 }
             }
-            "disjunction" => {
-                if let Some(s) = self.snorm(value, "disjunction") {
-                    self.blocks[b].disjunction = s;
-                }
-            }
+            "disjunction" => match self.snorm(value, "disjunction") {
+                Some(s) => self.blocks[b].disjunction = s,
+                None => self.failed_norms.push((b, false)),
+            },
             "activation" => match value.s {
                 // fuzzylite 6 activates a block without one as General.
                 "General" | "none" => self.blocks[b].activation = Activation::General,
@@ -1212,7 +1233,9 @@ impl<'a> Reader<'a> {
         let antecedent = match p.or(self) {
             Ok(a) => a,
             Err(d) => {
-                self.diags.push(d);
+                if let Some(d) = d {
+                    self.diags.push(d);
+                }
                 return None;
             }
         };
@@ -1226,6 +1249,9 @@ impl<'a> Reader<'a> {
         }
         let b = &self.blocks[block];
         if uses(&antecedent, true) && b.conjunction.is_none() {
+            if self.failed_norms.contains(&(block, true)) {
+                return None;
+            }
             let span = b.span;
             self.diags.push(
                 Diagnostic::error(
@@ -1239,6 +1265,9 @@ impl<'a> Reader<'a> {
             return None;
         }
         if uses(&antecedent, false) && b.disjunction.is_none() {
+            if self.failed_norms.contains(&(block, false)) {
+                return None;
+            }
             let span = b.span;
             self.diags.push(
                 Diagnostic::error(
@@ -1275,6 +1304,9 @@ impl<'a> Reader<'a> {
                 return None;
             };
             let Some(o) = self.outputs.iter().position(|v| v.name == var.s) else {
+                if self.failed_vars.iter().any(|v| v == var.s) {
+                    return None;
+                }
                 let mut d = Diagnostic::error(
                     var.span,
                     format!("unknown output variable `{}`", clip(var.s)),
@@ -1307,6 +1339,13 @@ impl<'a> Reader<'a> {
                 return None;
             };
             let Some(term) = self.outputs[o].terms.iter().position(|x| x.name == t.s) else {
+                if self
+                    .failed_terms
+                    .iter()
+                    .any(|(v, n)| *v == VarRef::Output(o) && n == t.s)
+                {
+                    return None;
+                }
                 self.unknown_term(t, VarRef::Output(o));
                 return None;
             };
@@ -1426,7 +1465,7 @@ impl CondParser<'_, '_> {
         self.toks.get(self.pos).map_or(self.end, |t| t.span)
     }
 
-    fn or(&mut self, r: &Reader<'_>) -> Result<Antecedent, Diagnostic> {
+    fn or(&mut self, r: &Reader<'_>) -> Result<Antecedent, Option<Diagnostic>> {
         let mut a = self.and(r)?;
         while self.peek() == Some("or") {
             self.pos += 1;
@@ -1436,7 +1475,7 @@ impl CondParser<'_, '_> {
         Ok(a)
     }
 
-    fn and(&mut self, r: &Reader<'_>) -> Result<Antecedent, Diagnostic> {
+    fn and(&mut self, r: &Reader<'_>) -> Result<Antecedent, Option<Diagnostic>> {
         let mut a = self.primary(r)?;
         while self.peek() == Some("and") {
             self.pos += 1;
@@ -1446,49 +1485,52 @@ impl CondParser<'_, '_> {
         Ok(a)
     }
 
-    fn primary(&mut self, r: &Reader<'_>) -> Result<Antecedent, Diagnostic> {
+    fn primary(&mut self, r: &Reader<'_>) -> Result<Antecedent, Option<Diagnostic>> {
         let Some(&t) = self.toks.get(self.pos) else {
-            return Err(Diagnostic::error(
+            return Err(Some(Diagnostic::error(
                 self.end,
                 "expected a proposition `VARIABLE is TERM` before `then`",
                 "condition ends too soon",
-            ));
+            )));
         };
         if t.s == "(" {
             if self.depth >= limits::MAX_NESTING {
-                return Err(Diagnostic::error(
+                return Err(Some(Diagnostic::error(
                     t.span,
                     format!("brackets nested more than {} deep", limits::MAX_NESTING),
                     "too deep",
-                ));
+                )));
             }
             self.depth += 1;
             self.pos += 1;
             let a = self.or(r)?;
             if self.peek() != Some(")") {
-                return Err(
+                return Err(Some(
                     Diagnostic::error(self.here(), "expected `)`", "unclosed bracket")
                         .with_label(t.span, "opened here"),
-                );
+                ));
             }
             self.pos += 1;
             self.depth -= 1;
             return Ok(a);
         }
         let Some(var) = variable(&r.inputs, &r.outputs, t.s) else {
-            return Err(Diagnostic::error(
+            if r.failed_vars.iter().any(|v| v == t.s) {
+                return Err(None);
+            }
+            return Err(Some(Diagnostic::error(
                 t.span,
                 format!("unknown variable `{}`", clip(t.s)),
                 "expected an input or output variable",
-            ));
+            )));
         };
         self.pos += 1;
         if self.peek() != Some("is") {
-            return Err(Diagnostic::error(
+            return Err(Some(Diagnostic::error(
                 self.here(),
                 format!("expected `is` after `{}`", t.s),
                 "expected `is`",
-            ));
+            )));
         }
         self.pos += 1;
         let mut hedges = Vec::new();
@@ -1505,28 +1547,33 @@ impl CondParser<'_, '_> {
             }
         }
         let Some(&term) = self.toks.get(self.pos) else {
-            return Err(Diagnostic::error(
+            return Err(Some(Diagnostic::error(
                 self.end,
                 format!("expected a term of `{}`", t.s),
                 "missing term",
-            ));
+            )));
         };
         let (vname, terms) = match var {
             VarRef::Input(i) => (&r.inputs[i].name, &r.inputs[i].terms),
             VarRef::Output(o) => (&r.outputs[o].name, &r.outputs[o].terms),
         };
         let Some(k) = terms.iter().position(|x| x.name == term.s) else {
+            if r.failed_terms.iter().any(|(v, n)| *v == var && n == term.s) {
+                return Err(None);
+            }
             let names: Vec<&str> = terms.iter().map(|t| t.name.as_str()).collect();
-            return Err(Diagnostic::error(
-                term.span,
-                format!("`{vname}` has no term `{}`", clip(term.s)),
-                "unknown term",
-            )
-            .with_note(if names.is_empty() {
-                format!("`{vname}` has no terms")
-            } else {
-                format!("its terms: {}", names.join(", "))
-            }));
+            return Err(Some(
+                Diagnostic::error(
+                    term.span,
+                    format!("`{vname}` has no term `{}`", clip(term.s)),
+                    "unknown term",
+                )
+                .with_note(if names.is_empty() {
+                    format!("`{vname}` has no terms")
+                } else {
+                    format!("its terms: {}", names.join(", "))
+                }),
+            ));
         };
         self.pos += 1;
         Ok(Antecedent::Is(Proposition {
