@@ -611,6 +611,14 @@ fn malformed_fll_gives_diagnostics() {
     let (e, d) = fuzzy_dsl::fll::read(later);
     let text = d.render("later.fll", later, false);
     assert!(e.is_none() && text.contains("`z` is not"), "{text}");
+    // Many errors are reported, up to a bound.
+    let junk = "nonsense\n".repeat(10_000);
+    let (e, d) = fuzzy_dsl::fll::read(&junk);
+    assert!(e.is_none() && d.len() == fuzzy_dsl::fll::MAX_DIAGNOSTICS + 1);
+    assert!(
+        d.iter()
+            .any(|d| d.message.contains("more errors not shown"))
+    );
     // Huge inputs are refused by the limits.
     let big = "#".repeat(fuzzy_dsl::limits::MAX_SOURCE_BYTES + 1);
     let (e, d) = fuzzy_dsl::fll::read(&big);
@@ -936,4 +944,34 @@ fn mutated_examples_never_panic() {
         read_ok > 0 && read_ok < total,
         "mutations should both break and keep files"
     );
+}
+
+#[test]
+fn explain_records_each_rule_and_fuzzy_set() {
+    let engine = read_engine(&Path::new(EXAMPLES).join("hybrid/tipper.fll"));
+    let mut a = engine.state();
+    let mut b = engine.state();
+    for x in [[3.0, 7.0], [9.5, 1.0], [20.0, -4.0]] {
+        let ex = engine.explain(&mut a, &x);
+        assert_eq!(ex.outputs, engine.eval(&mut b, &x));
+        assert_eq!(ex.degrees.len(), engine.blocks.len());
+        for (d, block) in ex.degrees.iter().zip(&engine.blocks) {
+            assert_eq!(d.len(), block.rules.len());
+        }
+        // Locked inputs are clamped to [0, 10].
+        assert!(ex.inputs.iter().all(|v| (0.0..=10.0).contains(v)));
+        // Each output's fuzzy set holds one term per rule that fired on it.
+        let fired = |o: usize| {
+            engine
+                .blocks
+                .iter()
+                .zip(&ex.degrees)
+                .flat_map(|(b, d)| b.rules.iter().zip(d))
+                .filter(|(r, d)| **d > 1e-6 && r.consequent.iter().any(|c| c.output == o))
+                .count()
+        };
+        for o in 0..engine.outputs.len() {
+            assert_eq!(ex.fuzzy[o].len(), fired(o));
+        }
+    }
 }

@@ -4,5 +4,5 @@
 mod read;
 mod write;
 
-pub use read::read;
+pub use read::{MAX_DIAGNOSTICS, MAX_RESOLUTION, read};
 pub use write::write;

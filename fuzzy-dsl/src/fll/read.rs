@@ -4,7 +4,13 @@
 //! A line is `key: value`; `#` starts a comment. `Engine:`,
 //! `InputVariable:`, `OutputVariable:` and `RuleBlock:` start a section;
 //! the properties after it belong to it. Rules and `Function` formulas are
-//! resolved once every variable is read, so they may name any of them.
+//! resolved once every variable is read, so they may name any of them (a
+//! formula only those declared before its own variable, as fuzzylite
+//! resolves it).
+//!
+//! Where fuzzylite logs a rule it cannot load and goes on without it, or
+//! throws while evaluating (a rule using `and` in a block whose conjunction
+//! is `none`), this reader refuses the file with an error at the token.
 
 use crate::diag::{Diagnostic, Diagnostics, Num};
 use crate::engine::{
@@ -17,6 +23,10 @@ use crate::{Span, limits};
 /// The largest resolution of an integral defuzzifier accepted: it bounds
 /// the work of one evaluation.
 pub const MAX_RESOLUTION: u32 = 1_000_000;
+
+/// The most diagnostics one read reports: each costs a pass over the
+/// source to render.
+pub const MAX_DIAGNOSTICS: usize = 100;
 
 /// Reads an FLL engine; the engine when there is no error, and every
 /// diagnostic (spans are byte offsets into `source`).
@@ -36,7 +46,17 @@ pub fn read(source: &str) -> (Option<Engine>, Diagnostics) {
     }
     r.read(source);
     let engine = r.finish();
-    let diags = r.diags.sorted();
+    let mut diags = r.diags.sorted();
+    if diags.len() > MAX_DIAGNOSTICS {
+        let more = diags.len() - MAX_DIAGNOSTICS;
+        diags.0.truncate(MAX_DIAGNOSTICS);
+        let end = source.len();
+        diags.push(Diagnostic::error(
+            Span::new(end, end),
+            format!("{more} more errors not shown"),
+            "after the errors above",
+        ));
+    }
     if diags.has_errors() {
         (None, diags)
     } else {
