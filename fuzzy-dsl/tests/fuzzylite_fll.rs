@@ -395,6 +395,13 @@ const SHAPES: &[&str] = &[
     "Spike 0.5 0.3",
     "Binary 0.5 1.0",
     "Binary 0.5 -1.0",
+    "Triangle -inf 0.2 0.6",
+    "Triangle 0.4 0.8 inf",
+    "Trapezoid -inf -inf 0.3 0.6",
+    "Trapezoid 0.4 0.7 inf inf",
+    "Ramp 0.5 0.5",
+    "Rectangle 0.5 0.5",
+    "Discrete 0.5 0.7",
 ];
 
 #[test]
@@ -973,5 +980,25 @@ fn explain_records_each_rule_and_fuzzy_set() {
         for o in 0..engine.outputs.len() {
             assert_eq!(ex.fuzzy[o].len(), fired(o));
         }
+    }
+}
+
+/// `and` binds tighter than `or`, brackets group, and outputs named in a
+/// condition read the fuzzy set so far, against fuzzylite.
+#[test]
+fn conditions_match_fuzzylite() {
+    for cond in [
+        "a is id or b is id and a is very id",
+        "(a is id or b is id) and a is very id",
+        "a is not id and (b is id or (a is somewhat id and b is seldom id))",
+        "((a is id)) or b is extremely id",
+        "a is id and b is any",
+    ] {
+        let fll = format!(
+            "Engine: c\n{TWO_DEGREES}RuleBlock: \n  enabled: true\n  \
+             conjunction: AlgebraicProduct\n  disjunction: Maximum\n  implication: none\n  \
+             activation: General\n  rule: if {cond} then y is one\n"
+        );
+        peer("condition", &fll, &pairs());
     }
 }
