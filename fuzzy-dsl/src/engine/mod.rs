@@ -18,9 +18,10 @@ mod project;
 mod terms;
 mod validate;
 
-pub use eval::State;
+pub use eval::{Activated, Explanation, State};
 pub use function::{Function, FunctionError};
 pub use project::Unsupported;
+pub use terms::Values;
 
 use crate::Span;
 use crate::ir::{Carrier, Strategy};
