@@ -658,7 +658,7 @@ fn unit_inputs(names: &[&str]) -> Vec<InputVariable> {
                 n,
                 (0.0, 1.0),
                 vec![term(
-                    "is",
+                    "on",
                     TermKind::Ramp {
                         start: 0.0,
                         end: 1.0,
@@ -692,7 +692,7 @@ fn every_tnorm_is_read_by_its_name() {
         ));
     }
     let fll = write(&e);
-    assert!(fll.contains("RuleBlock: b2\n  enabled: true\n  conjunction: BoundedDifference\n  disjunction: none\n  implication: none\n  activation: General\n  rule: if a is is and b is is then y2 is one\n"), "{fll}");
+    assert!(fll.contains("RuleBlock: b2\n  enabled: true\n  conjunction: BoundedDifference\n  disjunction: none\n  implication: none\n  activation: General\n  rule: if a is on and b is on then y2 is one\n"), "{fll}");
     assert_read_back(&fll);
     let rows: Vec<Vec<f64>> = NORM_ROWS.iter().map(|r| r.to_vec()).collect();
     let expected: Vec<Vec<f64>> = NORM_ROWS
@@ -766,13 +766,13 @@ fn brackets_keep_the_rule_tree() {
     )];
     let fll = write(&e);
     for text in [
-        "if (a is is or b is is) and c is is then y0 is one",
-        "if a is is or (b is is and c is is) then y1 is one",
-        "if a is is and (b is is and c is is) then y2 is one",
-        "if (a is is and b is is) or (b is is and c is is) then y3 is one",
-        "if a is is and b is is and c is is then y4 is one",
-        "if a is is or b is is or c is is then y5 is one",
-        "if c is is and (a is is or (b is is or c is is)) then y6 is one",
+        "if (a is on or b is on) and c is on then y0 is one",
+        "if a is on or (b is on and c is on) then y1 is one",
+        "if a is on and (b is on and c is on) then y2 is one",
+        "if (a is on and b is on) or (b is on and c is on) then y3 is one",
+        "if a is on and b is on and c is on then y4 is one",
+        "if a is on or b is on or c is on then y5 is one",
+        "if c is on and (a is on or (b is on or c is on)) then y6 is one",
     ] {
         assert!(
             fll.contains(&format!("  rule: {text}\n")),
@@ -871,12 +871,12 @@ fn hedges_weights_and_conclusions_are_kept() {
     e.blocks = vec![block("", None, None, Some(TNorm::Minimum), rules)];
     let fll = write(&e);
     for text in [
-        "if a is not is then y0 is one",
-        "if a is very is then y1 is one with 0.5",
-        "if a is not very is then y5 is one with 0.5",
-        "if a is somewhat not extremely is then y6 is one",
+        "if a is not on then y0 is one",
+        "if a is very on then y1 is one with 0.5",
+        "if a is not very on then y5 is one with 0.5",
+        "if a is somewhat not extremely on then y6 is one",
         "if a is any then y7 is one with 0.5",
-        "if a is is then y0 is very one and y1 is one with 0.25",
+        "if a is on then y0 is very one and y1 is one with 0.25",
     ] {
         assert!(
             fll.contains(&format!("  rule: {text}\n")),

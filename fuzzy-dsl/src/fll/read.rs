@@ -20,9 +20,7 @@ use crate::engine::{
 };
 use crate::{Span, limits};
 
-/// The largest resolution of an integral defuzzifier accepted: it bounds
-/// the work of one evaluation.
-pub const MAX_RESOLUTION: u32 = 1_000_000;
+pub use crate::limits::MAX_RESOLUTION;
 
 /// The most diagnostics one read reports: each costs a pass over the
 /// source to render.

@@ -418,8 +418,11 @@ fn fll_names(engine: &Engine) -> Engine {
 /// Makes the names of one scope readable and distinct; a name that already
 /// is stays as it is.
 fn escape(mut names: Vec<&mut String>) {
-    let readable =
-        |n: &str| !n.is_empty() && n.bytes().all(|b| b.is_ascii_alphanumeric() || b == b'_' || b == b'.');
+    let readable = |n: &str| {
+        !n.is_empty()
+            && n.bytes()
+                .all(|b| b.is_ascii_alphanumeric() || b == b'_' || b == b'.')
+    };
     let bad = |n: &str| !readable(n) || RESERVED.contains(&n);
     let mut taken: std::collections::HashSet<String> = names
         .iter()
@@ -429,7 +432,13 @@ fn escape(mut names: Vec<&mut String>) {
     for name in names.iter_mut().filter(|n| bad(n)) {
         let mut n: String = name
             .chars()
-            .map(|c| if c.is_ascii_alphanumeric() || c == '.' { c } else { '_' })
+            .map(|c| {
+                if c.is_ascii_alphanumeric() || c == '.' {
+                    c
+                } else {
+                    '_'
+                }
+            })
             .collect();
         if n.is_empty() {
             n.push('_');

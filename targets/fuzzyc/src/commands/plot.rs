@@ -5,8 +5,8 @@ use std::process::ExitCode;
 
 use crate::plot::engine;
 use crate::plot::surface::{Grid2, membership, surfaces};
-use fuzzy_dsl::engine::{Engine, VarRef};
 use clap::Args;
+use fuzzy_dsl::engine::{Engine, VarRef};
 use fuzzy_targets::lower::{self, Method, Strategy};
 
 use crate::failure::{self, Failure};

@@ -119,7 +119,11 @@ pub fn surface(e: &Engine, o: usize, n: usize) -> Result<String, PlotError> {
         .flatten()
         .filter(|v| v.is_finite())
         .fold((f64::MAX, f64::MIN), |(p, q), &v| (p.min(v), q.max(v)));
-    let (vmin, vmax) = if vmin <= vmax { (vmin, vmax) } else { (0.0, 1.0) };
+    let (vmin, vmax) = if vmin <= vmax {
+        (vmin, vmax)
+    } else {
+        (0.0, 1.0)
+    };
     let span = (vmax - vmin).max(1e-12);
     let (xd, yd) = (&e.inputs[0].name, &e.inputs[1].name);
     let cell = |v: &[f64], i: usize| -> (f64, f64) {
