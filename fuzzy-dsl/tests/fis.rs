@@ -1,0 +1,662 @@
+//! The FIS reader against fuzzylite 6's own reading of the same files, and
+//! on malformed input.
+//!
+//! fuzzylite converts each example FIS to FLL (`-decimals 9`); the engine
+//! read here is printed in the same FLL lines and the two are compared
+//! token by token, numbers within 1e-9 (relative above 1).
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use fuzzy_dsl::engine::{
+    Antecedent, Defuzzifier, Engine, Hedge, SNorm, TNorm, Term, TermKind, VarRef,
+};
+use fuzzy_dsl::fis;
+
+const EXAMPLES: &str = "/usr/share/doc/fuzzylite/examples";
+
+fn num(x: f64) -> String {
+    if x.is_nan() {
+        "nan".into()
+    } else if x.is_infinite() {
+        if x > 0.0 { "inf".into() } else { "-inf".into() }
+    } else {
+        format!("{x}")
+    }
+}
+
+fn nums(xs: &[f64]) -> String {
+    xs.iter().map(|&x| num(x)).collect::<Vec<_>>().join(" ")
+}
+
+fn term_line(t: &Term) -> String {
+    let p: Vec<f64> = match &t.kind {
+        TermKind::Triangle { a, b, c } => vec![*a, *b, *c],
+        TermKind::Trapezoid { a, b, c, d } => vec![*a, *b, *c, *d],
+        TermKind::Rectangle { start, end }
+        | TermKind::Ramp { start, end }
+        | TermKind::SShape { start, end }
+        | TermKind::ZShape { start, end } => vec![*start, *end],
+        TermKind::Discrete { points } => points.iter().flat_map(|&(x, y)| [x, y]).collect(),
+        TermKind::Gaussian { mean, sd } => vec![*mean, *sd],
+        TermKind::GaussianProduct {
+            mean_a,
+            sd_a,
+            mean_b,
+            sd_b,
+        } => vec![*mean_a, *sd_a, *mean_b, *sd_b],
+        TermKind::Bell {
+            center,
+            width,
+            slope,
+        } => vec![*center, *width, *slope],
+        TermKind::PiShape {
+            bottom_left,
+            top_left,
+            top_right,
+            bottom_right,
+        } => vec![*bottom_left, *top_left, *top_right, *bottom_right],
+        TermKind::Sigmoid { inflection, slope } => vec![*inflection, *slope],
+        TermKind::SigmoidDifference {
+            left,
+            rising,
+            falling,
+            right,
+        }
+        | TermKind::SigmoidProduct {
+            left,
+            rising,
+            falling,
+            right,
+        } => vec![*left, *rising, *falling, *right],
+        TermKind::Cosine { center, width } | TermKind::Spike { center, width } => {
+            vec![*center, *width]
+        }
+        TermKind::Concave { inflection, end } => vec![*inflection, *end],
+        TermKind::Binary { start, direction } => vec![*start, *direction],
+        TermKind::Constant { value } => vec![*value],
+        TermKind::Linear { coefficients } => coefficients.clone(),
+        TermKind::Function(f) => {
+            return format!("  term: {} Function {}", t.name, f.text);
+        }
+    };
+    let mut s = format!("  term: {} {} {}", t.name, t.kind.name(), nums(&p));
+    if t.height != 1.0 {
+        s += &format!(" {}", num(t.height));
+    }
+    s
+}
+
+fn hedged(hedges: &[Hedge], term: Option<&str>) -> String {
+    let mut s: Vec<&str> = hedges.iter().map(|h| h.name()).collect();
+    s.extend(term);
+    s.join(" ")
+}
+
+fn antecedent(e: &Engine, a: &Antecedent) -> String {
+    match a {
+        Antecedent::Is(p) => {
+            let (name, terms) = match p.variable {
+                VarRef::Input(i) => (&e.inputs[i].name, &e.inputs[i].terms),
+                VarRef::Output(i) => (&e.outputs[i].name, &e.outputs[i].terms),
+            };
+            let term = p.term.map(|t| terms[t].name.as_str());
+            format!("{name} is {}", hedged(&p.hedges, term))
+        }
+        Antecedent::And(l, r) => format!("{} and {}", antecedent(e, l), antecedent(e, r)),
+        Antecedent::Or(l, r) => format!("{} or {}", antecedent(e, l), antecedent(e, r)),
+    }
+}
+
+fn tnorm(t: Option<TNorm>) -> &'static str {
+    t.map_or("none", TNorm::name)
+}
+
+fn snorm(s: Option<SNorm>) -> &'static str {
+    s.map_or("none", SNorm::name)
+}
+
+fn defuzzifier(d: Option<Defuzzifier>) -> String {
+    match d {
+        None => "none".into(),
+        Some(d @ (Defuzzifier::WeightedAverage { kind } | Defuzzifier::WeightedSum { kind })) => {
+            format!("{} {}", d.name(), kind.name())
+        }
+        Some(d) => format!("{} {}", d.name(), d.resolution().unwrap_or(0)),
+    }
+}
+
+/// The engine in fuzzylite's FLL lines.
+fn fll(e: &Engine) -> Vec<String> {
+    let b = |x: bool| if x { "true" } else { "false" };
+    let mut out = vec![format!("Engine: {}", e.name)];
+    for v in &e.inputs {
+        out.push(format!("InputVariable: {}", v.name));
+        out.push(format!("  enabled: {}", b(v.enabled)));
+        out.push(format!("  range: {} {}", num(v.range.0), num(v.range.1)));
+        out.push(format!("  lock-range: {}", b(v.lock_range)));
+        out.extend(v.terms.iter().map(term_line));
+    }
+    for v in &e.outputs {
+        out.push(format!("OutputVariable: {}", v.name));
+        out.push(format!("  enabled: {}", b(v.enabled)));
+        out.push(format!("  range: {} {}", num(v.range.0), num(v.range.1)));
+        out.push(format!("  lock-range: {}", b(v.lock_range)));
+        out.push(format!("  aggregation: {}", snorm(v.aggregation)));
+        out.push(format!("  defuzzifier: {}", defuzzifier(v.defuzzifier)));
+        out.push(format!("  default: {}", num(v.default)));
+        out.push(format!("  lock-previous: {}", b(v.lock_previous)));
+        out.extend(v.terms.iter().map(term_line));
+    }
+    for k in &e.blocks {
+        out.push(format!("RuleBlock: {}", k.name));
+        out.push(format!("  enabled: {}", b(k.enabled)));
+        out.push(format!("  conjunction: {}", tnorm(k.conjunction)));
+        out.push(format!("  disjunction: {}", snorm(k.disjunction)));
+        out.push(format!("  implication: {}", tnorm(k.implication)));
+        out.push("  activation: General".into());
+        for r in &k.rules {
+            let then: Vec<String> = r
+                .consequent
+                .iter()
+                .map(|c| {
+                    let o = &e.outputs[c.output];
+                    format!(
+                        "{} is {}",
+                        o.name,
+                        hedged(&c.hedges, Some(&o.terms[c.term].name))
+                    )
+                })
+                .collect();
+            let mut s = format!(
+                "  rule: if {} then {}",
+                antecedent(e, &r.antecedent),
+                then.join(" and ")
+            );
+            if r.weight != 1.0 {
+                s += &format!(" with {}", num(r.weight));
+            }
+            out.push(s);
+        }
+    }
+    out
+}
+
+fn same_token(a: &str, b: &str) -> bool {
+    match (a.parse::<f64>(), b.parse::<f64>()) {
+        (Ok(x), Ok(y)) if a != "inf" || b == "inf" => {
+            (x.is_nan() && y.is_nan()) || x == y || (x - y).abs() <= 1e-9 * x.abs().max(1.0)
+        }
+        _ => a == b,
+    }
+}
+
+fn fuzzylite_fll(fis: &Path) -> String {
+    let out = std::env::temp_dir().join(format!(
+        "fuzzy-dsl-fis-{}-{}.fll",
+        std::process::id(),
+        fis.to_string_lossy().replace('/', "_")
+    ));
+    let status = Command::new("fuzzylite")
+        .arg("-i")
+        .arg(fis)
+        .args(["-if", "fis", "-of", "fll", "-decimals", "9", "-o"])
+        .arg(&out)
+        .status()
+        .unwrap_or_else(|e| panic!("fuzzylite 6 is required for this test (`fuzzylite`): {e}"));
+    assert!(status.success(), "fuzzylite failed on {}", fis.display());
+    let text = std::fs::read_to_string(&out)
+        .unwrap_or_else(|e| panic!("fuzzylite wrote no FLL for {}: {e}", fis.display()));
+    let _ = std::fs::remove_file(&out);
+    assert!(
+        !text.trim().is_empty(),
+        "fuzzylite wrote an empty FLL for {}",
+        fis.display()
+    );
+    text
+}
+
+fn examples() -> Vec<PathBuf> {
+    fn walk(dir: &Path, out: &mut Vec<PathBuf>) {
+        let entries = std::fs::read_dir(dir).unwrap_or_else(|e| {
+            panic!("fuzzylite's examples are required ({}): {e}", dir.display())
+        });
+        for entry in entries.flatten() {
+            let p = entry.path();
+            if p.is_dir() {
+                if p.file_name().is_some_and(|n| n != "original") {
+                    walk(&p, out);
+                }
+            } else if p.extension().is_some_and(|x| x == "fis") {
+                out.push(p);
+            }
+        }
+    }
+    let mut out = Vec::new();
+    walk(Path::new(EXAMPLES), &mut out);
+    out.sort();
+    out
+}
+
+#[test]
+fn every_example_reads_as_fuzzylite_reads_it() {
+    let files = examples();
+    assert_eq!(files.len(), 18, "the 18 example engines: {files:?}");
+    let mut failures = Vec::new();
+    for file in &files {
+        let source = std::fs::read_to_string(file).expect("readable example");
+        let (engine, diags) = fis::read(&source);
+        let Some(engine) = engine else {
+            failures.push(format!(
+                "{}: not read:\n{}",
+                file.display(),
+                diags.render("x.fis", &source, false)
+            ));
+            continue;
+        };
+        let theirs = fuzzylite_fll(file);
+        // fuzzylite keeps a rule it cannot load (`if  then …`) but never
+        // fires it; the reader leaves it out with a warning.
+        let mut dead = 0;
+        let theirs: Vec<&str> = theirs
+            .lines()
+            .filter(|l| !l.trim().is_empty())
+            .filter(|l| {
+                let d = l.trim_start().starts_with("rule: if  then");
+                dead += usize::from(d);
+                !d
+            })
+            .collect();
+        let left_out = diags
+            .iter()
+            .filter(|d| d.message.starts_with("this rule is left out"))
+            .count();
+        if dead != left_out {
+            failures.push(format!(
+                "{}: fuzzylite has {dead} rules it cannot load, the reader left out {left_out}",
+                file.display()
+            ));
+        }
+        let ours = fll(&engine);
+        if ours.len() != theirs.len() {
+            failures.push(format!(
+                "{}: {} lines, fuzzylite {}:\n{}\n---\n{}",
+                file.display(),
+                ours.len(),
+                theirs.len(),
+                ours.join("\n"),
+                theirs.join("\n")
+            ));
+            continue;
+        }
+        for (o, t) in ours.iter().zip(&theirs) {
+            let (a, b): (Vec<&str>, Vec<&str>) = (
+                o.split_whitespace().collect(),
+                t.split_whitespace().collect(),
+            );
+            if a.len() != b.len() || a.iter().zip(&b).any(|(x, y)| !same_token(x, y)) {
+                failures.push(format!(
+                    "{}:\n  ours:      {o}\n  fuzzylite: {t}",
+                    file.display()
+                ));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// The reader's engine for a small engine with `rules` as its [Rules].
+fn with_rules(rules: &str) -> (Option<Engine>, fuzzy_dsl::Diagnostics, String) {
+    let src = format!(
+        "[System]\nName='t'\nAndMethod='min'\nOrMethod='max'\nImpMethod='min'\nAggMethod='max'\n\
+         DefuzzMethod='centroid'\n[Input1]\nName='a'\nRange=[0 1]\nMF1='lo':'trimf',[0 0 1]\n\
+         MF2='hi':'trimf',[0 1 1]\n[Input2]\nName='b'\nRange=[0 1]\nMF1='lo':'trimf',[0 0 1]\n\
+         [Output1]\nName='y'\nRange=[0 1]\nMF1='lo':'trimf',[0 0 1]\nMF2='hi':'trimf',[0 1 1]\n\
+         [Rules]\n{rules}\n"
+    );
+    let (e, d) = fis::read(&src);
+    (e, d, src)
+}
+
+#[test]
+fn rule_codes_hedges_and_weights() {
+    let (e, d, src) = with_rules(
+        "1.01 1, 1 (0.12345) : 1\n1.05 -1, 1 (0.0004) : 2\n-1.2 0.99, 1 (0.9999995) : 1\n\
+         -2.3 -0.99, 1 (2) : 1\n2.4 0, -2.2 (1e20) : 1\n1 1, 2.99 (1) : 1",
+    );
+    let e = e.unwrap_or_else(|| panic!("{}", d.render("t.fis", &src, false)));
+    let rules: Vec<String> = fll(&e)
+        .into_iter()
+        .filter(|l| l.starts_with("  rule:"))
+        .collect();
+    assert_eq!(
+        rules,
+        [
+            "  rule: if a is seldom lo and b is lo then y is lo with 0.123",
+            "  rule: if a is somewhat lo or b is not lo then y is lo with 0",
+            "  rule: if a is not very lo and b is any then y is lo",
+            "  rule: if a is not extremely hi and b is not any then y is lo with 2",
+            "  rule: if a is very very hi then y is not very hi with 100000000000000000000",
+            "  rule: if a is lo and b is lo then y is any hi",
+        ]
+    );
+    assert!(d.is_empty(), "{d:?}");
+}
+
+#[test]
+fn rules_fuzzylite_cannot_load_are_left_out_with_a_warning() {
+    for (rule, why) in [
+        ("0 0, 1 (1) : 1", "no condition"),
+        ("1 1, 0 (1) : 1", "no conclusion"),
+        ("0.05 1, 1 (1) : 1", "hedge has no term"),
+        ("1.99 1, 1 (1) : 1", "`any`"),
+        ("1 1, 0.99 (1) : 1", "without a term"),
+    ] {
+        let (e, d, _) = with_rules(rule);
+        let e = e.unwrap_or_else(|| panic!("{rule}: {d:?}"));
+        assert_eq!(e.rule_count(), 0, "{rule}");
+        assert_eq!(d.len(), 1, "{rule}: {d:?}");
+        assert!(!d.has_errors(), "{rule}");
+        assert!(d.0[0].message.contains(why), "{rule}: {}", d.0[0].message);
+    }
+}
+
+/// `source` is refused, with an error whose span covers `at`.
+fn refused(source: &str, at: &str, message: &str) {
+    let (e, d) = fis::read(source);
+    assert!(e.is_none(), "{source:?} read");
+    let k = source
+        .rfind(at)
+        .unwrap_or_else(|| panic!("`{at}` not in the source"));
+    let hit = d.iter().any(|x| {
+        x.is_error()
+            && x.primary.span.start <= k
+            && k + at.len() <= x.primary.span.end.max(x.primary.span.start + at.len())
+            && x.message.contains(message)
+    });
+    assert!(hit, "no error `{message}` at `{at}` in {source:?}: {d:#?}");
+}
+
+const HEAD: &str = "[System]\nName='t'\n[Input1]\nName='a'\nRange=[0 1]\nMF1='lo':'trimf',[0 0 1]\n\
+                    [Output1]\nName='y'\nRange=[0 1]\nMF1='lo':'trimf',[0 0 1]\n";
+
+#[test]
+fn malformed_files_are_refused_at_the_token() {
+    let cases: &[(&str, &str, &str)] = &[
+        ("[System]\nColour=red\n", "Colour", "unknown key `Colour`"),
+        ("[Systems]\nName=x\n", "[Systems]", "unknown section"),
+        ("Name=x\n[System]\n", "Name=x", "no section"),
+        (
+            "[Input1]\nName=a\nRange=[0 1e400]\n",
+            "1e400",
+            "expected a number",
+        ),
+        (
+            "[Input1]\nName=a\nRange=[0 abc]\n",
+            "abc",
+            "expected a number",
+        ),
+        ("[Input1]\nName=a\nRange=[0 1\n", "[0 1", "expected a range"),
+        (
+            "[Input1]\nName=a\nMF1='x':'wavymf',[0 1]\n",
+            "wavymf",
+            "`wavymf`",
+        ),
+        (
+            "[Input1]\nName=a\nMF1='x':'trimf',[0 1]\n",
+            "0 1",
+            "takes 3 parameters",
+        ),
+        (
+            "[Input1]\nName=a\nMF1='x':'gbellmf',[1 2]\n",
+            "1 2",
+            "takes 3 parameters",
+        ),
+        (
+            "[Input1]\nName=a\nMF1='x':'constant',[1 2]\n",
+            "1 2",
+            "takes one value",
+        ),
+        (
+            "[Input1]\nName=a\nMF1='x' 'trimf',[0 1 2]\n",
+            "MF1",
+            "expected a term",
+        ),
+        (
+            "[Input1]\nName=a\nMF1='x':'trimf' [0 1 2]\n",
+            "trimf",
+            "expected a term",
+        ),
+        ("[Input1]\nRange=[0 1]\n", "[Input1]", "has no Name"),
+        (
+            "[Input1]\nName=a\nLockRange=1\n",
+            "LockRange",
+            "unknown key",
+        ),
+        (
+            "[Input1]\nName=a\n[Input2]\nName=a\n",
+            "a",
+            "declared twice",
+        ),
+        (
+            "[Input1]\nName=a\nMF1=x:trimf,[0 1 2]\nMF2=x:trimf,[0 1 2]\n",
+            "MF2",
+            "declared twice",
+        ),
+        (
+            "[System]\nAndMethod='minimum'\n",
+            "minimum",
+            "unknown T-norm",
+        ),
+        ("[System]\nAggMethod='min'\n", "min", "unknown S-norm"),
+        (
+            "[System]\nDefuzzMethod='Centroids'\n",
+            "Centroids",
+            "unknown defuzzifier",
+        ),
+        (
+            "[Output1]\nName=y\nDefault=big\n",
+            "big",
+            "expected a number",
+        ),
+    ];
+    for (src, at, message) in cases {
+        refused(src, at, message);
+    }
+    let rules: &[(&str, &str, &str)] = &[
+        ("2, 1 (1) : 1", "2,", "names no term"),
+        ("1, 2 (1) : 1", "2 (1)", "names no term"),
+        ("-3, 1 (1) : 1", "-3", "names no term"),
+        ("1e300, 1 (1) : 1", "1e300", "names no term"),
+        ("nan, 1 (1) : 1", "nan", "names no term"),
+        ("1.5, 1 (1) : 1", "1.5", "no hedge"),
+        ("1 1, 1 (1) : 1", "1 1", "expected 1 input codes"),
+        ("1, 1 1 (1) : 1", "1 1 (1)", "expected 1 output codes"),
+        ("1, 1 : 1", "1 : 1", "expected 1 output codes"),
+        ("1, 1 (x) : 1", "(x)", "expected a weight"),
+        ("1 1 (1) : 1", "1 1 (1) : 1", "expected a rule"),
+        ("1, 1 (1)", "1 (1)", "expected a rule"),
+        ("1, 1 (1) : 1 : 2", "1 (1) : 1 : 2", "expected a rule"),
+        ("x, 1 (1) : 1", "x,", "expected a number"),
+    ];
+    for (rule, at, message) in rules {
+        let src = format!("{HEAD}[Rules]\n{rule}\n");
+        refused(&src, at, message);
+    }
+    // Two conditions need a connective of 1 or 2.
+    let src = "[Input1]\nName=a\nMF1=lo:trimf,[0 1 2]\n[Input2]\nName=b\nMF1=lo:trimf,[0 1 2]\n\
+               [Output1]\nName=y\nMF1=lo:trimf,[0 1 2]\n[Rules]\n1 1, 1 (1) : 3\n";
+    refused(src, "3", "connective");
+    // A name fuzzylite's rule parser misreads.
+    let src = "[Input1]\nName=a\nMF1=max:trimf,[0 1 2]\n[Output1]\nName=y\n\
+               MF1=lo:trimf,[0 1 2]\n[Rules]\n1, 1 (1) : 1\n";
+    refused(src, "1, 1", "reads as one of its functions");
+}
+
+#[test]
+fn what_fuzzylite_accepts_is_read_with_its_defaults() {
+    let src = "% comment\n[System]\nName=  my eng%ine # trailing\nType='sugeno'\n\
+               [Input1]\nName='a b'\nMF1='t':'gaussmf',[0.2 3 0.5 9]\n\
+               MF2='d':'discretemf',[0 1 2 0 0.5]\nMF3='n':'trimf',[ ]\nNumMFs=2\n\
+               [Output1]\nName='y'\nDefault=inf\nLockPrevious=1.0000001\nLockRange=0.9999999\n\
+               MF1='c':'constant',[7]\nMF2='l':'linear',[1 2 3]\n";
+    let (e, d) = fis::read(src);
+    let e = e.unwrap_or_else(|| panic!("{}", d.render("t.fis", src, false)));
+    assert_eq!(e.name, "my eng%ine");
+    let a = &e.inputs[0];
+    assert_eq!(a.name, "ab");
+    assert_eq!(a.range, (f64::NEG_INFINITY, f64::INFINITY));
+    assert_eq!(a.terms[0].kind, TermKind::Gaussian { mean: 3.0, sd: 0.2 });
+    assert_eq!(a.terms[0].height, 0.5);
+    assert_eq!(
+        a.terms[1].kind,
+        TermKind::Discrete {
+            points: vec![(0.0, 1.0), (2.0, 0.0)]
+        }
+    );
+    assert_eq!(a.terms[1].height, 0.5);
+    assert!(matches!(a.terms[2].kind, TermKind::Triangle { a, .. } if a.is_nan()));
+    let y = &e.outputs[0];
+    assert_eq!(y.default, f64::INFINITY);
+    assert!(y.lock_previous && y.lock_range);
+    assert_eq!((y.aggregation, y.defuzzifier), (None, None));
+    assert_eq!(
+        y.terms[1].kind,
+        TermKind::Linear {
+            coefficients: vec![1.0, 2.0, 3.0]
+        }
+    );
+    assert!(e.blocks.is_empty());
+    // Warnings: the renamed input, the extra parameter, the wrong NumMFs.
+    let messages: Vec<&str> = d.iter().map(|x| x.message.as_str()).collect();
+    assert!(!d.has_errors(), "{messages:?}");
+    assert_eq!(d.len(), 3, "{messages:?}");
+    assert!(messages.iter().any(|m| m.contains("`a b` is read as `ab`")));
+    assert!(messages.iter().any(|m| m.contains("NumMFs=2")));
+}
+
+#[test]
+fn methods_translate_as_fuzzylite_translates_them() {
+    let read = |sys: &str| {
+        let src = format!("[System]\n{sys}\n[Output1]\nName=y\n[Rules]\n");
+        let (e, d) = fis::read(&src);
+        e.unwrap_or_else(|| panic!("{sys}: {d:?}"))
+    };
+    let e = read(
+        "AndMethod=prod\nOrMethod=probor\nImpMethod=einstein_product\nAggMethod=sum\nDefuzzMethod=wtaver",
+    );
+    let b = &e.blocks[0];
+    assert_eq!(b.conjunction, Some(TNorm::AlgebraicProduct));
+    assert_eq!(b.disjunction, Some(SNorm::AlgebraicSum));
+    assert_eq!(b.implication, Some(TNorm::EinsteinProduct));
+    assert_eq!(e.outputs[0].aggregation, Some(SNorm::UnboundedSum));
+    assert!(matches!(
+        e.outputs[0].defuzzifier,
+        Some(Defuzzifier::WeightedAverage { .. })
+    ));
+    let e = read("AndMethod=NilpotentMinimum\nAggMethod=nilpotent_maximum\nDefuzzMethod=lom");
+    assert_eq!(e.blocks[0].conjunction, Some(TNorm::NilpotentMinimum));
+    assert_eq!(e.blocks[0].disjunction, None);
+    assert_eq!(e.outputs[0].aggregation, Some(SNorm::NilpotentMaximum));
+    assert_eq!(
+        e.outputs[0].defuzzifier,
+        Some(Defuzzifier::LargestOfMaximum { resolution: 100 })
+    );
+}
+
+#[test]
+fn hostile_input_gives_diagnostics_never_a_panic() {
+    let mut inputs: Vec<String> = vec![
+        String::new(),
+        "\n\n%\n#\n//".into(),
+        "\u{0}\u{1}garbage\u{7f}".into(),
+        "[".into(),
+        "[Rules]".into(),
+        "[Rules]\n,:".into(),
+        "[Rules]\n , : ".into(),
+        "[Rules]\n( ) , ( ) : ( )".into(),
+        "[Input1]\n=".into(),
+        "[Input1]\n==\n".into(),
+        "[System]\n=\n".into(),
+        "[Input1]\nName=é'ü'\nMF1=é:é,é".into(),
+        "[Input1]\nName=a\nMF1=:,".into(),
+        "[Input1]\nName=a\nRange=[ ]".into(),
+        "[Input1]\nName=a\nRange=[]".into(),
+        format!("[Input1]\nName={}\n", "n".repeat(10_000)),
+        format!(
+            "[Input1]\nName=a\nMF1=d:discretemf,[{}]\n",
+            "1 ".repeat(5000)
+        ),
+        format!("{HEAD}[Rules]\n{}\n", "1, 1 (1) : 1\n".repeat(2000)),
+        "[Input1]\nName=a\n".repeat(20),
+        format!("[Input1]\nName=a\n{}", "MF=t:trimf,[0 1 2]\n".repeat(40)),
+        format!("{HEAD}[Rules]\n1e999999, -1e-999999 (1e999999) : 1\n"),
+        "x".repeat(fuzzy_dsl::limits::MAX_SOURCE_BYTES + 1),
+    ];
+    // Every prefix of an example: truncated files.
+    let example = std::fs::read_to_string(format!("{EXAMPLES}/mamdani/SimpleDimmer.fis"))
+        .expect("fuzzylite's examples are required");
+    for (k, _) in example.char_indices().step_by(7) {
+        inputs.push(example[..k].to_string());
+    }
+    for src in &inputs {
+        let (e, d) = fis::read(src);
+        assert!(
+            e.is_some() || d.has_errors(),
+            "no engine and no error: {src:?}"
+        );
+        for x in d.iter() {
+            let s = x.primary.span;
+            assert!(
+                s.start <= s.end && s.end <= src.len(),
+                "span {s:?} in {src:?}"
+            );
+            let _ = x.render("t.fis", src, false);
+        }
+    }
+    // Limits refuse clearly.
+    let mfs: String = (0..40)
+        .map(|i| format!("MF{i}=t{i}:trimf,[0 1 2]\n"))
+        .collect();
+    let big = format!("[Input1]\nName=a\n{mfs}");
+    let (_, d) = fis::read(&big);
+    assert!(
+        d.iter().any(|x| x.message.contains("the limit is 32")),
+        "{d:?}"
+    );
+    let many: String = (0..9).map(|i| format!("[Input{i}]\nName=a{i}\n")).collect();
+    let (e, d) = fis::read(&many);
+    assert!(e.is_none() && d.iter().any(|x| x.message.contains("the limit is 8")));
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(2000))]
+
+    /// Any edit of an example: an engine or an error, spans in the source.
+    #[test]
+    fn edited_examples_never_panic(
+        which in 0usize..18,
+        edits in proptest::collection::vec((0usize..4000, proptest::char::any(), 0usize..3), 1..6),
+    ) {
+        let files = examples();
+        let mut src = std::fs::read_to_string(&files[which % files.len()]).expect("example");
+        for (at, c, op) in edits {
+            let k = src.floor_char_boundary(at % (src.len() + 1));
+            match op {
+                0 => src.insert(k, c),
+                1 => {
+                    if let Some(ch) = src[k..].chars().next() {
+                        src.replace_range(k..k + ch.len_utf8(), "");
+                    }
+                }
+                _ => src.insert_str(k, [",", ":", "=", "'", "[", "]", " ", "\n", "#", "-", ".9"][at % 11]),
+            }
+        }
+        let (e, d) = fis::read(&src);
+        proptest::prop_assert!(e.is_some() || d.has_errors());
+        for x in d.iter() {
+            let s = x.primary.span;
+            proptest::prop_assert!(s.start <= s.end && s.end <= src.len());
+        }
+    }
+}
