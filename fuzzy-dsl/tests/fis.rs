@@ -660,3 +660,292 @@ proptest::proptest! {
         }
     }
 }
+
+/// Whether fuzzylite can load the rule in its FLL line (names here are
+/// never keywords, so the tokens tell).
+fn loadable(rule: &str) -> bool {
+    let hedges = ["not", "very", "somewhat", "seldom", "extremely", "any"];
+    let body = rule.trim_start().trim_start_matches("rule:").trim();
+    let Some(body) = body.strip_prefix("if ") else {
+        return false;
+    };
+    let Some((ante, cons)) = body.split_once(" then") else {
+        return false;
+    };
+    let cons = cons.split(" with ").next().unwrap_or("");
+    let group_ok = |g: &[&str], antecedent: bool| -> bool {
+        if g.len() < 3 || g[1] != "is" {
+            return false;
+        }
+        let rest = &g[2..];
+        let last = rest[rest.len() - 1];
+        if antecedent && let Some(k) = rest.iter().position(|t| *t == "any") {
+            return k == rest.len() - 1;
+        }
+        !hedges.contains(&last)
+    };
+    let groups = |s: &str, seps: &[&str]| -> Vec<Vec<String>> {
+        let mut out = vec![Vec::new()];
+        for t in s.split_whitespace() {
+            if seps.contains(&t) {
+                out.push(Vec::new());
+            } else if let Some(g) = out.last_mut() {
+                g.push(t.to_string());
+            }
+        }
+        out
+    };
+    let a = groups(ante, &["and", "or"]);
+    let c = groups(cons, &["and"]);
+    let ok = |gs: &[Vec<String>], antecedent| {
+        gs.iter().all(|g| {
+            let g: Vec<&str> = g.iter().map(String::as_str).collect();
+            group_ok(&g, antecedent)
+        })
+    };
+    ok(&a, true) && ok(&c, false)
+}
+
+/// Random FIS files, each read here and by fuzzylite: both refuse it, or
+/// both read the same engine. fuzzylite runs at its default 3 decimals
+/// (the numbers here have no more), which is also what it writes a rule's
+/// weight with.
+#[test]
+fn generated_files_read_as_fuzzylite_reads_them() {
+    let mut seed: u64 = 0x9e37_79b9_7f4a_7c15;
+    let mut next = |n: usize| -> usize {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed % n as u64) as usize
+    };
+    let tnorms = [
+        "min",
+        "prod",
+        "einstein_product",
+        "hamacher_product",
+        "bounded_difference",
+        "drastic_product",
+        "nilpotent_minimum",
+        "Minimum",
+        "",
+        "max",
+    ];
+    let snorms = [
+        "max",
+        "probor",
+        "sum",
+        "bounded_sum",
+        "normalized_sum",
+        "drastic_sum",
+        "einstein_sum",
+        "hamacher_sum",
+        "nilpotent_maximum",
+        "UnboundedSum",
+        "",
+        "min",
+    ];
+    let defuzz = [
+        "centroid",
+        "bisector",
+        "mom",
+        "som",
+        "lom",
+        "wtaver",
+        "wtsum",
+        "Centroid",
+        "WeightedSum",
+        "",
+        "foo",
+    ];
+    let types: [(&str, usize); 22] = [
+        ("trimf", 3),
+        ("trapmf", 4),
+        ("gaussmf", 2),
+        ("gauss2mf", 4),
+        ("gbellmf", 3),
+        ("pimf", 4),
+        ("smf", 2),
+        ("zmf", 2),
+        ("sigmf", 2),
+        ("dsigmf", 4),
+        ("psigmf", 4),
+        ("rectmf", 2),
+        ("rampmf", 2),
+        ("cosinemf", 2),
+        ("concavemf", 2),
+        ("spikemf", 2),
+        ("binarymf", 2),
+        ("discretemf", 4),
+        ("constant", 1),
+        ("linear", 3),
+        ("Triangle", 3),
+        ("SigmoidProduct", 4),
+    ];
+    let values = [
+        "0", "1", "-2.5", "1e3", ".5", "nan", "inf", "3.", "0.25", "-inf", "7",
+    ];
+    let fracs = ["", "", "", "", ".2", ".05", ".3", ".4", ".01", ".99"];
+    let weights = [
+        "(1)",
+        "(0.5)",
+        "(0.12345)",
+        "(2)",
+        "(0.9999999)",
+        "(0)",
+        "1",
+        "(x)",
+    ];
+    let dir = std::env::temp_dir().join(format!("fuzzy-dsl-fis-gen-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temporary directory");
+    let mut failures = Vec::new();
+    let (mut both_read, mut both_refused) = (0, 0);
+    for case in 0..400 {
+        let mut s = String::new();
+        if next(3) == 0 {
+            s += "% a comment\n";
+        }
+        s += &format!("[System]\nName='case {case}'\nType='sugeno'\n");
+        let pick = |k: usize, xs: &[&str]| xs[k % xs.len()].to_string();
+        for (key, list) in [
+            ("AndMethod", &tnorms[..]),
+            ("OrMethod", &snorms[..]),
+            ("ImpMethod", &tnorms[..]),
+            ("AggMethod", &snorms[..]),
+            ("DefuzzMethod", &defuzz[..]),
+        ] {
+            match next(12) {
+                0 => {}
+                1 => s += &format!("{key}='{}'\n", pick(next(100), list)),
+                _ => s += &format!("{key}='{}'\n", pick(next(100), &list[..list.len() - 2])),
+            }
+        }
+        let nin = 1 + next(3);
+        let nout = 1 + next(2);
+        let mut nterms = Vec::new();
+        for (kind, n) in [("Input", nin), ("Output", nout)] {
+            for v in 0..n {
+                s += &format!("[{kind}{}]\nName='{} {v}'\n", v + 1, kind.to_lowercase());
+                if next(4) != 0 {
+                    s += &format!(
+                        "Range=[{} {}]\n",
+                        pick(next(100), &values),
+                        pick(next(100), &values)
+                    );
+                }
+                if kind == "Output" && next(3) == 0 {
+                    s += &format!(
+                        "Default={}\nLockPrevious={}\nLockRange={}\n",
+                        pick(next(100), &values),
+                        next(2),
+                        pick(next(100), &["1", "0", "0.9999999"])
+                    );
+                }
+                let k = 1 + next(4);
+                nterms.push(k);
+                for t in 0..k {
+                    let (ty, req) = types[next(types.len())];
+                    let count = match next(40) {
+                        0 => 0,
+                        1..=4 => req + 1,
+                        5 => req + 2,
+                        6 => req.saturating_sub(1),
+                        _ => req,
+                    };
+                    let ps: Vec<String> = (0..count).map(|_| pick(next(100), &values)).collect();
+                    s += &format!("MF{}='t{t}':'{ty}',[{}]", t + 1, ps.join(" "));
+                    s += if next(5) == 0 { " # note\n" } else { "\n" };
+                }
+            }
+        }
+        s += "[Rules]\n";
+        for _ in 0..next(6) {
+            let mut codes = Vec::new();
+            for (v, &k) in nterms.iter().enumerate() {
+                if v == nin {
+                    codes.push(",".to_string());
+                }
+                let code = match next(40) {
+                    0..=5 => "0".to_string(),
+                    6..=8 => format!("0{}", pick(next(100), &fracs)),
+                    9 => format!("{}", k + 1),
+                    10 => "1.5".to_string(),
+                    _ => format!(
+                        "{}{}{}",
+                        if next(3) == 0 { "-" } else { "" },
+                        1 + next(k),
+                        pick(next(100), &fracs)
+                    ),
+                };
+                codes.push(code);
+            }
+            s += &format!(
+                "{} {} : {}\n",
+                codes.join(" ").replace(" ,", ","),
+                pick(next(100), &weights),
+                pick(
+                    next(100),
+                    &["1", "2", "1", "2", "1", "2", "1", "2", "1", "2", "3", "(x)"]
+                )
+            );
+        }
+        let path = dir.join(format!("case{case}.fis"));
+        std::fs::write(&path, &s).expect("temporary file");
+        let out = dir.join(format!("case{case}.fll"));
+        let _ = std::fs::remove_file(&out);
+        Command::new("fuzzylite")
+            .arg("-i")
+            .arg(&path)
+            .args(["-if", "fis", "-of", "fll", "-o"])
+            .arg(&out)
+            .output()
+            .unwrap_or_else(|e| panic!("fuzzylite 6 is required for this test (`fuzzylite`): {e}"));
+        let theirs = std::fs::read_to_string(&out).unwrap_or_default();
+        let (engine, diags) = fis::read(&s);
+        match (engine, theirs.trim().is_empty()) {
+            (None, true) => both_refused += 1,
+            (Some(_), true) => failures.push(format!("case {case}: read, fuzzylite refuses:\n{s}")),
+            (None, false) => failures.push(format!(
+                "case {case}: refused, fuzzylite reads it:\n{s}\n{}",
+                diags.render("t.fis", &s, false)
+            )),
+            (Some(e), false) => {
+                both_read += 1;
+                let theirs: Vec<&str> = theirs
+                    .lines()
+                    .filter(|l| !l.trim().is_empty())
+                    .filter(|l| !l.trim_start().starts_with("rule:") || loadable(l))
+                    .collect();
+                let ours = fll(&e);
+                let same = ours.len() == theirs.len()
+                    && ours.iter().zip(&theirs).all(|(o, t)| {
+                        let (a, b): (Vec<&str>, Vec<&str>) = (
+                            o.split_whitespace().collect(),
+                            t.split_whitespace().collect(),
+                        );
+                        a.len() == b.len() && a.iter().zip(&b).all(|(x, y)| same_token(x, y))
+                    });
+                if !same {
+                    failures.push(format!(
+                        "case {case}:\n{s}\nours:\n{}\nfuzzylite:\n{}",
+                        ours.join("\n"),
+                        theirs.join("\n")
+                    ));
+                }
+            }
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    eprintln!("generated FIS files: {both_read} read by both, {both_refused} refused by both");
+    assert!(
+        failures.is_empty(),
+        "{} failures:\n{}",
+        failures.len(),
+        failures.join("\n\n")
+    );
+    // Both outcomes are exercised.
+    assert!(
+        both_read >= 20 && both_refused >= 20,
+        "read {both_read}, refused {both_refused}"
+    );
+}
