@@ -949,3 +949,129 @@ fn generated_files_read_as_fuzzylite_reads_them() {
         "read {both_read}, refused {both_refused}"
     );
 }
+
+/// Both read `s` the same way (engine lines equal), or both refuse it.
+fn agree(s: &str, dir: &Path, case: usize) -> Result<bool, String> {
+    let path = dir.join(format!("lex{case}.fis"));
+    std::fs::write(&path, s).expect("temporary file");
+    let out = dir.join(format!("lex{case}.fll"));
+    let _ = std::fs::remove_file(&out);
+    Command::new("fuzzylite")
+        .arg("-i")
+        .arg(&path)
+        .args(["-if", "fis", "-of", "fll", "-o"])
+        .arg(&out)
+        .output()
+        .unwrap_or_else(|e| panic!("fuzzylite 6 is required for this test (`fuzzylite`): {e}"));
+    let theirs = std::fs::read_to_string(&out).unwrap_or_default();
+    let (engine, diags) = fis::read(s);
+    match (engine, theirs.trim().is_empty()) {
+        (None, true) => Ok(false),
+        (Some(_), true) => Err(format!("read, fuzzylite refuses:\n{s}")),
+        (None, false) => Err(format!(
+            "refused, fuzzylite reads it:\n{s}\n{}",
+            diags.render("t.fis", s, false)
+        )),
+        (Some(e), false) => {
+            let theirs: Vec<&str> = theirs
+                .lines()
+                .filter(|l| !l.trim().is_empty())
+                .filter(|l| !l.trim_start().starts_with("rule:") || loadable(l))
+                .collect();
+            let ours = fll(&e);
+            let same = ours.len() == theirs.len()
+                && ours.iter().zip(&theirs).all(|(o, t)| {
+                    let (a, b): (Vec<&str>, Vec<&str>) = (
+                        o.split_whitespace().collect(),
+                        t.split_whitespace().collect(),
+                    );
+                    a.len() == b.len() && a.iter().zip(&b).all(|(x, y)| same_token(x, y))
+                });
+            if same {
+                Ok(true)
+            } else {
+                Err(format!(
+                    "{s}\nours:\n{}\nfuzzylite:\n{}",
+                    ours.join("\n"),
+                    theirs.join("\n")
+                ))
+            }
+        }
+    }
+}
+
+/// An example's lines with lexical variations (spaces, comments, brackets,
+/// quotes, `=`, line ends): both refuse it, or both read the same engine.
+#[test]
+fn lexical_variations_read_as_fuzzylite_reads_them() {
+    let base = std::fs::read_to_string(format!("{EXAMPLES}/hybrid/tipper.fis"))
+        .expect("fuzzylite's examples are required");
+    let lines: Vec<&str> = base.lines().collect();
+    let mut seed: u64 = 0x2545_f491_4f6c_dd1d;
+    let mut next = |n: usize| -> usize {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed % n as u64) as usize
+    };
+    let dir = std::env::temp_dir().join(format!("fuzzy-dsl-fis-lex-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temporary directory");
+    let mut failures = Vec::new();
+    let (mut read, mut refused) = (0, 0);
+    for case in 0..300 {
+        let mut ls: Vec<String> = lines.iter().map(|l| l.to_string()).collect();
+        for _ in 0..1 + next(3) {
+            let k = next(ls.len());
+            let l = ls[k].clone();
+            ls[k] = match next(22) {
+                0 => format!("  {l}  "),
+                1 => format!("{l}\r"),
+                2 => format!("{l} # comment"),
+                3 => format!("{l} // comment"),
+                4 => format!("{l} % not a comment"),
+                5 => l.replace('=', " = "),
+                6 => l.replace('=', "=="),
+                7 => l.replace(' ', "  "),
+                8 => l.replace(' ', "\t"),
+                9 => l.replace('\'', ""),
+                10 => l.replace('[', "[["),
+                11 => l.replace(']', ""),
+                12 => l.replace(',', " , "),
+                13 => l.replace(':', " : "),
+                14 => l.replace("(1.000)", "((1))"),
+                15 => l.replace("(1.000)", "1"),
+                16 => l.replace(".000", ""),
+                17 => l.replace("Name=", "Name= x"),
+                18 => format!("% {l}"),
+                19 => l.replace("'mamdani'", "'nonsense'"),
+                20 => l.replace('1', "-1"),
+                _ => l.replace("0.000", "+0.0e0"),
+            };
+        }
+        if next(8) == 0 {
+            let k = next(ls.len());
+            ls.insert(
+                k,
+                ["[Rules]", "", "%%", "#", "[Inputs]", "x"][next(6)].to_string(),
+            );
+        }
+        let s = ls.join("\n") + "\n";
+        match agree(&s, &dir, case) {
+            Ok(true) => read += 1,
+            Ok(false) => refused += 1,
+            Err(e) => failures.push(format!("case {case}: {e}")),
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    eprintln!("lexical variations: {read} read by both, {refused} refused by both");
+    assert!(
+        failures.is_empty(),
+        "{} failures:\n{}",
+        failures.len(),
+        failures.join("\n\n")
+    );
+    assert!(
+        read >= 30 && refused >= 30,
+        "read {read}, refused {refused}"
+    );
+}
