@@ -3,9 +3,11 @@
 //! The engine [`read`] returns is the one fuzzylite 6's `FisImporter`
 //! builds from the same text, defaults included:
 //!
-//! - Lines: a line is cut at its first `//` and at its first `#` (when
-//!   something follows them), trimmed, skipped when empty or starting with
-//!   `%`, `#` or `//`; every `'` is removed. A section starts at a line
+//! - Lines: a line is cut before its first `//`, then before its first `#`
+//!   (as fuzzylite's split does it: when the line starts with the
+//!   delimiter, the text up to the next one is kept), trimmed, skipped when
+//!   empty or starting with `%`, `#` or `//`; then every `'` is removed.
+//!   Lines end at `\n`; a `\r` before it is trimmed. A section starts at a line
 //!   beginning with `[System]`, `[Input`, `[Output` or `[Rules]`; sections
 //!   are read in order (a `[Rules]` section sees the variables declared
 //!   before it), each `[Rules]` is a rule block of its own.

@@ -271,6 +271,13 @@ fn every_example_reads_as_fuzzylite_reads_it() {
             .iter()
             .filter(|d| d.message.starts_with("this rule is left out"))
             .count();
+        if diags.len() != left_out {
+            failures.push(format!(
+                "{}: diagnostics besides the rules left out:\n{}",
+                file.display(),
+                diags.render("x.fis", &source, false)
+            ));
+        }
         if dead != left_out {
             failures.push(format!(
                 "{}: fuzzylite has {dead} rules it cannot load, the reader left out {left_out}",
