@@ -829,6 +829,10 @@ fn generated_files_read_as_fuzzylite_reads_them() {
         }
         let nin = 1 + next(3);
         let nout = 1 + next(2);
+        s += &format!(
+            "Version=6.0\nNumInputs={nin}\nNumOutputs={}\n",
+            nout + next(2)
+        );
         let mut nterms = Vec::new();
         for (kind, n) in [("Input", nin), ("Output", nout)] {
             for v in 0..n {
@@ -866,7 +870,10 @@ fn generated_files_read_as_fuzzylite_reads_them() {
             }
         }
         s += "[Rules]\n";
-        for _ in 0..next(6) {
+        for r in 0..next(6) {
+            if r == 2 && next(3) == 0 {
+                s += "[Rules]\n";
+            }
             let mut codes = Vec::new();
             for (v, &k) in nterms.iter().enumerate() {
                 if v == nin {
