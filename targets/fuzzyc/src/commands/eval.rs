@@ -19,8 +19,7 @@ pub struct EvalArgs {
     /// Input values, as `name=value` pairs separated by commas: `e=12,de=-3`.
     #[arg(long, value_name = "NAME=VALUE,...", allow_hyphen_values = true)]
     pub at: Option<String>,
-    /// With `--at`: show each term's degree and each rule's strength (for
-    /// controllers in the fixed-point class).
+    /// With `--at`: show each term's degree and each rule's strength.
     #[arg(long, requires = "at")]
     pub explain: bool,
     /// Print the outputs on an N×N grid (N points for one input) as CSV.
@@ -50,8 +49,10 @@ pub fn run(args: &EvalArgs) -> Result<ExitCode, Failure> {
         (Some(at), _) => {
             let x = parse_point(e, at)?;
             if args.explain {
-                let c = loaded.into_controller()?;
-                explain(&c, &x)
+                match &loaded.controller {
+                    Ok(c) => explain(c, &x),
+                    Err(_) => explain_engine(e, &x),
+                }
             } else {
                 outputs(e, &e.eval(&mut e.state(), &x))
             }
@@ -306,4 +307,112 @@ fn grid(c: &Engine, n: usize) -> Result<String, Failure> {
         }
     }
     Ok(s)
+}
+
+/// `--explain` for an engine outside the fixed-point class: each term's
+/// degree, each rule that fired with its degree, each output's fuzzy set.
+fn explain_engine(e: &Engine, x: &[f64]) -> String {
+    let ex = e.explain(&mut e.state(), x);
+    let mut s = String::from("inputs (as used; clamped where the range is locked):\n");
+    for (i, v) in e.inputs.iter().zip(&ex.inputs) {
+        let _ = writeln!(s, "  {} = {}{}", i.name, fmt(*v), unit(&i.unit));
+    }
+    s.push_str("degrees:\n");
+    for (i, v) in e.inputs.iter().zip(&ex.inputs) {
+        let terms: Vec<String> = i
+            .terms
+            .iter()
+            .map(|t| format!("{}={}", t.name, fmt(t.membership(*v))))
+            .collect();
+        let _ = writeln!(s, "  {}: {}", i.name, terms.join("  "));
+    }
+    for (b, (block, degrees)) in e.blocks.iter().zip(&ex.degrees).enumerate() {
+        let fired: Vec<usize> = (0..block.rules.len())
+            .filter(|&r| degrees.get(r).is_some_and(|&d| d > 0.0))
+            .collect();
+        let name = if block.name.is_empty() {
+            format!("block {}", b + 1)
+        } else {
+            format!("block `{}`", block.name)
+        };
+        let _ = writeln!(
+            s,
+            "{name}: rules fired ({} of {}), degree (weight included):",
+            fired.len(),
+            block.rules.len()
+        );
+        for r in fired {
+            let _ = writeln!(
+                s,
+                "  {:<8} {}",
+                fmt(degrees[r]),
+                describe(e, &block.rules[r])
+            );
+        }
+    }
+    s.push_str("outputs:\n");
+    for ((o, y), set) in e.outputs.iter().zip(&ex.outputs).zip(&ex.fuzzy) {
+        let terms: Vec<String> = set
+            .iter()
+            .map(|a| format!("{}:{}", o.terms[a.term].name, fmt(a.degree)))
+            .collect();
+        let how = match (&o.defuzzifier, terms.is_empty()) {
+            (_, true) => "no rule fired".to_string(),
+            (Some(d), false) => format!("{} of {}", d.name(), terms.join(" ")),
+            (None, false) => terms.join(" "),
+        };
+        let _ = writeln!(s, "  {} = {}{}   ({how})", o.name, fmt(*y), unit(&o.unit));
+    }
+    s
+}
+
+/// A rule as `.fz` and FLL write it.
+fn describe(e: &Engine, r: &fuzzy_dsl::engine::Rule) -> String {
+    use fuzzy_dsl::engine::{Antecedent, VarRef};
+    fn cond(e: &Engine, a: &Antecedent, top: bool) -> String {
+        match a {
+            Antecedent::Is(p) => {
+                let (var, terms) = match p.variable {
+                    VarRef::Input(i) => (&e.inputs[i].name, &e.inputs[i].terms),
+                    VarRef::Output(o) => (&e.outputs[o].name, &e.outputs[o].terms),
+                };
+                let mut words: Vec<&str> = vec![var, "is"];
+                words.extend(p.hedges.iter().map(|h| h.name()));
+                if let Some(t) = p.term {
+                    words.push(&terms[t].name);
+                }
+                words.join(" ")
+            }
+            Antecedent::And(l, r) | Antecedent::Or(l, r) => {
+                let op = if matches!(a, Antecedent::And(..)) {
+                    "and"
+                } else {
+                    "or"
+                };
+                let text = format!("{} {op} {}", cond(e, l, false), cond(e, r, false));
+                if top { text } else { format!("({text})") }
+            }
+        }
+    }
+    let then: Vec<String> = r
+        .consequent
+        .iter()
+        .map(|c| {
+            let o = &e.outputs[c.output];
+            let mut words: Vec<&str> = vec![&o.name, "is"];
+            words.extend(c.hedges.iter().map(|h| h.name()));
+            words.push(&o.terms[c.term].name);
+            words.join(" ")
+        })
+        .collect();
+    let weight = if r.weight == 1.0 {
+        String::new()
+    } else {
+        format!(" with {}", fuzzy_dsl::Num(r.weight))
+    };
+    format!(
+        "if {} then {}{weight}",
+        cond(e, &r.antecedent, true),
+        then.join(", ")
+    )
 }
