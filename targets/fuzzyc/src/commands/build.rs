@@ -45,9 +45,19 @@ pub enum Target {
 
 /// Runs `fuzzyc build`.
 pub fn run(args: &BuildArgs) -> Result<ExitCode, Failure> {
-    let c = failure::load(&args.file)?.into_controller()?;
-    let name = fuzzy_targets::names::c_snake(&c.name);
+    let loaded = failure::load(&args.file)?;
     let out = args.output.as_deref();
+    // FLL covers the whole model: any engine is written.
+    let c = match args.target {
+        Target::Fll => {
+            let name = fuzzy_targets::names::c_snake(&loaded.engine.name);
+            let text = fuzzy_dsl::fll::write(&loaded.engine);
+            failure::write_output(out, &format!("{name}.fll"), &text)?;
+            return Ok(ExitCode::SUCCESS);
+        }
+        _ => loaded.into_controller()?,
+    };
+    let name = fuzzy_targets::names::c_snake(&c.name);
     match args.target {
         Target::Fll => {
             failure::write_output(out, &format!("{name}.fll"), &fuzzy_targets::fll::emit(&c))?
