@@ -6,7 +6,9 @@
 //! (`rules`). A stage that meets a broken item skips what depends on it
 //! instead of reporting the same problem twice.
 
+mod classic;
 mod consts;
+mod engine;
 mod names;
 mod rules;
 mod vars;
@@ -28,6 +30,9 @@ pub struct Checked {
     pub controller: Option<ir::Controller>,
     /// Every error and warning.
     pub diagnostics: Diagnostics,
+    /// Why there is an engine but no controller: the first feature outside
+    /// the fixed-point back ends' class.
+    pub no_controller: Option<crate::engine::Unsupported>,
 }
 
 impl Checked {
@@ -37,11 +42,17 @@ impl Checked {
     pub fn from_engine(
         (engine, diagnostics): (Option<crate::engine::Engine>, Diagnostics),
     ) -> Checked {
-        let controller = engine.as_ref().and_then(|e| e.to_controller().ok());
+        let projected = engine.as_ref().map(|e| e.to_controller());
+        let (controller, no_controller) = match projected {
+            Some(Ok(c)) => (Some(c), None),
+            Some(Err(why)) => (None, Some(why)),
+            None => (None, None),
+        };
         Checked {
             engine,
             controller,
             diagnostics,
+            no_controller,
         }
     }
 }
@@ -54,12 +65,39 @@ pub fn compile(source: &str) -> Checked {
             engine: None,
             controller: None,
             diagnostics,
+            no_controller: None,
         },
     }
 }
 
-/// Checks a parsed controller.
+/// Checks a parsed controller: a file in the fixed-point class (see
+/// [`Checked::no_controller`]) gives the controller and its engine, any other
+/// valid file the engine alone.
 pub fn check(def: &ast::ControllerDef) -> Checked {
+    match classic::outside(def) {
+        None => check_classic(def),
+        Some(why) => {
+            let mut cx = Cx::default();
+            let engine = engine::build(&mut cx, def);
+            let diagnostics = cx.diags.sorted();
+            let engine = engine.filter(|_| !diagnostics.has_errors());
+            let projected = engine.as_ref().map(|e| e.to_controller());
+            let (controller, no_controller) = match projected {
+                Some(Ok(c)) => (Some(c), None),
+                Some(Err(_)) => (None, Some(why)),
+                None => (None, None),
+            };
+            Checked {
+                engine,
+                controller,
+                diagnostics,
+                no_controller,
+            }
+        }
+    }
+}
+
+fn check_classic(def: &ast::ControllerDef) -> Checked {
     let mut cx = Cx::default();
     // A stage that finds a size limit exceeded stops the check there: the
     // later stages' work grows with the sizes the limits bound.
@@ -67,6 +105,7 @@ pub fn check(def: &ast::ControllerDef) -> Checked {
         engine: None,
         controller: None,
         diagnostics: cx.diags.sorted(),
+        no_controller: None,
     };
     let consts = consts::collect(&mut cx, def);
     if cx.over {
@@ -101,6 +140,7 @@ pub fn check(def: &ast::ControllerDef) -> Checked {
             .map(crate::engine::Engine::from_controller),
         controller,
         diagnostics,
+        no_controller: None,
     }
 }
 
@@ -167,13 +207,16 @@ fn settings(cx: &mut Cx, def: &ast::ControllerDef) -> Settings {
         let Item::Setting { key, value, .. } = item else {
             continue;
         };
+        let Some(value) = value.name() else {
+            continue; // outside the class: not checked here
+        };
         if !cx.unique(&mut seen, "setting", key) {
             continue;
         }
         match key.name.as_str() {
             "and" => match value.name.as_str() {
-                "min" => out.and = ir::And::Min,
-                "product" | "prod" => out.and = ir::And::Product,
+                "min" | "minimum" => out.and = ir::And::Min,
+                "product" | "prod" | "algebraic_product" => out.and = ir::And::Product,
                 other => cx.error(
                     Diagnostic::error(value.span, format!("unknown AND operator `{other}`"), "expected `min` or `product`")
                         .with_note("`and = min;` takes the smaller degree, as the paper's (11); `and = product;` multiplies them"),
@@ -392,4 +435,55 @@ fn edit_distance(a: &str, b: &str) -> usize {
         prev = cur;
     }
     prev[b.len()]
+}
+
+/// The T-norm called `name` in `.fz`: fuzzylite's name in snake case, or
+/// `min`, `product` (`prod`).
+pub(crate) fn tnorm(name: &str) -> Option<crate::engine::TNorm> {
+    use crate::engine::TNorm;
+    match name {
+        "min" => Some(TNorm::Minimum),
+        "product" | "prod" => Some(TNorm::AlgebraicProduct),
+        _ => TNorm::ALL.into_iter().find(|t| tnorm_name(*t) == name),
+    }
+}
+
+/// The S-norm called `name` in `.fz`: fuzzylite's name in snake case, or
+/// `max`.
+pub(crate) fn snorm(name: &str) -> Option<crate::engine::SNorm> {
+    use crate::engine::SNorm;
+    match name {
+        "max" => Some(SNorm::Maximum),
+        _ => SNorm::ALL.into_iter().find(|t| snorm_name(*t) == name),
+    }
+}
+
+/// fuzzylite's name of `t` in snake case: `algebraic_product`.
+pub(crate) fn tnorm_name(t: crate::engine::TNorm) -> &'static str {
+    use crate::engine::TNorm;
+    match t {
+        TNorm::Minimum => "minimum",
+        TNorm::AlgebraicProduct => "algebraic_product",
+        TNorm::BoundedDifference => "bounded_difference",
+        TNorm::DrasticProduct => "drastic_product",
+        TNorm::EinsteinProduct => "einstein_product",
+        TNorm::HamacherProduct => "hamacher_product",
+        TNorm::NilpotentMinimum => "nilpotent_minimum",
+    }
+}
+
+/// fuzzylite's name of `s` in snake case: `algebraic_sum`.
+pub(crate) fn snorm_name(s: crate::engine::SNorm) -> &'static str {
+    use crate::engine::SNorm;
+    match s {
+        SNorm::Maximum => "maximum",
+        SNorm::AlgebraicSum => "algebraic_sum",
+        SNorm::BoundedSum => "bounded_sum",
+        SNorm::DrasticSum => "drastic_sum",
+        SNorm::EinsteinSum => "einstein_sum",
+        SNorm::HamacherSum => "hamacher_sum",
+        SNorm::NilpotentMaximum => "nilpotent_maximum",
+        SNorm::NormalizedSum => "normalized_sum",
+        SNorm::UnboundedSum => "unbounded_sum",
+    }
 }

@@ -445,7 +445,7 @@ fn cell_terms(
 /// when there are at most [`READINGS`], else one more (enough to call the
 /// cell ambiguous and say there are others). Counting the ways to finish from each position first keeps
 /// this linear in the cell's length even when terms are prefixes of others.
-fn split(s: &str, terms: &[Vec<&str>]) -> Vec<Vec<usize>> {
+pub(crate) fn split(s: &str, terms: &[Vec<&str>]) -> Vec<Vec<usize>> {
     let n = s.len();
     let k = terms.len();
     // ways[j][p]: whether there is a way to cut s[p..] into terms of outputs j...

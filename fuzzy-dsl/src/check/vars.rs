@@ -82,7 +82,7 @@ pub(crate) fn collect(
     (inputs, outputs)
 }
 
-fn carrier(cx: &mut Cx, id: &ast::Ident) -> Option<Carrier> {
+pub(crate) fn carrier(cx: &mut Cx, id: &ast::Ident) -> Option<Carrier> {
     let c = Carrier::from_name(&id.name);
     if c.is_none() {
         cx.error(
@@ -272,11 +272,12 @@ fn integers(cx: &mut Cx, i: &ast::InputDef, c: Carrier, lo: f64, hi: f64) {
 
 fn input(cx: &mut Cx, i: &ast::InputDef, scope: &Scope<'_>) -> ir::Input {
     let errors_before = cx.diags.len();
-    let c = carrier(cx, &i.carrier);
+    let carrier_id = i.carrier.as_ref().expect("classic: a carrier");
+    let c = carrier(cx, carrier_id);
     let r = range(cx, &i.range, scope);
     if let (Some(c), Some((lo, hi))) = (c, r) {
         let errors = cx.diags.len();
-        check_fits(cx, c, i.carrier.span, lo, hi, i.range.span);
+        check_fits(cx, c, carrier_id.span, lo, hi, i.range.span);
         if cx.diags.len() == errors {
             integers(cx, i, c, lo, hi);
         }
@@ -333,35 +334,38 @@ fn input(cx: &mut Cx, i: &ast::InputDef, scope: &Scope<'_>) -> ir::Input {
 }
 
 fn shape(cx: &mut Cx, t: &ast::TermDef, scope: &Scope<'_>) -> Option<Shape> {
-    let arity = match t.shape.name.as_str() {
+    let call = t.call().expect("classic: an input term is a call");
+    let shape_id = &call.name;
+    let args = &call.args;
+    let arity = match shape_id.name.as_str() {
         "tri" | "triangle" => 3,
         "trap" | "trapezoid" => 4,
         "ramp" | "rect" | "rectangle" => 2,
         other => {
             cx.error(
-                Diagnostic::error(t.shape.span, format!("unknown shape `{other}`"), "not a shape").with_note(
+                Diagnostic::error(shape_id.span, format!("unknown shape `{other}`"), "not a shape").with_note(
                     "shapes: tri(a, b, c), trap(a, b, c, d), ramp(from, to) for shoulders, rect(a, b)",
                 ),
             );
             return None;
         }
     };
-    if t.args.len() != arity {
+    if args.len() != arity {
         cx.error(Diagnostic::error(
             t.span,
             format!(
                 "`{}` takes {arity} arguments, not {}",
-                t.shape.name,
-                t.args.len()
+                shape_id.name,
+                args.len()
             ),
             format!("expected {arity} arguments"),
         ));
         return None;
     }
-    let vals: Vec<Option<f64>> = t.args.iter().map(|e| scope.eval(cx, e)).collect();
+    let vals: Vec<Option<f64>> = args.iter().map(|e| scope.eval(cx, e)).collect();
     let v: Vec<f64> = vals.into_iter().collect::<Option<_>>()?;
     let mut printable = true;
-    for (e, &x) in t.args.iter().zip(&v) {
+    for (e, &x) in args.iter().zip(&v) {
         printable &= float_value(cx, e.span(), x, "this breakpoint");
     }
     if !printable {
@@ -372,7 +376,7 @@ fn shape(cx: &mut Cx, t: &ast::TermDef, scope: &Scope<'_>) -> Option<Shape> {
             if v[k] < v[k - 1] {
                 cx.error(
                     Diagnostic::error(
-                        t.args[k].span(),
+                        args[k].span(),
                         format!(
                             "breakpoints of `{}` are out of order: {} comes after {}",
                             t.name.name,
@@ -381,10 +385,10 @@ fn shape(cx: &mut Cx, t: &ast::TermDef, scope: &Scope<'_>) -> Option<Shape> {
                         ),
                         format!("{} is below {}", Num(v[k]), Num(v[k - 1])),
                     )
-                    .with_label(t.args[k - 1].span(), "the breakpoint before it")
+                    .with_label(args[k - 1].span(), "the breakpoint before it")
                     .with_note(format!(
                         "`{}` takes its breakpoints in increasing order",
-                        t.shape.name
+                        shape_id.name
                     )),
                 );
                 return false;
@@ -418,7 +422,7 @@ fn shape(cx: &mut Cx, t: &ast::TermDef, scope: &Scope<'_>) -> Option<Shape> {
                 d: v[3],
             }
         }
-        _ if t.shape.name == "ramp" => {
+        _ if shape_id.name == "ramp" => {
             if v[0] == v[1] {
                 cx.error(
                     Diagnostic::error(
@@ -497,10 +501,11 @@ fn coverage(cx: &mut Cx, input: &ir::Input, def: &ast::InputDef) {
 }
 
 fn output(cx: &mut Cx, o: &ast::OutputDef, scope: &Scope<'_>) -> ir::Output {
-    let c = carrier(cx, &o.carrier);
+    let carrier_id = o.carrier.as_ref().expect("classic: a carrier");
+    let c = carrier(cx, carrier_id);
     let r = o.range.as_ref().and_then(|r| range(cx, r, scope));
     if let (Some(c), Some((lo, hi)), Some(rd)) = (c, r, o.range.as_ref()) {
-        check_fits(cx, c, o.carrier.span, lo, hi, rd.span);
+        check_fits(cx, c, carrier_id.span, lo, hi, rd.span);
     }
     if o.terms.is_empty() {
         cx.error(Diagnostic::error(
@@ -535,15 +540,18 @@ fn output(cx: &mut Cx, o: &ast::OutputDef, scope: &Scope<'_>) -> ir::Output {
     let mut seen = HashMap::new();
     for s in &o.terms {
         cx.unique(&mut seen, "term", &s.name);
+        let ast::TermBody::Value(value) = &s.body else {
+            unreachable!("classic: an output term is a value")
+        };
         let v = scope
-            .eval(cx, &s.value)
-            .filter(|&v| float_value(cx, s.value.span(), v, "this singleton"));
+            .eval(cx, value)
+            .filter(|&v| float_value(cx, value.span(), v, "this singleton"));
         if let (Some(v), true) = (v, carrier_known) {
             check_output_value(
                 cx,
                 &out,
                 v,
-                s.value.span(),
+                value.span(),
                 &format!("singleton `{}`", s.name.name),
             );
         }

@@ -88,17 +88,55 @@ pub struct Unit {
     pub span: Span,
 }
 
-/// `N = tri(-M, 0.0, M)`
+/// `tri(-M, 0.0, M)`: a function's name and its arguments.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Call {
+    /// The function's name (`tri`, `gaussian`, `centroid`, ...).
+    pub name: Ident,
+    /// Its arguments.
+    pub args: Vec<Expr>,
+    /// The whole call.
+    pub span: Span,
+}
+
+/// What a term is defined as.
+#[derive(Debug, Clone, PartialEq)]
+pub enum TermBody {
+    /// `tri(a, b, c)`, `linear(1.0, 2.0)`, `discrete(0.0, 1.0, 1.0, 0.0)`.
+    Call(Call),
+    /// `function(x * y)`: the formula as written, with its span.
+    Formula {
+        /// The formula's text, trimmed.
+        text: String,
+        /// Where the text stands.
+        span: Span,
+    },
+    /// `100.0`: a constant (a singleton).
+    Value(Expr),
+}
+
+/// `N = tri(-M, 0.0, M)`, `L = 100.0`, `S = gaussian(0.0, 1.0) * 0.5`
 #[derive(Debug, Clone, PartialEq)]
 pub struct TermDef {
     /// The term's name.
     pub name: Ident,
-    /// The shape's name (`tri`, `trap`, `ramp`, `rect`).
-    pub shape: Ident,
-    /// Its arguments.
-    pub args: Vec<Expr>,
+    /// What it computes.
+    pub body: TermBody,
+    /// Its height (`* 0.5`), if written.
+    pub height: Option<Expr>,
     /// The whole definition.
     pub span: Span,
+}
+
+impl TermDef {
+    /// The shape's call when the term is a call, as the fixed-point class
+    /// writes its input terms.
+    pub fn call(&self) -> Option<&Call> {
+        match &self.body {
+            TermBody::Call(c) => Some(c),
+            _ => None,
+        }
+    }
 }
 
 /// `input e: i16 mm in -1000.0 ..= 1000.0 { ... }`
@@ -106,8 +144,8 @@ pub struct TermDef {
 pub struct InputDef {
     /// The input's name.
     pub name: Ident,
-    /// Its integer carrier type for MCU code (`i16`, ...).
-    pub carrier: Ident,
+    /// Its integer carrier type for MCU code (`i16`, ...), if declared.
+    pub carrier: Option<Ident>,
     /// Its unit, if any.
     pub unit: Option<Unit>,
     /// Its range.
@@ -118,30 +156,19 @@ pub struct InputDef {
     pub span: Span,
 }
 
-/// `L = 100.0`
-#[derive(Debug, Clone, PartialEq)]
-pub struct SingletonDef {
-    /// The term's name.
-    pub name: Ident,
-    /// Its value.
-    pub value: Expr,
-    /// The whole definition.
-    pub span: Span,
-}
-
 /// `output v_l: i16 mm/s in 0.0 ..= 600.0 { L = 100.0 ... }`
 #[derive(Debug, Clone, PartialEq)]
 pub struct OutputDef {
     /// The output's name.
     pub name: Ident,
-    /// Its integer carrier type.
-    pub carrier: Ident,
+    /// Its integer carrier type, if declared.
+    pub carrier: Option<Ident>,
     /// Its unit, if any.
     pub unit: Option<Unit>,
     /// Its declared range, if any.
     pub range: Option<Range>,
-    /// Its singleton terms.
-    pub terms: Vec<SingletonDef>,
+    /// Its terms.
+    pub terms: Vec<TermDef>,
     /// The whole declaration.
     pub span: Span,
 }
@@ -186,25 +213,116 @@ pub struct Table {
     pub span: Span,
 }
 
-/// `x is T`
+/// `x is T`, `x is not very T`, `x is any`
 #[derive(Debug, Clone, PartialEq)]
 pub struct Clause {
     /// The variable.
     pub var: Ident,
-    /// The term.
+    /// The words before the last, as written (hedges).
+    pub hedges: Vec<Ident>,
+    /// The last word: the term (or the hedge `any`).
     pub term: Ident,
     /// The whole clause.
     pub span: Span,
 }
 
-/// `if e is N and de is P then v_l is H, v_r is L;`
+/// A rule's condition as written.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Condition {
+    /// `x is T`
+    Is(Clause),
+    /// `a and b and ...` (two or more)
+    And(Vec<Condition>),
+    /// `a or b or ...` (two or more)
+    Or(Vec<Condition>),
+}
+
+impl Condition {
+    /// Its clauses, left to right.
+    pub fn clauses(&self) -> Vec<&Clause> {
+        let mut out = Vec::new();
+        let mut stack = vec![self];
+        while let Some(c) = stack.pop() {
+            match c {
+                Condition::Is(clause) => out.push(clause),
+                Condition::And(all) | Condition::Or(all) => stack.extend(all.iter().rev()),
+            }
+        }
+        out
+    }
+
+    /// Whether an `or` is in it.
+    pub fn has_or(&self) -> bool {
+        let mut stack = vec![self];
+        while let Some(c) = stack.pop() {
+            match c {
+                Condition::Is(_) => {}
+                Condition::Or(..) => return true,
+                Condition::And(all) => stack.extend(all),
+            }
+        }
+        false
+    }
+}
+
+/// `if e is N and de is P then v_l is H, v_r is L with 0.5;`
 #[derive(Debug, Clone, PartialEq)]
 pub struct IfRule {
-    /// The antecedent's clauses, joined by AND.
+    /// The antecedent.
+    pub condition: Condition,
+    /// The antecedent's clauses, left to right.
     pub conditions: Vec<Clause>,
     /// The consequent's clauses.
     pub conclusions: Vec<Clause>,
+    /// The weight (`with 0.5`), if written.
+    pub weight: Option<Expr>,
     /// The whole rule.
+    pub span: Span,
+}
+
+/// The value of a setting.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Value {
+    /// A number, or a name such as `min` (an [`Expr::Name`]).
+    Expr(Expr),
+    /// `centroid(200)`
+    Call(Call),
+    /// `"text"`, without the quotes.
+    Text {
+        /// The text between the quotes.
+        text: String,
+        /// Where the whole string stands.
+        span: Span,
+    },
+}
+
+impl Value {
+    /// Where the value stands.
+    pub fn span(&self) -> Span {
+        match self {
+            Value::Expr(e) => e.span(),
+            Value::Call(c) => c.span,
+            Value::Text { span, .. } => *span,
+        }
+    }
+
+    /// The name, when the value is one name.
+    pub fn name(&self) -> Option<&Ident> {
+        match self {
+            Value::Expr(Expr::Name(id)) => Some(id),
+            _ => None,
+        }
+    }
+}
+
+/// `block NAME { settings and rules }`
+#[derive(Debug, Clone, PartialEq)]
+pub struct BlockDef {
+    /// Its name, if written.
+    pub name: Option<Ident>,
+    /// Its settings, tables and rules, in source order.
+    pub items: Vec<Item>,
+    /// The whole block.
     pub span: Span,
 }
 
@@ -242,12 +360,15 @@ pub enum Item {
         /// The whole item.
         span: Span,
     },
-    /// `key = value;`, such as `and = min;`
+    /// `key = value;`, such as `and = min;`, or `key var = value;`, such
+    /// as `defuzzifier v = centroid(200);`
     Setting {
         /// The key.
         key: Ident,
+        /// The variable it is about, if written.
+        target: Option<Ident>,
         /// The value.
-        value: Ident,
+        value: Value,
         /// The whole item.
         span: Span,
     },
@@ -255,6 +376,8 @@ pub enum Item {
     Table(Table),
     /// A single rule.
     Rule(IfRule),
+    /// A rule block.
+    Block(BlockDef),
 }
 
 /// A whole `.fz` file: one controller.

@@ -72,6 +72,12 @@ fn check_nesting(source: &str) -> Option<Diagnostic> {
                 }
                 i += 1;
             }
+            b'"' => {
+                i += 1;
+                while i < bytes.len() && bytes[i] != b'"' {
+                    i += 1;
+                }
+            }
             b'(' | b'{' | b'[' => {
                 depth += 1;
                 if depth > limits::MAX_NESTING {
@@ -170,6 +176,20 @@ fn rule_name(rule: &Rule) -> String {
         Rule::kw_is => "`is`",
         Rule::kw_and => "`and`",
         Rule::kw_then => "`then`",
+        Rule::kw_or => "`or`",
+        Rule::kw_with => "`with`",
+        Rule::kw_block => "`block`",
+        Rule::kw_function => "`function`",
+        Rule::call => "a call `name(...)`",
+        Rule::height => "a height `* h`",
+        Rule::formula_call => "a formula `function(...)`",
+        Rule::formula => "a formula",
+        Rule::string => "a string",
+        Rule::disjunction | Rule::conjunction => "a condition",
+        Rule::weight => "a weight `with w`",
+        Rule::formula_body => "a formula",
+        Rule::cond_atom => "a condition",
+        Rule::word => "a term or hedge",
         Rule::const_item
         | Rule::input_item
         | Rule::output_item
@@ -177,6 +197,7 @@ fn rule_name(rule: &Rule) -> String {
         | Rule::tolerance_item
         | Rule::rules_item
         | Rule::if_rule
+        | Rule::block_item
         | Rule::setting => {
             "an item (`const`, `input`, `output`, `default`, `rules`, `if`, `and = ...`)"
         }
@@ -185,7 +206,6 @@ fn rule_name(rule: &Rule) -> String {
         Rule::unit_op => "`/` or `*`",
         Rule::term_def => "a term `NAME = shape(...)`",
         Rule::args => "arguments",
-        Rule::singleton => "a singleton `NAME = value`",
         Rule::default_tuple | Rule::default_one => "outputs and values",
         Rule::outputs_head => "an output or `(outputs, ...)`",
         Rule::table_header => "column labels",
@@ -282,6 +302,10 @@ fn is_keyword(r: Rule) -> bool {
             | Rule::kw_is
             | Rule::kw_and
             | Rule::kw_then
+            | Rule::kw_or
+            | Rule::kw_with
+            | Rule::kw_block
+            | Rule::kw_function
     )
 }
 
@@ -297,7 +321,7 @@ fn item(p: Pair<'_, Rule>) -> Item {
         Rule::input_item => {
             let mut it = parts(p).peekable();
             let name = ident(it.next().expect("input name"));
-            let carrier = ident(it.next().expect("input carrier"));
+            let carrier = it.next_if(|p| p.as_rule() == Rule::ident).map(ident);
             let unit = it.next_if(|p| p.as_rule() == Rule::unit).map(unit);
             let range = range(it.next().expect("input range"));
             let terms = it.map(term_def).collect();
@@ -313,18 +337,10 @@ fn item(p: Pair<'_, Rule>) -> Item {
         Rule::output_item => {
             let mut it = parts(p).peekable();
             let name = ident(it.next().expect("output name"));
-            let carrier = ident(it.next().expect("output carrier"));
+            let carrier = it.next_if(|p| p.as_rule() == Rule::ident).map(ident);
             let unit = it.next_if(|p| p.as_rule() == Rule::unit).map(unit);
             let range = it.next_if(|p| p.as_rule() == Rule::range).map(range);
-            let terms = it
-                .map(|s| {
-                    let span = span_of(&s);
-                    let mut i = s.into_inner();
-                    let name = ident(i.next().expect("singleton name"));
-                    let value = expr(i.next().expect("singleton value"));
-                    SingletonDef { name, value, span }
-                })
-                .collect();
+            let terms = it.map(term_def).collect();
             Item::Output(OutputDef {
                 name,
                 carrier,
@@ -360,31 +376,56 @@ fn item(p: Pair<'_, Rule>) -> Item {
             }
         }
         Rule::setting => {
-            let mut it = p.into_inner();
+            let mut it = p.into_inner().peekable();
             let key = ident(it.next().expect("setting key"));
-            let value = ident(it.next().expect("setting value"));
-            Item::Setting { key, value, span }
+            let target = it.next_if(|p| p.as_rule() == Rule::ident).map(ident);
+            let v = it.next().expect("setting value");
+            let value = match v.as_rule() {
+                Rule::string => {
+                    let s = v.as_str();
+                    Value::Text {
+                        text: s[1..s.len() - 1].to_string(),
+                        span: span_of(&v),
+                    }
+                }
+                Rule::call => Value::Call(call(v)),
+                _ => Value::Expr(expr(v)),
+            };
+            Item::Setting {
+                key,
+                target,
+                value,
+                span,
+            }
+        }
+        Rule::block_item => {
+            let mut it = parts(p).peekable();
+            let name = it.next_if(|p| p.as_rule() == Rule::ident).map(ident);
+            let items = it.map(item).collect();
+            Item::Block(BlockDef { name, items, span })
         }
         Rule::rules_item => Item::Table(table(p)),
         Rule::if_rule => {
-            let mut conditions = Vec::new();
+            let mut condition = None;
             let mut conclusions = Vec::new();
+            let mut weight = None;
             for q in parts(p) {
-                let is_cond = q.as_rule() == Rule::condition;
-                let span = span_of(&q);
-                let mut i = parts(q);
-                let var = ident(i.next().expect("clause var"));
-                let term = ident(i.next().expect("clause term"));
-                let c = Clause { var, term, span };
-                if is_cond {
-                    conditions.push(c)
-                } else {
-                    conclusions.push(c)
+                match q.as_rule() {
+                    Rule::disjunction => condition = Some(cond(q)),
+                    Rule::conclusion => conclusions.push(clause(q)),
+                    Rule::weight => {
+                        weight = Some(expr(parts(q).next().expect("weight value")));
+                    }
+                    r => unreachable!("grammar: unexpected in rule {r:?}"),
                 }
             }
+            let condition = condition.expect("grammar: condition");
+            let conditions = condition.clauses().into_iter().cloned().collect();
             Item::Rule(IfRule {
+                condition,
                 conditions,
                 conclusions,
+                weight,
                 span,
             })
         }
@@ -453,16 +494,77 @@ fn term_def(p: Pair<'_, Rule>) -> TermDef {
     let span = span_of(&p);
     let mut it = p.into_inner();
     let name = ident(it.next().expect("term name"));
-    let shape = ident(it.next().expect("shape name"));
+    let b = it.next().expect("term body");
+    let mut height = it.next().map(height_of);
+    let body = match b.as_rule() {
+        Rule::call => TermBody::Call(call(b)),
+        Rule::formula_call => {
+            let mut i = parts(b);
+            let f = i.next().expect("formula");
+            height = i.next().map(height_of);
+            let text = f.as_str().trim();
+            let lead = f.as_str().len() - f.as_str().trim_start().len();
+            let start = f.as_span().start() + lead;
+            TermBody::Formula {
+                text: text.to_string(),
+                span: Span::new(start, start + text.len()),
+            }
+        }
+        _ => TermBody::Value(expr(b)),
+    };
+    TermDef {
+        name,
+        body,
+        height,
+        span,
+    }
+}
+
+fn height_of(p: Pair<'_, Rule>) -> Expr {
+    expr(p.into_inner().next().expect("height value"))
+}
+
+fn call(p: Pair<'_, Rule>) -> Call {
+    let span = span_of(&p);
+    let mut it = p.into_inner();
+    let name = ident(it.next().expect("call name"));
     let args = it
         .next()
         .map(|a| a.into_inner().map(expr).collect())
         .unwrap_or_default();
-    TermDef {
-        name,
-        shape,
-        args,
+    Call { name, args, span }
+}
+
+fn clause(p: Pair<'_, Rule>) -> Clause {
+    let span = span_of(&p);
+    let mut i = parts(p);
+    let var = ident(i.next().expect("clause var"));
+    let mut words: Vec<Ident> = i.map(ident).collect();
+    let term = words.pop().expect("grammar: a clause has a word");
+    Clause {
+        var,
+        hedges: words,
+        term,
         span,
+    }
+}
+
+/// A `disjunction` or `conjunction`; one operand stands for itself.
+fn cond(p: Pair<'_, Rule>) -> Condition {
+    let is_or = p.as_rule() == Rule::disjunction;
+    let mut all: Vec<Condition> = parts(p)
+        .map(|q| match q.as_rule() {
+            Rule::condition => Condition::Is(clause(q)),
+            _ => cond(q),
+        })
+        .collect();
+    if all.len() == 1 {
+        return all.remove(0);
+    }
+    if is_or {
+        Condition::Or(all)
+    } else {
+        Condition::And(all)
     }
 }
 
