@@ -302,11 +302,14 @@ fn terms(
         }
     }
     if defs.is_empty() {
-        cx.error(Diagnostic::error(
-            var.span,
-            format!("`{}` has no terms", var.name),
-            "declared here",
-        ));
+        cx.warn(
+            Diagnostic::warning(
+                var.span,
+                format!("`{}` has no terms", var.name),
+                "declared here",
+            )
+            .with_note("no rule can name it"),
+        );
     }
     out
 }

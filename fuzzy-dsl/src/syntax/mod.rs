@@ -6,4 +6,4 @@ mod parse;
 pub use parse::parse;
 mod write;
 
-pub use write::write;
+pub use write::{WriteError, same_engine, without_spans, write};

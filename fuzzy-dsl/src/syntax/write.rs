@@ -11,8 +11,8 @@ use std::fmt::Write as _;
 
 use crate::diag::Num;
 use crate::engine::{
-    Antecedent, Conclusion, Defuzzifier, Engine, Proposition, Rule, RuleBlock, SNorm, TNorm,
-    Term, TermKind, VarRef, WeightedKind,
+    Antecedent, Conclusion, Defuzzifier, Engine, Proposition, Rule, RuleBlock, SNorm, TNorm, Term,
+    TermKind, VarRef, WeightedKind,
 };
 use crate::limits;
 
@@ -37,15 +37,36 @@ fn refuse<T>(message: String) -> Result<T, WriteError> {
 
 /// Words a name written by the writer avoids.
 const RESERVED: &[&str] = &[
-    "controller", "const", "input", "output", "in", "default", "tolerance", "rules", "by", "if",
-    "is", "and", "then", "or", "with", "block", "function", "inf", "nan", "_",
+    "controller",
+    "const",
+    "input",
+    "output",
+    "in",
+    "default",
+    "tolerance",
+    "rules",
+    "by",
+    "if",
+    "is",
+    "and",
+    "then",
+    "or",
+    "with",
+    "block",
+    "function",
+    "inf",
+    "nan",
+    "_",
 ];
 
-/// The `.fz` text of `engine`: tables where the rules form a grid. Refuses
-/// a description holding `"` or `\`, a formula that is not a sequence of
-/// Rust tokens, a formula naming a variable that had to be renamed, a unit
-/// without a carrier type, and a fixed-point output without a tolerance.
+/// The `.fz` text of `engine`: tables where the rules form a grid. A
+/// formula is written as it was read, or from its tree (with the new names)
+/// when a variable is renamed or its text is not a sequence of Rust tokens.
+/// Refuses a description holding `"` or `\`, a unit without a carrier type
+/// or that is not a `.fz` unit, and a fixed-point output without a
+/// tolerance.
 pub fn write(engine: &Engine) -> Result<String, WriteError> {
+    indices(engine)?;
     let mut renames: Vec<(String, String)> = Vec::new();
     let mut var_names = Namer::default();
     let ins: Vec<String> = engine
@@ -87,19 +108,8 @@ pub fn write(engine: &Engine) -> Result<String, WriteError> {
         outs,
         in_terms,
         out_terms,
+        vars_renamed: vars_renamed > 0,
     };
-    let has_function = engine
-        .inputs
-        .iter()
-        .flat_map(|i| &i.terms)
-        .chain(engine.outputs.iter().flat_map(|o| &o.terms))
-        .any(|t| matches!(t.kind, TermKind::Function(_)));
-    if has_function && vars_renamed > 0 {
-        return refuse(format!(
-            "variable `{}` must be renamed to be written as .fz, and a formula names the variables",
-            renames[0].0
-        ));
-    }
 
     let mut w = String::new();
     let _ = writeln!(w, "controller {name} {{");
@@ -125,7 +135,7 @@ pub fn write(engine: &Engine) -> Result<String, WriteError> {
             num(i.range.0),
             num(i.range.1)
         );
-        write_terms(&mut w, &i.terms, &names.in_terms[k])?;
+        write_terms(&mut w, &i.terms, &names.in_terms[k], &names)?;
         w.push_str("    }\n");
         if !i.lock_range {
             let _ = writeln!(w, "    lock_range {v} = false;");
@@ -149,17 +159,19 @@ pub fn write(engine: &Engine) -> Result<String, WriteError> {
             num(o.range.0),
             num(o.range.1)
         );
-        let short = o.terms.iter().all(|t| {
-            matches!(t.kind, TermKind::Constant { .. }) && t.height == 1.0
-        }) && o.terms.len() <= 8;
+        let short = o
+            .terms
+            .iter()
+            .all(|t| matches!(t.kind, TermKind::Constant { .. }) && t.height == 1.0)
+            && o.terms.len() <= 8;
         if short {
             for (t, n) in o.terms.iter().zip(&names.out_terms[k]) {
-                let _ = write!(w, " {n} = {} ", term_body(t)?);
+                let _ = write!(w, " {n} = {} ", term_body(t, &names)?);
             }
             w.push_str("}\n");
         } else {
             w.push('\n');
-            write_terms(&mut w, &o.terms, &names.out_terms[k])?;
+            write_terms(&mut w, &o.terms, &names.out_terms[k], &names)?;
             w.push_str("    }\n");
         }
     }
@@ -238,7 +250,48 @@ pub fn write(engine: &Engine) -> Result<String, WriteError> {
         }
     }
     w.push_str("}\n");
+    let header = format!("controller {name} {{\n");
+    if w[header.len()..].starts_with('\n') {
+        w.remove(header.len());
+    }
     Ok(w)
+}
+
+/// Refuses an engine whose rules name a variable or term it does not have.
+fn indices(e: &Engine) -> Result<(), WriteError> {
+    let terms = |v: VarRef| match v {
+        VarRef::Input(i) => e.inputs.get(i).map(|x| (x.name.as_str(), x.terms.len())),
+        VarRef::Output(o) => e.outputs.get(o).map(|x| (x.name.as_str(), x.terms.len())),
+    };
+    let check = |v: VarRef, t: Option<usize>| -> Result<(), WriteError> {
+        let Some((name, n)) = terms(v) else {
+            return refuse(format!(
+                "a rule names {v:?}, which the engine does not have"
+            ));
+        };
+        match t {
+            Some(t) if t >= n => refuse(format!("a rule names no term {t} of `{name}`")),
+            _ => Ok(()),
+        }
+    };
+    for b in &e.blocks {
+        for r in &b.rules {
+            let mut stack = vec![&r.antecedent];
+            while let Some(a) = stack.pop() {
+                match a {
+                    Antecedent::Is(p) => check(p.variable, p.term)?,
+                    Antecedent::And(l, r) | Antecedent::Or(l, r) => {
+                        stack.push(l);
+                        stack.push(r);
+                    }
+                }
+            }
+            for c in &r.consequent {
+                check(VarRef::Output(c.output), Some(c.term))?;
+            }
+        }
+    }
+    Ok(())
 }
 
 /// The names as written.
@@ -247,6 +300,9 @@ struct Names {
     outs: Vec<String>,
     in_terms: Vec<Vec<String>>,
     out_terms: Vec<Vec<String>>,
+    /// Whether a variable is renamed: formulas are then written from their
+    /// trees, with the new names.
+    vars_renamed: bool,
 }
 
 impl Names {
@@ -275,7 +331,13 @@ impl Namer {
     fn name(&mut self, name: &str, renames: &mut Vec<(String, String)>) -> String {
         let mut s: String = name
             .chars()
-            .map(|c| if c.is_ascii_alphanumeric() || c == '_' { c } else { '_' })
+            .map(|c| {
+                if c.is_ascii_alphanumeric() || c == '_' {
+                    c
+                } else {
+                    '_'
+                }
+            })
             .collect();
         if s.len() > limits::MAX_NAME_BYTES - 4 {
             s.truncate(limits::MAX_NAME_BYTES - 4);
@@ -302,10 +364,7 @@ impl Namer {
 
 fn term_names(terms: &[Term], renames: &mut Vec<(String, String)>) -> Vec<String> {
     let mut namer = Namer::default();
-    terms
-        .iter()
-        .map(|t| namer.name(&t.name, renames))
-        .collect()
+    terms.iter().map(|t| namer.name(&t.name, renames)).collect()
 }
 
 /// A number as `.fz` writes it: shortest round trip, `.0` on whole
@@ -318,11 +377,7 @@ fn num(x: f64) -> String {
         return if x > 0.0 { "inf".into() } else { "-inf".into() };
     }
     let s = Num(x).to_string();
-    if s.contains(['.', 'e']) {
-        s
-    } else {
-        s + ".0"
-    }
+    if s.contains(['.', 'e']) { s } else { s + ".0" }
 }
 
 fn string(s: &str) -> Result<String, WriteError> {
@@ -362,16 +417,24 @@ fn unit_ok(u: &str) -> bool {
             && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
             && name != "in";
         let power_ok = power.is_none_or(|p| {
-            !p.is_empty() && p.starts_with(|c: char| c.is_ascii_digit()) && p.chars().all(|c| c.is_ascii_digit() || c == '.' || c == '_')
+            !p.is_empty()
+                && p.starts_with(|c: char| c.is_ascii_digit())
+                && p.chars()
+                    .all(|c| c.is_ascii_digit() || c == '.' || c == '_')
         });
         ident && power_ok
     })
 }
 
-fn write_terms(w: &mut String, terms: &[Term], names: &[String]) -> Result<(), WriteError> {
+fn write_terms(
+    w: &mut String,
+    terms: &[Term],
+    names: &[String],
+    all: &Names,
+) -> Result<(), WriteError> {
     let width = names.iter().map(|n| n.len()).max().unwrap_or(0);
     for (t, n) in terms.iter().zip(names) {
-        let _ = writeln!(w, "        {n:<width$} = {}", term_body(t)?);
+        let _ = writeln!(w, "        {n:<width$} = {}", term_body(t, all)?);
     }
     Ok(())
 }
@@ -380,7 +443,7 @@ fn args(v: &[f64]) -> String {
     v.iter().map(|&x| num(x)).collect::<Vec<_>>().join(", ")
 }
 
-fn term_body(t: &Term) -> Result<String, WriteError> {
+fn term_body(t: &Term, names: &Names) -> Result<String, WriteError> {
     let call = |f: &str, v: &[f64]| format!("{f}({})", args(v));
     let body = match &t.kind {
         TermKind::Triangle { a, b, c } => call("tri", &[*a, *b, *c]),
@@ -438,10 +501,15 @@ fn term_body(t: &Term) -> Result<String, WriteError> {
         TermKind::Constant { value } => call("constant", &[*value]),
         TermKind::Linear { coefficients } => call("linear", coefficients),
         TermKind::Function(f) => {
-            formula_ok(&f.text).map_err(|why| WriteError {
-                message: format!("the formula of `{}`, `{}`: {why}", t.name, f.text),
+            let text = if !names.vars_renamed && formula_ok(&f.text).is_ok() {
+                f.text.trim().to_string()
+            } else {
+                f.to_fll(&|v| names.var(v).to_string())
+            };
+            formula_ok(&text).map_err(|why| WriteError {
+                message: format!("the formula of `{}`, `{text}`: {why}", t.name),
             })?;
-            format!("function({})", f.text.trim())
+            format!("function({text})")
         }
     };
     Ok(if t.height == 1.0 {
@@ -631,7 +699,10 @@ fn write_rules(w: &mut String, engine: &Engine, b: &RuleBlock, names: &Names, in
         if let Some(first) = &cells[k] {
             while let Some(Some(next)) = cells.get(end) {
                 let prev = cells[end - 1].as_ref().map(|c| &c.at);
-                if next.by == first.by && next.outs == first.outs && prev.is_some_and(|p| next.at > *p) {
+                if next.by == first.by
+                    && next.outs == first.outs
+                    && prev.is_some_and(|p| next.at > *p)
+                {
                     end += 1;
                 } else {
                     break;
@@ -660,10 +731,7 @@ fn write_table(w: &mut String, engine: &Engine, group: &[&Cell], names: &Names, 
     let _ = writeln!(w, "{indent}rules {head} by {} {{", by.join(", "));
     let row_input = first.by[0];
     let rows = engine.inputs[row_input].terms.len();
-    let cols = first
-        .by
-        .get(1)
-        .map_or(1, |&c| engine.inputs[c].terms.len());
+    let cols = first.by.get(1).map_or(1, |&c| engine.inputs[c].terms.len());
     let mut grid = vec![vec!["_".to_string(); cols]; rows];
     for c in group {
         let text: Vec<&str> = c
@@ -681,7 +749,11 @@ fn write_table(w: &mut String, engine: &Engine, group: &[&Cell], names: &Names, 
     let col_w: Vec<usize> = (0..cols)
         .map(|j| {
             let header = col_labels.map_or(0, |h| h[j].len());
-            grid.iter().map(|r| r[j].len()).max().unwrap_or(0).max(header)
+            grid.iter()
+                .map(|r| r[j].len())
+                .max()
+                .unwrap_or(0)
+                .max(header)
         })
         .collect();
     if let Some(h) = col_labels {
@@ -759,4 +831,48 @@ fn conclusion(c: &Conclusion, names: &Names) -> String {
     }
     let _ = write!(s, " {}", names.out_terms[c.output][c.term]);
     s
+}
+
+/// `engine` with every span set to the empty span at 0: two engines read
+/// from different texts compare equal this way when they mean the same.
+pub fn without_spans(engine: &Engine) -> Engine {
+    use crate::Span;
+    fn antecedent(a: &mut Antecedent) {
+        let mut stack = vec![a];
+        while let Some(a) = stack.pop() {
+            match a {
+                Antecedent::Is(p) => p.span = Span::default(),
+                Antecedent::And(l, r) | Antecedent::Or(l, r) => {
+                    stack.push(l);
+                    stack.push(r);
+                }
+            }
+        }
+    }
+    let mut e = engine.clone();
+    for i in &mut e.inputs {
+        i.span = Span::default();
+        i.terms.iter_mut().for_each(|t| t.span = Span::default());
+    }
+    for o in &mut e.outputs {
+        o.span = Span::default();
+        o.terms.iter_mut().for_each(|t| t.span = Span::default());
+    }
+    for b in &mut e.blocks {
+        b.span = Span::default();
+        for r in &mut b.rules {
+            r.span = Span::default();
+            antecedent(&mut r.antecedent);
+            r.consequent
+                .iter_mut()
+                .for_each(|c| c.span = Span::default());
+        }
+    }
+    e
+}
+
+/// Whether `a` and `b` are the same engine, spans aside; numbers compare by
+/// their printed value, so a NaN default equals a NaN default.
+pub fn same_engine(a: &Engine, b: &Engine) -> bool {
+    format!("{:?}", without_spans(a)) == format!("{:?}", without_spans(b))
 }
