@@ -44,7 +44,7 @@ fn engine_term(c: &ast::Call) -> bool {
     let n = c.args.len();
     match super::engine::TERMS.iter().find(|t| t.0 == name) {
         Some((_, Some(a), _)) => *a == n,
-        _ if name == "discrete" => n >= 2 && n % 2 == 0,
+        _ if name == "discrete" => n >= 2 && n.is_multiple_of(2),
         _ => true,
     }
 }

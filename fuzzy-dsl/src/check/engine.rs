@@ -292,14 +292,14 @@ fn terms(
             Some(h) => scope.eval(cx, h),
             None => Some(1.0),
         };
-        if let (Some(kind), Some(height)) = (kind, height) {
-            out.push(Term {
-                name: t.name.name.clone(),
-                kind,
-                height,
-                span: t.span,
-            });
-        }
+        // A broken term stays, so that rules naming it are not reported
+        // too; the engine is dropped for the error.
+        out.push(Term {
+            name: t.name.name.clone(),
+            kind: kind.unwrap_or(TermKind::Constant { value: f64::NAN }),
+            height: height.unwrap_or(1.0),
+            span: t.span,
+        });
     }
     if defs.is_empty() {
         cx.warn(
@@ -354,7 +354,7 @@ fn term_kind(
     let n = c.args.len();
     let wrong = match (name, arity) {
         (_, Some(a)) => (a != n).then(|| format!("{a} arguments")),
-        ("discrete", None) => (n < 2 || n % 2 != 0)
+        ("discrete", None) => (n < 2 || !n.is_multiple_of(2))
             .then(|| "an even number of arguments, at least 2 (x, y pairs)".to_string()),
         _ => (n != n_inputs && n != n_inputs + 1).then(|| {
             format!(
@@ -654,7 +654,10 @@ fn none_or<T>(
             Diagnostic::error(
                 value.span(),
                 format!("unknown {what} `{}`", snippet(value)),
-                format!("not a {what}"),
+                format!(
+                    "not {} {what}",
+                    if what.starts_with('S') { "an" } else { "a" }
+                ),
             )
             .with_note(format!("{what}s: {names}, or `none`")),
         );
@@ -913,7 +916,7 @@ fn variable_settings(cx: &mut Cx, def: &ast::ControllerDef, engine: &mut Engine)
 /// included; more than [`limits::MAX_RULES`] stops the check.
 fn within_rule_limit(cx: &mut Cx, items: &[Item]) -> bool {
     let mut spans = Vec::new();
-    fn walk<'a>(items: &'a [Item], spans: &mut Vec<Span>) {
+    fn walk(items: &[Item], spans: &mut Vec<Span>) {
         for i in items {
             match i {
                 Item::Table(t) => spans.extend(
@@ -1065,9 +1068,9 @@ fn block(
                     continue;
                 }
                 let k = key.name.as_str();
-                if !matches!(k, "and" | "or" | "implication" | "activation" | "enabled")
-                    && !(own && k == "description")
-                {
+                let known = matches!(k, "and" | "or" | "implication" | "activation" | "enabled")
+                    || (own && k == "description");
+                if !known {
                     cx.error(
                         Diagnostic::error(key.span, format!("unknown setting `{k}` of a block"), "not a setting of a block")
                             .with_note("settings of a block: `and`, `or`, `implication`, `activation`, `enabled`, `description`"),
