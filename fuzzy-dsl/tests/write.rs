@@ -154,7 +154,7 @@ controller everything {
 fn a_file_with_every_feature_round_trips() {
     let checked = compile_ok(EVERYTHING);
     assert!(checked.controller.is_none());
-    let why = checked.no_controller.expect("a reason");
+    let why = checked.unsupported.expect("a reason");
     assert_eq!(why.feature, "the setting `description`");
     assert_eq!(&EVERYTHING[why.span.start..why.span.end], "description");
     let e = checked.engine.expect("an engine");
@@ -519,13 +519,13 @@ fn a_classic_file_keeps_its_controller_and_a_float_one_says_why_it_has_none() {
     );
     let c = classic.controller.expect("a controller");
     assert_eq!(c.and, fuzzy_dsl::ir::And::Product);
-    assert!(classic.no_controller.is_none());
+    assert!(classic.unsupported.is_none());
     let float = compile_ok(
         "controller c { input e in -100.0 ..= 100.0 { N = ramp(0.0, -100.0) P = ramp(0.0, 100.0) }
          output v { L = 0.0 H = 1.0 } default v = nan; rules v by e { N: L  P: H } }",
     );
     assert!(float.controller.is_none());
-    let why = float.no_controller.expect("a reason");
+    let why = float.unsupported.expect("a reason");
     assert_eq!(why.feature, "an input without a carrier type (float only)");
     let e = float.engine.expect("an engine");
     assert_eq!(e.outputs[0].range, (0.0, 1.0), "the hull of the singletons");

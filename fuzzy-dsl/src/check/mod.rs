@@ -32,7 +32,7 @@ pub struct Checked {
     pub diagnostics: Diagnostics,
     /// Why there is an engine but no controller: the first feature outside
     /// the fixed-point back ends' class.
-    pub no_controller: Option<crate::engine::Unsupported>,
+    pub unsupported: Option<crate::engine::Unsupported>,
 }
 
 impl Checked {
@@ -43,7 +43,7 @@ impl Checked {
         (engine, diagnostics): (Option<crate::engine::Engine>, Diagnostics),
     ) -> Checked {
         let projected = engine.as_ref().map(|e| e.to_controller());
-        let (controller, no_controller) = match projected {
+        let (controller, unsupported) = match projected {
             Some(Ok(c)) => (Some(c), None),
             Some(Err(why)) => (None, Some(why)),
             None => (None, None),
@@ -52,7 +52,7 @@ impl Checked {
             engine,
             controller,
             diagnostics,
-            no_controller,
+            unsupported,
         }
     }
 }
@@ -65,13 +65,13 @@ pub fn compile(source: &str) -> Checked {
             engine: None,
             controller: None,
             diagnostics,
-            no_controller: None,
+            unsupported: None,
         },
     }
 }
 
 /// Checks a parsed controller: a file in the fixed-point class (see
-/// [`Checked::no_controller`]) gives the controller and its engine, any other
+/// [`Checked::unsupported`]) gives the controller and its engine, any other
 /// valid file the engine alone.
 pub fn check(def: &ast::ControllerDef) -> Checked {
     match classic::outside(def) {
@@ -82,7 +82,7 @@ pub fn check(def: &ast::ControllerDef) -> Checked {
             let diagnostics = cx.diags.sorted();
             let engine = engine.filter(|_| !diagnostics.has_errors());
             let projected = engine.as_ref().map(|e| e.to_controller());
-            let (controller, no_controller) = match projected {
+            let (controller, unsupported) = match projected {
                 Some(Ok(c)) => (Some(c), None),
                 Some(Err(_)) => (None, Some(why)),
                 None => (None, None),
@@ -91,7 +91,7 @@ pub fn check(def: &ast::ControllerDef) -> Checked {
                 engine,
                 controller,
                 diagnostics,
-                no_controller,
+                unsupported,
             }
         }
     }
@@ -105,7 +105,7 @@ fn check_classic(def: &ast::ControllerDef) -> Checked {
         engine: None,
         controller: None,
         diagnostics: cx.diags.sorted(),
-        no_controller: None,
+        unsupported: None,
     };
     let consts = consts::collect(&mut cx, def);
     if cx.over {
@@ -140,7 +140,7 @@ fn check_classic(def: &ast::ControllerDef) -> Checked {
             .map(crate::engine::Engine::from_controller),
         controller,
         diagnostics,
-        no_controller: None,
+        unsupported: None,
     }
 }
 
