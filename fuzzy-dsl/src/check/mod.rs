@@ -28,11 +28,11 @@ pub struct Checked {
     /// The controller the fixed-point back ends compile, if there was no
     /// error and the engine is in their class.
     pub controller: Option<ir::Controller>,
+    /// Why there is an engine but no controller: its first feature outside
+    /// the fixed-point class.
+    pub unsupported: Option<crate::engine::Unsupported>,
     /// Every error and warning.
     pub diagnostics: Diagnostics,
-    /// Why there is an engine but no controller: the first feature outside
-    /// the fixed-point back ends' class.
-    pub unsupported: Option<crate::engine::Unsupported>,
 }
 
 impl Checked {
@@ -42,18 +42,24 @@ impl Checked {
     pub fn from_engine(
         (engine, diagnostics): (Option<crate::engine::Engine>, Diagnostics),
     ) -> Checked {
-        let projected = engine.as_ref().map(|e| e.to_controller());
-        let (controller, unsupported) = match projected {
-            Some(Ok(c)) => (Some(c), None),
-            Some(Err(why)) => (None, Some(why)),
-            None => (None, None),
-        };
         Checked {
             engine,
-            controller,
+            controller: None,
+            unsupported: None,
             diagnostics,
-            unsupported,
         }
+        .projected()
+    }
+
+    /// Fills in the controller from the engine where the reader did not.
+    fn projected(mut self) -> Checked {
+        if let (Some(e), None) = (&self.engine, &self.controller) {
+            match e.to_controller() {
+                Ok(c) => self.controller = Some(c),
+                Err(u) => self.unsupported = Some(u),
+            }
+        }
+        self
     }
 }
 
@@ -64,8 +70,8 @@ pub fn compile(source: &str) -> Checked {
         Err(diagnostics) => Checked {
             engine: None,
             controller: None,
-            diagnostics,
             unsupported: None,
+            diagnostics,
         },
     }
 }
@@ -81,17 +87,11 @@ pub fn check(def: &ast::ControllerDef) -> Checked {
             let engine = engine::build(&mut cx, def);
             let diagnostics = cx.diags.sorted();
             let engine = engine.filter(|_| !diagnostics.has_errors());
-            let projected = engine.as_ref().map(|e| e.to_controller());
-            let (controller, unsupported) = match projected {
-                Some(Ok(c)) => (Some(c), None),
-                Some(Err(_)) => (None, Some(why)),
-                None => (None, None),
-            };
             Checked {
+                unsupported: engine.as_ref().map(|_| why),
                 engine,
-                controller,
+                controller: None,
                 diagnostics,
-                unsupported,
             }
         }
     }
@@ -104,8 +104,8 @@ fn check_classic(def: &ast::ControllerDef) -> Checked {
     let stopped = |cx: Cx| Checked {
         engine: None,
         controller: None,
-        diagnostics: cx.diags.sorted(),
         unsupported: None,
+        diagnostics: cx.diags.sorted(),
     };
     let consts = consts::collect(&mut cx, def);
     if cx.over {
@@ -139,8 +139,8 @@ fn check_classic(def: &ast::ControllerDef) -> Checked {
             .as_ref()
             .map(crate::engine::Engine::from_controller),
         controller,
-        diagnostics,
         unsupported: None,
+        diagnostics,
     }
 }
 
