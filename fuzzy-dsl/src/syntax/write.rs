@@ -62,9 +62,10 @@ const RESERVED: &[&str] = &[
 /// The `.fz` text of `engine`: tables where the rules form a grid. A
 /// formula is written as it was read, or from its tree (with the new names)
 /// when a variable is renamed or its text is not a sequence of Rust tokens.
-/// Refuses a description holding `"` or `\`, a unit without a carrier type
-/// or that is not a `.fz` unit, and a fixed-point output without a
-/// tolerance.
+/// A fixed-point output without a tolerance is written without one, and
+/// reads back with the default (0.5). Refuses a description holding `"` or
+/// `\`, a unit without a carrier type or that is not a `.fz` unit, and a
+/// rule naming a variable or term the engine does not have.
 pub fn write(engine: &Engine) -> Result<String, WriteError> {
     indices(engine)?;
     let mut renames: Vec<(String, String)> = Vec::new();
@@ -554,16 +555,12 @@ fn formula_ok(text: &str) -> Result<(), &'static str> {
 
 fn write_tolerances(w: &mut String, engine: &Engine, names: &Names) -> Result<(), WriteError> {
     let default = |o: &crate::engine::OutputVariable| o.carrier.map(|_| 0.5);
-    for (o, n) in engine.outputs.iter().zip(&names.outs) {
-        if o.carrier.is_some() && o.tolerance.is_none() {
-            return refuse(format!(
-                "output `{n}` has a carrier type but no tolerance, which .fz cannot say"
-            ));
-        }
-    }
     let first = engine.outputs.first().and_then(|o| o.tolerance);
     let all_same = first.is_some() && engine.outputs.iter().all(|o| o.tolerance == first);
-    let any_differs = engine.outputs.iter().any(|o| o.tolerance != default(o));
+    // A fixed-point output without a tolerance reads back with the default.
+    let differs =
+        |o: &crate::engine::OutputVariable| o.tolerance.is_some() && o.tolerance != default(o);
+    let any_differs = engine.outputs.iter().any(differs);
     if !any_differs {
         return Ok(());
     }
@@ -572,7 +569,7 @@ fn write_tolerances(w: &mut String, engine: &Engine, names: &Names) -> Result<()
         return Ok(());
     }
     for (o, n) in engine.outputs.iter().zip(&names.outs) {
-        if o.tolerance != default(o)
+        if differs(o)
             && let Some(t) = o.tolerance
         {
             let _ = writeln!(w, "    tolerance {n} = {};", num(t));
