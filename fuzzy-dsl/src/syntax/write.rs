@@ -56,6 +56,7 @@ const RESERVED: &[&str] = &[
     "function",
     "inf",
     "nan",
+    "any",
     "_",
 ];
 
