@@ -533,3 +533,344 @@ fn a_classic_file_keeps_its_controller_and_a_float_one_says_why_it_has_none() {
     assert_eq!(e.outputs[0].range, (0.0, 1.0), "the hull of the singletons");
     assert!(e.inputs[0].lock_range);
 }
+
+/// A small deterministic generator (xorshift64*), so a failure repeats.
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        self.0.wrapping_mul(0x2545_F491_4F6C_DD1D)
+    }
+    fn below(&mut self, n: usize) -> usize {
+        (self.next() % n as u64) as usize
+    }
+    fn chance(&mut self, per_cent: usize) -> bool {
+        self.below(100) < per_cent
+    }
+    /// A number in -100..100 with all 53 bits used.
+    fn num(&mut self) -> f64 {
+        (self.next() >> 11) as f64 / (1u64 << 53) as f64 * 200.0 - 100.0
+    }
+    fn pick<T: Copy>(&mut self, xs: &[T]) -> T {
+        xs[self.below(xs.len())]
+    }
+}
+
+fn random_kind(rng: &mut Rng, output: bool, n_inputs: usize, names: &[String]) -> TermKind {
+    let k = if output { 21 } else { 19 };
+    let which = rng.below(k);
+    let mut n = || rng.num();
+    let kind = match which {
+        0 => TermKind::Triangle {
+            a: n(),
+            b: n(),
+            c: n(),
+        },
+        1 => TermKind::Trapezoid {
+            a: n(),
+            b: n(),
+            c: n(),
+            d: n(),
+        },
+        2 => TermKind::Rectangle {
+            start: n(),
+            end: n(),
+        },
+        3 => TermKind::Ramp {
+            start: n(),
+            end: n(),
+        },
+        4 => TermKind::Discrete {
+            points: vec![(n(), n()), (n(), n()), (n(), n())],
+        },
+        5 => TermKind::Gaussian { mean: n(), sd: n() },
+        6 => TermKind::GaussianProduct {
+            mean_a: n(),
+            sd_a: n(),
+            mean_b: n(),
+            sd_b: n(),
+        },
+        7 => TermKind::Bell {
+            center: n(),
+            width: n(),
+            slope: n(),
+        },
+        8 => TermKind::PiShape {
+            bottom_left: n(),
+            top_left: n(),
+            top_right: n(),
+            bottom_right: n(),
+        },
+        9 => TermKind::SShape {
+            start: n(),
+            end: n(),
+        },
+        10 => TermKind::ZShape {
+            start: n(),
+            end: n(),
+        },
+        11 => TermKind::Sigmoid {
+            inflection: n(),
+            slope: n(),
+        },
+        12 => TermKind::SigmoidDifference {
+            left: n(),
+            rising: n(),
+            falling: n(),
+            right: n(),
+        },
+        13 => TermKind::SigmoidProduct {
+            left: n(),
+            rising: n(),
+            falling: n(),
+            right: n(),
+        },
+        14 => TermKind::Cosine {
+            center: n(),
+            width: n(),
+        },
+        15 => TermKind::Concave {
+            inflection: n(),
+            end: n(),
+        },
+        16 => TermKind::Spike {
+            center: n(),
+            width: n(),
+        },
+        17 => TermKind::Binary {
+            start: n(),
+            direction: f64::INFINITY,
+        },
+        18 => TermKind::Constant { value: n() },
+        19 => TermKind::Linear {
+            coefficients: (0..n_inputs + usize::from(rng.chance(50)))
+                .map(|_| rng.num())
+                .collect(),
+        },
+        _ => {
+            let v = &names[rng.below(names.len())];
+            let text = rng.pick(&[
+                "{v} * 2 + 1",
+                "sin({v}) / (1 + x ^ 2)",
+                "max({v}, ~3) % 2",
+                "!(gt({v}, 1)) or x",
+            ]);
+            let text = text.replace("{v}", v);
+            let lookup = |s: &str| {
+                names.iter().position(|n| n == s).map(|k| {
+                    if k < n_inputs {
+                        VarRef::Input(k)
+                    } else {
+                        VarRef::Output(k - n_inputs)
+                    }
+                })
+            };
+            TermKind::Function(
+                fuzzy_dsl::engine::Function::parse(&text, &lookup)
+                    .unwrap_or_else(|e| panic!("the test's formula `{text}`: {}", e.message)),
+            )
+        }
+    };
+    kind
+}
+
+fn random_engine(rng: &mut Rng) -> Engine {
+    let n_in = 1 + rng.below(3);
+    let n_out = 1 + rng.below(3);
+    let names: Vec<String> = (0..n_in)
+        .map(|k| format!("in{k}"))
+        .chain((0..n_out).map(|k| format!("out{k}")))
+        .collect();
+    let terms = |rng: &mut Rng, output: bool| -> Vec<Term> {
+        (0..1 + rng.below(4))
+            .map(|k| Term {
+                name: format!("T{k}"),
+                kind: random_kind(rng, output, n_in, &names),
+                height: if rng.chance(70) { 1.0 } else { rng.num() },
+                span: Span::default(),
+            })
+            .collect()
+    };
+    let range = |rng: &mut Rng| {
+        let (a, b) = (rng.num(), rng.num());
+        let (lo, hi) = (a.min(b), a.max(b));
+        match rng.below(5) {
+            0 => (f64::NEG_INFINITY, hi),
+            1 => (lo, f64::INFINITY),
+            _ => (lo, hi),
+        }
+    };
+    let descriptions = ["", "", "what it is for", "a line\nand another"];
+    let inputs = (0..n_in)
+        .map(|k| InputVariable {
+            name: names[k].clone(),
+            description: rng.pick(&descriptions).into(),
+            enabled: rng.chance(80),
+            range: range(rng),
+            // Input 0 is never locked: the file is never in the fixed-point class.
+            lock_range: k != 0 && rng.chance(50),
+            terms: terms(rng, false),
+            carrier: None,
+            unit: None,
+            span: Span::default(),
+        })
+        .collect();
+    let defuzzifiers = [
+        None,
+        Some(Defuzzifier::Centroid { resolution: 100 }),
+        Some(Defuzzifier::Bisector { resolution: 31 }),
+        Some(Defuzzifier::MeanOfMaximum { resolution: 500 }),
+        Some(Defuzzifier::SmallestOfMaximum { resolution: 1 }),
+        Some(Defuzzifier::LargestOfMaximum { resolution: 100 }),
+        Some(Defuzzifier::WeightedAverage {
+            kind: WeightedKind::TakagiSugeno,
+        }),
+        Some(Defuzzifier::WeightedAverage {
+            kind: WeightedKind::Automatic,
+        }),
+        Some(Defuzzifier::WeightedSum {
+            kind: WeightedKind::Tsukamoto,
+        }),
+    ];
+    let outputs = (0..n_out)
+        .map(|k| OutputVariable {
+            name: names[n_in + k].clone(),
+            description: rng.pick(&descriptions).into(),
+            enabled: rng.chance(80),
+            range: range(rng),
+            lock_range: rng.chance(50),
+            aggregation: rng.chance(50).then(|| rng.pick(&SNorm::ALL)),
+            defuzzifier: rng.pick(&defuzzifiers),
+            default: if rng.chance(30) { f64::NAN } else { rng.num() },
+            lock_previous: rng.chance(30),
+            terms: terms(rng, true),
+            carrier: None,
+            unit: None,
+            tolerance: rng.chance(30).then(|| rng.num().abs() + 0.5),
+            span: Span::default(),
+        })
+        .collect::<Vec<_>>();
+    let mut e = Engine {
+        name: "random".into(),
+        description: rng.pick(&descriptions).into(),
+        inputs,
+        outputs,
+        blocks: Vec::new(),
+        strategy: None,
+    };
+    for b in 0..1 + rng.below(3) {
+        let mut rules = Vec::new();
+        if rng.chance(40) {
+            // A grid over one or two inputs.
+            let i = rng.below(n_in);
+            let j = (i + 1) % n_in;
+            let o = rng.below(n_out);
+            for ti in 0..e.inputs[i].terms.len() {
+                let cols = if j != i { e.inputs[j].terms.len() } else { 1 };
+                for tj in 0..cols {
+                    if rng.chance(20) {
+                        continue;
+                    }
+                    let row = is(VarRef::Input(i), vec![], Some(ti));
+                    let a = if j != i {
+                        Antecedent::And(
+                            Box::new(row),
+                            Box::new(is(VarRef::Input(j), vec![], Some(tj))),
+                        )
+                    } else {
+                        row
+                    };
+                    let t = rng.below(e.outputs[o].terms.len());
+                    rules.push(rule(a, vec![then(o, t)], 1.0));
+                }
+            }
+        }
+        for _ in 0..rng.below(5) {
+            let antecedent = random_antecedent(rng, &e, 3);
+            let mut consequent = Vec::new();
+            for o in 0..n_out {
+                if consequent.is_empty() || rng.chance(30) {
+                    let hedges = (0..rng.below(3))
+                        .map(|_| rng.pick(&Hedge::ALL[..5]))
+                        .collect();
+                    consequent.push(Conclusion {
+                        output: o,
+                        hedges,
+                        term: rng.below(e.outputs[o].terms.len()),
+                        span: Span::default(),
+                    });
+                }
+            }
+            let weight = rng.pick(&[1.0, 0.5, 1.0 / 3.0, 0.0]);
+            rules.push(rule(antecedent, consequent, weight));
+        }
+        let name = if rng.chance(50) {
+            format!("b{b}")
+        } else {
+            String::new()
+        };
+        e.blocks.push(RuleBlock {
+            name,
+            description: rng.pick(&descriptions).into(),
+            enabled: rng.chance(80),
+            conjunction: rng.chance(80).then(|| rng.pick(&TNorm::ALL)),
+            disjunction: rng.chance(60).then(|| rng.pick(&SNorm::ALL)),
+            implication: rng.chance(60).then(|| rng.pick(&TNorm::ALL)),
+            activation: Activation::General,
+            rules,
+            span: Span::default(),
+        });
+    }
+    e
+}
+
+fn random_antecedent(rng: &mut Rng, e: &Engine, depth: usize) -> Antecedent {
+    if depth == 0 || rng.chance(40) {
+        let v = if rng.chance(80) {
+            VarRef::Input(rng.below(e.inputs.len()))
+        } else {
+            VarRef::Output(rng.below(e.outputs.len()))
+        };
+        let n_terms = match v {
+            VarRef::Input(i) => e.inputs[i].terms.len(),
+            VarRef::Output(o) => e.outputs[o].terms.len(),
+        };
+        let mut hedges: Vec<Hedge> = (0..rng.below(3))
+            .map(|_| rng.pick(&Hedge::ALL[..5]))
+            .collect();
+        let term = if rng.chance(15) {
+            hedges.push(Hedge::Any);
+            None
+        } else {
+            Some(rng.below(n_terms))
+        };
+        return is(v, hedges, term);
+    }
+    let (a, b) = (
+        Box::new(random_antecedent(rng, e, depth - 1)),
+        Box::new(random_antecedent(rng, e, depth - 1)),
+    );
+    if rng.chance(50) {
+        Antecedent::And(a, b)
+    } else {
+        Antecedent::Or(a, b)
+    }
+}
+
+#[test]
+fn random_engines_round_trip() {
+    let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
+    let mut tables = 0;
+    for _ in 0..500 {
+        let e = random_engine(&mut rng);
+        let text = round_trip(&e);
+        tables += usize::from(text.contains("rules "));
+    }
+    assert!(
+        tables > 50,
+        "only {tables} engines were written with a table"
+    );
+}
