@@ -563,7 +563,7 @@ fn random_kind(rng: &mut Rng, output: bool, n_inputs: usize, names: &[String]) -
     let k = if output { 21 } else { 19 };
     let which = rng.below(k);
     let mut n = || rng.num();
-    let kind = match which {
+    match which {
         0 => TermKind::Triangle {
             a: n(),
             b: n(),
@@ -673,8 +673,7 @@ fn random_kind(rng: &mut Rng, output: bool, n_inputs: usize, names: &[String]) -
                     .unwrap_or_else(|e| panic!("the test's formula `{text}`: {}", e.message)),
             )
         }
-    };
-    kind
+    }
 }
 
 fn random_engine(rng: &mut Rng) -> Engine {
