@@ -25,7 +25,10 @@ proptest! {
             // Rendering must not panic either.
             let _ = d.render("m.fz", &s, false);
         }
-        prop_assert_eq!(checked.controller.is_some(), !checked.diagnostics.has_errors());
+        // A valid file has an engine; a controller only in the fixed-point
+        // class (a mutation may leave a valid float-only file).
+        prop_assert_eq!(checked.engine.is_some(), !checked.diagnostics.has_errors());
+        prop_assert!(checked.controller.is_none() || checked.engine.is_some());
     }
 
     /// A long line anywhere (with multi-byte characters) is cut around the

@@ -873,3 +873,67 @@ fn random_engines_round_trip() {
         "only {tables} engines were written with a table"
     );
 }
+
+/// Mutations of a file with every feature: no panic, every span inside the
+/// text, an engine exactly when there is no error, and every engine that
+/// comes out written and read back to itself.
+#[test]
+fn mutated_files_never_panic_and_valid_ones_round_trip() {
+    let pieces = [
+        "",
+        " ",
+        "(",
+        ")",
+        "{",
+        "}",
+        ";",
+        ",",
+        "*",
+        "-",
+        "inf",
+        "nan",
+        "and",
+        "or",
+        "not",
+        "any",
+        "with",
+        "block",
+        "function(",
+        "\"",
+        "1e999",
+        "0.5",
+        "x",
+        "is",
+        "=",
+        ":",
+        "/",
+        "..=",
+    ];
+    let mut rng = Rng(0x2545_F491_4F6C_DD1D);
+    let mut valid = 0;
+    for _ in 0..3000 {
+        let pos = EVERYTHING.floor_char_boundary(rng.below(EVERYTHING.len()));
+        let end = EVERYTHING.floor_char_boundary((pos + rng.below(12)).min(EVERYTHING.len()));
+        let s = format!(
+            "{}{}{}",
+            &EVERYTHING[..pos],
+            rng.pick(&pieces),
+            &EVERYTHING[end..]
+        );
+        let checked = fuzzy_dsl::compile(&s);
+        for d in checked.diagnostics.iter() {
+            assert!(d.primary.span.start <= d.primary.span.end && d.primary.span.end <= s.len());
+            let _ = d.render("m.fz", &s, false);
+        }
+        assert_eq!(
+            checked.engine.is_some(),
+            !checked.diagnostics.has_errors(),
+            "{s}"
+        );
+        if let Some(e) = checked.engine {
+            valid += 1;
+            round_trip(&e);
+        }
+    }
+    assert!(valid > 100, "only {valid} mutations were valid");
+}

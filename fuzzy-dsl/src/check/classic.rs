@@ -161,7 +161,10 @@ pub(crate) fn outside(def: &ast::ControllerDef) -> Option<Unsupported> {
                 }
                 match value.name() {
                     None => return no("a setting whose value is not a name", value.span()),
-                    Some(v) if key.name == "and" && crate::check::tnorm(&v.name).is_some() => {
+                    Some(v)
+                        if key.name == "and"
+                            && (v.name == "none" || crate::check::tnorm(&v.name).is_some()) =>
+                    {
                         if !matches!(
                             v.name.as_str(),
                             "min" | "minimum" | "product" | "prod" | "algebraic_product"
@@ -186,6 +189,9 @@ pub(crate) fn outside(def: &ast::ControllerDef) -> Option<Unsupported> {
                     .find(|c| !c.hedges.is_empty())
                 {
                     return no("a hedge", c.hedges[0].span);
+                }
+                if let Some(c) = r.conditions.iter().find(|c| c.term.name == "any") {
+                    return no("the hedge `any`", c.term.span);
                 }
             }
             Item::Block(b) => return no("a rule block", b.span),

@@ -323,10 +323,23 @@ impl Names {
     }
 }
 
+/// Words a term's name avoids: those that end a condition, `_` (an empty
+/// table cell) and `any`.
+const RESERVED_TERMS: &[&str] = &["and", "or", "then", "with", "any", "_"];
+
 /// Gives each name a `.fz` identifier, unique among those it gave.
-#[derive(Default)]
 struct Namer {
     used: HashSet<String>,
+    reserved: &'static [&'static str],
+}
+
+impl Default for Namer {
+    fn default() -> Namer {
+        Namer {
+            used: HashSet::new(),
+            reserved: RESERVED,
+        }
+    }
 }
 
 impl Namer {
@@ -347,7 +360,7 @@ impl Namer {
         if s.is_empty() || s.starts_with(|c: char| c.is_ascii_digit()) {
             s.insert(0, '_');
         }
-        if RESERVED.contains(&s.as_str()) {
+        if self.reserved.contains(&s.as_str()) {
             s.push('_');
         }
         let mut out = s.clone();
@@ -365,7 +378,10 @@ impl Namer {
 }
 
 fn term_names(terms: &[Term], renames: &mut Vec<(String, String)>) -> Vec<String> {
-    let mut namer = Namer::default();
+    let mut namer = Namer {
+        used: HashSet::new(),
+        reserved: RESERVED_TERMS,
+    };
     terms.iter().map(|t| namer.name(&t.name, renames)).collect()
 }
 
