@@ -281,7 +281,22 @@ fn indices(e: &Engine) -> Result<(), WriteError> {
             let mut stack = vec![&r.antecedent];
             while let Some(a) = stack.pop() {
                 match a {
-                    Antecedent::Is(p) => check(p.variable, p.term)?,
+                    Antecedent::Is(p) => {
+                        check(p.variable, p.term)?;
+                        let named_any = match p.variable {
+                            VarRef::Input(i) => &e.inputs[i].terms,
+                            VarRef::Output(o) => &e.outputs[o].terms,
+                        }
+                        .iter()
+                        .any(|t| t.name == "any");
+                        if p.term.is_none() && named_any {
+                            return refuse(
+                                "a rule says `is any` of a variable with a term called `any`, \
+                                 which .fz reads as that term"
+                                    .to_string(),
+                            );
+                        }
+                    }
                     Antecedent::And(l, r) | Antecedent::Or(l, r) => {
                         stack.push(l);
                         stack.push(r);
@@ -323,9 +338,9 @@ impl Names {
     }
 }
 
-/// Words a term's name avoids: those that end a condition, `_` (an empty
-/// table cell) and `any`.
-const RESERVED_TERMS: &[&str] = &["and", "or", "then", "with", "any", "_"];
+/// Words a term's name avoids: those that end a condition, and `_` (an
+/// empty table cell).
+const RESERVED_TERMS: &[&str] = &["and", "or", "then", "with", "_"];
 
 /// Gives each name a `.fz` identifier, unique among those it gave.
 struct Namer {
