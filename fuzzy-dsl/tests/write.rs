@@ -941,3 +941,35 @@ fn mutated_files_never_panic_and_valid_ones_round_trip() {
     }
     assert!(valid > 100, "only {valid} mutations were valid");
 }
+
+#[test]
+fn a_formula_error_points_into_the_formula() {
+    let source = "controller c {
+    input x in 0.0 ..= 1.0 { A = ramp(0.0, 1.0) }
+    output v in 0.0 ..= 1.0 { L = function(éé + é) M = function(x +) N = function() }
+    default v = nan;
+    if x is A then v is L;
+}";
+    let checked = fuzzy_dsl::compile(source);
+    let errors: Vec<_> = checked
+        .diagnostics
+        .iter()
+        .filter(|d| d.is_error())
+        .collect();
+    assert_eq!(
+        errors.len(),
+        3,
+        "{}",
+        checked.diagnostics.render("f.fz", source, false)
+    );
+    for d in &errors {
+        assert!(d.message.starts_with("formula of `"), "{}", d.message);
+        let line = &source[..d.primary.span.start];
+        assert!(
+            line.rsplit("function(")
+                .next()
+                .is_some_and(|rest| !rest.contains(')'))
+        );
+        let _ = d.render("f.fz", source, false);
+    }
+}
