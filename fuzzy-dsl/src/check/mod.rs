@@ -5,6 +5,12 @@
 //! variables and their terms (`vars`), settings and defaults, then rules
 //! (`rules`). A stage that meets a broken item skips what depends on it
 //! instead of reporting the same problem twice.
+//!
+//! A file in the fixed-point class (`classic`, decided on the syntax) goes
+//! through those stages and gets the [`ir::Controller`] and its engine; any
+//! other goes through `engine`, which builds the
+//! [`Engine`](crate::engine::Engine) directly, with the same care for
+//! diagnostics, and no controller.
 
 mod classic;
 mod consts;
