@@ -762,6 +762,12 @@ fn write_table(w: &mut String, engine: &Engine, group: &[&Cell], names: &Names, 
     let rows = engine.inputs[row_input].terms.len();
     let cols = first.by.get(1).map_or(1, |&c| engine.inputs[c].terms.len());
     let mut grid = vec![vec!["_".to_string(); cols]; rows];
+    // One-letter terms run together (`HL`), as a hand-written table does.
+    let single = first
+        .outs
+        .iter()
+        .all(|&o| names.out_terms[o].iter().all(|t| t.len() == 1));
+    let sep = if single { "" } else { "/" };
     for c in group {
         let text: Vec<&str> = c
             .outs
@@ -770,7 +776,7 @@ fn write_table(w: &mut String, engine: &Engine, group: &[&Cell], names: &Names, 
             .map(|(&o, &t)| names.out_terms[o][t].as_str())
             .collect();
         let col = c.at.get(1).copied().unwrap_or(0);
-        grid[c.at[0]][col] = text.join("/");
+        grid[c.at[0]][col] = text.join(sep);
     }
     let labels = &names.in_terms[row_input];
     let label_w = labels.iter().map(|l| l.len() + 1).max().unwrap_or(0);
