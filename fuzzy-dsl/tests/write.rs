@@ -973,3 +973,30 @@ fn a_formula_error_points_into_the_formula() {
         let _ = d.render("f.fz", source, false);
     }
 }
+
+/// Brackets hidden from the nesting limit (in a comment or after a quote)
+/// are not parsed as a formula's brackets: no stack overflow.
+#[test]
+fn a_formula_cannot_hide_deep_brackets() {
+    let deep = "(".repeat(200_000);
+    for (inside, valid) in [
+        (format!("/*{deep}*/ x"), true),
+        (format!("// {deep}\n x"), true),
+        (format!("\"{deep}"), false),
+        (format!("x \"{deep}\""), false),
+    ] {
+        let source = format!(
+            "controller c {{ input x in 0.0 ..= 1.0 {{ A = ramp(0.0, 1.0) }}
+             output v in 0.0 ..= 1.0 {{ L = function({inside}) }} default v = nan;
+             if x is A then v is L; }}"
+        );
+        let checked = fuzzy_dsl::compile(&source);
+        assert_eq!(checked.diagnostics.has_errors(), !valid, "{inside:.20}");
+        if let Some(e) = checked.engine {
+            let TermKind::Function(f) = &e.outputs[0].terms[0].kind else {
+                panic!("a formula")
+            };
+            assert_eq!(f.text, "x", "a comment before the formula is a comment");
+        }
+    }
+}
