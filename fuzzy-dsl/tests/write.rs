@@ -1000,3 +1000,30 @@ fn a_formula_cannot_hide_deep_brackets() {
         }
     }
 }
+
+/// An FLL engine in the fixed-point class projects to a controller through
+/// its `.fz` form, which computes what the engine computes.
+#[test]
+fn a_fixed_point_fll_engine_projects_through_its_fz_form() {
+    let path = "/usr/share/doc/fuzzylite/examples/takagi-sugeno/SimpleDimmer.fll";
+    let source = std::fs::read_to_string(path)
+        .unwrap_or_else(|e| panic!("{path}: {e} (is fuzzylite's documentation installed?)"));
+    let checked = fuzzy_dsl::Format::Fll.read(&source);
+    let mut engine = checked.engine.expect("reads");
+    assert!(checked.controller.is_none(), "its default is NaN");
+    // With a number for its default, it is in the fixed-point class.
+    engine.outputs[0].default = 0.0;
+    let c = engine
+        .to_controller()
+        .unwrap_or_else(|u| panic!("no controller: {}", u.feature));
+    let mut state = engine.state();
+    for k in 0..=20 {
+        let x = k as f64 / 20.0;
+        let want = engine.eval(&mut state, &[x])[0];
+        let got = c.eval(&[x])[0];
+        assert!(
+            (want - got).abs() < 1e-9,
+            "at {x}: engine {want}, controller {got}"
+        );
+    }
+}

@@ -46,8 +46,15 @@ impl Checked {
     /// controller where [`Engine::to_controller`](crate::engine::Engine::to_controller)
     /// accepts it.
     pub fn from_engine(
-        (engine, diagnostics): (Option<crate::engine::Engine>, Diagnostics),
+        (engine, mut diagnostics): (Option<crate::engine::Engine>, Diagnostics),
     ) -> Checked {
+        let engine = engine.filter(|e| {
+            let over = e.check_limits();
+            let ok = over.is_empty();
+            diagnostics.0.extend(over.0);
+            ok
+        });
+        let diagnostics = diagnostics.sorted();
         Checked {
             engine,
             controller: None,
@@ -72,7 +79,7 @@ impl Checked {
 /// Parses and checks `source` in one go.
 pub fn compile(source: &str) -> Checked {
     match crate::syntax::parse(source) {
-        Ok(ast) => check(&ast),
+        Ok(ast) => check(&ast).projected(),
         Err(diagnostics) => Checked {
             engine: None,
             controller: None,

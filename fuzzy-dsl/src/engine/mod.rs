@@ -16,10 +16,12 @@ pub mod function;
 mod norms;
 mod project;
 mod terms;
+mod validate;
 
-pub use eval::State;
+pub use eval::{Activated, Explanation, State};
 pub use function::{Function, FunctionError};
 pub use project::Unsupported;
+pub use terms::Values;
 
 use crate::Span;
 use crate::ir::{Carrier, Strategy};
@@ -252,7 +254,7 @@ pub enum SNorm {
     HamacherSum,
     /// `max(a, b)` where `a + b < 1`, else 1.
     NilpotentMaximum,
-    /// `(a + b) / max(1, max(a, b))`.
+    /// `(a + b) / max(1, a + b)`.
     NormalizedSum,
     /// `a + b`.
     UnboundedSum,

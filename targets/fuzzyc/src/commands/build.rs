@@ -13,7 +13,7 @@ use crate::values::{self, StrategyArg};
 /// `fuzzyc build`
 #[derive(Debug, Args)]
 pub struct BuildArgs {
-    /// The `.fz` file.
+    /// The controller: `.fz`, fuzzylite's `.fll` or MATLAB's `.fis`.
     pub file: PathBuf,
     /// What to generate.
     #[arg(long, value_enum)]
@@ -45,7 +45,7 @@ pub enum Target {
 
 /// Runs `fuzzyc build`.
 pub fn run(args: &BuildArgs) -> Result<ExitCode, Failure> {
-    let c = failure::load(&args.file)?.controller;
+    let c = failure::load(&args.file)?.into_controller()?;
     let name = fuzzy_targets::names::c_snake(&c.name);
     let out = args.output.as_deref();
     match args.target {

@@ -43,7 +43,7 @@ Examples:
   fuzzyc drive examples/p3dx.fz --serial /dev/ttyUSB0 --baud 9600 --path polyline:route.csv"
 )]
 pub struct DriveArgs {
-    /// The `.fz` controller: inputs (e mm, e′ mm/s), outputs (v_L, v_R mm/s).
+    /// The controller (`.fz`, `.fll` or `.fis`): inputs (e mm, e′ mm/s), outputs (v_L, v_R mm/s).
     pub file: PathBuf,
     /// A robot or simulator over TCP, `HOST:PORT` (simulators use port 8101).
     #[arg(long, value_name = "HOST:PORT")]
@@ -88,7 +88,7 @@ pub fn run(args: &DriveArgs) -> Result<ExitCode, Failure> {
     let seconds = args.seconds;
     // Before connecting: a run's log must have somewhere to go.
     failure::prepare_dir(&args.out, "--out")?;
-    let c = failure::load(&args.file)?.controller;
+    let c = failure::load(&args.file)?.into_controller()?;
     let b = backend(args.backend, args.strategy, c.strategy);
     let ev =
         Evaluator::new(&c, b).map_err(|e| Failure::Evaluator(args.file.clone(), Box::new(e)))?;

@@ -3,6 +3,7 @@
 use std::fmt::Write as _;
 use std::process::ExitCode;
 
+use fuzzy_dsl::engine::Engine;
 use fuzzy_dsl::ir::Controller;
 
 use crate::failure::{self, Failure};
@@ -13,7 +14,7 @@ use std::path::PathBuf;
 #[derive(Debug, Args)]
 #[command(group(clap::ArgGroup::new("mode").required(true).args(["at", "grid", "data"])))]
 pub struct EvalArgs {
-    /// The `.fz` file.
+    /// The controller: `.fz`, fuzzylite's `.fll` or MATLAB's `.fis`.
     pub file: PathBuf,
     /// Input values, as `name=value` pairs separated by commas: `e=12,de=-3`.
     #[arg(long, value_name = "NAME=VALUE,...", allow_hyphen_values = true)]
@@ -42,19 +43,23 @@ pub struct EvalArgs {
 
 /// Runs `fuzzyc eval`.
 pub fn run(args: &EvalArgs) -> Result<ExitCode, Failure> {
-    let c = failure::load(&args.file)?.controller;
+    let loaded = failure::load(&args.file)?;
+    let e = &loaded.engine;
     let text = match (&args.at, args.grid) {
         (Some(at), _) => {
-            let x = parse_point(&c, at)?;
+            let x = parse_point(e, at)?;
             if args.explain {
-                explain(&c, &x)
+                match &loaded.controller {
+                    Ok(c) => explain(c, &x),
+                    Err(_) => explain_engine(e, &x),
+                }
             } else {
-                outputs(&c, &c.eval(&x))
+                outputs(e, &e.eval(&mut e.state(), &x))
             }
         }
-        (None, Some(n)) => grid(&c, n as usize)?,
+        (None, Some(n)) => grid(e, n as usize)?,
         (None, None) => match &args.data {
-            Some(path) => data(&c, path)?,
+            Some(path) => data(e, path)?,
             None => {
                 return Err(Failure::Usage(
                     "give `--at NAME=VALUE,...`, `--grid N` or `--data IN.fld`".into(),
@@ -72,9 +77,10 @@ pub fn run(args: &EvalArgs) -> Result<ExitCode, Failure> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// Every row of the FLD file at `path` evaluated: FLD text with the inputs,
-/// then the outputs.
-fn data(c: &Controller, path: &std::path::Path) -> Result<String, Failure> {
+/// Every row of the FLD file at `path` evaluated in order (an output that
+/// locks its previous value carries it from row to row, as fuzzylite
+/// does): FLD text with the inputs, then the outputs.
+fn data(c: &Engine, path: &std::path::Path) -> Result<String, Failure> {
     let text = std::fs::read_to_string(path).map_err(|e| Failure::Io(path.into(), e))?;
     let table = crate::fld::parse(&text).map_err(|e| Failure::Data(path.into(), e))?;
     let mut columns = Vec::with_capacity(c.inputs.len());
@@ -107,9 +113,10 @@ fn data(c: &Controller, path: &std::path::Path) -> Result<String, Failure> {
         .collect();
     let long = table.rows.len() >= 100_000;
     let mut rows = Vec::with_capacity(table.rows.len());
+    let mut state = c.state();
     for (n, row) in table.rows.iter().enumerate() {
         let x: Vec<f64> = columns.iter().map(|&k| row[k]).collect();
-        let y = c.eval(&x);
+        let y = c.eval(&mut state, &x);
         rows.push(x.into_iter().chain(y).collect::<Vec<f64>>());
         if long && n % 50_000 == 0 {
             eprint!("\r  {} of {} rows", n, table.rows.len());
@@ -122,7 +129,7 @@ fn data(c: &Controller, path: &std::path::Path) -> Result<String, Failure> {
 }
 
 /// Parses `e=12,de=-3` into one value per input, in declaration order.
-pub fn parse_point(c: &Controller, at: &str) -> Result<Vec<f64>, Failure> {
+pub fn parse_point(c: &Engine, at: &str) -> Result<Vec<f64>, Failure> {
     let mut values: Vec<Option<f64>> = vec![None; c.inputs.len()];
     let names = || {
         c.inputs
@@ -187,7 +194,7 @@ fn unit(u: &Option<String>) -> String {
     u.as_ref().map(|u| format!(" {u}")).unwrap_or_default()
 }
 
-fn outputs(c: &Controller, y: &[f64]) -> String {
+fn outputs(c: &Engine, y: &[f64]) -> String {
     let mut s = String::new();
     for (o, v) in c.outputs.iter().zip(y) {
         let _ = writeln!(s, "{} = {}{}", o.name, fmt(*v), unit(&o.unit));
@@ -252,7 +259,7 @@ fn explain(c: &Controller, x: &[f64]) -> String {
     s
 }
 
-fn grid(c: &Controller, n: usize) -> Result<String, Failure> {
+fn grid(c: &Engine, n: usize) -> Result<String, Failure> {
     if c.inputs.len() > 2 {
         return Err(Failure::Usage(format!(
             "--grid covers one or two inputs; `{}` has {}: evaluate points with --at",
@@ -260,12 +267,23 @@ fn grid(c: &Controller, n: usize) -> Result<String, Failure> {
             c.inputs.len()
         )));
     }
+    if let Some(i) = c
+        .inputs
+        .iter()
+        .find(|i| !(i.range.0.is_finite() && i.range.1.is_finite()))
+    {
+        return Err(Failure::Usage(format!(
+            "--grid spans each input's range; input `{}` has an infinite end: evaluate points with --at or --data",
+            i.name
+        )));
+    }
     let axis = |k: usize| -> Vec<f64> {
-        let i = &c.inputs[k];
+        let (lo, hi) = c.inputs[k].range;
         (0..n)
-            .map(|j| i.lo + (i.hi - i.lo) * j as f64 / (n - 1) as f64)
+            .map(|j| lo + (hi - lo) * j as f64 / (n - 1) as f64)
             .collect()
     };
+    let mut state = c.state();
     let mut s = String::new();
     let header: Vec<&str> = c
         .inputs
@@ -283,10 +301,118 @@ fn grid(c: &Controller, n: usize) -> Result<String, Failure> {
     for &x in &a {
         for &y in &b {
             let point: Vec<f64> = if y.is_nan() { vec![x] } else { vec![x, y] };
-            let out = c.eval(&point);
+            let out = c.eval(&mut state, &point);
             let row: Vec<String> = point.iter().chain(&out).map(|v| fmt(*v)).collect();
             let _ = writeln!(s, "{}", row.join(","));
         }
     }
     Ok(s)
+}
+
+/// `--explain` for an engine outside the fixed-point class: each term's
+/// degree, each rule that fired with its degree, each output's fuzzy set.
+fn explain_engine(e: &Engine, x: &[f64]) -> String {
+    let ex = e.explain(&mut e.state(), x);
+    let mut s = String::from("inputs (as used; clamped where the range is locked):\n");
+    for (i, v) in e.inputs.iter().zip(&ex.inputs) {
+        let _ = writeln!(s, "  {} = {}{}", i.name, fmt(*v), unit(&i.unit));
+    }
+    s.push_str("degrees:\n");
+    for (i, v) in e.inputs.iter().zip(&ex.inputs) {
+        let terms: Vec<String> = i
+            .terms
+            .iter()
+            .map(|t| format!("{}={}", t.name, fmt(t.membership(*v))))
+            .collect();
+        let _ = writeln!(s, "  {}: {}", i.name, terms.join("  "));
+    }
+    for (b, (block, degrees)) in e.blocks.iter().zip(&ex.degrees).enumerate() {
+        let fired: Vec<usize> = (0..block.rules.len())
+            .filter(|&r| degrees.get(r).is_some_and(|&d| d > 0.0))
+            .collect();
+        let name = if block.name.is_empty() {
+            format!("block {}", b + 1)
+        } else {
+            format!("block `{}`", block.name)
+        };
+        let _ = writeln!(
+            s,
+            "{name}: rules fired ({} of {}), degree (weight included):",
+            fired.len(),
+            block.rules.len()
+        );
+        for r in fired {
+            let _ = writeln!(
+                s,
+                "  {:<8} {}",
+                fmt(degrees[r]),
+                describe(e, &block.rules[r])
+            );
+        }
+    }
+    s.push_str("outputs:\n");
+    for ((o, y), set) in e.outputs.iter().zip(&ex.outputs).zip(&ex.fuzzy) {
+        let terms: Vec<String> = set
+            .iter()
+            .map(|a| format!("{}:{}", o.terms[a.term].name, fmt(a.degree)))
+            .collect();
+        let how = match (&o.defuzzifier, terms.is_empty()) {
+            (_, true) => "no rule fired".to_string(),
+            (Some(d), false) => format!("{} of {}", d.name(), terms.join(" ")),
+            (None, false) => terms.join(" "),
+        };
+        let _ = writeln!(s, "  {} = {}{}   ({how})", o.name, fmt(*y), unit(&o.unit));
+    }
+    s
+}
+
+/// A rule as `.fz` and FLL write it.
+fn describe(e: &Engine, r: &fuzzy_dsl::engine::Rule) -> String {
+    use fuzzy_dsl::engine::{Antecedent, VarRef};
+    fn cond(e: &Engine, a: &Antecedent, top: bool) -> String {
+        match a {
+            Antecedent::Is(p) => {
+                let (var, terms) = match p.variable {
+                    VarRef::Input(i) => (&e.inputs[i].name, &e.inputs[i].terms),
+                    VarRef::Output(o) => (&e.outputs[o].name, &e.outputs[o].terms),
+                };
+                let mut words: Vec<&str> = vec![var, "is"];
+                words.extend(p.hedges.iter().map(|h| h.name()));
+                if let Some(t) = p.term {
+                    words.push(&terms[t].name);
+                }
+                words.join(" ")
+            }
+            Antecedent::And(l, r) | Antecedent::Or(l, r) => {
+                let op = if matches!(a, Antecedent::And(..)) {
+                    "and"
+                } else {
+                    "or"
+                };
+                let text = format!("{} {op} {}", cond(e, l, false), cond(e, r, false));
+                if top { text } else { format!("({text})") }
+            }
+        }
+    }
+    let then: Vec<String> = r
+        .consequent
+        .iter()
+        .map(|c| {
+            let o = &e.outputs[c.output];
+            let mut words: Vec<&str> = vec![&o.name, "is"];
+            words.extend(c.hedges.iter().map(|h| h.name()));
+            words.push(&o.terms[c.term].name);
+            words.join(" ")
+        })
+        .collect();
+    let weight = if r.weight == 1.0 {
+        String::new()
+    } else {
+        format!(" with {}", fuzzy_dsl::Num(r.weight))
+    };
+    format!(
+        "if {} then {}{weight}",
+        cond(e, &r.antecedent, true),
+        then.join(", ")
+    )
 }

@@ -34,7 +34,7 @@ Examples:
   fuzzyc sim examples/p3dx.fz --path polyline:docs/fig10-path.csv --start -500,-400,0 --noise-seed 1"
 )]
 pub struct SimArgs {
-    /// The `.fz` controller: inputs (e mm, e′ mm/s), outputs (v_L, v_R mm/s).
+    /// The controller (`.fz`, `.fll` or `.fis`): inputs (e mm, e′ mm/s), outputs (v_L, v_R mm/s).
     pub file: PathBuf,
     /// The path to follow (see below).
     #[arg(long, value_name = "SPEC", allow_hyphen_values = true, value_parser = values::path)]
@@ -106,7 +106,7 @@ pub fn run(args: &SimArgs) -> Result<ExitCode, Failure> {
     let start = args.start.unwrap_or_else(|| path.default_start());
     let seconds = args.seconds;
     failure::prepare_dir(&args.out, "--out")?;
-    let c = failure::load(&args.file)?.controller;
+    let c = failure::load(&args.file)?.into_controller()?;
     let b = backend(args.backend, args.strategy, c.strategy);
     if matches!(b, Backend::Fixed(_)) {
         eprintln!(
