@@ -5,8 +5,16 @@
 //! variables and their terms (`vars`), settings and defaults, then rules
 //! (`rules`). A stage that meets a broken item skips what depends on it
 //! instead of reporting the same problem twice.
+//!
+//! A file in the fixed-point class (`classic`, decided on the syntax) goes
+//! through those stages and gets the [`ir::Controller`] and its engine; any
+//! other goes through `engine`, which builds the
+//! [`Engine`](crate::engine::Engine) directly, with the same care for
+//! diagnostics, and no controller.
 
+mod classic;
 mod consts;
+mod engine;
 mod names;
 mod rules;
 mod vars;
@@ -81,8 +89,28 @@ pub fn compile(source: &str) -> Checked {
     }
 }
 
-/// Checks a parsed controller.
+/// Checks a parsed controller: a file in the fixed-point class (see
+/// [`Checked::unsupported`]) gives the controller and its engine, any other
+/// valid file the engine alone.
 pub fn check(def: &ast::ControllerDef) -> Checked {
+    match classic::outside(def) {
+        None => check_classic(def),
+        Some(why) => {
+            let mut cx = Cx::default();
+            let engine = engine::build(&mut cx, def);
+            let diagnostics = cx.diags.sorted();
+            let engine = engine.filter(|_| !diagnostics.has_errors());
+            Checked {
+                unsupported: engine.as_ref().map(|_| why),
+                engine,
+                controller: None,
+                diagnostics,
+            }
+        }
+    }
+}
+
+fn check_classic(def: &ast::ControllerDef) -> Checked {
     let mut cx = Cx::default();
     // A stage that finds a size limit exceeded stops the check there: the
     // later stages' work grows with the sizes the limits bound.
@@ -192,13 +220,16 @@ fn settings(cx: &mut Cx, def: &ast::ControllerDef) -> Settings {
         let Item::Setting { key, value, .. } = item else {
             continue;
         };
+        let Some(value) = value.name() else {
+            continue; // outside the class: not checked here
+        };
         if !cx.unique(&mut seen, "setting", key) {
             continue;
         }
         match key.name.as_str() {
             "and" => match value.name.as_str() {
-                "min" => out.and = ir::And::Min,
-                "product" | "prod" => out.and = ir::And::Product,
+                "min" | "minimum" => out.and = ir::And::Min,
+                "product" | "prod" | "algebraic_product" => out.and = ir::And::Product,
                 other => cx.error(
                     Diagnostic::error(value.span, format!("unknown AND operator `{other}`"), "expected `min` or `product`")
                         .with_note("`and = min;` takes the smaller degree, as the paper's (11); `and = product;` multiplies them"),
@@ -417,4 +448,55 @@ fn edit_distance(a: &str, b: &str) -> usize {
         prev = cur;
     }
     prev[b.len()]
+}
+
+/// The T-norm called `name` in `.fz`: fuzzylite's name in snake case, or
+/// `min`, `product` (`prod`).
+pub(crate) fn tnorm(name: &str) -> Option<crate::engine::TNorm> {
+    use crate::engine::TNorm;
+    match name {
+        "min" => Some(TNorm::Minimum),
+        "product" | "prod" => Some(TNorm::AlgebraicProduct),
+        _ => TNorm::ALL.into_iter().find(|t| tnorm_name(*t) == name),
+    }
+}
+
+/// The S-norm called `name` in `.fz`: fuzzylite's name in snake case, or
+/// `max`.
+pub(crate) fn snorm(name: &str) -> Option<crate::engine::SNorm> {
+    use crate::engine::SNorm;
+    match name {
+        "max" => Some(SNorm::Maximum),
+        _ => SNorm::ALL.into_iter().find(|t| snorm_name(*t) == name),
+    }
+}
+
+/// fuzzylite's name of `t` in snake case: `algebraic_product`.
+pub(crate) fn tnorm_name(t: crate::engine::TNorm) -> &'static str {
+    use crate::engine::TNorm;
+    match t {
+        TNorm::Minimum => "minimum",
+        TNorm::AlgebraicProduct => "algebraic_product",
+        TNorm::BoundedDifference => "bounded_difference",
+        TNorm::DrasticProduct => "drastic_product",
+        TNorm::EinsteinProduct => "einstein_product",
+        TNorm::HamacherProduct => "hamacher_product",
+        TNorm::NilpotentMinimum => "nilpotent_minimum",
+    }
+}
+
+/// fuzzylite's name of `s` in snake case: `algebraic_sum`.
+pub(crate) fn snorm_name(s: crate::engine::SNorm) -> &'static str {
+    use crate::engine::SNorm;
+    match s {
+        SNorm::Maximum => "maximum",
+        SNorm::AlgebraicSum => "algebraic_sum",
+        SNorm::BoundedSum => "bounded_sum",
+        SNorm::DrasticSum => "drastic_sum",
+        SNorm::EinsteinSum => "einstein_sum",
+        SNorm::HamacherSum => "hamacher_sum",
+        SNorm::NilpotentMaximum => "nilpotent_maximum",
+        SNorm::NormalizedSum => "normalized_sum",
+        SNorm::UnboundedSum => "unbounded_sum",
+    }
 }

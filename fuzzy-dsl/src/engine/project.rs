@@ -422,7 +422,11 @@ impl Engine {
                 o.carrier = narrowest(hull);
             }
         }
-        let text = crate::syntax::write(&e);
+        fixed_point_form(&mut e);
+        let text = crate::syntax::write(&e).map_err(|w| Unsupported {
+            feature: format!("its `.fz` form cannot be written: {}", w.message),
+            span: Span::default(),
+        })?;
         // `check`, not `compile`: no projection again.
         let checked = match crate::syntax::parse(&text) {
             Ok(ast) => crate::check(&ast),
@@ -445,6 +449,49 @@ impl Engine {
             span: Span::default(),
         })
     }
+}
+
+/// The engine in the form the `.fz` fixed-point class writes, with the same
+/// values wherever [`Engine::unsupported`] accepts it: inputs locked (a term
+/// of an unlocked input is flat beyond the range), outputs unlocked (a
+/// weighted average of constants in the range stays in it), a weighted
+/// average (Automatic is Takagi–Sugeno on constants), no norm the rules do
+/// not use, no description, every block's rules in one block.
+fn fixed_point_form(e: &mut Engine) {
+    fn uses_and(a: &Antecedent) -> bool {
+        matches!(a, Antecedent::And(..))
+    }
+    e.description.clear();
+    for i in &mut e.inputs {
+        i.lock_range = true;
+        i.description.clear();
+    }
+    for o in &mut e.outputs {
+        o.lock_range = false;
+        o.aggregation = None;
+        o.defuzzifier = Some(Defuzzifier::WeightedAverage {
+            kind: WeightedKind::TakagiSugeno,
+        });
+        o.description.clear();
+    }
+    let conjunction = e
+        .blocks
+        .iter()
+        .find(|b| b.rules.iter().any(|r| uses_and(&r.antecedent)))
+        .and_then(|b| b.conjunction)
+        .unwrap_or(TNorm::Minimum);
+    let rules = e.blocks.iter().flat_map(|b| b.rules.clone()).collect();
+    e.blocks = vec![RuleBlock {
+        name: String::new(),
+        description: String::new(),
+        enabled: true,
+        conjunction: Some(conjunction),
+        disjunction: None,
+        implication: None,
+        activation: Activation::General,
+        rules,
+        span: Span::default(),
+    }];
 }
 
 /// The narrowest integer type holding `lo..=hi` (rounded out).

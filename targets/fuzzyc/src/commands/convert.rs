@@ -63,7 +63,12 @@ pub fn run(args: &ConvertArgs) -> Result<ExitCode, Failure> {
     };
     let loaded = failure::load(&args.file)?;
     let text = match to {
-        To::Fz => fuzzy_dsl::syntax::write(&loaded.engine),
+        To::Fz => fuzzy_dsl::syntax::write(&loaded.engine).map_err(|e| {
+            Failure::Usage(format!(
+                "{}: cannot be written as .fz: {e}",
+                args.file.display()
+            ))
+        })?,
         To::Fll => fuzzy_dsl::fll::write(&loaded.engine),
     };
     match &args.output {
