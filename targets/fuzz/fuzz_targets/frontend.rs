@@ -29,9 +29,12 @@ fuzz_target!(|data: &[u8]| {
     let checked = fuzzy_dsl::compile(source);
     let _ = checked.diagnostics.render("fuzz.fz", source, false);
     let Some(c) = checked.controller else {
+        // A valid file outside the fixed-point class has an engine and the
+        // reason it has no controller.
         assert!(
-            checked.diagnostics.has_errors(),
-            "a controller refused without an error"
+            checked.diagnostics.has_errors()
+                || (checked.engine.is_some() && checked.unsupported.is_some()),
+            "a controller refused without an error or a reason"
         );
         return;
     };

@@ -88,9 +88,12 @@ fn an_engine_outside_the_fixed_point_class_is_evaluated_and_refused_by_name() {
         assert!(text(&o).contains("float evaluation only"), "{}", text(&o));
         let o = fuzzyc(&["eval", &file, "--at", "service=3,food=8"]);
         assert!(o.status.success(), "{}", text(&o));
-        // fuzzylite 6: the Mamdani output's centroid, the Takagi-Sugeno
-        // output's weighted average (0.8·5 + 0.2·15 + 0.5·25) / 1.5.
-        assert!(text(&o).contains("tsTip = 13\n"), "{}", text(&o));
+        // The FLL's Takagi-Sugeno output is fuzzylite 6's weighted average
+        // (0.8·5 + 0.2·15 + 0.5·25) / 1.5; a FIS holds one engine type, and
+        // fuzzylite reads tipper.fis's second output as a Mamdani one.
+        if file.ends_with(".fll") {
+            assert!(text(&o).contains("tsTip = 13\n"), "{}", text(&o));
+        }
         for target in ["c", "rust-fixed", "rust-float"] {
             let o = fuzzyc(&["build", &file, "--target", target]);
             assert_eq!(o.status.code(), Some(1), "{}", text(&o));
