@@ -57,8 +57,7 @@ pub(crate) const TERMS: &[(&str, Option<usize>, &str)] = &[
     ("linear", None, "linear(c0, c1, ..., k)"),
 ];
 
-/// Largest resolution of an integral defuzzifier: its work per evaluation.
-pub(crate) const MAX_RESOLUTION: u32 = 1_000_000;
+use crate::limits::MAX_RESOLUTION;
 
 /// Builds the engine of `def`; `None` when a stage could not finish (the
 /// caller drops the engine anyway when there is an error).
