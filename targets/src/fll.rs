@@ -194,10 +194,10 @@ mod tests {
             r#"
             controller words {
                 input very: i16 in 0.0 ..= 1.0 { not = ramp(0.0, 1.0) not_ = ramp(1.0, 0.0) }
-                output is: i16 { and = 1.0 }
+                output is: i16 { if = 1.0 }
                 default is = 0.0;
-                if very is not then is is and;
-                if very is not_ then is is and;
+                if very is not then is is if;
+                if very is not_ then is is if;
             }
             "#,
         );
@@ -206,11 +206,11 @@ mod tests {
         assert!(fll.contains("  term: not__ Ramp 0 1\n"), "{fll}");
         assert!(fll.contains("  term: not_ Ramp 1 0\n"), "{fll}");
         assert!(
-            fll.contains("  rule: if very_ is not__ then is_ is and_\n"),
+            fll.contains("  rule: if very_ is not__ then is_ is if_\n"),
             "{fll}"
         );
         assert!(
-            fll.contains("  rule: if very_ is not_ then is_ is and_\n"),
+            fll.contains("  rule: if very_ is not_ then is_ is if_\n"),
             "{fll}"
         );
     }
