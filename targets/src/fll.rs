@@ -21,7 +21,7 @@
 //! Semantics, term by term:
 //!
 //! - each of fuzzylite's four terms has the edge behaviour of the
-//!   [`Shape`] of the same name: a triangle or trapezoid is 0 at its feet and
+//!   [`Shape`](fuzzy_dsl::ir::Shape) of the same name: a triangle or trapezoid is 0 at its feet and
 //!   1 on its peak or plateau (also on a vertical side), a ramp is 0 at
 //!   `from` and 1 from `to` on, a rectangle is 1 on both edges;
 //! - `lock-range: true` on an input makes fuzzylite clamp the value it is

@@ -3,7 +3,11 @@
 //! same fixed-point and float code as its `.fz`, value for value, over
 //! every integer input pair on a grid spanning beyond both ranges.
 
-fuzzy_macros::fuzzy!(file = "../examples/p3dx.fz", strategy = inline, module = from_fz);
+fuzzy_macros::fuzzy!(
+    file = "../examples/p3dx.fz",
+    strategy = inline,
+    module = from_fz
+);
 fuzzy_macros::fuzzy!(
     file = "../examples/p3dx-export.fll",
     strategy = inline,
