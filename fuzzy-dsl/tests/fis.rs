@@ -8,178 +8,14 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use fuzzy_dsl::engine::{
-    Antecedent, Defuzzifier, Engine, Hedge, SNorm, TNorm, Term, TermKind, VarRef,
-};
+use fuzzy_dsl::engine::{Defuzzifier, Engine, SNorm, TNorm, TermKind};
 use fuzzy_dsl::fis;
 
 const EXAMPLES: &str = "/usr/share/doc/fuzzylite/examples";
 
-fn num(x: f64) -> String {
-    if x.is_nan() {
-        "nan".into()
-    } else if x.is_infinite() {
-        if x > 0.0 { "inf".into() } else { "-inf".into() }
-    } else {
-        format!("{x}")
-    }
-}
-
-fn nums(xs: &[f64]) -> String {
-    xs.iter().map(|&x| num(x)).collect::<Vec<_>>().join(" ")
-}
-
-fn term_line(t: &Term) -> String {
-    let p: Vec<f64> = match &t.kind {
-        TermKind::Triangle { a, b, c } => vec![*a, *b, *c],
-        TermKind::Trapezoid { a, b, c, d } => vec![*a, *b, *c, *d],
-        TermKind::Rectangle { start, end }
-        | TermKind::Ramp { start, end }
-        | TermKind::SShape { start, end }
-        | TermKind::ZShape { start, end } => vec![*start, *end],
-        TermKind::Discrete { points } => points.iter().flat_map(|&(x, y)| [x, y]).collect(),
-        TermKind::Gaussian { mean, sd } => vec![*mean, *sd],
-        TermKind::GaussianProduct {
-            mean_a,
-            sd_a,
-            mean_b,
-            sd_b,
-        } => vec![*mean_a, *sd_a, *mean_b, *sd_b],
-        TermKind::Bell {
-            center,
-            width,
-            slope,
-        } => vec![*center, *width, *slope],
-        TermKind::PiShape {
-            bottom_left,
-            top_left,
-            top_right,
-            bottom_right,
-        } => vec![*bottom_left, *top_left, *top_right, *bottom_right],
-        TermKind::Sigmoid { inflection, slope } => vec![*inflection, *slope],
-        TermKind::SigmoidDifference {
-            left,
-            rising,
-            falling,
-            right,
-        }
-        | TermKind::SigmoidProduct {
-            left,
-            rising,
-            falling,
-            right,
-        } => vec![*left, *rising, *falling, *right],
-        TermKind::Cosine { center, width } | TermKind::Spike { center, width } => {
-            vec![*center, *width]
-        }
-        TermKind::Concave { inflection, end } => vec![*inflection, *end],
-        TermKind::Binary { start, direction } => vec![*start, *direction],
-        TermKind::Constant { value } => vec![*value],
-        TermKind::Linear { coefficients } => coefficients.clone(),
-        TermKind::Function(f) => {
-            return format!("  term: {} Function {}", t.name, f.text);
-        }
-    };
-    let mut s = format!("  term: {} {} {}", t.name, t.kind.name(), nums(&p));
-    if t.height != 1.0 {
-        s += &format!(" {}", num(t.height));
-    }
-    s
-}
-
-fn hedged(hedges: &[Hedge], term: Option<&str>) -> String {
-    let mut s: Vec<&str> = hedges.iter().map(|h| h.name()).collect();
-    s.extend(term);
-    s.join(" ")
-}
-
-fn antecedent(e: &Engine, a: &Antecedent) -> String {
-    match a {
-        Antecedent::Is(p) => {
-            let (name, terms) = match p.variable {
-                VarRef::Input(i) => (&e.inputs[i].name, &e.inputs[i].terms),
-                VarRef::Output(i) => (&e.outputs[i].name, &e.outputs[i].terms),
-            };
-            let term = p.term.map(|t| terms[t].name.as_str());
-            format!("{name} is {}", hedged(&p.hedges, term))
-        }
-        Antecedent::And(l, r) => format!("{} and {}", antecedent(e, l), antecedent(e, r)),
-        Antecedent::Or(l, r) => format!("{} or {}", antecedent(e, l), antecedent(e, r)),
-    }
-}
-
-fn tnorm(t: Option<TNorm>) -> &'static str {
-    t.map_or("none", TNorm::name)
-}
-
-fn snorm(s: Option<SNorm>) -> &'static str {
-    s.map_or("none", SNorm::name)
-}
-
-fn defuzzifier(d: Option<Defuzzifier>) -> String {
-    match d {
-        None => "none".into(),
-        Some(d @ (Defuzzifier::WeightedAverage { kind } | Defuzzifier::WeightedSum { kind })) => {
-            format!("{} {}", d.name(), kind.name())
-        }
-        Some(d) => format!("{} {}", d.name(), d.resolution().unwrap_or(0)),
-    }
-}
-
-/// The engine in fuzzylite's FLL lines.
+/// The engine in fuzzylite's FLL lines, as the FLL writer prints them.
 fn fll(e: &Engine) -> Vec<String> {
-    let b = |x: bool| if x { "true" } else { "false" };
-    let mut out = vec![format!("Engine: {}", e.name)];
-    for v in &e.inputs {
-        out.push(format!("InputVariable: {}", v.name));
-        out.push(format!("  enabled: {}", b(v.enabled)));
-        out.push(format!("  range: {} {}", num(v.range.0), num(v.range.1)));
-        out.push(format!("  lock-range: {}", b(v.lock_range)));
-        out.extend(v.terms.iter().map(term_line));
-    }
-    for v in &e.outputs {
-        out.push(format!("OutputVariable: {}", v.name));
-        out.push(format!("  enabled: {}", b(v.enabled)));
-        out.push(format!("  range: {} {}", num(v.range.0), num(v.range.1)));
-        out.push(format!("  lock-range: {}", b(v.lock_range)));
-        out.push(format!("  aggregation: {}", snorm(v.aggregation)));
-        out.push(format!("  defuzzifier: {}", defuzzifier(v.defuzzifier)));
-        out.push(format!("  default: {}", num(v.default)));
-        out.push(format!("  lock-previous: {}", b(v.lock_previous)));
-        out.extend(v.terms.iter().map(term_line));
-    }
-    for k in &e.blocks {
-        out.push(format!("RuleBlock: {}", k.name));
-        out.push(format!("  enabled: {}", b(k.enabled)));
-        out.push(format!("  conjunction: {}", tnorm(k.conjunction)));
-        out.push(format!("  disjunction: {}", snorm(k.disjunction)));
-        out.push(format!("  implication: {}", tnorm(k.implication)));
-        out.push("  activation: General".into());
-        for r in &k.rules {
-            let then: Vec<String> = r
-                .consequent
-                .iter()
-                .map(|c| {
-                    let o = &e.outputs[c.output];
-                    format!(
-                        "{} is {}",
-                        o.name,
-                        hedged(&c.hedges, Some(&o.terms[c.term].name))
-                    )
-                })
-                .collect();
-            let mut s = format!(
-                "  rule: if {} then {}",
-                antecedent(e, &r.antecedent),
-                then.join(" and ")
-            );
-            if r.weight != 1.0 {
-                s += &format!(" with {}", num(r.weight));
-            }
-            out.push(s);
-        }
-    }
-    out
+    fuzzy_dsl::fll::write(e).lines().map(String::from).collect()
 }
 
 fn same_token(a: &str, b: &str) -> bool {
@@ -343,7 +179,7 @@ fn rule_codes_hedges_and_weights() {
             "  rule: if a is somewhat lo or b is not lo then y is lo with 0",
             "  rule: if a is not very lo and b is any then y is lo",
             "  rule: if a is not extremely hi and b is not any then y is lo with 2",
-            "  rule: if a is very very hi then y is not very hi with 100000000000000000000",
+            "  rule: if a is very very hi then y is not very hi with 1e20",
             "  rule: if a is lo and b is lo then y is any hi",
         ]
     );

@@ -5,7 +5,7 @@
 use fuzzy_dsl::engine::{Engine, Term, VarRef};
 use plotters::prelude::*;
 
-use super::surface::color;
+use super::surface::{color, colour_bar};
 use super::{PALETTE, PlotError, err};
 
 /// Points drawn per term.
@@ -173,25 +173,7 @@ pub fn surface(e: &Engine, o: usize, n: usize) -> Result<String, PlotError> {
                 })
             }))
             .map_err(err)?;
-        let mut cb = ChartBuilder::on(&bar)
-            .margin_left(60)
-            .margin_right(10)
-            .x_label_area_size(20)
-            .build_cartesian_2d(super::axis("colour", vmin, vmin + span)?, 0.0..1.0)
-            .map_err(err)?;
-        cb.configure_mesh()
-            .disable_mesh()
-            .disable_y_axis()
-            .x_labels(5)
-            .x_label_style(("sans-serif", 12))
-            .draw()
-            .map_err(err)?;
-        cb.draw_series((0..100).map(|k| {
-            let a = vmin + span * f64::from(k) / 100.0;
-            let b = vmin + span * f64::from(k + 1) / 100.0;
-            Rectangle::new([(a, 0.0), (b, 1.0)], color(f64::from(k) / 99.0).filled())
-        }))
-        .map_err(err)?;
+        colour_bar(&bar, 60, vmin, span)?;
         root.present().map_err(err)?;
     }
     Ok(svg)

@@ -224,9 +224,19 @@ fn heat(
             })
         }))
         .map_err(err)?;
-    // The colour bar.
-    let mut cb = ChartBuilder::on(&bar)
-        .margin_left(55)
+    colour_bar(&bar, 55, vmin, span)
+}
+
+/// A horizontal colour bar for the scale `vmin ..= vmin + span`, its left
+/// margin `left` pixels.
+pub fn colour_bar(
+    bar: &DrawingArea<SVGBackend<'_>, plotters::coord::Shift>,
+    left: u32,
+    vmin: f64,
+    span: f64,
+) -> Result<(), PlotError> {
+    let mut cb = ChartBuilder::on(bar)
+        .margin_left(left)
         .margin_right(10)
         .x_label_area_size(20)
         .build_cartesian_2d(super::axis("colour", vmin, vmin + span)?, 0.0..1.0)
