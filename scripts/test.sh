@@ -54,7 +54,7 @@ echo "==> fuzzing the front end and back ends for 25 s, seeded from examples/ an
 # cargo test wrote the hostile corpus to target/tmp/hostile/corpus; inputs
 # over the target's 16 KiB are left out (the test covers them).
 mkdir -p targets/fuzz/corpus/frontend targets/fuzz/corpus/path_spec
-cp examples/*.fz targets/fuzz/corpus/frontend/
+cp examples/*.fz fuzzy-dsl/tests/diagnostics/*.fz targets/fuzz/corpus/frontend/
 find target/tmp/hostile/corpus -name '*.fz' -size -16k -exec cp {} targets/fuzz/corpus/frontend/ \;
 fuzz frontend -max_total_time=25 -max_len=16384
 echo "==> fuzzing the FLL, FIS and .fz readers for 25 s, seeded from fuzzylite's examples ($SECONDS s)"
