@@ -79,7 +79,19 @@ impl Checked {
 /// Parses and checks `source` in one go.
 pub fn compile(source: &str) -> Checked {
     match crate::syntax::parse(source) {
-        Ok(ast) => check(&ast).projected(),
+        Ok(ast) => {
+            let mut checked = check(&ast);
+            if let Some(e) = &checked.engine {
+                let bad = e.check_limits();
+                if bad.has_errors() {
+                    checked.engine = None;
+                    checked.controller = None;
+                    checked.diagnostics.0.extend(bad.0);
+                    checked.diagnostics = checked.diagnostics.sorted();
+                }
+            }
+            checked.projected()
+        }
         Err(diagnostics) => Checked {
             engine: None,
             controller: None,

@@ -10,9 +10,12 @@ use crate::limits::{
 
 impl Engine {
     /// Every size limit the engine exceeds, each at the item that exceeds
-    /// it.
+    /// it, and every Discrete term whose points are out of order (the
+    /// interpreter interpolates between neighbours in x), whatever the
+    /// reader.
     pub fn check_limits(&self) -> Diagnostics {
         let mut d = Diagnostics::default();
+        let mut unordered = Vec::new();
         let mut over = |span, what: String, limit: usize| {
             d.push(
                 Diagnostic::error(span, format!("{what}: the limit is {limit}"), "here")
@@ -79,14 +82,20 @@ impl Engine {
                         MAX_NAME_BYTES,
                     );
                 }
-                if let TermKind::Discrete { points } = &t.kind
-                    && points.len() > MAX_POINTS
-                {
-                    over(
-                        t.span,
-                        format!("{} points in `{}`", points.len(), t.name),
-                        MAX_POINTS,
-                    );
+                if let TermKind::Discrete { points } = &t.kind {
+                    if points.len() > MAX_POINTS {
+                        over(
+                            t.span,
+                            format!("{} points in `{}`", points.len(), t.name),
+                            MAX_POINTS,
+                        );
+                    }
+                    if points
+                        .windows(2)
+                        .any(|p| p[0].0.partial_cmp(&p[1].0).is_none_or(|o| o.is_gt()))
+                    {
+                        unordered.push(t.span);
+                    }
                 }
             }
         }
@@ -100,6 +109,13 @@ impl Engine {
                     MAX_RESOLUTION as usize,
                 );
             }
+        }
+        for span in unordered {
+            d.push(Diagnostic::error(
+                span,
+                "a Discrete term's points must be in increasing order of x",
+                "x decreases, or is NaN",
+            ));
         }
         d
     }
