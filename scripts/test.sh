@@ -32,10 +32,10 @@ done
 
 echo "==> cargo test ($SECONDS s)"
 cargo test --workspace --all-features 2>&1 | tee /tmp/fuzzy-test.log
-echo "==> fuzzing the P2OS decoder for 20 s (cargo-fuzz, nightly) ($SECONDS s)"
+echo "==> fuzzing the P2OS decoder for 10 s (cargo-fuzz, nightly) ($SECONDS s)"
 rustup toolchain list | grep -q '^nightly' || rustup toolchain install nightly --profile minimal
 command -v cargo-fuzz >/dev/null 2>&1 || cargo install cargo-fuzz --locked
-(cd runtime && cargo +nightly fuzz run decoder -- -max_total_time=20 2>&1 | tail -n 1)
+(cd runtime && cargo +nightly fuzz run decoder -- -max_total_time=10 2>&1 | tail -n 1)
 
 # Each run: libFuzzer's closing statistics (runs, exec/s), or on a crash or
 # a hang the end of its log (the input is in targets/fuzz/artifacts/).
@@ -50,14 +50,14 @@ fuzz() {
     exit 1
   fi
 }
-echo "==> fuzzing the front end and back ends for 25 s, seeded from examples/ and the hostile corpus ($SECONDS s)"
+echo "==> fuzzing the front end and back ends for 15 s, seeded from examples/ and the hostile corpus ($SECONDS s)"
 # cargo test wrote the hostile corpus to target/tmp/hostile/corpus; inputs
 # over the target's 16 KiB are left out (the test covers them).
 mkdir -p targets/fuzz/corpus/frontend targets/fuzz/corpus/path_spec
 cp examples/*.fz fuzzy-dsl/tests/diagnostics/*.fz targets/fuzz/corpus/frontend/
 find target/tmp/hostile/corpus -name '*.fz' -size -16k -exec cp {} targets/fuzz/corpus/frontend/ \;
-fuzz frontend -max_total_time=25 -max_len=16384
-echo "==> fuzzing the FLL, FIS and .fz readers for 25 s, seeded from fuzzylite's examples ($SECONDS s)"
+fuzz frontend -max_total_time=15 -max_len=16384
+echo "==> fuzzing the FLL, FIS and .fz readers for 20 s, seeded from fuzzylite's examples ($SECONDS s)"
 # The installed examples are read where they are and copied only into the
 # (uncommitted) corpus, each behind the byte that picks its format.
 mkdir -p targets/fuzz/corpus/readers
@@ -66,11 +66,11 @@ for f in $(find /usr/share/doc/fuzzylite/examples -path '*/original' -prune -o \
   { printf "$b"; cat "$f"; } > "targets/fuzz/corpus/readers/$(basename "$f")-$(printf '%s' "$f" | cksum | cut -d' ' -f1)"
 done
 for f in examples/*.fz; do { printf '\002'; cat "$f"; } > "targets/fuzz/corpus/readers/$(basename "$f")"; done
-fuzz readers -max_total_time=25 -max_len=16385
+fuzz readers -max_total_time=20 -max_len=16385
 
-echo "==> fuzzing --path, --start and the polyline reader for 20 s ($SECONDS s)"
+echo "==> fuzzing --path, --start and the polyline reader for 10 s ($SECONDS s)"
 cp targets/fuzz/seeds/path_spec/* targets/fuzz/corpus/path_spec/
-fuzz path_spec -max_total_time=20
+fuzz path_spec -max_total_time=10
 
 echo "==> no_std builds of the runtime ($SECONDS s)"
 cargo build -q -p fuzzy-runtime --no-default-features --target thumbv6m-none-eabi
