@@ -583,9 +583,12 @@ fn random_kind(rng: &mut Rng, output: bool, n_inputs: usize, names: &[String]) -
             start: n(),
             end: n(),
         },
-        4 => TermKind::Discrete {
-            points: vec![(n(), n()), (n(), n()), (n(), n())],
-        },
+        4 => {
+            // Readers take points in increasing x only.
+            let mut points = vec![(n(), n()), (n(), n()), (n(), n())];
+            points.sort_by(|a, b| a.0.total_cmp(&b.0));
+            TermKind::Discrete { points }
+        }
         5 => TermKind::Gaussian { mean: n(), sd: n() },
         6 => TermKind::GaussianProduct {
             mean_a: n(),
