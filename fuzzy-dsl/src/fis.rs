@@ -648,17 +648,7 @@ impl Reader {
             self.stopped = true;
             return;
         }
-        let mut v = InputVariable {
-            name: String::new(),
-            description: String::new(),
-            enabled: true,
-            range: (f64::NEG_INFINITY, f64::INFINITY),
-            lock_range: false,
-            terms: Vec::new(),
-            carrier: None,
-            unit: None,
-            span: s.header.span(0, s.header.text.len()),
-        };
+        let mut v = InputVariable::fuzzylite(String::new(), s.header.span(0, s.header.text.len()));
         let mut named = false;
         let mut mfs = None;
         let mut mf_lines = 0;
@@ -711,22 +701,7 @@ impl Reader {
             self.stopped = true;
             return;
         }
-        let mut v = OutputVariable {
-            name: String::new(),
-            description: String::new(),
-            enabled: true,
-            range: (f64::NEG_INFINITY, f64::INFINITY),
-            lock_range: false,
-            aggregation: None,
-            defuzzifier: None,
-            default: f64::NAN,
-            lock_previous: false,
-            terms: Vec::new(),
-            carrier: None,
-            unit: None,
-            tolerance: None,
-            span: s.header.span(0, s.header.text.len()),
-        };
+        let mut v = OutputVariable::fuzzylite(String::new(), s.header.span(0, s.header.text.len()));
         let mut named = false;
         let mut mfs = None;
         let mut mf_lines = 0;

@@ -402,6 +402,47 @@ impl Engine {
     }
 }
 
+impl InputVariable {
+    /// An input as fuzzylite constructs one: enabled, range −∞..∞, not
+    /// locked, no terms.
+    pub fn fuzzylite(name: String, span: Span) -> InputVariable {
+        InputVariable {
+            name,
+            description: String::new(),
+            enabled: true,
+            range: (f64::NEG_INFINITY, f64::INFINITY),
+            lock_range: false,
+            terms: Vec::new(),
+            carrier: None,
+            unit: None,
+            span,
+        }
+    }
+}
+
+impl OutputVariable {
+    /// An output as fuzzylite constructs one: enabled, range −∞..∞, not
+    /// locked, no aggregation or defuzzifier, default NaN, no terms.
+    pub fn fuzzylite(name: String, span: Span) -> OutputVariable {
+        OutputVariable {
+            name,
+            description: String::new(),
+            enabled: true,
+            range: (f64::NEG_INFINITY, f64::INFINITY),
+            lock_range: false,
+            aggregation: None,
+            defuzzifier: None,
+            default: f64::NAN,
+            lock_previous: false,
+            terms: Vec::new(),
+            carrier: None,
+            unit: None,
+            tolerance: None,
+            span,
+        }
+    }
+}
+
 impl Hedge {
     /// Every hedge.
     pub const ALL: [Hedge; 6] = [

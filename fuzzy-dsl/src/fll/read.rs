@@ -354,38 +354,13 @@ impl<'a> Reader<'a> {
         let name = value.s.to_string();
         match key.s {
             "InputVariable" => {
-                self.inputs.push(InputVariable {
-                    name,
-                    description: String::new(),
-                    enabled: true,
-                    range: (f64::NEG_INFINITY, f64::INFINITY),
-                    lock_range: false,
-                    terms: Vec::new(),
-                    carrier: None,
-                    unit: None,
-                    span,
-                });
+                self.inputs.push(InputVariable::fuzzylite(name, span));
                 self.ranged.0.push(false);
                 self.failed_vars.pop();
                 Section::Input(self.inputs.len() - 1)
             }
             "OutputVariable" => {
-                self.outputs.push(OutputVariable {
-                    name,
-                    description: String::new(),
-                    enabled: true,
-                    range: (f64::NEG_INFINITY, f64::INFINITY),
-                    lock_range: false,
-                    aggregation: None,
-                    defuzzifier: None,
-                    default: f64::NAN,
-                    lock_previous: false,
-                    terms: Vec::new(),
-                    carrier: None,
-                    unit: None,
-                    tolerance: None,
-                    span,
-                });
+                self.outputs.push(OutputVariable::fuzzylite(name, span));
                 self.ranged.1.push(false);
                 self.failed_vars.pop();
                 Section::Output(self.outputs.len() - 1)
