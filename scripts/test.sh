@@ -32,10 +32,8 @@ done
 
 echo "==> cargo test ($SECONDS s)"
 cargo test --workspace --all-features 2>&1 | tee /tmp/fuzzy-test.log
-echo "==> fuzzing the P2OS decoder for 10 s (cargo-fuzz, nightly) ($SECONDS s)"
 rustup toolchain list | grep -q '^nightly' || rustup toolchain install nightly --profile minimal
 command -v cargo-fuzz >/dev/null 2>&1 || cargo install cargo-fuzz --locked
-(cd runtime && cargo +nightly fuzz run decoder -- -max_total_time=10 2>&1 | tail -n 1)
 
 # Each run: libFuzzer's closing statistics (runs, exec/s), or on a crash or
 # a hang the end of its log (the input is in targets/fuzz/artifacts/).
@@ -50,6 +48,10 @@ fuzz() {
     exit 1
   fi
 }
+# One fuzz crate (targets/fuzz) holds every target: libFuzzer and the
+# crates they share are built once.
+echo "==> fuzzing the P2OS decoder for 10 s (cargo-fuzz, nightly) ($SECONDS s)"
+fuzz decoder -max_total_time=10
 echo "==> fuzzing the front end and back ends for 15 s, seeded from examples/ and the hostile corpus ($SECONDS s)"
 # cargo test wrote the hostile corpus to target/tmp/hostile/corpus; inputs
 # over the target's 16 KiB are left out (the test covers them).
