@@ -41,6 +41,7 @@ fn input(name: &str, range: (f64, f64), terms: Vec<Term>) -> InputVariable {
         lock_range: false,
         terms,
         carrier: None,
+        codes: None,
         unit: None,
         span: Span::default(),
     }
@@ -66,6 +67,7 @@ fn output(
         lock_previous: false,
         terms,
         carrier: None,
+        codes: None,
         unit: None,
         tolerance: None,
         span: Span::default(),

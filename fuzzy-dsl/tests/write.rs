@@ -272,6 +272,7 @@ fn mamdani() -> Engine {
             ),
         ],
         carrier: None,
+        codes: None,
         unit: None,
         span: Span::default(),
     };
@@ -312,6 +313,7 @@ fn mamdani() -> Engine {
             ),
         ],
         carrier: None,
+        codes: None,
         unit: None,
         tolerance: None,
         span: Span::default(),
@@ -716,6 +718,7 @@ fn random_engine(rng: &mut Rng) -> Engine {
             lock_range: k != 0 && rng.chance(50),
             terms: terms(rng, false),
             carrier: None,
+            codes: None,
             unit: None,
             span: Span::default(),
         })
@@ -750,6 +753,7 @@ fn random_engine(rng: &mut Rng) -> Engine {
             lock_previous: rng.chance(30),
             terms: terms(rng, true),
             carrier: None,
+            codes: None,
             unit: None,
             tolerance: rng.chance(30).then(|| rng.num().abs() + 0.5),
             span: Span::default(),

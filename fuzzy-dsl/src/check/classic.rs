@@ -92,6 +92,9 @@ pub(crate) fn outside(def: &ast::ControllerDef) -> Option<Unsupported> {
                         return no(&format!("`{}` in a range", s.name), s.span);
                     }
                 }
+                if let Some(c) = &i.codes {
+                    return no("integer codes `as lo ..= hi`", c.span);
+                }
                 for t in &i.terms {
                     if let Some(h) = &t.height {
                         return no("a term with a height", h.span());
@@ -122,6 +125,9 @@ pub(crate) fn outside(def: &ast::ControllerDef) -> Option<Unsupported> {
                             return no(&format!("`{}` in a range", s.name), s.span);
                         }
                     }
+                }
+                if let Some(c) = &o.codes {
+                    return no("integer codes `as lo ..= hi`", c.span);
                 }
                 for t in &o.terms {
                     if let Some(h) = &t.height {

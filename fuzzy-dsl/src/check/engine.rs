@@ -10,7 +10,7 @@ use crate::engine::{
     Activation, Antecedent, Conclusion, Defuzzifier, Engine, Function, Hedge, InputVariable,
     OutputVariable, Proposition, Rule, RuleBlock, TNorm, Term, TermKind, VarRef, WeightedKind,
 };
-use crate::ir::Strategy;
+use crate::ir::{Carrier, Strategy};
 use crate::limits;
 use crate::syntax::ast::{self, Condition, Expr, Item, TermBody, Value};
 
@@ -153,6 +153,11 @@ pub(crate) fn build(cx: &mut Cx, def: &ast::ControllerDef) -> Option<Engine> {
         let carrier = i.carrier.as_ref().and_then(|c| super::vars::carrier(cx, c));
         ok &= i.carrier.is_none() || carrier.is_some();
         let range = range(cx, &i.range, &scope);
+        let codes = i
+            .codes
+            .as_ref()
+            .map(|r| codes(cx, r, &scope, carrier, i.carrier.is_some(), range));
+        ok &= !matches!(codes, Some(None));
         let terms = terms(cx, &i.name, &i.terms, &scope, n_inputs, &lookup);
         ok &= range.is_some();
         inputs.push(InputVariable {
@@ -163,6 +168,7 @@ pub(crate) fn build(cx: &mut Cx, def: &ast::ControllerDef) -> Option<Engine> {
             lock_range: true,
             terms,
             carrier,
+            codes: codes.flatten(),
             unit: i.unit.as_ref().map(|u| u.text.clone()),
             span: i.span,
         });
@@ -175,6 +181,12 @@ pub(crate) fn build(cx: &mut Cx, def: &ast::ControllerDef) -> Option<Engine> {
         let range = o.range.as_ref().map(|r| range(cx, r, &scope));
         ok &= !matches!(range, Some(None));
         range_given.push(range.is_some());
+        let codes = o
+            .codes
+            .as_ref()
+            .map(|r| codes(cx, r, &scope, carrier, o.carrier.is_some(), range.flatten()));
+        ok &= !matches!(codes, Some(None));
+        let codes = codes.flatten();
         let terms = terms(cx, &o.name, &o.terms, &scope, n_inputs, &lookup);
         outputs.push(OutputVariable {
             name: o.name.name.clone(),
@@ -190,8 +202,14 @@ pub(crate) fn build(cx: &mut Cx, def: &ast::ControllerDef) -> Option<Engine> {
             lock_previous: false,
             terms,
             carrier,
+            codes,
             unit: o.unit.as_ref().map(|u| u.text.clone()),
-            tolerance: carrier.map(|_| 0.5),
+            // Half a unit where the codes are the units; a hundredth of the
+            // range where codes carry it.
+            tolerance: carrier.map(|_| match (codes, range.flatten()) {
+                (Some(_), Some((lo, hi))) => default_tolerance((lo, hi)),
+                _ => 0.5,
+            }),
             span: o.span,
         });
     }
@@ -272,6 +290,74 @@ fn range(cx: &mut Cx, r: &ast::Range, scope: &Scope<'_>) -> Option<(f64, f64)> {
         return None;
     }
     Some((lo, hi))
+}
+
+/// The default tolerance of an output whose range `lo ..= hi` integer
+/// codes carry: a hundredth of the range.
+pub(crate) fn default_tolerance((lo, hi): (f64, f64)) -> f64 {
+    (hi - lo) / 100.0
+}
+
+/// `as lo ..= hi`: integer codes within the carrier, for a finite range.
+fn codes(
+    cx: &mut Cx,
+    r: &ast::Range,
+    scope: &Scope<'_>,
+    carrier: Option<Carrier>,
+    carrier_written: bool,
+    range: Option<(f64, f64)>,
+) -> Option<(i64, i64)> {
+    let lo = scope.eval(cx, &r.lo);
+    let hi = scope.eval(cx, &r.hi);
+    let (lo, hi) = (lo?, hi?);
+    let Some(c) = carrier else {
+        if !carrier_written {
+            cx.error(
+                Diagnostic::error(r.span, "codes without a carrier type", "codes of what type?")
+                    .with_note("codes are integers of the carrier: write e.g. `x: u8 in 0.0 ..= 1.0 as 0 ..= 255`"),
+            );
+        }
+        return None;
+    };
+    let whole = |v: f64| v.fract() == 0.0 && v >= c.min() as f64 && v <= c.max() as f64;
+    if !(whole(lo) && whole(hi)) {
+        cx.error(
+            Diagnostic::error(
+                r.span,
+                format!(
+                    "codes {} ..= {} are not integers of {}",
+                    Num(lo),
+                    Num(hi),
+                    c.name()
+                ),
+                "not whole numbers of the carrier",
+            )
+            .with_note(format!("{} holds {} ..= {}", c.name(), c.min(), c.max())),
+        );
+        return None;
+    }
+    if lo >= hi {
+        cx.error(
+            Diagnostic::error(
+                r.span,
+                format!("empty codes: {} ..= {}", Num(lo), Num(hi)),
+                "the first code is not below the last",
+            )
+            .with_note("the first code stands for the range's start, the last for its end: e.g. `as 0 ..= 255`"),
+        );
+        return None;
+    }
+    match range {
+        Some((a, b)) if a.is_finite() && b.is_finite() && a < b => Some((lo as i64, hi as i64)),
+        Some(_) => {
+            cx.error(
+                Diagnostic::error(r.span, "codes for a range that is not finite", "codes")
+                    .with_note("codes carry a finite range `lo ..= hi` with lo < hi"),
+            );
+            None
+        }
+        None => None,
+    }
 }
 
 fn terms(

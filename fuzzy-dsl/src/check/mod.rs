@@ -13,6 +13,7 @@
 //! diagnostics, and no controller.
 
 mod classic;
+pub(crate) use engine::default_tolerance;
 mod consts;
 mod engine;
 mod names;

@@ -70,6 +70,11 @@ pub struct InputVariable {
     pub terms: Vec<Term>,
     /// The integer type carrying it in fixed-point code, if declared.
     pub carrier: Option<Carrier>,
+    /// The carrier's integer codes standing for the range's ends
+    /// (`.fz`: `in 0.0 ..= 1.0 as 0 ..= 255`), linearly between; `None`:
+    /// the codes are the values themselves (or, for an engine outside the
+    /// fixed-point class, chosen when it is compiled).
+    pub codes: Option<(i64, i64)>,
     /// Its unit, e.g. `mm`, if declared.
     pub unit: Option<String>,
     /// Where it was declared.
@@ -104,6 +109,9 @@ pub struct OutputVariable {
     pub terms: Vec<Term>,
     /// The integer type carrying it in fixed-point code, if declared.
     pub carrier: Option<Carrier>,
+    /// The carrier's integer codes standing for the range's ends, as for
+    /// an input.
+    pub codes: Option<(i64, i64)>,
     /// Its unit, e.g. `mm/s`, if declared.
     pub unit: Option<String>,
     /// The largest error allowed in generated code, in output units, if
@@ -414,6 +422,7 @@ impl InputVariable {
             lock_range: false,
             terms: Vec::new(),
             carrier: None,
+            codes: None,
             unit: None,
             span,
         }
@@ -436,6 +445,7 @@ impl OutputVariable {
             lock_previous: false,
             terms: Vec::new(),
             carrier: None,
+            codes: None,
             unit: None,
             tolerance: None,
             span,

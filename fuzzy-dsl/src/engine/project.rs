@@ -48,6 +48,7 @@ impl Engine {
                     })
                     .collect(),
                 carrier: Some(i.carrier),
+                codes: None,
                 unit: i.unit.clone(),
                 span: i.span,
             })
@@ -78,6 +79,7 @@ impl Engine {
                     })
                     .collect(),
                 carrier: Some(o.carrier),
+                codes: None,
                 unit: o.unit.clone(),
                 tolerance: Some(o.tolerance),
                 span: o.span,
@@ -175,6 +177,9 @@ impl Engine {
         let at = |feature: String, span: Span| Some(Unsupported { feature, span });
         for i in &self.inputs {
             let what = format!("input `{}`", i.name);
+            if i.codes.is_some() {
+                return at(format!("{what} has integer codes (`as`)"), i.span);
+            }
             if !i.enabled {
                 return at(format!("{what} is disabled"), i.span);
             }
@@ -217,6 +222,9 @@ impl Engine {
         }
         for o in &self.outputs {
             let what = format!("output `{}`", o.name);
+            if o.codes.is_some() {
+                return at(format!("{what} has integer codes (`as`)"), o.span);
+            }
             if !o.enabled {
                 return at(format!("{what} is disabled"), o.span);
             }

@@ -82,6 +82,7 @@ use crate::engine::{
 ///             span: Span::default(),
 ///         }],
 ///         carrier: None,
+///         codes: None,
 ///         unit: None,
 ///         span: Span::default(),
 ///     }],

@@ -150,6 +150,8 @@ pub struct InputDef {
     pub unit: Option<Unit>,
     /// Its range.
     pub range: Range,
+    /// The integer codes carrying the range (`as 0 ..= 255`), if declared.
+    pub codes: Option<Range>,
     /// Its terms.
     pub terms: Vec<TermDef>,
     /// The whole declaration.
@@ -167,6 +169,8 @@ pub struct OutputDef {
     pub unit: Option<Unit>,
     /// Its declared range, if any.
     pub range: Option<Range>,
+    /// The integer codes carrying the range (`as 0 ..= 255`), if declared.
+    pub codes: Option<Range>,
     /// Its terms.
     pub terms: Vec<TermDef>,
     /// The whole declaration.

@@ -180,6 +180,8 @@ fn rule_name(rule: &Rule) -> String {
         Rule::kw_with => "`with`",
         Rule::kw_block => "`block`",
         Rule::kw_function => "`function`",
+        Rule::kw_as => "`as`",
+        Rule::codes => "codes `as lo ..= hi`",
         Rule::call => "a call `name(...)`",
         Rule::height => "a height `* h`",
         Rule::formula_call => "a formula `function(...)`",
@@ -306,6 +308,7 @@ fn is_keyword(r: Rule) -> bool {
             | Rule::kw_with
             | Rule::kw_block
             | Rule::kw_function
+            | Rule::kw_as
     )
 }
 
@@ -324,12 +327,14 @@ fn item(p: Pair<'_, Rule>) -> Item {
             let carrier = it.next_if(|p| p.as_rule() == Rule::ident).map(ident);
             let unit = it.next_if(|p| p.as_rule() == Rule::unit).map(unit);
             let range = range(it.next().expect("input range"));
+            let codes = it.next_if(|p| p.as_rule() == Rule::codes).map(codes);
             let terms = it.map(term_def).collect();
             Item::Input(InputDef {
                 name,
                 carrier,
                 unit,
                 range,
+                codes,
                 terms,
                 span,
             })
@@ -340,12 +345,14 @@ fn item(p: Pair<'_, Rule>) -> Item {
             let carrier = it.next_if(|p| p.as_rule() == Rule::ident).map(ident);
             let unit = it.next_if(|p| p.as_rule() == Rule::unit).map(unit);
             let range = it.next_if(|p| p.as_rule() == Rule::range).map(range);
+            let codes = it.next_if(|p| p.as_rule() == Rule::codes).map(codes);
             let terms = it.map(term_def).collect();
             Item::Output(OutputDef {
                 name,
                 carrier,
                 unit,
                 range,
+                codes,
                 terms,
                 span,
             })
@@ -488,6 +495,11 @@ fn range(p: Pair<'_, Rule>) -> Range {
     let lo = expr(it.next().expect("range lo"));
     let hi = expr(it.next().expect("range hi"));
     Range { lo, hi, span }
+}
+
+/// `as lo ..= hi`: the range of codes.
+fn codes(p: Pair<'_, Rule>) -> Range {
+    range(parts(p).next().expect("grammar: codes range"))
 }
 
 fn term_def(p: Pair<'_, Rule>) -> TermDef {

@@ -132,10 +132,11 @@ pub fn write(engine: &Engine) -> Result<String, WriteError> {
         let v = &names.ins[k];
         let _ = writeln!(
             w,
-            "\n    input {v}{} in {} ..= {} {{",
+            "\n    input {v}{} in {} ..= {}{} {{",
             carrier_unit(i.carrier, i.unit.as_deref(), v)?,
             num(i.range.0),
-            num(i.range.1)
+            num(i.range.1),
+            codes(i.codes)
         );
         write_terms(&mut w, &i.terms, &names.in_terms[k], &names)?;
         w.push_str("    }\n");
@@ -156,10 +157,11 @@ pub fn write(engine: &Engine) -> Result<String, WriteError> {
         let v = &names.outs[k];
         let _ = write!(
             w,
-            "    output {v}{} in {} ..= {} {{",
+            "    output {v}{} in {} ..= {}{} {{",
             carrier_unit(o.carrier, o.unit.as_deref(), v)?,
             num(o.range.0),
-            num(o.range.1)
+            num(o.range.1),
+            codes(o.codes)
         );
         let short = o
             .terms
@@ -422,6 +424,12 @@ fn string(s: &str) -> Result<String, WriteError> {
     Ok(format!("\"{s}\""))
 }
 
+/// ` as lo ..= hi`, or nothing.
+fn codes(c: Option<(i64, i64)>) -> String {
+    c.map(|(lo, hi)| format!(" as {lo} ..= {hi}"))
+        .unwrap_or_default()
+}
+
 fn carrier_unit(
     carrier: Option<crate::ir::Carrier>,
     unit: Option<&str>,
@@ -586,7 +594,12 @@ fn formula_ok(text: &str) -> Result<(), &'static str> {
 }
 
 fn write_tolerances(w: &mut String, engine: &Engine, names: &Names) -> Result<(), WriteError> {
-    let default = |o: &crate::engine::OutputVariable| o.carrier.map(|_| 0.5);
+    let default = |o: &crate::engine::OutputVariable| {
+        o.carrier.map(|_| match o.codes {
+            Some(_) => crate::check::default_tolerance(o.range),
+            None => 0.5,
+        })
+    };
     let first = engine.outputs.first().and_then(|o| o.tolerance);
     let all_same = first.is_some() && engine.outputs.iter().all(|o| o.tolerance == first);
     // A fixed-point output without a tolerance reads back with the default.
