@@ -42,6 +42,8 @@ pub enum Failure {
     /// The engine is valid but outside the class the command's back end
     /// compiles: the file, the line and column, and the feature.
     Unsupported(PathBuf, usize, usize, String),
+    /// The engine has no integer codes for fixed point.
+    Model(PathBuf, fuzzy_targets::lower::ModelError),
 }
 
 impl Failure {
@@ -54,7 +56,8 @@ impl Failure {
             | Failure::Lower(..)
             | Failure::Evaluator(..)
             | Failure::Emit(..)
-            | Failure::Unsupported(..) => 1,
+            | Failure::Unsupported(..)
+            | Failure::Model(..) => 1,
             Failure::Io(..) | Failure::Usage(_) | Failure::Serve(_) | Failure::Data(..) => 2,
             Failure::Robot(_) => 3,
             Failure::Plot(_) => 4,
@@ -78,6 +81,7 @@ impl fmt::Display for Failure {
             Failure::Plot(e) => write!(f, "{e}"),
             Failure::Robot(e) => write!(f, "{e}"),
             Failure::Data(p, e) => write!(f, "{}:{e}", p.display()),
+            Failure::Model(p, e) => write!(f, "{}: {e}", p.display()),
             Failure::Unsupported(p, line, col, feature) => write!(
                 f,
                 "{}:{line}:{col}: the fixed-point and simulator back ends do not take this engine: {feature}",

@@ -12,6 +12,8 @@ pub struct Fld {
     pub names: Vec<String>,
     /// The rows, each with one value per name.
     pub rows: Vec<Vec<f64>>,
+    /// The line (from 1) of each row.
+    pub lines: Vec<usize>,
 }
 
 /// What is wrong with an FLD file, and where (1-based line and column).
@@ -91,7 +93,9 @@ pub fn parse(text: &str) -> Result<Fld, FldError> {
         });
     }
     let mut rows = vec![];
+    let mut at = vec![];
     for (n, line) in lines {
+        at.push(n + 1);
         let mut row = Vec::with_capacity(names.len());
         for (col, w) in words(line) {
             let v = value(w).ok_or_else(|| FldError {
@@ -114,7 +118,11 @@ pub fn parse(text: &str) -> Result<Fld, FldError> {
         }
         rows.push(row);
     }
-    Ok(Fld { names, rows })
+    Ok(Fld {
+        names,
+        rows,
+        lines: at,
+    })
 }
 
 /// One value as fuzzylite writes it with `-decimals 9`.

@@ -17,6 +17,7 @@ pub mod commands;
 pub mod drive;
 pub mod evaluators;
 pub mod failure;
+pub mod fixed;
 pub mod fld;
 pub mod paper;
 pub mod plot;

@@ -37,6 +37,48 @@ pub fn strategy(s: Option<StrategyArg>) -> Option<Strategy> {
     s.map(|s| s.0)
 }
 
+/// `--default [OUTPUT=]VALUE`: the value of an output (or of every output)
+/// where no rule fires, for fixed-point code of an engine whose default is
+/// NaN.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DefaultArg {
+    /// The output, or every output.
+    pub output: Option<String>,
+    /// The value, finite.
+    pub value: f64,
+}
+
+impl std::fmt::Display for DefaultArg {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match &self.output {
+            Some(o) => write!(f, "{o}={}", fuzzy_dsl::Num(self.value)),
+            None => write!(f, "{}", fuzzy_dsl::Num(self.value)),
+        }
+    }
+}
+
+/// Parses `--default [OUTPUT=]VALUE`.
+pub fn default_arg(text: &str) -> Result<DefaultArg, String> {
+    let (output, v) = match text.split_once('=') {
+        Some((o, v)) => (Some(o.trim().to_string()), v),
+        None => (None, text),
+    };
+    if output.as_deref() == Some("") {
+        return Err("expected OUTPUT=VALUE, with an output name before `=`".into());
+    }
+    let value: f64 = v
+        .trim()
+        .parse()
+        .map_err(|_| format!("expected a number, got `{}`", v.trim()))?;
+    if !value.is_finite() {
+        return Err(format!(
+            "expected a finite number (a code stands for it), got `{}`",
+            v.trim()
+        ));
+    }
+    Ok(DefaultArg { output, value })
+}
+
 /// `--path`: a path in mm (see [`spec::parse_path`]).
 pub fn path(text: &str) -> Result<spec::OwnedPathSpec, SpecError> {
     spec::parse_path(text)

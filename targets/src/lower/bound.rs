@@ -13,9 +13,8 @@
 
 use std::fmt;
 
-use fuzzy_dsl::ir::Controller;
-
-use super::{Budget, LowerError, LowerOptions, Plan, Task, interpreter_steps};
+use super::model::Model;
+use super::{Budget, LowerError, LowerOptions, Plan, Task};
 
 /// The worst error on one output.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -103,7 +102,7 @@ impl Rng {
 
 /// Evaluates points and keeps the worst per output, without allocating.
 pub(crate) struct Tracker<'a> {
-    c: &'a Controller,
+    c: &'a Model,
     plan: &'a Plan,
     xf: Vec<f64>,
     reference: Vec<f64>,
@@ -114,7 +113,7 @@ pub(crate) struct Tracker<'a> {
 }
 
 impl<'a> Tracker<'a> {
-    pub(crate) fn new(c: &'a Controller, plan: &'a Plan) -> Tracker<'a> {
+    pub(crate) fn new(c: &'a Model, plan: &'a Plan) -> Tracker<'a> {
         let n = plan.outputs.len();
         Tracker {
             c,
@@ -142,8 +141,15 @@ impl<'a> Tracker<'a> {
                 &self.reference
             }
         };
-        for ((g, r), err) in self.got.iter().zip(r).zip(&mut self.errors) {
-            let e = (*g as f64 - r).abs();
+        for (((g, r), err), o) in self
+            .got
+            .iter()
+            .zip(r)
+            .zip(&mut self.errors)
+            .zip(&self.c.outputs)
+        {
+            // In the output's units.
+            let e = (*g as f64 - r).abs() * o.encoding.scale.abs();
             if e > err.max || err.at.is_empty() {
                 err.max = e;
                 err.at = x.to_vec();
@@ -184,7 +190,7 @@ pub(crate) fn domain_points(plan: &Plan) -> u128 {
 /// Measures `plan` against `c`: exhaustively if the domain is small enough,
 /// else by the sampled method with `extra` special values per axis.
 /// With `opts.measure` false, measures nothing ([`Method::None`]).
-pub fn measure(c: &Controller, plan: &Plan, extra: &[Vec<f64>], opts: &LowerOptions) -> Bound {
+pub fn measure(c: &Model, plan: &Plan, extra: &[Vec<f64>], opts: &LowerOptions) -> Bound {
     let opts = LowerOptions {
         max_work: u64::MAX,
         ..opts.clone()
@@ -194,8 +200,8 @@ pub fn measure(c: &Controller, plan: &Plan, extra: &[Vec<f64>], opts: &LowerOpti
 }
 
 /// Steps of one point of a measurement: the interpreter and the plan.
-pub(crate) fn point_steps(c: &Controller, plan: &Plan) -> u64 {
-    interpreter_steps(c) + plan.program.ops.len() as u64
+pub(crate) fn point_steps(c: &Model, plan: &Plan) -> u64 {
+    c.steps + plan.program.ops.len() as u64
 }
 
 /// Combinations of special values the sampled method evaluates at most.
@@ -206,7 +212,7 @@ pub(crate) const SPECIAL: u128 = 1 << 20;
 /// at most `special` combinations of special values ([`SPECIAL`], or fewer
 /// for a quick screening).
 pub(crate) fn measure_within(
-    c: &Controller,
+    c: &Model,
     plan: &Plan,
     extra: &[Vec<f64>],
     opts: &LowerOptions,
@@ -288,16 +294,12 @@ pub(crate) fn measure_within(
 }
 
 /// The special values of each axis, sorted and within the domain.
-fn special_values(c: &Controller, dom: &[(i64, i64)], extra: &[Vec<f64>]) -> Vec<Vec<i64>> {
+fn special_values(c: &Model, dom: &[(i64, i64)], extra: &[Vec<f64>]) -> Vec<Vec<i64>> {
     dom.iter()
         .enumerate()
         .map(|(k, &(lo, hi))| {
             let mut v = vec![lo, hi];
-            let mut centres: Vec<f64> = c.inputs[k]
-                .terms
-                .iter()
-                .flat_map(|t| t.shape.breakpoints())
-                .collect();
+            let mut centres: Vec<f64> = c.inputs[k].special.clone();
             if let Some(e) = extra.get(k) {
                 centres.extend(e);
             }

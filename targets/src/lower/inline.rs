@@ -240,7 +240,8 @@ pub(super) fn lower(c: &Controller, dom: &[(i64, i64)]) -> Result<(Program, Stri
     let first = exact.map(|one| build(c, dom, one, true));
     match first {
         Some(Ok(p)) => Ok(p),
-        _ => build(c, dom, 1 << SCALED_BITS, false).map_err(|u| LowerError::unprovable(c, *u)),
+        _ => build(c, dom, 1 << SCALED_BITS, false)
+            .map_err(|u| LowerError::unprovable(&output_names(c), *u)),
     }
 }
 
@@ -468,4 +469,9 @@ fn div_const(b: &mut Builder, n: V, d: i64) -> V {
         let dv = b.c(d);
         b.div(n, dv)
     }
+}
+
+/// The names of `c`'s outputs, in order.
+fn output_names(c: &Controller) -> Vec<&str> {
+    c.outputs.iter().map(|o| o.name.as_str()).collect()
 }

@@ -30,10 +30,12 @@ use fuzzy_dsl::ir::{Carrier, Controller};
 
 pub mod bound;
 mod inline;
+pub mod model;
 pub mod ops;
 pub mod table;
 
 pub use bound::{Bound, Method, OutputError};
+pub use model::{Encoding, Model, ModelError, ModelInput, ModelOutput};
 pub use ops::{Failed, Op, OpCounts, Program, Table, Ty, Unprovable};
 pub use table::{EntryFormat, Grid, table_tradeoff};
 
@@ -292,6 +294,10 @@ pub struct PlanInput {
     pub lo: i64,
     /// Largest integer of the declared range.
     pub hi: i64,
+    /// What a code stands for.
+    pub encoding: Encoding,
+    /// Its unit, if declared.
+    pub unit: Option<String>,
 }
 
 /// An output of a plan.
@@ -303,6 +309,10 @@ pub struct PlanOutput {
     pub carrier: Carrier,
     /// The largest error allowed, in output units.
     pub tolerance: f64,
+    /// What a code stands for.
+    pub encoding: Encoding,
+    /// Its unit, if declared.
+    pub unit: Option<String>,
 }
 
 /// A fixed-point plan: what the generated code computes, and how well.
@@ -345,6 +355,40 @@ impl Plan {
         }
         self.program
             .eval_into(&x[..self.inputs.len()], scratch, out);
+    }
+
+    /// The code of value `x` of input `k`: `round((x − offset) / scale)`
+    /// (halves away from zero), clamped to the input's codes. `None` for
+    /// NaN or a missing input.
+    pub fn encode(&self, k: usize, x: f64) -> Option<i64> {
+        let i = self.inputs.get(k)?;
+        if x.is_nan() {
+            return None;
+        }
+        let c = i.encoding.encode(x).round();
+        Some(c.clamp(i.lo as f64, i.hi as f64) as i64)
+    }
+
+    /// The value output code `code` of output `o` stands for.
+    pub fn decode(&self, o: usize, code: i64) -> f64 {
+        self.outputs
+            .get(o)
+            .map_or(f64::NAN, |out| out.encoding.decode(code as f64))
+    }
+
+    /// The outputs, decoded, at input values `x` (encoded first): what
+    /// deployed code computes for them. `None` if an input is NaN.
+    pub fn eval_values(&self, x: &[f64]) -> Option<Vec<f64>> {
+        let codes: Vec<i64> = (0..self.inputs.len())
+            .map(|k| self.encode(k, x.get(k).copied().unwrap_or(f64::NAN)))
+            .collect::<Option<_>>()?;
+        let y = self.eval(&codes);
+        Some(
+            y.iter()
+                .enumerate()
+                .map(|(o, &c)| self.decode(o, c))
+                .collect(),
+        )
     }
 
     /// Bytes of tables.
@@ -532,15 +576,15 @@ impl fmt::Display for RangeError {
 }
 
 impl LowerError {
-    /// The error for what the builder of `c`'s program could not prove.
-    pub(crate) fn unprovable(c: &Controller, failed: ops::Failed) -> LowerError {
+    /// The error for what the builder of a program could not prove, with
+    /// the names of its outputs.
+    pub(crate) fn unprovable(outputs: &[&str], failed: ops::Failed) -> LowerError {
         let ops::Failed { why: u, during } = failed;
         match u {
             Unprovable::Output { output, range, ty } => LowerError::Range(RangeError::Output {
-                output: c
-                    .outputs
+                output: outputs
                     .get(output)
-                    .map_or_else(|| output.to_string(), |o| o.name.clone()),
+                    .map_or_else(|| output.to_string(), |o| o.to_string()),
                 carrier: ty,
                 range,
             }),
@@ -677,17 +721,37 @@ pub fn lower(c: &Controller, opts: &LowerOptions) -> Result<Plan, LowerError> {
         };
         &unmeasured
     };
+    let model = Model::classic(c)?;
     let plan = match strategy {
         Strategy::Inline => {
             let dom = domain(c)?;
             let (program, summary) = inline::lower(c, &dom)?;
-            let mut plan = skeleton(c, opts, strategy, program, None, summary)?;
+            let mut plan = skeleton(&model, opts, strategy, program, None, summary);
             let mut budget = Budget::new(opts);
-            plan.bound = bound::measure_within(c, &plan, &[], opts, &mut budget, bound::SPECIAL)?;
+            plan.bound =
+                bound::measure_within(&model, &plan, &[], opts, &mut budget, bound::SPECIAL)?;
             plan
         }
-        Strategy::Table => table::lower(c, opts)?,
+        Strategy::Table => table::lower(&model, opts)?,
     };
+    check_tolerance(&plan)?;
+    Ok(plan)
+}
+
+/// Lowers a model (an engine with its codes, [`Model::engine`]) by the
+/// table strategy, the one that takes any engine (of one or two inputs);
+/// fails as [`lower`] does.
+pub fn lower_model(m: &Model, opts: &LowerOptions) -> Result<Plan, LowerError> {
+    let opts = if opts.measure {
+        opts.clone()
+    } else {
+        LowerOptions {
+            max_exhaustive: 0,
+            samples: 0,
+            ..opts.clone()
+        }
+    };
+    let plan = table::lower(m, &opts)?;
     check_tolerance(&plan)?;
     Ok(plan)
 }
@@ -712,26 +776,26 @@ pub fn check_tolerance(plan: &Plan) -> Result<(), LowerError> {
 
 /// A plan with `program` and an empty bound.
 pub(crate) fn skeleton(
-    c: &Controller,
+    c: &Model,
     opts: &LowerOptions,
     strategy: Strategy,
     program: Program,
     grid: Option<Grid>,
     summary: String,
-) -> Result<Plan, LowerError> {
-    let dom = domain(c)?;
-    Ok(Plan {
+) -> Plan {
+    Plan {
         name: c.name.clone(),
         strategy,
         inputs: c
             .inputs
             .iter()
-            .zip(&dom)
-            .map(|(i, &(lo, hi))| PlanInput {
+            .map(|i| PlanInput {
                 name: i.name.clone(),
                 carrier: i.carrier,
-                lo,
-                hi,
+                lo: i.lo,
+                hi: i.hi,
+                encoding: i.encoding,
+                unit: i.unit.clone(),
             })
             .collect(),
         outputs: c
@@ -741,13 +805,15 @@ pub(crate) fn skeleton(
                 name: o.name.clone(),
                 carrier: o.carrier,
                 tolerance: opts.tolerance.unwrap_or(o.tolerance),
+                encoding: o.encoding,
+                unit: o.unit.clone(),
             })
             .collect(),
         program,
         grid,
         bound: Bound::default(),
         summary,
-    })
+    }
 }
 
 #[cfg(test)]

@@ -27,11 +27,11 @@
 
 use fuzzy_dsl::ir::Controller;
 
+use super::model::{Model, ModelInput};
+
 use super::bound::{self, Tracker};
 use super::ops::{Builder, Failed, Program, Table, Ty, V};
-use super::{
-    Budget, LowerError, LowerOptions, Plan, Strategy, Task, Unsupported, interpreter_steps,
-};
+use super::{Budget, LowerError, LowerOptions, Plan, Strategy, Task, Unsupported};
 
 /// Fraction bits of the grid coordinate (interpolation weights).
 pub const FRAC_BITS: u32 = 8;
@@ -58,30 +58,18 @@ pub fn check_density(n: u32) -> Result<(), LowerError> {
     Ok(())
 }
 
-/// The sorted, deduplicated breakpoints of `i` within its range (or its
-/// range's ends): the cell edges of its axis.
-fn breakpoints(i: &fuzzy_dsl::ir::Input) -> Vec<f64> {
-    let mut bp: Vec<f64> = i
-        .terms
-        .iter()
-        .flat_map(|t| t.shape.breakpoints())
-        .map(|b| b.clamp(i.lo, i.hi))
-        .collect();
-    bp.sort_by(f64::total_cmp);
-    bp.dedup();
-    if bp.len() < 2 {
-        bp = vec![i.lo, i.hi];
-    }
-    bp
-}
-
 /// Nodes per table at density `n`, counted before anything is allocated
 /// (saturating: a count that does not fit is above [`MAX_NODES`] anyway).
 pub fn table_nodes(c: &Controller, n: u32) -> usize {
+    Model::classic(c).map_or(usize::MAX, |m| nodes(&m, n))
+}
+
+/// Nodes per table of `c` at density `n` (saturating).
+fn nodes(c: &Model, n: u32) -> usize {
     c.inputs
         .iter()
         .map(|i| {
-            let cells = breakpoints(i).len() - 1;
+            let cells = i.axis.len() - 1;
             cells.saturating_mul(n as usize).saturating_add(1)
         })
         .fold(1usize, usize::saturating_mul)
@@ -209,8 +197,8 @@ impl Grid {
     }
 }
 
-fn axis(i: &fuzzy_dsl::ir::Input, density: u32, dom: (i64, i64)) -> Result<Axis, LowerError> {
-    let bp = breakpoints(i);
+fn axis(i: &ModelInput, density: u32, dom: (i64, i64)) -> Result<Axis, LowerError> {
+    let bp = i.axis.clone();
     let (first, last) = (bp[0], bp[bp.len() - 1]);
     if first >= last {
         return Err(LowerError::Unsupported(Unsupported::EmptyAxis {
@@ -265,7 +253,7 @@ fn tri(v: [f64; 4], fx: f64, fy: f64, flip: bool) -> f64 {
 }
 
 /// The chosen split of every sub-cell (true: anti-diagonal).
-fn splits(c: &Controller, ax: &[Axis], vals: &[Vec<f64>]) -> Vec<bool> {
+fn splits(c: &Model, ax: &[Axis], vals: &[Vec<f64>]) -> Vec<bool> {
     let (nx, ny) = (ax[0].nodes.len(), ax[1].nodes.len());
     let mut out = Vec::with_capacity((nx - 1) * (ny - 1));
     let mut r = vec![0.0; c.outputs.len()];
@@ -336,7 +324,7 @@ fn formats(vals: &[f64]) -> Vec<EntryFormat> {
 
 /// The entry formats of every output's table, narrowest first; refused if
 /// an output's values fit no entry type.
-fn all_formats(c: &Controller, s: &Surface) -> Result<Vec<Vec<EntryFormat>>, LowerError> {
+fn all_formats(c: &Model, s: &Surface) -> Result<Vec<Vec<EntryFormat>>, LowerError> {
     s.vals
         .iter()
         .zip(&c.outputs)
@@ -358,14 +346,7 @@ fn all_formats(c: &Controller, s: &Surface) -> Result<Vec<Vec<EntryFormat>>, Low
 }
 
 /// Maps input `k` to its grid coordinate, with [`FRAC_BITS`] fraction bits.
-fn coordinate(
-    b: &mut Builder,
-    k: usize,
-    i: &fuzzy_dsl::ir::Input,
-    a: &Axis,
-    n: u32,
-    dom: (i64, i64),
-) -> V {
+fn coordinate(b: &mut Builder, k: usize, i: &ModelInput, a: &Axis, n: u32, dom: (i64, i64)) -> V {
     let x = b.input(k, i.carrier.into());
     if let Some(m) = a.map {
         // max(min(x, hi) − lo, 0)·k, then the shift: each step fits the
@@ -442,7 +423,7 @@ fn mirror(b: &mut Builder, f: V, s: V, mask: Option<V>, one: i64) -> V {
 
 /// Builds the program for `density` with one entry format per output.
 fn build(
-    c: &Controller,
+    c: &Model,
     dom: &[(i64, i64)],
     ax: &[Axis],
     n: u32,
@@ -597,16 +578,16 @@ struct Surface {
     flips: Vec<bool>,
 }
 
-fn surface(c: &Controller, n: u32) -> Result<Surface, LowerError> {
+fn surface(c: &Model, n: u32) -> Result<Surface, LowerError> {
     check_density(n)?;
-    let nodes = table_nodes(c, n);
+    let nodes = nodes(c, n);
     if nodes > MAX_NODES {
         return Err(LowerError::Unsupported(Unsupported::TableNodes {
             nodes,
             max: MAX_NODES,
         }));
     }
-    let dom = super::domain(c)?;
+    let dom = c.domain();
     let axes: Vec<Axis> = c
         .inputs
         .iter()
@@ -681,15 +662,15 @@ fn surface(c: &Controller, n: u32) -> Result<Surface, LowerError> {
 }
 
 fn plan_of(
-    c: &Controller,
+    c: &Model,
     opts: &LowerOptions,
     s: &Surface,
     n: u32,
     fmts: &[EntryFormat],
 ) -> Result<Plan, LowerError> {
-    let dom = super::domain(c)?;
+    let dom = c.domain();
     let program = build(c, &dom, &s.axes, n, &s.vals, fmts, &s.flips)
-        .map_err(|u| LowerError::unprovable(c, *u))?;
+        .map_err(|u| LowerError::unprovable(&c.output_names(), *u))?;
     let flipped =
         (s.axes.len() == 2).then(|| (s.flips.iter().filter(|&&f| f).count(), s.flips.len()));
     let grid = Grid {
@@ -720,7 +701,14 @@ fn plan_of(
         shape.join("×"),
         ent.join(", ")
     );
-    super::skeleton(c, opts, Strategy::Table, program, Some(grid), summary)
+    Ok(super::skeleton(
+        c,
+        opts,
+        Strategy::Table,
+        program,
+        Some(grid),
+        summary,
+    ))
 }
 
 /// The extra special values of the sampled method: nodes and sub-cell centres.
@@ -736,7 +724,7 @@ fn extra(g: &Grid) -> Vec<Vec<f64>> {
 }
 
 /// The reference values over the whole domain, if it is small enough.
-fn reference(c: &Controller, dom: &[(i64, i64)], opts: &LowerOptions) -> Option<Vec<f64>> {
+fn reference(c: &Model, dom: &[(i64, i64)], opts: &LowerOptions) -> Option<Vec<f64>> {
     let pts: u128 = dom.iter().map(|d| (d.1 - d.0) as u128 + 1).product();
     if pts > opts.max_exhaustive as u128 || pts * c.outputs.len() as u128 > 1 << 23 {
         return None;
@@ -759,7 +747,7 @@ fn reference(c: &Controller, dom: &[(i64, i64)], opts: &LowerOptions) -> Option<
 const SCREEN: u128 = 1 << 16;
 
 fn measure(
-    c: &Controller,
+    c: &Model,
     plan: &mut Plan,
     cache: Option<&[f64]>,
     opts: &LowerOptions,
@@ -806,9 +794,9 @@ fn measure(
 
 /// Steps of sampling the surface at density `n` (nodes, and the splits of
 /// two inputs: 25 points per sub-cell).
-fn surface_steps(c: &Controller, n: u32) -> u128 {
-    let nodes = table_nodes(c, n) as u128;
-    let interp = interpreter_steps(c) as u128;
+fn surface_steps(c: &Model, n: u32) -> u128 {
+    let nodes = nodes(c, n) as u128;
+    let interp = c.steps as u128;
     let splits = if c.inputs.len() == 2 {
         25 * nodes * (interp + 8 * c.outputs.len() as u128)
     } else {
@@ -821,7 +809,7 @@ fn surface_steps(c: &Controller, n: u32) -> u128 {
 /// computes the reference values over the domain if they and one exhaustive
 /// measurement fit too.
 fn start(
-    c: &Controller,
+    c: &Model,
     dom: &[(i64, i64)],
     densities: &[u32],
     opts: &LowerOptions,
@@ -829,12 +817,12 @@ fn start(
 ) -> Result<Option<Vec<f64>>, LowerError> {
     let steps: u128 = densities
         .iter()
-        .filter(|&&n| check_density(n).is_ok() && table_nodes(c, n) <= MAX_NODES)
+        .filter(|&&n| check_density(n).is_ok() && nodes(c, n) <= MAX_NODES)
         .map(|&n| surface_steps(c, n))
         .sum();
     let pts: u128 = dom.iter().map(|d| (d.1 - d.0) as u128 + 1).product();
     // A table program has some 30 operations per output.
-    let per_point = interpreter_steps(c) as u128 + 40 * c.outputs.len() as u128;
+    let per_point = c.steps as u128 + 40 * c.outputs.len() as u128;
     // The surfaces and at least one measurement, the cheaper of exhaustive
     // (with the reference values) and sampled, must fit before any starts.
     let first = if opts.measure {
@@ -863,13 +851,13 @@ fn start(
             Task::TableSearch {
                 densities: densities.to_vec(),
             },
-            pts * interpreter_steps(c) as u128,
+            pts * c.steps as u128,
         )?;
     }
     Ok(cache)
 }
 
-fn check_inputs(c: &Controller) -> Result<(), LowerError> {
+fn check_inputs(c: &Model) -> Result<(), LowerError> {
     if c.inputs.is_empty() || c.inputs.len() > 2 {
         return Err(LowerError::Unsupported(Unsupported::TableInputs {
             inputs: c.inputs.len(),
@@ -880,15 +868,15 @@ fn check_inputs(c: &Controller) -> Result<(), LowerError> {
 
 /// The table strategy: the given density, or the one of fewest bytes that
 /// meets every output's tolerance.
-pub(super) fn lower(c: &Controller, opts: &LowerOptions) -> Result<Plan, LowerError> {
+pub(super) fn lower(c: &Model, opts: &LowerOptions) -> Result<Plan, LowerError> {
     check_inputs(c)?;
-    let dom = super::domain(c)?;
+    let dom = c.domain();
     let densities: Vec<u32> = match opts.density {
         Some(n) => {
             check_density(n)?;
             vec![n]
         }
-        None => DENSITIES.to_vec(),
+        None => c.densities(),
     };
     let mut budget = Budget::new(opts);
     let cache = start(c, &dom, &densities, opts, &mut budget)?;
@@ -988,9 +976,17 @@ pub fn table_tradeoff(
     c: &Controller,
     densities: &[u32],
 ) -> Result<Vec<(u32, usize, f64, bound::Method)>, LowerError> {
+    tradeoff(&Model::classic(c)?, densities)
+}
+
+/// [`table_tradeoff`] of a model.
+pub fn tradeoff(
+    c: &Model,
+    densities: &[u32],
+) -> Result<Vec<(u32, usize, f64, bound::Method)>, LowerError> {
     check_inputs(c)?;
     let opts = LowerOptions::default();
-    let dom = super::domain(c)?;
+    let dom = c.domain();
     for &n in densities {
         check_density(n)?;
     }

@@ -83,7 +83,7 @@ fn sampled_method_finds_a_planted_worst_case() {
         .unwrap();
     let mid = plan.program.tables[t].data.len() / 2 + 3;
     plan.program.tables[t].data[mid] += 60;
-    let exhaustive = bound::measure(&c, &plan, &[], &opts);
+    let exhaustive = bound::measure(&Model::classic(&c).unwrap(), &plan, &[], &opts);
     assert_eq!(exhaustive.method, Method::Exhaustive);
     let grid = plan.grid.clone().unwrap();
     let extra: Vec<Vec<f64>> = grid.axes.iter().map(|a| a.nodes.clone()).collect();
@@ -92,7 +92,7 @@ fn sampled_method_finds_a_planted_worst_case() {
         samples: 1000,
         ..opts.clone()
     };
-    let sampled = bound::measure(&c, &plan, &extra, &sampled_opts);
+    let sampled = bound::measure(&Model::classic(&c).unwrap(), &plan, &extra, &sampled_opts);
     assert!(matches!(sampled.method, Method::Sampled { .. }));
     assert!(exhaustive.errors[0].max > 40.0, "{exhaustive:?}");
     assert!(
@@ -353,7 +353,10 @@ fn errors_carry_what_failed() {
         }
     );
     let e = LowerError::unprovable(
-        &c,
+        &c.outputs
+            .iter()
+            .map(|o| o.name.as_str())
+            .collect::<Vec<_>>(),
         ops::Failed {
             why: err,
             during: None,
@@ -631,7 +634,8 @@ fn an_unprovable_intermediate_is_named_in_the_controller_s_words() {
     let big = b.mulc(x, i64::MAX / 50);
     let sum = b.addc(big, i64::MAX / 2);
     let failed = b.finish_in_context(vec![(sum, Ty::I64)]).unwrap_err();
-    let err = LowerError::unprovable(&c, *failed);
+    let names: Vec<&str> = c.outputs.iter().map(|o| o.name.as_str()).collect();
+    let err = LowerError::unprovable(&names, *failed);
     assert!(
         matches!(
             &err,

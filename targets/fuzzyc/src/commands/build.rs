@@ -8,7 +8,6 @@ use fuzzy_targets::lower;
 use fuzzy_targets::plan_file;
 
 use crate::failure::{self, Failure};
-use crate::values::{self, StrategyArg};
 
 /// `fuzzyc build`
 #[derive(Debug, Args)]
@@ -18,12 +17,12 @@ pub struct BuildArgs {
     /// What to generate.
     #[arg(long, value_enum)]
     pub target: Target,
-    /// Fixed-point strategy for `c` (and `rust-fixed`): the `.fz`'s `strategy`, else inline.
-    #[arg(long, value_enum)]
-    pub strategy: Option<StrategyArg>,
     /// Directory to write into (created if missing); standard output if absent.
     #[arg(short, long, value_name = "DIR")]
     pub output: Option<PathBuf>,
+    /// `c`, `rust-fixed`: how to lower to fixed point.
+    #[command(flatten)]
+    pub fixed: crate::fixed::FixedArgs,
 }
 
 /// A code-generation target.
@@ -54,6 +53,11 @@ pub fn run(args: &BuildArgs) -> Result<ExitCode, Failure> {
             let text = fuzzy_dsl::fll::write(&loaded.engine);
             failure::write_output(out, &format!("{name}.fll"), &text)?;
             return Ok(ExitCode::SUCCESS);
+        }
+        // Any engine of one or two inputs: by the table strategy.
+        Target::C | Target::RustFixed => {
+            let plan = crate::fixed::plan(&loaded, &args.fixed)?;
+            return emit_fixed(args, &plan);
         }
         _ => loaded.into_controller()?,
     };
@@ -88,30 +92,30 @@ pub fn run(args: &BuildArgs) -> Result<ExitCode, Failure> {
                 .map_err(|e| Failure::Emit(args.file.clone(), e))?;
             failure::write_output(out, &format!("{name}_float.rs"), &text)?
         }
-        Target::C | Target::RustFixed => {
-            let strategy = values::strategy(args.strategy);
-            eprintln!(
-                "lowering `{}` to fixed point and measuring its error ...",
-                c.name
-            );
-            let plan = lower::lower(&c, &super::lower_options(strategy))
-                .map_err(|e| Failure::Lower(args.file.clone(), Box::new(e)))?;
-            for (o, e) in plan.outputs.iter().zip(&plan.bound.errors) {
-                eprintln!(
-                    "  {}: worst-case error {:.3} ({})",
-                    o.name, e.max, plan.bound.method
-                );
-            }
-            if args.target == Target::RustFixed {
-                let text = fuzzy_targets::rust_fixed::emit(&plan, &Default::default())
-                    .map_err(|e| Failure::Emit(args.file.clone(), e))?;
-                failure::write_output(out, &format!("{name}_fixed.rs"), &text)?;
-            } else {
-                let files = fuzzy_targets::c::emit(&plan, &args.file.display().to_string());
-                failure::write_output(out, &files.header_name, &files.header)?;
-                failure::write_output(out, &files.source_name, &files.source)?;
-            }
-        }
+        // Written above.
+        Target::C | Target::RustFixed => {}
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Writes the C or fixed-point Rust of `plan`, after its bound.
+fn emit_fixed(args: &BuildArgs, plan: &lower::Plan) -> Result<ExitCode, Failure> {
+    let out = args.output.as_deref();
+    let name = fuzzy_targets::names::c_snake(&plan.name);
+    for (o, e) in plan.outputs.iter().zip(&plan.bound.errors) {
+        eprintln!(
+            "  {}: worst-case error {:.3} ({})",
+            o.name, e.max, plan.bound.method
+        );
+    }
+    if args.target == Target::RustFixed {
+        let text = fuzzy_targets::rust_fixed::emit(plan, &Default::default())
+            .map_err(|e| Failure::Emit(args.file.clone(), e))?;
+        failure::write_output(out, &format!("{name}_fixed.rs"), &text)?;
+    } else {
+        let files = fuzzy_targets::c::emit(plan, &args.file.display().to_string());
+        failure::write_output(out, &files.header_name, &files.header)?;
+        failure::write_output(out, &files.source_name, &files.source)?;
     }
     Ok(ExitCode::SUCCESS)
 }

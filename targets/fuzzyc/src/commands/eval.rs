@@ -31,6 +31,16 @@ pub struct EvalArgs {
     /// back; writes FLD (inputs, then outputs, 9 decimals, `nan` for NaN).
     #[arg(long, value_name = "IN.fld")]
     pub data: Option<PathBuf>,
+    /// What evaluates: the reference interpreter (`interpreter`, floating
+    /// point, fuzzylite's semantics) or the fixed-point plan (`fixed`,
+    /// bit-exact with the generated C and Rust: each input encoded to its
+    /// code, `round((x − offset) / scale)` clamped to its codes, each output
+    /// decoded from its code).
+    #[arg(long, value_enum, default_value_t = Backend::Interpreter)]
+    pub backend: Backend,
+    /// With `--backend fixed`: how to lower.
+    #[command(flatten)]
+    pub fixed: crate::fixed::FixedArgs,
     /// With `--data`: write the FLD here instead of to standard output.
     #[arg(
         short = 'o',
@@ -41,10 +51,43 @@ pub struct EvalArgs {
     pub output: Option<PathBuf>,
 }
 
+/// What `eval` evaluates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Backend {
+    /// The reference interpreter.
+    Interpreter,
+    /// The fixed-point plan, as the generated code computes.
+    Fixed,
+}
+
 /// Runs `fuzzyc eval`.
 pub fn run(args: &EvalArgs) -> Result<ExitCode, Failure> {
     let loaded = failure::load(&args.file)?;
     let e = &loaded.engine;
+    if args.backend == Backend::Fixed {
+        if args.explain || args.grid.is_some() {
+            return Err(Failure::Usage(
+                "--backend fixed takes `--at` or `--data` (no --explain, no --grid)".into(),
+            ));
+        }
+        let plan = crate::fixed::plan(&loaded, &args.fixed)?;
+        let text = match (&args.at, &args.data) {
+            (Some(at), _) => {
+                let x = parse_point(e, at)?;
+                let y = plan.eval_values(&x).ok_or_else(|| {
+                    Failure::Usage("--backend fixed: an input is NaN, which has no code".into())
+                })?;
+                outputs(e, &y)
+            }
+            (None, Some(path)) => data_fixed(e, &plan, path)?,
+            (None, None) => {
+                return Err(Failure::Usage(
+                    "give `--at NAME=VALUE,...` or `--data IN.fld`".into(),
+                ));
+            }
+        };
+        return finish(args, &text);
+    }
     let text = match (&args.at, args.grid) {
         (Some(at), _) => {
             let x = parse_point(e, at)?;
@@ -67,14 +110,83 @@ pub fn run(args: &EvalArgs) -> Result<ExitCode, Failure> {
             }
         },
     };
+    finish(args, &text)
+}
+
+/// Writes `text` to `--output`, else to standard output.
+fn finish(args: &EvalArgs, text: &str) -> Result<ExitCode, Failure> {
     match &args.output {
         Some(path) => {
-            std::fs::write(path, &text).map_err(|e| Failure::Io(path.clone(), e))?;
+            std::fs::write(path, text).map_err(|e| Failure::Io(path.clone(), e))?;
             eprintln!("wrote {}", path.display());
         }
         None => print!("{text}"),
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The columns of `table` that hold `c`'s inputs, in declaration order.
+fn input_columns(
+    c: &Engine,
+    table: &crate::fld::Fld,
+    path: &std::path::Path,
+) -> Result<Vec<usize>, Failure> {
+    c.inputs
+        .iter()
+        .map(|i| {
+            table
+                .names
+                .iter()
+                .position(|n| *n == i.name)
+                .ok_or_else(|| {
+                    Failure::Data(
+                        path.into(),
+                        crate::fld::FldError {
+                            line: 1,
+                            column: 1,
+                            message: format!(
+                                "no column is named after input `{}` (columns: {})",
+                                i.name,
+                                table.names.join(", ")
+                            ),
+                        },
+                    )
+                })
+        })
+        .collect()
+}
+
+/// Every row of the FLD file at `path` by the fixed-point plan.
+fn data_fixed(
+    c: &Engine,
+    plan: &fuzzy_targets::lower::Plan,
+    path: &std::path::Path,
+) -> Result<String, Failure> {
+    let text = std::fs::read_to_string(path).map_err(|e| Failure::Io(path.into(), e))?;
+    let table = crate::fld::parse(&text).map_err(|e| Failure::Data(path.into(), e))?;
+    let columns = input_columns(c, &table, path)?;
+    let names: Vec<String> = plan
+        .inputs
+        .iter()
+        .map(|i| i.name.clone())
+        .chain(plan.outputs.iter().map(|o| o.name.clone()))
+        .collect();
+    let mut rows = Vec::with_capacity(table.rows.len());
+    for (n, row) in table.rows.iter().enumerate() {
+        let x: Vec<f64> = columns.iter().map(|&k| row[k]).collect();
+        let y = plan.eval_values(&x).ok_or_else(|| {
+            Failure::Data(
+                path.into(),
+                crate::fld::FldError {
+                    line: table.lines.get(n).copied().unwrap_or(1),
+                    column: 1,
+                    message: "an input is NaN, which has no fixed-point code".into(),
+                },
+            )
+        })?;
+        rows.push(x.into_iter().chain(y).collect::<Vec<f64>>());
+    }
+    Ok(crate::fld::write(&names, &rows))
 }
 
 /// Every row of the FLD file at `path` evaluated in order (an output that
@@ -83,28 +195,7 @@ pub fn run(args: &EvalArgs) -> Result<ExitCode, Failure> {
 fn data(c: &Engine, path: &std::path::Path) -> Result<String, Failure> {
     let text = std::fs::read_to_string(path).map_err(|e| Failure::Io(path.into(), e))?;
     let table = crate::fld::parse(&text).map_err(|e| Failure::Data(path.into(), e))?;
-    let mut columns = Vec::with_capacity(c.inputs.len());
-    for i in &c.inputs {
-        let k = table
-            .names
-            .iter()
-            .position(|n| *n == i.name)
-            .ok_or_else(|| {
-                Failure::Data(
-                    path.into(),
-                    crate::fld::FldError {
-                        line: 1,
-                        column: 1,
-                        message: format!(
-                            "no column is named after input `{}` (columns: {})",
-                            i.name,
-                            table.names.join(", ")
-                        ),
-                    },
-                )
-            })?;
-        columns.push(k);
-    }
+    let columns = input_columns(c, &table, path)?;
     let names: Vec<String> = c
         .inputs
         .iter()

@@ -2,9 +2,10 @@
 
 use std::process::ExitCode;
 
-use fuzzy_targets::lower::{self, Method, Strategy};
+use fuzzy_targets::lower::{self, Encoding, Method, Plan, Strategy};
+use serde_json::{Value, json};
 
-use crate::failure::{self, Failure};
+use crate::failure::{self, Failure, Loaded};
 use clap::Args;
 use std::path::PathBuf;
 
@@ -23,6 +24,15 @@ pub struct ReportArgs {
         value_parser = clap::value_parser!(u32).range(1..=MAX_DENSITY)
     )]
     pub densities: Vec<u32>,
+    /// Print one JSON document instead of Markdown: per strategy and
+    /// output, the bound and how it was found (`exhaustive`, `sampled`),
+    /// the table bytes and operation counts; per input and output, its
+    /// encoding (`value = offset + scale · code`). No trade-off table.
+    #[arg(long)]
+    pub json: bool,
+    /// How to lower (the strategy given is reported alone).
+    #[command(flatten)]
+    pub fixed: crate::fixed::FixedArgs,
 }
 
 /// The largest density `--densities` takes: a table holds at most 2^16
@@ -40,20 +50,39 @@ pub fn run(args: &ReportArgs) -> Result<ExitCode, Failure> {
             args.densities.len()
         )));
     }
-    let c = failure::load(&args.file)?.into_controller()?;
-    let names: Vec<&str> = c.outputs.iter().map(|o| o.name.as_str()).collect();
-    println!("# {} — fixed-point strategies\n", c.name);
+    let loaded = failure::load(&args.file)?;
+    let strategies: Vec<Strategy> = match crate::values::strategy(args.fixed.strategy) {
+        Some(s) => vec![s],
+        None => Strategy::ALL.to_vec(),
+    };
+    let mut plans: Vec<(Strategy, Result<Plan, Failure>)> = vec![];
+    for s in strategies {
+        eprintln!("lowering with the {s} strategy and measuring its error ...");
+        let fixed = crate::fixed::FixedArgs {
+            strategy: Some(crate::values::StrategyArg(s)),
+            ..args.fixed.clone()
+        };
+        plans.push((s, crate::fixed::plan(&loaded, &fixed)));
+    }
+    if args.json {
+        println!("{:#}", json_report(&loaded, &plans));
+        return Ok(ExitCode::SUCCESS);
+    }
+    markdown(args, &loaded, &plans);
+    Ok(ExitCode::SUCCESS)
+}
+
+fn markdown(args: &ReportArgs, loaded: &Loaded, plans: &[(Strategy, Result<Plan, Failure>)]) {
+    let e = &loaded.engine;
+    let names: Vec<&str> = e.outputs.iter().map(|o| o.name.as_str()).collect();
+    println!("# {} — fixed-point strategies\n", e.name);
     println!(
         "| strategy | worst-case error ({}) | tolerance | table bytes | operations per evaluation | method |",
         names.join(", ")
     );
     println!("|---|---|---|---|---|---|");
-    for strategy in [Strategy::Inline, Strategy::Table] {
-        eprintln!("lowering with the {strategy:?} strategy and measuring its error ...");
-        // The table strategy picks the smallest grid within the declared tolerance.
-        let opts = super::lower_options(Some(strategy));
-        let name = format!("{strategy:?}").to_lowercase();
-        match lower::lower(&c, &opts) {
+    for (strategy, plan) in plans {
+        match plan {
             Ok(plan) => {
                 let errs: Vec<String> = plan
                     .bound
@@ -61,13 +90,13 @@ pub fn run(args: &ReportArgs) -> Result<ExitCode, Failure> {
                     .iter()
                     .map(|e| format!("{:.3}", e.max))
                     .collect();
-                let tols: Vec<String> = c
+                let tols: Vec<String> = plan
                     .outputs
                     .iter()
-                    .map(|o| format!("{}", o.tolerance))
+                    .map(|o| fuzzy_dsl::Num(o.tolerance).to_string())
                     .collect();
                 println!(
-                    "| {name} | {} | {} | {} | {} | {} |",
+                    "| {strategy} | {} | {} | {} | {} | {} |",
                     errs.join(", "),
                     tols.join(", "),
                     plan.table_bytes(),
@@ -75,15 +104,18 @@ pub fn run(args: &ReportArgs) -> Result<ExitCode, Failure> {
                     plan.bound.method
                 );
             }
-            Err(e) => println!("| {name} | — | — | — | — | not available: {e} |"),
+            Err(e) => println!("| {strategy} | — | — | — | — | not available: {e} |"),
         }
     }
+    let Ok(c) = &loaded.controller else {
+        return;
+    };
     if c.inputs.len() <= 2 && !args.densities.is_empty() {
         eprintln!(
             "measuring the table strategy at densities {:?} ...",
             args.densities
         );
-        match lower::table_tradeoff(&c, &args.densities) {
+        match lower::table_tradeoff(c, &args.densities) {
             Ok(rows) => {
                 println!("\n## Table strategy: error against table size\n");
                 println!("| sub-cells per breakpoint cell | table bytes | worst-case error |");
@@ -98,5 +130,104 @@ pub fn run(args: &ReportArgs) -> Result<ExitCode, Failure> {
             Err(e) => println!("\n(no table trade-off: {e})"),
         }
     }
-    Ok(ExitCode::SUCCESS)
+}
+
+/// `value = offset + scale · code`, with the codes and the values they span.
+fn encoding(carrier: &str, lo: i64, hi: i64, enc: &Encoding, unit: &Option<String>) -> Value {
+    json!({
+        "carrier": carrier,
+        "codes": [lo, hi],
+        "range": [enc.decode(lo as f64), enc.decode(hi as f64)],
+        "scale": enc.scale,
+        "offset": enc.offset,
+        "unit": unit,
+    })
+}
+
+fn method(m: &Method) -> Value {
+    match m {
+        Method::None => json!({"kind": "none"}),
+        Method::Exhaustive => json!({"kind": "exhaustive"}),
+        Method::Sampled {
+            special,
+            random,
+            seed,
+        } => json!({"kind": "sampled", "special": special, "random": random, "seed": seed}),
+    }
+}
+
+fn json_report(loaded: &Loaded, plans: &[(Strategy, Result<Plan, Failure>)]) -> Value {
+    let e = &loaded.engine;
+    // The encodings are the same in every plan: from the first that lowered.
+    let first = plans.iter().find_map(|(_, p)| p.as_ref().ok());
+    let inputs: Vec<Value> = match first {
+        Some(p) => p
+            .inputs
+            .iter()
+            .map(|i| {
+                let mut v = encoding(i.carrier.name(), i.lo, i.hi, &i.encoding, &i.unit);
+                v["name"] = json!(i.name);
+                v
+            })
+            .collect(),
+        None => vec![],
+    };
+    let outputs: Vec<Value> = match first {
+        Some(p) => p
+            .outputs
+            .iter()
+            .map(|o| {
+                let (lo, hi) = (o.carrier.min(), o.carrier.max());
+                let mut v = json!({
+                    "name": o.name,
+                    "carrier": o.carrier.name(),
+                    "scale": o.encoding.scale,
+                    "offset": o.encoding.offset,
+                    "unit": o.unit,
+                    "tolerance": o.tolerance,
+                });
+                v["carrier_range"] = json!([lo, hi]);
+                v
+            })
+            .collect(),
+        None => vec![],
+    };
+    let strategies: Vec<Value> = plans
+        .iter()
+        .map(|(s, p)| match p {
+            Ok(p) => {
+                let ops = p.ops();
+                json!({
+                    "strategy": s.name(),
+                    "available": true,
+                    "summary": p.summary,
+                    "table_bytes": p.table_bytes(),
+                    "ops": {
+                        "adds": ops.adds, "muls": ops.muls, "shifts": ops.shifts,
+                        "divs": ops.divs, "compares": ops.compares, "reads": ops.reads,
+                    },
+                    "method": method(&p.bound.method),
+                    "points": p.bound.points,
+                    "outputs": p.outputs.iter().zip(&p.bound.errors).map(|(o, b)| json!({
+                        "name": o.name,
+                        "bound": b.max,
+                        "at_codes": b.at,
+                        "tolerance": o.tolerance,
+                    })).collect::<Vec<_>>(),
+                })
+            }
+            Err(err) => json!({
+                "strategy": s.name(),
+                "available": false,
+                "reason": err.to_string(),
+            }),
+        })
+        .collect();
+    json!({
+        "controller": e.name,
+        "file": loaded.path.display().to_string(),
+        "inputs": inputs,
+        "outputs": outputs,
+        "strategies": strategies,
+    })
 }

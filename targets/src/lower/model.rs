@@ -1,0 +1,467 @@
+//! What the table strategy and the error bound work on: integer-coded
+//! inputs and outputs, and the reference the plan is measured against.
+//!
+//! A variable's *code* is the integer that carries it in generated code; its
+//! [`Encoding`] maps the code to the value it stands for. A controller of
+//! the fixed-point class counts its variables in their units (the code is
+//! the value); an engine outside it declares codes for its ranges (`.fz`:
+//! `in 0.0 ..= 1.0 as 0 ..= 255`), or gets [`auto_codes`]. Lowering works
+//! in codes throughout: the reference is evaluated at decoded inputs and its
+//! outputs encoded (unrounded), so a plan's error in codes times the
+//! output's scale is its error in the output's units.
+
+use fuzzy_dsl::engine::{Engine, TermKind};
+use fuzzy_dsl::ir::{Carrier, Controller};
+
+use super::{LowerError, RangeError};
+
+/// How a code stands for a value: `value = offset + scale · code`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Encoding {
+    /// Units per code.
+    pub scale: f64,
+    /// The value of code 0.
+    pub offset: f64,
+}
+
+impl Encoding {
+    /// Codes that are the values themselves.
+    pub const IDENTITY: Encoding = Encoding {
+        scale: 1.0,
+        offset: 0.0,
+    };
+
+    /// The encoding whose code `codes.0` stands for `range.0` and `codes.1`
+    /// for `range.1`.
+    pub fn spanning(range: (f64, f64), codes: (i64, i64)) -> Encoding {
+        let scale = (range.1 - range.0) / (codes.1 - codes.0) as f64;
+        Encoding {
+            scale,
+            offset: range.0 - codes.0 as f64 * scale,
+        }
+    }
+
+    /// Whether the codes are the values.
+    pub fn is_identity(&self) -> bool {
+        *self == Encoding::IDENTITY
+    }
+
+    /// The value code `c` stands for.
+    pub fn decode(&self, c: f64) -> f64 {
+        self.offset + self.scale * c
+    }
+
+    /// The (unrounded) code of value `v`.
+    pub fn encode(&self, v: f64) -> f64 {
+        (v - self.offset) / self.scale
+    }
+}
+
+/// An input of a [`Model`], in codes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelInput {
+    /// Its name.
+    pub name: String,
+    /// Its carrier type.
+    pub carrier: Carrier,
+    /// Its unit, if declared.
+    pub unit: Option<String>,
+    /// Smallest code of the range (smaller inputs are clamped).
+    pub lo: i64,
+    /// Largest code of the range.
+    pub hi: i64,
+    /// The table's cell edges, in codes, increasing: where the reference
+    /// may change slope.
+    pub axis: Vec<f64>,
+    /// Codes near which the sampled bound looks hardest.
+    pub special: Vec<f64>,
+    /// What a code stands for.
+    pub encoding: Encoding,
+}
+
+/// An output of a [`Model`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelOutput {
+    /// Its name.
+    pub name: String,
+    /// Its carrier type.
+    pub carrier: Carrier,
+    /// Its unit, if declared.
+    pub unit: Option<String>,
+    /// The largest error allowed, in the output's units.
+    pub tolerance: f64,
+    /// What a code stands for.
+    pub encoding: Encoding,
+}
+
+/// The reference a plan is measured against.
+#[derive(Debug, Clone)]
+enum Reference {
+    /// The fixed-point class's interpreter, in units that are codes.
+    Classic(Controller),
+    /// The engine model's interpreter (fuzzylite's semantics), between
+    /// decoded inputs and encoded outputs.
+    Engine(Engine),
+}
+
+/// Integer-coded inputs and outputs with their reference.
+#[derive(Debug, Clone)]
+pub struct Model {
+    /// The controller's name.
+    pub name: String,
+    /// Its inputs.
+    pub inputs: Vec<ModelInput>,
+    /// Its outputs.
+    pub outputs: Vec<ModelOutput>,
+    /// Steps of one reference evaluation (see [`super::Cost`]).
+    pub steps: u64,
+    /// The strategy the source asks for, if any.
+    pub strategy: Option<super::Strategy>,
+    reference: Reference,
+}
+
+impl Model {
+    /// A controller of the fixed-point class: codes are its units.
+    pub fn classic(c: &Controller) -> Result<Model, LowerError> {
+        let dom = super::domain(c)?;
+        let inputs = c
+            .inputs
+            .iter()
+            .zip(&dom)
+            .map(|(i, &(lo, hi))| {
+                let mut axis: Vec<f64> = i
+                    .terms
+                    .iter()
+                    .flat_map(|t| t.shape.breakpoints())
+                    .map(|b| b.clamp(i.lo, i.hi))
+                    .collect();
+                axis.sort_by(f64::total_cmp);
+                axis.dedup();
+                if axis.len() < 2 {
+                    axis = vec![i.lo, i.hi];
+                }
+                ModelInput {
+                    name: i.name.clone(),
+                    carrier: i.carrier,
+                    unit: i.unit.clone(),
+                    lo,
+                    hi,
+                    axis,
+                    special: i.terms.iter().flat_map(|t| t.shape.breakpoints()).collect(),
+                    encoding: Encoding::IDENTITY,
+                }
+            })
+            .collect();
+        let outputs = c
+            .outputs
+            .iter()
+            .map(|o| ModelOutput {
+                name: o.name.clone(),
+                carrier: o.carrier,
+                unit: o.unit.clone(),
+                tolerance: o.tolerance,
+                encoding: Encoding::IDENTITY,
+            })
+            .collect();
+        Ok(Model {
+            name: c.name.clone(),
+            inputs,
+            outputs,
+            steps: super::interpreter_steps(c),
+            strategy: c.strategy,
+            reference: Reference::Classic(c.clone()),
+        })
+    }
+
+    /// An engine, each variable carried by its declared codes or by
+    /// [`auto_codes`]; `defaults` replaces output defaults (a NaN default
+    /// has no code).
+    pub fn engine(e: &Engine, defaults: &[Option<f64>]) -> Result<Model, ModelError> {
+        if let Some(o) = e.outputs.iter().find(|o| o.lock_previous) {
+            return Err(ModelError::LockPrevious {
+                output: o.name.clone(),
+            });
+        }
+        let mut e = e.clone();
+        for (o, d) in e.outputs.iter_mut().zip(defaults) {
+            if let Some(d) = d {
+                o.default = *d;
+            }
+        }
+        let n_in = e.inputs.len();
+        let mut inputs = Vec::new();
+        for i in &e.inputs {
+            let (a, b) = i.range;
+            if !(a.is_finite() && b.is_finite() && a < b) {
+                return Err(ModelError::Range {
+                    variable: i.name.clone(),
+                    range: i.range,
+                });
+            }
+            let (carrier, codes) = coded(i.carrier, i.codes, i.range, auto_codes(n_in, true));
+            let enc = Encoding::spanning(i.range, codes);
+            let mut points: Vec<f64> = i.terms.iter().flat_map(|t| kinks(&t.kind)).collect();
+            points.retain(|p| p.is_finite());
+            let special: Vec<f64> = points.iter().map(|&p| enc.encode(p)).collect();
+            let mut axis: Vec<f64> = points
+                .iter()
+                .filter(|&&p| p > a && p < b)
+                .map(|&p| enc.encode(p))
+                .chain([codes.0 as f64, codes.1 as f64])
+                .collect();
+            axis.sort_by(f64::total_cmp);
+            axis.dedup();
+            inputs.push(ModelInput {
+                name: i.name.clone(),
+                carrier,
+                unit: i.unit.clone(),
+                lo: codes.0,
+                hi: codes.1,
+                axis,
+                special,
+                encoding: enc,
+            });
+        }
+        let reach = reach(&e);
+        let mut outputs = Vec::new();
+        for (k, o) in e.outputs.iter().enumerate() {
+            let (a, b) = o.range;
+            if !(a.is_finite() && b.is_finite() && a < b) {
+                return Err(ModelError::Range {
+                    variable: o.name.clone(),
+                    range: o.range,
+                });
+            }
+            if o.default.is_nan() {
+                return Err(ModelError::NanDefault {
+                    output: o.name.clone(),
+                });
+            }
+            // Codes chosen here span the values the engine reaches too: an
+            // output not locked to its range may leave it.
+            let span = match (o.carrier, o.codes) {
+                (None, _) => (a.min(reach[k].0), b.max(reach[k].1)),
+                _ => (a, b),
+            };
+            let (carrier, codes) = coded(o.carrier, o.codes, span, auto_codes(n_in, false));
+            outputs.push(ModelOutput {
+                name: o.name.clone(),
+                carrier,
+                unit: o.unit.clone(),
+                tolerance: o.tolerance.unwrap_or((b - a) / 100.0),
+                encoding: Encoding::spanning(span, codes),
+            });
+        }
+        let terms: usize = e.inputs.iter().map(|i| i.terms.len()).sum();
+        let rules: usize = e.blocks.iter().map(|b| b.rules.len()).sum();
+        // A Mamdani output integrates its fuzzy set at `resolution` points,
+        // each over every rule's activated term.
+        let integral: usize = e
+            .outputs
+            .iter()
+            .map(|o| {
+                o.defuzzifier
+                    .map_or(0, |d| d.resolution().unwrap_or(0) as usize)
+            })
+            .map(|r| r * (rules + 1))
+            .sum();
+        Ok(Model {
+            name: e.name.clone(),
+            inputs,
+            outputs,
+            steps: (terms + 2 * rules + integral + e.inputs.len() + e.outputs.len()).max(1) as u64,
+            strategy: e.strategy,
+            reference: Reference::Engine(e),
+        })
+    }
+
+    /// The densities the table search tries: [`super::table::DENSITIES`];
+    /// for an engine, whose surface need not be flat between breakpoints,
+    /// finer ones too (up to 1,024 sub-cells per cell on one input, 128 on
+    /// two).
+    pub fn densities(&self) -> Vec<u32> {
+        let mut d = super::table::DENSITIES.to_vec();
+        if matches!(self.reference, Reference::Engine(_)) {
+            match self.inputs.len() {
+                1 => d.extend([128, 256, 512, 1024]),
+                _ => d.push(128),
+            }
+        }
+        d
+    }
+
+    /// The code domain of each input.
+    pub fn domain(&self) -> Vec<(i64, i64)> {
+        self.inputs.iter().map(|i| (i.lo, i.hi)).collect()
+    }
+
+    /// The reference at `x` (input codes) into `out` (output codes,
+    /// unrounded).
+    pub fn eval_into(&self, x: &[f64], out: &mut [f64]) {
+        match &self.reference {
+            Reference::Classic(c) => c.eval_into(x, out),
+            Reference::Engine(e) => {
+                let v: Vec<f64> = x
+                    .iter()
+                    .zip(&self.inputs)
+                    .map(|(&c, i)| i.encoding.decode(c))
+                    .collect();
+                let mut state = e.state();
+                let mut y = Vec::with_capacity(out.len());
+                e.eval_into(&mut state, &v, &mut y);
+                for ((slot, y), o) in out.iter_mut().zip(y).zip(&self.outputs) {
+                    *slot = o.encoding.encode(y);
+                }
+            }
+        }
+    }
+
+    /// The output names, in order.
+    pub fn output_names(&self) -> Vec<&str> {
+        self.outputs.iter().map(|o| o.name.as_str()).collect()
+    }
+}
+
+/// The smallest and largest finite value of each output of `e` on a grid
+/// over its inputs' ranges (4,097 points on one input, 129² on two, 17 per
+/// axis on more): where codes chosen for an output must reach. A value
+/// beyond them between grid points is clamped by the code, and the
+/// measured bound shows it.
+fn reach(e: &Engine) -> Vec<(f64, f64)> {
+    let n = e.inputs.len();
+    let per: i64 = match n {
+        0 | 1 => 4096,
+        2 => 128,
+        _ => 16,
+    };
+    let dom: Vec<(i64, i64)> = vec![(0, per); n];
+    let mut out = vec![(f64::INFINITY, f64::NEG_INFINITY); e.outputs.len()];
+    let mut x = vec![0.0; n];
+    let mut y = Vec::new();
+    let mut state = e.state();
+    super::bound::for_each_point(&dom, |p| {
+        for ((v, &j), i) in x.iter_mut().zip(p).zip(&e.inputs) {
+            *v = i.range.0 + (i.range.1 - i.range.0) * j as f64 / per as f64;
+        }
+        state = e.state();
+        e.eval_into(&mut state, &x, &mut y);
+        for (r, &v) in out.iter_mut().zip(&y) {
+            if v.is_finite() {
+                *r = (r.0.min(v), r.1.max(v));
+            }
+        }
+    });
+    out
+}
+
+/// The codes an engine's variable gets when it declares none: the whole of
+/// `u16` for the inputs of an engine of one input and for every output, the
+/// whole of `u8` for the inputs of an engine of two or more (so that its
+/// 2¹⁶ input pairs are measured exhaustively).
+pub fn auto_codes(inputs: usize, input: bool) -> (Carrier, (i64, i64)) {
+    if input && inputs >= 2 {
+        (Carrier::U8, (0, 255))
+    } else {
+        (Carrier::U16, (0, 65535))
+    }
+}
+
+/// The carrier and codes of a variable: declared, or the carrier's whole
+/// range where only the carrier is, or `auto`.
+fn coded(
+    carrier: Option<Carrier>,
+    codes: Option<(i64, i64)>,
+    range: (f64, f64),
+    auto: (Carrier, (i64, i64)),
+) -> (Carrier, (i64, i64)) {
+    match (carrier, codes) {
+        (Some(c), Some(k)) => (c, k),
+        (Some(c), None) => {
+            // A carrier alone: the codes are the values where they are
+            // whole numbers the carrier holds, else the carrier's range.
+            let (a, b) = (range.0.round(), range.1.round());
+            if a >= c.min() as f64 && b <= c.max() as f64 && a < b {
+                (c, (range.0.ceil() as i64, range.1.floor() as i64))
+            } else {
+                (c, (c.min(), c.max()))
+            }
+        }
+        (None, _) => auto,
+    }
+}
+
+/// The points where a term's membership changes slope or jumps (none for a
+/// smooth term).
+fn kinks(k: &TermKind) -> Vec<f64> {
+    match k {
+        TermKind::Triangle { a, b, c } => vec![*a, *b, *c],
+        TermKind::Trapezoid { a, b, c, d } => vec![*a, *b, *c, *d],
+        TermKind::Rectangle { start, end } => vec![*start, *end],
+        TermKind::Ramp { start, end } => vec![*start, *end],
+        TermKind::Discrete { points } => points.iter().map(|p| p.0).collect(),
+        TermKind::Binary { start, .. } => vec![*start],
+        TermKind::Spike { center, .. } => vec![*center],
+        TermKind::Cosine { center, width } => {
+            vec![center - width / 2.0, *center, center + width / 2.0]
+        }
+        TermKind::SShape { start, end } | TermKind::ZShape { start, end } => {
+            vec![*start, (start + end) / 2.0, *end]
+        }
+        TermKind::Concave { inflection, .. } => vec![*inflection],
+        _ => vec![],
+    }
+}
+
+/// Why an engine has no [`Model`].
+#[derive(Debug, Clone, PartialEq)]
+pub enum ModelError {
+    /// An output keeps its previous value: fixed-point code is stateless.
+    LockPrevious {
+        /// The output.
+        output: String,
+    },
+    /// A variable's range is not finite (codes carry a finite range).
+    Range {
+        /// The variable.
+        variable: String,
+        /// Its range.
+        range: (f64, f64),
+    },
+    /// An output's default is NaN, which no code stands for.
+    NanDefault {
+        /// The output.
+        output: String,
+    },
+}
+
+impl std::fmt::Display for ModelError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ModelError::LockPrevious { output } => write!(
+                f,
+                "output `{output}` keeps its previous value when no rule fires (lock-previous): \
+                 fixed-point code is stateless; give it a default instead"
+            ),
+            ModelError::Range { variable, range } => write!(
+                f,
+                "`{variable}` ranges over {} ..= {}: fixed-point codes carry a finite range",
+                fuzzy_dsl::Num(range.0),
+                fuzzy_dsl::Num(range.1)
+            ),
+            ModelError::NanDefault { output } => write!(
+                f,
+                "output `{output}` defaults to NaN (its value where no rule fires), which no \
+                 integer code stands for: declare a number (`default {output} = 0.0;` in .fz, \
+                 or `--default {output}=0`)"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for ModelError {}
+
+impl From<RangeError> for LowerError {
+    fn from(r: RangeError) -> LowerError {
+        LowerError::Range(r)
+    }
+}
