@@ -151,8 +151,9 @@ pub fn emit(plan: &Plan, source_file: &str) -> CFiles {
     let _ = writeln!(h, "#ifdef __cplusplus\nextern \"C\" {{\n#endif\n");
     let _ = writeln!(
         h,
-        "/** The inputs of `{}`, in their declared units. */",
-        plan.name
+        "/** The inputs of `{}`, {}. */",
+        plan.name,
+        print::units_phrase(plan)
     );
     let _ = writeln!(h, "typedef struct {inputs_t} {{");
     for (i, f) in plan.inputs.iter().zip(&fields) {
@@ -167,8 +168,9 @@ pub fn emit(plan: &Plan, source_file: &str) -> CFiles {
     let _ = writeln!(h, "}} {inputs_t};\n");
     let _ = writeln!(
         h,
-        "/** The outputs of `{}`, in their declared units. */",
-        plan.name
+        "/** The outputs of `{}`, {}. */",
+        plan.name,
+        print::units_phrase(plan)
     );
     let _ = writeln!(h, "typedef struct {outputs_t} {{");
     for (o, b) in plan.outputs.iter().zip(&plan.bound.errors) {

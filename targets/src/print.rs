@@ -300,8 +300,9 @@ pub(crate) fn facts(plan: &Plan, timing: &Timing) -> Vec<String> {
         ));
     }
     let p = &plan.program;
-    vec![
-        format!("Strategy: {strategy} ({}).", plan.summary),
+    let mut paras = vec![format!("Strategy: {strategy} ({}).", plan.summary)];
+    paras.extend(encodings(plan));
+    paras.extend([
         errors,
         format!(
             "Tables: {} bytes. Per evaluation: {}.",
@@ -309,5 +310,62 @@ pub(crate) fn facts(plan: &Plan, timing: &Timing) -> Vec<String> {
             p.counts()
         ),
         timing.text.clone(),
-    ]
+    ]);
+    paras
+}
+
+/// Whether every variable's code is its value.
+pub(crate) fn identity_codes(plan: &Plan) -> bool {
+    plan.inputs.iter().all(|i| i.encoding.is_identity())
+        && plan.outputs.iter().all(|o| o.encoding.is_identity())
+}
+
+/// "in their declared units" or "as integer codes", for the structs' docs.
+pub(crate) fn units_phrase(plan: &Plan) -> &'static str {
+    if identity_codes(plan) {
+        "in their declared units"
+    } else {
+        "as integer codes (see the encoding above)"
+    }
+}
+
+/// The paragraph on how values become codes and back, unless every code is
+/// its value.
+fn encodings(plan: &Plan) -> Option<String> {
+    if identity_codes(plan) {
+        return None;
+    }
+    let n = |v: f64| fuzzy_dsl::Num(v).to_string();
+    let mut t = String::from(
+        "Integer codes: each variable is carried as an integer code, value = offset + scale · code \
+         (errors above and below are in the variables' own units, their inputs in codes).",
+    );
+    for i in &plan.inputs {
+        let e = &i.encoding;
+        t.push_str(&format!(
+            "\n- input `{}`: {} codes {} ..= {} for {} ..= {}; code = round((x - {}) / {}), \
+             clamped to {} ..= {}",
+            i.name,
+            i.carrier.name(),
+            i.lo,
+            i.hi,
+            n(e.decode(i.lo as f64)),
+            n(e.decode(i.hi as f64)),
+            n(e.offset),
+            n(e.scale),
+            i.lo,
+            i.hi
+        ));
+    }
+    for o in &plan.outputs {
+        let e = &o.encoding;
+        t.push_str(&format!(
+            "\n- output `{}`: {}; value = {} + {} · code",
+            o.name,
+            o.carrier.name(),
+            n(e.offset),
+            n(e.scale)
+        ));
+    }
+    Some(t)
 }

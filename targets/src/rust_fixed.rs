@@ -442,8 +442,13 @@ pub fn emit_tokens(plan: &Plan, opts: &RustOptions) -> Result<TokenStream, EmitE
     let facts = print::facts(plan, &timing).join("\n\n");
 
     let name = &plan.name;
-    let inputs_doc = doc(&format!("The inputs of `{name}`, in declared units."));
-    let outputs_doc = doc(&format!("The outputs of `{name}`, in declared units."));
+    let units = if crate::print::identity_codes(plan) {
+        "in declared units"
+    } else {
+        crate::print::units_phrase(plan)
+    };
+    let inputs_doc = doc(&format!("The inputs of `{name}`, {units}."));
+    let outputs_doc = doc(&format!("The outputs of `{name}`, {units}."));
     let in_docs = plan.inputs.iter().map(|i| {
         doc(&format!(
             "`{}`; values outside {}..={} are clamped to it.",

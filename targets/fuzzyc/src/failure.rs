@@ -42,8 +42,9 @@ pub enum Failure {
     /// The engine is valid but outside the class the command's back end
     /// compiles: the file, the line and column, and the feature.
     Unsupported(PathBuf, usize, usize, String),
-    /// The engine has no integer codes for fixed point.
-    Model(PathBuf, fuzzy_targets::lower::ModelError),
+    /// The engine has no integer codes for fixed point: the file, the line
+    /// and column of the variable, and why.
+    Model(PathBuf, usize, usize, fuzzy_targets::lower::ModelError),
 }
 
 impl Failure {
@@ -81,7 +82,7 @@ impl fmt::Display for Failure {
             Failure::Plot(e) => write!(f, "{e}"),
             Failure::Robot(e) => write!(f, "{e}"),
             Failure::Data(p, e) => write!(f, "{}:{e}", p.display()),
-            Failure::Model(p, e) => write!(f, "{}: {e}", p.display()),
+            Failure::Model(p, line, col, e) => write!(f, "{}:{line}:{col}: {e}", p.display()),
             Failure::Unsupported(p, line, col, feature) => write!(
                 f,
                 "{}:{line}:{col}: the fixed-point and simulator back ends do not take this engine: {feature}",
@@ -101,6 +102,22 @@ pub struct Loaded {
     /// The fixed-point controller, or the line, column and name of the
     /// engine's first feature outside that class.
     pub controller: Result<Controller, (usize, usize, String)>,
+    /// The file's text.
+    pub source: String,
+}
+
+impl Loaded {
+    /// The line and column of the variable called `name`, else 1:1.
+    pub fn position_of(&self, name: &str) -> (usize, usize) {
+        let e = &self.engine;
+        let span = e
+            .inputs
+            .iter()
+            .find(|i| i.name == name)
+            .map(|i| i.span)
+            .or_else(|| e.outputs.iter().find(|o| o.name == name).map(|o| o.span));
+        span.map_or((1, 1), |s| fuzzy_dsl::diag::line_col(&self.source, s.start))
+    }
 }
 
 impl Loaded {
@@ -145,6 +162,7 @@ pub fn compile(path: &Path) -> Result<(Loaded, usize), Failure> {
             path: path.to_path_buf(),
             engine,
             controller,
+            source,
         },
         warnings,
     ))

@@ -80,7 +80,10 @@ pub fn plan(loaded: &Loaded, args: &FixedArgs) -> Result<Plan, Failure> {
             }
             let e = &loaded.engine;
             let given = resolve(e, defaults)?;
-            let m = Model::engine(e, &given).map_err(|err| Failure::Model(path.clone(), err))?;
+            let m = Model::engine(e, &given).map_err(|err| {
+                let (line, col) = loaded.position_of(err.variable());
+                Failure::Model(path.clone(), line, col, err)
+            })?;
             eprintln!(
                 "lowering `{}` to fixed point by the table strategy (the engine is outside the \
                  class the inline strategy takes: {}:{line}:{col}: {feature}) ...",

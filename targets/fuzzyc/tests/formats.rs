@@ -40,7 +40,11 @@ fn the_papers_controller_as_fll_compiles_and_simulates_as_its_fz() {
     let fll = "examples/p3dx-export.fll";
     let o = fuzzyc(&["check", fll]);
     assert!(o.status.success(), "{}", text(&o));
-    assert!(!text(&o).contains("float evaluation only"), "{}", text(&o));
+    assert!(
+        !text(&o).contains("outside the fixed-point class"),
+        "{}",
+        text(&o)
+    );
     // The same C, but for the file name in its header comment.
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("formats-c");
     let c = |file: &str, sub: &str| {
@@ -85,7 +89,13 @@ fn an_engine_outside_the_fixed_point_class_is_evaluated_and_refused_by_name() {
     for file in [tipper("fll"), tipper("fis")] {
         let o = fuzzyc(&["check", &file]);
         assert!(o.status.success(), "{}", text(&o));
-        assert!(text(&o).contains("float evaluation only"), "{}", text(&o));
+        assert!(
+            text(&o).contains(
+                "outside the fixed-point class, so fixed-point code by the table strategy only"
+            ),
+            "{}",
+            text(&o)
+        );
         let o = fuzzyc(&["eval", &file, "--at", "service=3,food=8"]);
         assert!(o.status.success(), "{}", text(&o));
         // The FLL's Takagi-Sugeno output is fuzzylite 6's weighted average
@@ -94,15 +104,40 @@ fn an_engine_outside_the_fixed_point_class_is_evaluated_and_refused_by_name() {
         if file.ends_with(".fll") {
             assert!(text(&o).contains("tsTip = 13\n"), "{}", text(&o));
         }
-        for target in ["c", "rust-fixed", "rust-float"] {
+        // Fixed point: NaN defaults have no code, and the inline strategy
+        // takes the class only; the float back end takes the class only.
+        for target in ["c", "rust-fixed"] {
             let o = fuzzyc(&["build", &file, "--target", target]);
             assert_eq!(o.status.code(), Some(1), "{}", text(&o));
             assert!(
-                text(&o).contains("is a Triangle (fixed point takes constant terms)"),
+                text(&o).contains("defaults to NaN (its value where no rule fires), which no integer code stands for"),
+                "{}",
+                text(&o)
+            );
+            let o = fuzzyc(&[
+                "build",
+                &file,
+                "--target",
+                target,
+                "--default",
+                "0",
+                "--strategy",
+                "inline",
+            ]);
+            assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+            assert!(
+                text(&o).contains("the inline strategy takes the fixed-point class only"),
                 "{}",
                 text(&o)
             );
         }
+        let o = fuzzyc(&["build", &file, "--target", "rust-float"]);
+        assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+        assert!(
+            text(&o).contains("is a Triangle (fixed point takes constant terms)"),
+            "{}",
+            text(&o)
+        );
         let o = fuzzyc(&["build", &file, "--target", "fll"]);
         assert!(o.status.success(), "{}", text(&o));
         assert!(
@@ -129,9 +164,15 @@ fn an_engine_outside_the_fixed_point_class_is_evaluated_and_refused_by_name() {
             assert!(s.contains("<svg"), "{svg}");
         }
     }
-    // The FLL refusal points at the term.
-    let o = fuzzyc(&["build", &tipper("fll"), "--target", "c"]);
+    // The FLL refusals point at the term, and at the output.
+    let o = fuzzyc(&["build", &tipper("fll"), "--target", "rust-float"]);
     assert!(text(&o).contains("tipper.fll:27:"), "{}", text(&o));
+    let o = fuzzyc(&["build", &tipper("fll"), "--target", "c"]);
+    assert!(
+        text(&o).contains("tipper.fll:18:1: output `mTip` defaults to NaN"),
+        "{}",
+        text(&o)
+    );
 }
 
 #[test]

@@ -434,6 +434,16 @@ pub enum ModelError {
     },
 }
 
+impl ModelError {
+    /// The variable it is about.
+    pub fn variable(&self) -> &str {
+        match self {
+            ModelError::LockPrevious { output } | ModelError::NanDefault { output } => output,
+            ModelError::Range { variable, .. } => variable,
+        }
+    }
+}
+
 impl std::fmt::Display for ModelError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {

@@ -32,8 +32,13 @@ pub fn run(args: &CheckArgs) -> Result<ExitCode, Failure> {
         if warnings == 1 { "" } else { "s" }
     );
     if let Err((line, col, feature)) = &loaded.controller {
+        let fixed = if e.inputs.len() <= 2 {
+            "fixed-point code by the table strategy only (no inline strategy, no simulation)"
+        } else {
+            "float evaluation only (the table strategy takes one or two inputs; no simulation)"
+        };
         eprintln!(
-            "{}:{line}:{col}: float evaluation only (no fixed-point code or simulation): {feature}",
+            "{}:{line}:{col}: outside the fixed-point class, so {fixed}: {feature}",
             args.file.display()
         );
     }
