@@ -290,6 +290,11 @@ impl Model {
         d
     }
 
+    /// Whether the reference is the engine model's interpreter.
+    pub fn is_engine(&self) -> bool {
+        matches!(self.reference, Reference::Engine(_))
+    }
+
     /// The code domain of each input.
     pub fn domain(&self) -> Vec<(i64, i64)> {
         self.inputs.iter().map(|i| (i.lo, i.hi)).collect()

@@ -869,6 +869,9 @@ fn check_inputs(c: &Model) -> Result<(), LowerError> {
 /// The table strategy: the given density, or the one of fewest bytes that
 /// meets every output's tolerance.
 pub(super) fn lower(c: &Model, opts: &LowerOptions) -> Result<Plan, LowerError> {
+    if c.is_engine() {
+        return lower_lazily(c, opts);
+    }
     check_inputs(c)?;
     let dom = c.domain();
     let densities: Vec<u32> = match opts.density {
@@ -965,6 +968,101 @@ pub(super) fn lower(c: &Model, opts: &LowerOptions) -> Result<Plan, LowerError> 
         // Why the first density had no grid (every density, then), else
         // that none was tried.
         None => Err(refused.unwrap_or(LowerError::Unsupported(Unsupported::NoGrid { densities }))),
+    }
+}
+
+/// The table strategy for an engine, whose reference costs far more per
+/// point than the fixed-point class's: the same choice as [`lower`] (the
+/// fewest bytes within the tolerances, the lower density on a tie), but
+/// each density's surface is sampled only when a table of it could still
+/// have fewer bytes than the best found (at least a byte per node and
+/// output), and charged to the budget just before.
+fn lower_lazily(c: &Model, opts: &LowerOptions) -> Result<Plan, LowerError> {
+    check_inputs(c)?;
+    let dom = c.domain();
+    let densities: Vec<u32> = match opts.density {
+        Some(n) => {
+            check_density(n)?;
+            vec![n]
+        }
+        None => c.densities(),
+    };
+    let mut budget = Budget::new(opts);
+    let cache = start(c, &dom, &densities[..1], opts, &mut budget)?;
+    let mut best: Option<(usize, Plan)> = None;
+    let mut last: Option<Result<Plan, LowerError>> = None;
+    let mut refused = None;
+    let mut measured = 0;
+    for (k, &n) in densities.iter().enumerate() {
+        let least = nodes(c, n).saturating_mul(c.outputs.len());
+        if best.as_ref().is_some_and(|(b, _)| least >= *b) {
+            break;
+        }
+        if nodes(c, n) > MAX_NODES {
+            refused.get_or_insert(LowerError::Unsupported(Unsupported::TableNodes {
+                nodes: nodes(c, n),
+                max: MAX_NODES,
+            }));
+            break;
+        }
+        if k > 0 {
+            budget.charge(
+                Task::TableSearch {
+                    densities: vec![n],
+                },
+                surface_steps(c, n),
+            )?;
+        }
+        let s = match surface(c, n).and_then(|s| all_formats(c, &s).map(|f| (s, f))) {
+            Ok(s) => s,
+            Err(e) => {
+                refused.get_or_insert(e);
+                continue;
+            }
+        };
+        let (s, per) = s;
+        let widest = per.iter().map(Vec::len).max().unwrap_or(0);
+        for w in 0..widest {
+            let f: Vec<EntryFormat> = per.iter().map(|p| p[w.min(p.len() - 1)]).collect();
+            if opts.entries.as_ref().is_some_and(|want| *want != f) {
+                continue;
+            }
+            let bytes = f.iter().map(|f| f.ty.bytes() * s.vals[0].len()).sum::<usize>()
+                + split_bytes(&s.flips);
+            if best.as_ref().is_some_and(|(b, _)| bytes >= *b) {
+                continue;
+            }
+            let mut plan = match plan_of(c, opts, &s, n, &f) {
+                Ok(p) => p,
+                Err(e) => {
+                    last = Some(Err(e));
+                    continue;
+                }
+            };
+            measure(
+                c,
+                &mut plan,
+                cache.as_deref(),
+                opts,
+                &mut budget,
+                measured,
+                bound::SPECIAL,
+            )?;
+            measured += 1;
+            if super::check_tolerance(&plan).is_ok() || opts.density.is_some() {
+                // Wider entries of this density have more bytes.
+                best = Some((bytes, plan));
+                break;
+            }
+            last = Some(Ok(plan));
+        }
+    }
+    match (best, last) {
+        (Some((_, p)), _) | (None, Some(Ok(p))) => Ok(p),
+        (None, Some(Err(e))) => Err(e),
+        (None, None) => Err(refused.unwrap_or(LowerError::Unsupported(Unsupported::NoGrid {
+            densities,
+        }))),
     }
 }
 
