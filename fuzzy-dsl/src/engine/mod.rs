@@ -13,6 +13,7 @@
 
 mod eval;
 pub mod function;
+mod interval;
 mod norms;
 mod project;
 mod terms;
@@ -20,6 +21,7 @@ mod validate;
 
 pub use eval::{Activated, Explanation, State};
 pub use function::{Function, FunctionError};
+pub use interval::{Enclosure, Interval, IntervalError};
 pub use project::Unsupported;
 pub use terms::Values;
 
