@@ -385,9 +385,20 @@ impl TNorm {
         let Some((x, y)) = numbers(a, b) else {
             return nan;
         };
+        let mut regular = Val::EMPTY;
+        for x in pieces(x) {
+            for y in pieces(y) {
+                regular = regular.join(self.regular(x, y));
+            }
+        }
+        regular.join(nan)
+    }
+
+    /// Over operands that are not NaN, each within [0, 1] or outside it.
+    fn regular(self, x: Interval, y: Interval) -> Val {
         let f = |p, q| self.compute(p, q);
         let (xu, yu) = (unit_iv(x), unit_iv(y));
-        let regular = match self {
+        match self {
             // Monotone on all the reals, each step correctly rounded.
             TNorm::Minimum | TNorm::BoundedDifference => diag(x, y, f),
             TNorm::AlgebraicProduct => num(x).times(num(y)),
@@ -404,8 +415,7 @@ impl TNorm {
                 let ab = num(x).times(num(y));
                 Val::pt(0.0).join(ab.over(num(x).plus(num(y)).minus(ab)))
             }
-        };
-        regular.join(nan)
+        }
     }
 }
 
@@ -429,9 +439,20 @@ impl SNorm {
         let Some((x, y)) = numbers(a, b) else {
             return nan;
         };
+        let mut regular = Val::EMPTY;
+        for x in pieces(x) {
+            for y in pieces(y) {
+                regular = regular.join(self.regular(x, y));
+            }
+        }
+        regular.join(nan)
+    }
+
+    /// Over operands that are not NaN, each within [0, 1] or outside it.
+    fn regular(self, x: Interval, y: Interval) -> Val {
         let f = |p, q| self.compute(p, q);
         let (xu, yu) = (unit_iv(x), unit_iv(y));
-        let regular = match self {
+        match self {
             SNorm::Maximum | SNorm::BoundedSum | SNorm::UnboundedSum | SNorm::NormalizedSum => {
                 diag(x, y, f)
             }
@@ -463,9 +484,18 @@ impl SNorm {
                 let numer = num(x).plus(num(y)).minus(Val::pt(2.0).times(ab));
                 Val::pt(1.0).join(numer.over(den))
             }
-        };
-        regular.join(nan)
+        }
     }
+}
+
+/// `i` cut into its parts below 0, within [0, 1] and above 1 (a degree a
+/// hair outside [0, 1], as a tolerance branch gives, keeps the monotone
+/// rule for the rest).
+fn pieces(i: Interval) -> impl Iterator<Item = Interval> {
+    let below = (i.lo < 0.0).then(|| Interval::new(i.lo, i.hi.min(0.0)));
+    let unit = (i.hi >= 0.0 && i.lo <= 1.0).then(|| Interval::new(i.lo.max(0.0), i.hi.min(1.0)));
+    let above = (i.hi > 1.0).then(|| Interval::new(i.lo.max(1.0), i.hi));
+    [below, unit, above].into_iter().flatten()
 }
 
 fn num(i: Interval) -> Val {
@@ -1893,6 +1923,9 @@ fn integral(
         }
         Defuzzifier::Bisector { .. } => {
             let (ml, mr) = (samples(&left)?, samples(&right)?);
+            if let (Some(a), Some(b)) = (points(&ml), points(&mr)) {
+                return Ok(Val::pt(bisector(&a, &b, min, max, dx)));
+            }
             let nan = ml.iter().chain(&mr).any(|v| v.nan || v.r.is_none());
             if ml
                 .iter()
@@ -1919,6 +1952,9 @@ fn integral(
             let from_right = matches!(d, Defuzzifier::LargestOfMaximum { .. });
             let zs = if from_right { &right } else { &left };
             let m = samples(zs)?;
+            if let Some(p) = points(&m) {
+                return Ok(Val::pt(of_maximum(d, &p, zs, min, max)));
+            }
             // The maximum found is within 10⁻⁶ of the largest membership
             // (an equal one within the tolerance does not replace it), so
             // a chosen point has a membership within 2·10⁻⁶ of it.
@@ -1939,9 +1975,186 @@ fn integral(
                 v.add(max);
                 v.add((min + max) / 2.0);
             }
+            let sim = of_maximum_box(d, &m, zs, min, max);
+            // Both enclose the value: keep what they share.
+            let v = match (v.r, sim.r) {
+                (Some(a), Some(b)) if a.lo.max(b.lo) <= a.hi.min(b.hi) => {
+                    Val::iv(a.lo.max(b.lo), a.hi.min(b.hi))
+                }
+                _ => v.join(sim),
+            };
             Ok(v.abs_widen(4.0 * f64::EPSILON * zmax))
         }
         Defuzzifier::WeightedAverage { .. } | Defuzzifier::WeightedSum { .. } => Ok(Val::EMPTY),
+    }
+}
+
+/// What the *OfMaximum loop holds after a sample: the largest membership
+/// so far, the smallest and largest point of it, whether on its plateau
+/// (may be true, may be false).
+#[derive(Clone, Copy)]
+struct MaxState {
+    y_max: Interval,
+    smallest: Interval,
+    largest: Interval,
+    plateau: (bool, bool),
+}
+
+impl MaxState {
+    fn join(self, o: MaxState) -> MaxState {
+        MaxState {
+            y_max: self.y_max.hull(o.y_max),
+            smallest: self.smallest.hull(o.smallest),
+            largest: self.largest.hull(o.largest),
+            plateau: (self.plateau.0 || o.plateau.0, self.plateau.1 || o.plateau.1),
+        }
+    }
+}
+
+/// The interpreter's *OfMaximum loop run over intervals of memberships:
+/// each comparison that may go either way takes both ways, and the states
+/// are joined. `fl(y - y_max)` decides all three comparisons: `is_gt`
+/// when at least 10⁻⁶, `is_lt` when at most -10⁻⁶, `is_eq` between.
+fn of_maximum_box(d: Defuzzifier, m: &[Val], zs: &[f64], min: f64, max: f64) -> Val {
+    let mean = matches!(d, Defuzzifier::MeanOfMaximum { .. });
+    let start = if matches!(d, Defuzzifier::LargestOfMaximum { .. }) {
+        max
+    } else {
+        min
+    };
+    let mut st = MaxState {
+        y_max: Interval::point(-1.0),
+        smallest: Interval::point(if mean { min } else { start }),
+        largest: Interval::point(max),
+        plateau: (false, true),
+    };
+    const E: f64 = 1e-6;
+    for (&z, y) in zs.iter().zip(m) {
+        let Some(yr) = y.r else { continue };
+        let (dlo, dhi) = (yr.lo - st.y_max.hi, yr.hi - st.y_max.lo);
+        let gt_may = dhi >= E;
+        let gt_sure = !y.nan && dlo >= E;
+        let lt_may = dlo <= -E;
+        let lt_sure = !y.nan && dhi <= -E;
+        let eq_may = dlo < E && dhi > -E;
+        let eq_sure = !y.nan && dlo > -E && dhi < E;
+        let mut next: Option<MaxState> = None;
+        let mut take = |s: MaxState| {
+            next = Some(match next {
+                None => s,
+                Some(n) => n.join(s),
+            })
+        };
+        if gt_may {
+            take(MaxState {
+                y_max: yr,
+                smallest: Interval::point(z),
+                largest: Interval::point(z),
+                plateau: (true, false),
+            });
+        }
+        if mean && !gt_sure && eq_may && st.plateau.0 {
+            take(MaxState {
+                largest: Interval::point(z),
+                plateau: (true, false),
+                ..st
+            });
+        }
+        if mean && !gt_sure && lt_may {
+            take(MaxState {
+                plateau: (false, true),
+                ..st
+            });
+        }
+        let unchanged = if mean {
+            !(gt_sure || lt_sure || (eq_sure && !st.plateau.1))
+        } else {
+            !gt_sure
+        };
+        if unchanged || y.nan {
+            take(st);
+        }
+        if let Some(n) = next {
+            st = n;
+        }
+    }
+    if mean {
+        Val::iv(
+            (st.largest.lo + st.smallest.lo) / 2.0,
+            (st.largest.hi + st.smallest.hi) / 2.0,
+        )
+    } else {
+        num(st.smallest)
+    }
+}
+
+/// The samples' memberships, when each is one number.
+fn points(m: &[Val]) -> Option<Vec<f64>> {
+    m.iter()
+        .map(|v| match v.r {
+            Some(r) if !v.nan && r.lo == r.hi => Some(r.lo),
+            _ => None,
+        })
+        .collect()
+}
+
+/// The interpreter's Bisector over known memberships at the left samples
+/// (`ml`) and the right ones (`mr`).
+fn bisector(ml: &[f64], mr: &[f64], min: f64, max: f64, dx: f64) -> f64 {
+    let (mut left, mut right) = (0usize, 0usize);
+    let (mut left_area, mut right_area) = (0.0, 0.0);
+    let (mut x_left, mut x_right) = (min, max);
+    for _ in 0..ml.len() {
+        if is_le(left_area, right_area) {
+            x_left = min + (left as f64 + 0.5) * dx;
+            left_area += ml[left];
+            left += 1;
+        } else {
+            x_right = max - (right as f64 + 0.5) * dx;
+            right_area += mr[right];
+            right += 1;
+        }
+    }
+    (left_area * x_right + right_area * x_left) / (left_area + right_area)
+}
+
+/// The interpreter's MeanOfMaximum, SmallestOfMaximum or
+/// LargestOfMaximum over known memberships `m` at the samples `zs` (from
+/// the right for LargestOfMaximum).
+fn of_maximum(d: Defuzzifier, m: &[f64], zs: &[f64], min: f64, max: f64) -> f64 {
+    let mut y_max = -1.0;
+    match d {
+        Defuzzifier::MeanOfMaximum { .. } => {
+            let (mut smallest, mut largest) = (min, max);
+            let mut plateau = false;
+            for (&z, &y) in zs.iter().zip(m) {
+                if is_gt(y, y_max) {
+                    y_max = y;
+                    smallest = z;
+                    largest = z;
+                    plateau = true;
+                } else if is_eq(y, y_max) && plateau {
+                    largest = z;
+                } else if is_lt(y, y_max) {
+                    plateau = false;
+                }
+            }
+            (largest + smallest) / 2.0
+        }
+        _ => {
+            let mut best = if matches!(d, Defuzzifier::LargestOfMaximum { .. }) {
+                max
+            } else {
+                min
+            };
+            for (&z, &y) in zs.iter().zip(m) {
+                if is_gt(y, y_max) {
+                    y_max = y;
+                    best = z;
+                }
+            }
+            best
+        }
     }
 }
 
@@ -1963,31 +2176,39 @@ mod tests {
             }
         }
         grid.sort_by(f64::total_cmp);
+        // The slack each enclosure allows for rounding (none: the diagonal
+        // rule is used as is).
+        let t_slack = |t: TNorm| match t {
+            TNorm::EinsteinProduct | TNorm::HamacherProduct => 3e-15,
+            _ => 0.0,
+        };
+        let s_slack = |s: SNorm| match s {
+            SNorm::AlgebraicSum | SNorm::EinsteinSum => 3e-15,
+            SNorm::HamacherSum => 1e-11,
+            _ => 0.0,
+        };
         for t in TNorm::ALL {
+            let e = t_slack(t);
             for &a in &grid {
                 for w in grid.windows(2) {
                     let (p, q) = (t.compute(a, w[0]), t.compute(a, w[1]));
-                    assert!(
-                        p <= q + 1e-15,
-                        "{t:?}({a}, {} → {}) = {p} > {q}",
-                        w[0],
-                        w[1]
-                    );
+                    assert!(p <= q + e, "{t:?}({a}, {} → {}) = {p} > {q}", w[0], w[1]);
                     let (p, q) = (t.compute(w[0], a), t.compute(w[1], a));
-                    assert!(p <= q + 1e-15, "{t:?}: {p} > {q}");
+                    assert!(p <= q + e, "{t:?}: {p} > {q}");
                 }
             }
         }
         for s in SNorm::ALL {
+            let e = s_slack(s);
             for &a in &grid {
                 for w in grid.windows(2) {
+                    // HamacherSum's enclosure uses the rule only up to
+                    // a·b = 0.999 (beyond, 1 - a·b cancels).
+                    if s == SNorm::HamacherSum && a * w[1] > 0.999 {
+                        continue;
+                    }
                     let (p, q) = (s.compute(a, w[0]), s.compute(a, w[1]));
-                    assert!(
-                        p <= q + 1e-15,
-                        "{s:?}({a}, {} → {}) = {p} > {q}",
-                        w[0],
-                        w[1]
-                    );
+                    assert!(p <= q + e, "{s:?}({a}, {} → {}) = {p} > {q}", w[0], w[1]);
                 }
             }
         }
