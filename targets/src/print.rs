@@ -13,7 +13,7 @@
 //! program), and what holds of its timing (from the operations it has).
 
 use crate::lower::ops::V;
-use crate::lower::{Bound, Method, Op, Plan, Program, Strategy, Table, Ty};
+use crate::lower::{Bound, Method, Op, Plan, Program, Rounding, Strategy, Table, Ty};
 
 /// How a back end stores the values of a program.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -298,6 +298,28 @@ pub(crate) fn facts(plan: &Plan, timing: &Timing) -> Vec<String> {
             e.at,
             fuzzy_dsl::Num(o.tolerance)
         ));
+    }
+    match &b.rounding {
+        Some(Rounding::Proven { max, cells }) => {
+            errors.push_str(&format!(
+                "\n\nRounding a real input to its code moves the reference by at most \
+                 (proven by interval evaluation over each of the {cells} codes' cells):"
+            ));
+            for (o, r) in plan.outputs.iter().zip(max) {
+                errors.push_str(&format!("\n- `{}`: {r:.3}", o.name));
+            }
+            errors.push_str(
+                "\n\nSo for every real input in the input box, encoded as below, the decoded \
+                 output is within the sum of the two of the reference interpreter:",
+            );
+            for ((o, e), r) in plan.outputs.iter().zip(&b.errors).zip(max) {
+                errors.push_str(&format!("\n- `{}`: {:.3}", o.name, e.max + r));
+            }
+        }
+        Some(Rounding::Unproven(why)) => errors.push_str(&format!(
+            "\n\nThe effect of rounding a real input to its code is not bounded: {why}."
+        )),
+        None => {}
     }
     let p = &plan.program;
     let mut paras = vec![format!("Strategy: {strategy} ({}).", plan.summary)];

@@ -72,6 +72,38 @@ pub struct Bound {
     pub method: Method,
     /// Points evaluated.
     pub points: u64,
+    /// The part of the end-to-end bound for rounding a real input to its
+    /// code, per output in its units (see [`Rounding`]); `None` where the
+    /// inputs are integers in their units (the fixed-point class).
+    pub rounding: Option<Rounding>,
+}
+
+/// How far the reference moves within one code's cell: for every code `c`
+/// and every real input `x` that rounds to it (within the input box),
+/// `|f(x) − f(decode(c))|` is at most `max[o]` on output `o`. With the
+/// error at the codes, `|decode(code(encode(x))) − f(x)|` is at most their
+/// sum.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Rounding {
+    /// Proven by interval evaluation of the reference over every cell.
+    Proven {
+        /// Per output, in its units.
+        max: Vec<f64>,
+        /// Cells evaluated.
+        cells: u64,
+    },
+    /// Not proven: why.
+    Unproven(String),
+}
+
+impl Rounding {
+    /// The bound on output `o`, if proven.
+    pub fn of(&self, o: usize) -> Option<f64> {
+        match self {
+            Rounding::Proven { max, .. } => max.get(o).copied(),
+            Rounding::Unproven(_) => None,
+        }
+    }
 }
 
 impl Bound {
@@ -254,6 +286,7 @@ pub(crate) fn measure_within(
             errors: t.errors,
             method: Method::Exhaustive,
             points: t.points,
+            rounding: None,
         });
     };
     let mut rng = Rng::new(opts.seed);
@@ -290,6 +323,7 @@ pub(crate) fn measure_within(
             seed: opts.seed,
         },
         points: t.points,
+        rounding: None,
     })
 }
 

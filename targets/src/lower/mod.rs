@@ -34,7 +34,7 @@ pub mod model;
 pub mod ops;
 pub mod table;
 
-pub use bound::{Bound, Method, OutputError};
+pub use bound::{Bound, Method, OutputError, Rounding};
 pub use model::{Encoding, Model, ModelError, ModelInput, ModelOutput};
 pub use ops::{Failed, Op, OpCounts, Program, Table, Ty, Unprovable};
 pub use table::{EntryFormat, Grid, table_tradeoff};
@@ -313,6 +313,8 @@ pub struct PlanOutput {
     pub encoding: Encoding,
     /// Its unit, if declared.
     pub unit: Option<String>,
+    /// Its value where no rule fires, in output units.
+    pub default: f64,
 }
 
 /// A fixed-point plan: what the generated code computes, and how well.
@@ -751,8 +753,11 @@ pub fn lower_model(m: &Model, opts: &LowerOptions) -> Result<Plan, LowerError> {
             ..opts.clone()
         }
     };
-    let plan = table::lower(m, &opts)?;
+    let mut plan = table::lower(m, &opts)?;
     check_tolerance(&plan)?;
+    if opts.measure {
+        plan.bound.rounding = m.rounding();
+    }
     Ok(plan)
 }
 
@@ -807,6 +812,7 @@ pub(crate) fn skeleton(
                 tolerance: opts.tolerance.unwrap_or(o.tolerance),
                 encoding: o.encoding,
                 unit: o.unit.clone(),
+                default: o.default,
             })
             .collect(),
         program,

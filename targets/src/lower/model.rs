@@ -10,9 +10,10 @@
 //! outputs encoded (unrounded), so a plan's error in codes times the
 //! output's scale is its error in the output's units.
 
-use fuzzy_dsl::engine::{Engine, TermKind};
+use fuzzy_dsl::engine::{Enclosure, Engine, TermKind};
 use fuzzy_dsl::ir::{Carrier, Controller};
 
+use super::bound::Rounding;
 use super::{LowerError, RangeError};
 
 /// How a code stands for a value: `value = offset + scale · code`.
@@ -92,6 +93,8 @@ pub struct ModelOutput {
     pub tolerance: f64,
     /// What a code stands for.
     pub encoding: Encoding,
+    /// Its value where no rule fires.
+    pub default: f64,
 }
 
 /// The reference a plan is measured against.
@@ -161,6 +164,7 @@ impl Model {
                 unit: o.unit.clone(),
                 tolerance: o.tolerance,
                 encoding: Encoding::IDENTITY,
+                default: o.default,
             })
             .collect();
         Ok(Model {
@@ -250,6 +254,7 @@ impl Model {
                 unit: o.unit.clone(),
                 tolerance: o.tolerance.unwrap_or((b - a) / 100.0),
                 encoding: Encoding::spanning(span, codes),
+                default: o.default,
             });
         }
         let terms: usize = e.inputs.iter().map(|i| i.terms.len()).sum();
@@ -319,6 +324,68 @@ impl Model {
                 }
             }
         }
+    }
+
+    /// The rounding part of the end-to-end bound ([`Rounding`]): each
+    /// code's cell (half a code either side, within the range) enclosed by
+    /// interval evaluation of the engine, against its value at the code.
+    /// `None` for the fixed-point class, whose inputs are integers.
+    pub fn rounding(&self) -> Option<Rounding> {
+        let Reference::Engine(e) = &self.reference else {
+            return None;
+        };
+        let dom = self.domain();
+        let mut max = vec![0.0f64; self.outputs.len()];
+        let (mut lo, mut hi) = (vec![0.0; dom.len()], vec![0.0; dom.len()]);
+        let mut mid = vec![0.0; dom.len()];
+        let mut y = Vec::new();
+        let mut cells = 0u64;
+        let mut why = None;
+        super::bound::for_each_point(&dom, |c| {
+            if why.is_some() {
+                return;
+            }
+            for (k, (i, &c)) in self.inputs.iter().zip(c).enumerate() {
+                let (a, b) = (
+                    i.encoding.decode(i.lo as f64),
+                    i.encoding.decode(i.hi as f64),
+                );
+                let (a, b) = (a.min(b), a.max(b));
+                let x0 = i.encoding.decode(c as f64 - 0.5).clamp(a, b);
+                let x1 = i.encoding.decode(c as f64 + 0.5).clamp(a, b);
+                lo[k] = x0.min(x1);
+                hi[k] = x0.max(x1);
+                mid[k] = i.encoding.decode(c as f64);
+            }
+            let encl = match e.eval_box(&lo, &hi) {
+                Ok(v) => v,
+                Err(err) => {
+                    why = Some(err.to_string());
+                    return;
+                }
+            };
+            let mut state = e.state();
+            e.eval_into(&mut state, &mid, &mut y);
+            for ((m, en), &v) in max.iter_mut().zip(&encl).zip(&y) {
+                match (en, en.interval()) {
+                    (Enclosure::Range(_), Some(r)) if v.is_finite() => {
+                        *m = m.max(r.hi - v).max(v - r.lo);
+                    }
+                    _ => {
+                        why = Some(format!(
+                            "an output may be NaN near input {mid:?} (a Function term, or a \
+                             defuzzifier of an empty set)"
+                        ));
+                        return;
+                    }
+                }
+            }
+            cells += 1;
+        });
+        Some(match why {
+            Some(w) => Rounding::Unproven(w),
+            None => Rounding::Proven { max, cells },
+        })
     }
 
     /// The output names, in order.

@@ -782,6 +782,7 @@ fn measure(
                 errors: t.errors,
                 method: bound::Method::Exhaustive,
                 points: t.points,
+                rounding: None,
             };
         }
         None => {
@@ -1007,9 +1008,7 @@ fn lower_lazily(c: &Model, opts: &LowerOptions) -> Result<Plan, LowerError> {
         }
         if k > 0 {
             budget.charge(
-                Task::TableSearch {
-                    densities: vec![n],
-                },
+                Task::TableSearch { densities: vec![n] },
                 surface_steps(c, n),
             )?;
         }
@@ -1027,7 +1026,10 @@ fn lower_lazily(c: &Model, opts: &LowerOptions) -> Result<Plan, LowerError> {
             if opts.entries.as_ref().is_some_and(|want| *want != f) {
                 continue;
             }
-            let bytes = f.iter().map(|f| f.ty.bytes() * s.vals[0].len()).sum::<usize>()
+            let bytes = f
+                .iter()
+                .map(|f| f.ty.bytes() * s.vals[0].len())
+                .sum::<usize>()
                 + split_bytes(&s.flips);
             if best.as_ref().is_some_and(|(b, _)| bytes >= *b) {
                 continue;
@@ -1060,9 +1062,9 @@ fn lower_lazily(c: &Model, opts: &LowerOptions) -> Result<Plan, LowerError> {
     match (best, last) {
         (Some((_, p)), _) | (None, Some(Ok(p))) => Ok(p),
         (None, Some(Err(e))) => Err(e),
-        (None, None) => Err(refused.unwrap_or(LowerError::Unsupported(Unsupported::NoGrid {
-            densities,
-        }))),
+        (None, None) => {
+            Err(refused.unwrap_or(LowerError::Unsupported(Unsupported::NoGrid { densities })))
+        }
     }
 }
 

@@ -2,7 +2,7 @@
 
 use std::process::ExitCode;
 
-use fuzzy_targets::lower::{self, Encoding, Method, Plan, Strategy};
+use fuzzy_targets::lower::{self, Encoding, Method, Plan, Rounding, Strategy};
 use serde_json::{Value, json};
 
 use crate::failure::{self, Failure, Loaded};
@@ -208,12 +208,22 @@ fn json_report(loaded: &Loaded, plans: &[(Strategy, Result<Plan, Failure>)]) -> 
                     },
                     "method": method(&p.bound.method),
                     "points": p.bound.points,
-                    "outputs": p.outputs.iter().zip(&p.bound.errors).map(|(o, b)| json!({
-                        "name": o.name,
-                        "bound": b.max,
-                        "at_codes": b.at,
-                        "tolerance": o.tolerance,
-                    })).collect::<Vec<_>>(),
+                    "outputs": p.outputs.iter().zip(&p.bound.errors).enumerate().map(|(k, (o, b))| {
+                        let r = p.bound.rounding.as_ref();
+                        json!({
+                            "name": o.name,
+                            // At the codes plus the rounding of an input, where proven.
+                            "bound": b.max + r.and_then(|r| r.of(k)).unwrap_or(0.0),
+                            "at_codes": {"bound": b.max, "at": b.at, "method": method(&p.bound.method)},
+                            "rounding": match r {
+                                None => json!({"bound": 0.0, "method": "none: the inputs are integers in their units"}),
+                                Some(Rounding::Proven { max, cells }) => json!({"bound": max[k], "method": "proven", "cells": cells}),
+                                Some(Rounding::Unproven(why)) => json!({"bound": null, "method": format!("not proven: {why}")}),
+                            },
+                            "tolerance": o.tolerance,
+                            "default": o.default,
+                        })
+                    }).collect::<Vec<_>>(),
                 })
             }
             Err(err) => json!({
