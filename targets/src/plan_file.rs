@@ -82,6 +82,8 @@ fn options_line(c: &Controller, opts: &LowerOptions) -> String {
         seed,
         max_work,
         measure: _,
+        // Classic controllers only here, whose inputs are integers.
+        rounding: _,
         progress: _,
     } = opts;
     let strategy = strategy.or(c.strategy).unwrap_or(Strategy::Inline);

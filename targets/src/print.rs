@@ -300,11 +300,11 @@ pub(crate) fn facts(plan: &Plan, timing: &Timing) -> Vec<String> {
         ));
     }
     match &b.rounding {
-        Some(Rounding::Proven { max, cells }) => {
-            errors.push_str(&format!(
+        Some(Rounding::Proven { max, .. }) => {
+            errors.push_str(
                 "\n\nRounding a real input to its code moves the reference by at most \
-                 (proven by interval evaluation over each of the {cells} codes' cells):"
-            ));
+                 (proven by interval evaluation over every code's cell):",
+            );
             for (o, r) in plan.outputs.iter().zip(max) {
                 errors.push_str(&format!("\n- `{}`: {r:.3}", o.name));
             }

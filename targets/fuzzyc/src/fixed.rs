@@ -37,9 +37,10 @@ fn tolerance(text: &str) -> Result<f64, String> {
 }
 
 impl FixedArgs {
-    fn options(&self, strategy: Option<Strategy>) -> LowerOptions {
+    fn options(&self, strategy: Option<Strategy>, rounding: bool) -> LowerOptions {
         LowerOptions {
             tolerance: self.tolerance,
+            rounding,
             ..crate::commands::lower_options(strategy)
         }
     }
@@ -47,6 +48,16 @@ impl FixedArgs {
 
 /// Lowers `loaded` to a plan, printing which strategy and why.
 pub fn plan(loaded: &Loaded, args: &FixedArgs) -> Result<Plan, Failure> {
+    lowered(loaded, args, true)
+}
+
+/// As [`plan`], without bounding the rounding of inputs (for a caller that
+/// only evaluates the plan: the same program).
+pub fn plan_to_evaluate(loaded: &Loaded, args: &FixedArgs) -> Result<Plan, Failure> {
+    lowered(loaded, args, false)
+}
+
+fn lowered(loaded: &Loaded, args: &FixedArgs, rounding: bool) -> Result<Plan, Failure> {
     let strategy = values::strategy(args.strategy);
     let defaults = &args.defaults;
     let path = &loaded.path;
@@ -63,7 +74,7 @@ pub fn plan(loaded: &Loaded, args: &FixedArgs) -> Result<Plan, Failure> {
                 "lowering `{}` to fixed point and measuring its error ...",
                 c.name
             );
-            lower::lower(c, &args.options(strategy))
+            lower::lower(c, &args.options(strategy, rounding))
                 .map_err(|e| Failure::Lower(path.clone(), Box::new(e)))
         }
         Err((line, col, feature)) => {
@@ -101,7 +112,7 @@ pub fn plan(loaded: &Loaded, args: &FixedArgs) -> Result<Plan, Failure> {
                     fuzzy_dsl::Num(i.encoding.decode(i.hi as f64)),
                 );
             }
-            lower::lower_model(&m, &args.options(Some(Strategy::Table)))
+            lower::lower_model(&m, &args.options(Some(Strategy::Table), rounding))
                 .map_err(|err| Failure::Lower(path.clone(), Box::new(err)))
         }
     }

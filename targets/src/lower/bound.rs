@@ -85,12 +85,15 @@ pub struct Bound {
 /// sum.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Rounding {
-    /// Proven by interval evaluation of the reference over every cell.
+    /// Proven by interval evaluation of the reference over every cell
+    /// (alone, or within a block whose whole enclosure is no wider).
     Proven {
         /// Per output, in its units.
         max: Vec<f64>,
-        /// Cells evaluated.
+        /// Cells enclosed alone.
         cells: u64,
+        /// Enclosures computed, cells and blocks.
+        boxes: u64,
     },
     /// Not proven: why.
     Unproven(String),

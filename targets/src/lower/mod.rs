@@ -71,6 +71,10 @@ pub struct LowerOptions {
     /// candidate) without searching: for callers that hold a bound measured
     /// for the very same program (a plan file, [`crate::plan_file`]).
     pub measure: bool,
+    /// With `measure`, whether to bound the effect of rounding a real input
+    /// to its code too ([`Rounding`]; engines with codes only): a caller
+    /// that only evaluates the plan does without.
+    pub rounding: bool,
     /// Called before each stage is started, with its estimate: for a
     /// caller that shows progress on long work (`fuzzyc` prints the stages
     /// estimated at more than a few seconds).
@@ -121,6 +125,7 @@ impl Default for LowerOptions {
             seed: 0x5eed_f00d,
             max_work: DEFAULT_MAX_WORK,
             measure: true,
+            rounding: true,
             progress: None,
         }
     }
@@ -755,7 +760,7 @@ pub fn lower_model(m: &Model, opts: &LowerOptions) -> Result<Plan, LowerError> {
     };
     let mut plan = table::lower(m, &opts)?;
     check_tolerance(&plan)?;
-    if opts.measure {
+    if opts.measure && opts.rounding {
         plan.bound.rounding = m.rounding();
     }
     Ok(plan)

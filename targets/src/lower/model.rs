@@ -326,71 +326,200 @@ impl Model {
         }
     }
 
-    /// The rounding part of the end-to-end bound ([`Rounding`]): each
-    /// code's cell (half a code either side, within the range) enclosed by
-    /// interval evaluation of the engine, against its value at the code.
-    /// `None` for the fixed-point class, whose inputs are integers.
+    /// The rounding part of the end-to-end bound ([`Rounding`]): the term
+    /// of each code's cell (half a code either side, within the range) is
+    /// how far the engine's interval enclosure over it reaches from the
+    /// engine's value at the code. `None` for the fixed-point class, whose
+    /// inputs are integers.
+    ///
+    /// Not every cell is enclosed alone: first every 16th code on each
+    /// axis is, giving the largest terms so far; then the domain is tiled
+    /// in blocks, and a block whose whole enclosure is no wider than those
+    /// (for every output) holds no larger term, since each of its cells'
+    /// terms is at most that width; any other block is halved, down to
+    /// single cells. The result is the largest term of a cell enclosed
+    /// alone, so it is proven for every cell. Blocks are shared by two
+    /// threads.
     pub fn rounding(&self) -> Option<Rounding> {
         let Reference::Engine(e) = &self.reference else {
             return None;
         };
         let dom = self.domain();
-        let mut max = vec![0.0f64; self.outputs.len()];
-        let (mut lo, mut hi) = (vec![0.0; dom.len()], vec![0.0; dom.len()]);
-        let mut mid = vec![0.0; dom.len()];
-        let mut y = Vec::new();
-        let mut cells = 0u64;
+        let mut first = Rounder::new(self, e);
+        let samples: Vec<Vec<i64>> = dom
+            .iter()
+            .map(|&(lo, hi)| {
+                let mut v: Vec<i64> = (lo..=hi).step_by(16).collect();
+                v.push(hi);
+                v.dedup();
+                v
+            })
+            .collect();
+        let idx: Vec<(i64, i64)> = samples.iter().map(|v| (0, v.len() as i64 - 1)).collect();
         let mut why = None;
-        super::bound::for_each_point(&dom, |c| {
-            if why.is_some() {
-                return;
+        super::bound::for_each_point(&idx, |p| {
+            if why.is_none() {
+                let c: Vec<i64> = p.iter().zip(&samples).map(|(&j, v)| v[j as usize]).collect();
+                why = first.cell(&c).err();
             }
-            for (k, (i, &c)) in self.inputs.iter().zip(c).enumerate() {
-                let (a, b) = (
-                    i.encoding.decode(i.lo as f64),
-                    i.encoding.decode(i.hi as f64),
-                );
-                let (a, b) = (a.min(b), a.max(b));
-                let x0 = i.encoding.decode(c as f64 - 0.5).clamp(a, b);
-                let x1 = i.encoding.decode(c as f64 + 0.5).clamp(a, b);
-                lo[k] = x0.min(x1);
-                hi[k] = x0.max(x1);
-                mid[k] = i.encoding.decode(c as f64);
-            }
-            let encl = match e.eval_box(&lo, &hi) {
-                Ok(v) => v,
-                Err(err) => {
-                    why = Some(err.to_string());
-                    return;
-                }
-            };
-            let mut state = e.state();
-            e.eval_into(&mut state, &mid, &mut y);
-            for ((m, en), &v) in max.iter_mut().zip(&encl).zip(&y) {
-                match (en, en.interval()) {
-                    (Enclosure::Range(_), Some(r)) if v.is_finite() => {
-                        *m = m.max(r.hi - v).max(v - r.lo);
-                    }
-                    _ => {
-                        why = Some(format!(
-                            "an output may be NaN near input {mid:?} (a Function term, or a \
-                             defuzzifier of an empty set)"
-                        ));
-                        return;
-                    }
-                }
-            }
-            cells += 1;
         });
-        Some(match why {
-            Some(w) => Rounding::Unproven(w),
-            None => Rounding::Proven { max, cells },
-        })
+        if let Some(w) = why {
+            return Some(Rounding::Unproven(w));
+        }
+        // Blocks of 64 codes on one input, 8×8 on two, 4 per axis beyond.
+        let side: i64 = match dom.len() {
+            1 => 64,
+            2 => 8,
+            _ => 4,
+        };
+        let tiles: Vec<(i64, i64)> = dom
+            .iter()
+            .map(|&(lo, hi)| (0, (hi - lo) / side))
+            .collect();
+        let mut blocks = vec![];
+        super::bound::for_each_point(&tiles, |t| {
+            let lo: Vec<i64> = t.iter().zip(&dom).map(|(&k, d)| d.0 + k * side).collect();
+            let hi: Vec<i64> = lo
+                .iter()
+                .zip(&dom)
+                .map(|(&l, d)| (l + side - 1).min(d.1))
+                .collect();
+            blocks.push((lo, hi));
+        });
+        let (a, b) = blocks.split_at(blocks.len() / 2);
+        let run = |part: &[(Vec<i64>, Vec<i64>)]| {
+            let mut r = Rounder::new(self, e);
+            r.max = first.max.clone();
+            for (lo, hi) in part {
+                r.block(lo, hi)?;
+            }
+            Ok::<Rounder<'_>, String>(r)
+        };
+        let (ra, rb) = std::thread::scope(|s| {
+            let h = s.spawn(|| run(a));
+            let rb = run(b);
+            (h.join(), rb)
+        });
+        let parts = match (ra, rb) {
+            (Ok(Ok(x)), Ok(y)) => [x, y],
+            (Ok(Err(w)), _) | (_, Err(w)) => return Some(Rounding::Unproven(w)),
+            (Err(_), _) => {
+                return Some(Rounding::Unproven(
+                    "the interval evaluation stopped unexpectedly".into(),
+                ));
+            }
+        };
+        let mut max = first.max;
+        for p in &parts {
+            for (m, v) in max.iter_mut().zip(&p.max) {
+                *m = m.max(*v);
+            }
+        }
+        let cells = first.cells + parts.iter().map(|p| p.cells).sum::<u64>();
+        let boxes = first.boxes + parts.iter().map(|p| p.boxes).sum::<u64>();
+        Some(Rounding::Proven { max, cells, boxes })
     }
 
     /// The output names, in order.
     pub fn output_names(&self) -> Vec<&str> {
         self.outputs.iter().map(|o| o.name.as_str()).collect()
+    }
+}
+
+/// The enclosures behind [`Model::rounding`], and the largest term found.
+struct Rounder<'a> {
+    model: &'a Model,
+    e: &'a Engine,
+    max: Vec<f64>,
+    cells: u64,
+    boxes: u64,
+}
+
+impl<'a> Rounder<'a> {
+    fn new(model: &'a Model, e: &'a Engine) -> Rounder<'a> {
+        Rounder {
+            model,
+            e,
+            max: vec![0.0; model.outputs.len()],
+            cells: 0,
+            boxes: 0,
+        }
+    }
+
+    /// The enclosure of the engine over the cells of codes `lo ..= hi`
+    /// (half a code beyond, within each range).
+    fn enclose(&mut self, lo: &[i64], hi: &[i64]) -> Result<Vec<Enclosure>, String> {
+        self.boxes += 1;
+        let mut a = Vec::with_capacity(lo.len());
+        let mut b = Vec::with_capacity(lo.len());
+        for ((i, &l), &h) in self.model.inputs.iter().zip(lo).zip(hi) {
+            let d = &i.encoding;
+            let (r0, r1) = (d.decode(i.lo as f64), d.decode(i.hi as f64));
+            let (r0, r1) = (r0.min(r1), r0.max(r1));
+            let x0 = d.decode(l as f64 - 0.5).clamp(r0, r1);
+            let x1 = d.decode(h as f64 + 0.5).clamp(r0, r1);
+            a.push(x0.min(x1));
+            b.push(x0.max(x1));
+        }
+        self.e.eval_box(&a, &b).map_err(|err| err.to_string())
+    }
+
+    /// The term of the cell of code `c`.
+    fn cell(&mut self, c: &[i64]) -> Result<(), String> {
+        let encl = self.enclose(c, c)?;
+        let x: Vec<f64> = c
+            .iter()
+            .zip(&self.model.inputs)
+            .map(|(&c, i)| i.encoding.decode(c as f64))
+            .collect();
+        let mut y = Vec::new();
+        self.e.eval_into(&mut self.e.state(), &x, &mut y);
+        for ((m, en), &v) in self.max.iter_mut().zip(&encl).zip(&y) {
+            match (en, en.interval()) {
+                (Enclosure::Range(_), Some(r)) if v.is_finite() => {
+                    *m = m.max(r.hi - v).max(v - r.lo);
+                }
+                _ => {
+                    return Err(format!(
+                        "an output may be NaN near input {x:?} (a Function term, or a \
+                         defuzzifier of an empty set)"
+                    ));
+                }
+            }
+        }
+        self.cells += 1;
+        Ok(())
+    }
+
+    /// Every cell of the block `lo ..= hi` has a term at most the largest
+    /// found (see [`Model::rounding`]).
+    fn block(&mut self, lo: &[i64], hi: &[i64]) -> Result<(), String> {
+        let mut stack = vec![(lo.to_vec(), hi.to_vec())];
+        while let Some((lo, hi)) = stack.pop() {
+            if lo == hi {
+                self.cell(&lo)?;
+                continue;
+            }
+            let encl = self.enclose(&lo, &hi)?;
+            let narrow = encl.iter().zip(&self.max).all(|(en, &m)| match en {
+                Enclosure::Range(r) => r.width() <= m,
+                Enclosure::MayBeNaN(_) => false,
+            });
+            if narrow {
+                continue;
+            }
+            // Halve the longest side.
+            let k = (0..lo.len())
+                .max_by_key(|&k| hi[k] - lo[k])
+                .unwrap_or(0);
+            let m = lo[k] + (hi[k] - lo[k]) / 2;
+            let (mut h1, mut l2) = (hi.clone(), lo.clone());
+            h1[k] = m;
+            l2[k] = m + 1;
+            stack.push((l2, hi));
+            stack.push((lo, h1));
+        }
+        Ok(())
     }
 }
 

@@ -70,7 +70,7 @@ pub fn run(args: &EvalArgs) -> Result<ExitCode, Failure> {
                 "--backend fixed takes `--at` or `--data` (no --explain, no --grid)".into(),
             ));
         }
-        let plan = crate::fixed::plan(&loaded, &args.fixed)?;
+        let plan = crate::fixed::plan_to_evaluate(&loaded, &args.fixed)?;
         let text = match (&args.at, &args.data) {
             (Some(at), _) => {
                 let x = parse_point(e, at)?;

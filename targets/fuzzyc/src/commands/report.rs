@@ -217,7 +217,7 @@ fn json_report(loaded: &Loaded, plans: &[(Strategy, Result<Plan, Failure>)]) -> 
                             "at_codes": {"bound": b.max, "at": b.at, "method": method(&p.bound.method)},
                             "rounding": match r {
                                 None => json!({"bound": 0.0, "method": "none: the inputs are integers in their units"}),
-                                Some(Rounding::Proven { max, cells }) => json!({"bound": max[k], "method": "proven", "cells": cells}),
+                                Some(Rounding::Proven { max, cells, boxes }) => json!({"bound": max[k], "method": "proven", "cells": cells, "enclosures": boxes}),
                                 Some(Rounding::Unproven(why)) => json!({"bound": null, "method": format!("not proven: {why}")}),
                             },
                             "tolerance": o.tolerance,
