@@ -18,6 +18,7 @@ mod emu;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use emu::avr::{harness, run};
 use emu::{Spread, inputs};
 use fuzzy_targets::lower::{Plan, Strategy};
 
@@ -49,56 +50,11 @@ pub fn inputs_header() -> String {
     s + "};\n"
 }
 
-/// Builds the harness into `dir`.
-fn harness(dir: &Path) -> PathBuf {
-    let cc = emu::tool("cc", "gcc");
-    assert!(
-        Path::new("/usr/include/simavr/sim_avr.h").exists(),
-        "the simavr headers are missing: install the Debian package `libsimavr-dev` \
-         (scripts/test.sh does: apt-get install libsimavr-dev)"
-    );
-    let exe = dir.join("harness");
-    let out = Command::new(cc)
-        .args([
-            "-std=c99",
-            "-D_DEFAULT_SOURCE",
-            "-O2",
-            "-Wall",
-            "-Wextra",
-            "-Werror",
-            "-o",
-        ])
-        .arg(&exe)
-        .arg(emu::root().join("tests/avr/harness.c"))
-        .arg("-lsimavr")
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "building the simavr harness failed (libsimavr-dev):\n{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    exe
-}
-
 /// What a run printed: the empty interval's cycles, then per input the
 /// outputs and the cycles.
 struct Run {
     empty: u64,
     evals: Vec<([i64; 2], u64)>,
-}
-
-fn run(harness: &Path, elf: &Path) -> (i32, String) {
-    let out = Command::new("timeout")
-        .arg("120")
-        .arg(harness)
-        .arg(elf)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8(out.stdout).unwrap(),
-    )
 }
 
 fn parse(text: &str) -> Run {

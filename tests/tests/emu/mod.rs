@@ -1,9 +1,12 @@
 //! Shared by the emulator tests: finding tools (a missing one fails the test
 //! and names the Debian package), building the firmware workspace under
 //! `examples/firmware/` for the Cortex-M targets, running a binary under
-//! `qemu-system-arm`, and the paper's controller and its plans.
+//! `qemu-system-arm`, the paper's controller and its plans, and (in
+//! [`avr`]) the ATmega328P under simavr.
 
 #![allow(dead_code)]
+
+pub mod avr;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
