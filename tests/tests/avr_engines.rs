@@ -328,8 +328,14 @@ fn avr_gcc(dir: &Path, args: &[&Path]) {
 }
 
 /// Builds the controller's object and the program into `dir`: the object
-/// file (measured) and the ELF.
-fn build(plan: &Plan, list: &[Vec<i64>], dir: &Path, source_file: &str) -> (PathBuf, PathBuf) {
+/// file (measured), the ELF, and the ELF with `tests/avr/ct_mul.S` linked
+/// in place of libgcc's signed multiplies.
+fn build(
+    plan: &Plan,
+    list: &[Vec<i64>],
+    dir: &Path,
+    source_file: &str,
+) -> (PathBuf, PathBuf, PathBuf) {
     let files = fuzzy_targets::c::emit(plan, source_file);
     std::fs::write(dir.join(&files.header_name), &files.header).unwrap();
     let source = dir.join(&files.source_name);
@@ -340,7 +346,10 @@ fn build(plan: &Plan, list: &[Vec<i64>], dir: &Path, source_file: &str) -> (Path
     avr_gcc(dir, &[Path::new("-c"), Path::new("-o"), &object, &source]);
     let elf = dir.join("engine.elf");
     avr_gcc(dir, &[Path::new("-o"), &elf, &main, &object]);
-    (object, elf)
+    let elf_ct = dir.join("engine-ct.elf");
+    let ct = emu::root().join("tests/avr/ct_mul.S");
+    avr_gcc(dir, &[Path::new("-o"), &elf_ct, &main, &object, &ct]);
+    (object, elf, elf_ct)
 }
 
 /// Per vector, the outputs and the cycles (the empty interval subtracted).
@@ -389,7 +398,8 @@ fn parse(plan: &Plan, text: &str, count: usize) -> Vec<(Vec<i64>, u64)> {
         .collect()
 }
 
-/// The routines `object` calls (its `R_AVR_CALL` relocations), sorted.
+/// The routines `object` calls (its `R_AVR_CALL` relocations), one per
+/// call site, sorted.
 fn libgcc_calls(object: &Path) -> Vec<String> {
     let objdump = emu::tool("avr-objdump", "binutils-avr");
     let out = Command::new(objdump)
@@ -404,8 +414,23 @@ fn libgcc_calls(object: &Path) -> Vec<String> {
         .filter_map(|l| l.split_whitespace().last().map(str::to_string))
         .collect();
     calls.sort();
-    calls.dedup();
     calls
+}
+
+/// `calls` (sorted) as `name ×count, …`.
+fn counted(calls: &[String]) -> String {
+    let mut out: Vec<String> = Vec::new();
+    let mut k = 0;
+    while k < calls.len() {
+        let n = calls[k..].iter().take_while(|c| **c == calls[k]).count();
+        out.push(format!("`{}` ×{n}", calls[k]));
+        k += n;
+    }
+    if out.is_empty() {
+        "nothing".to_string()
+    } else {
+        out.join(", ")
+    }
 }
 
 /// What one engine measured.
@@ -423,6 +448,10 @@ struct Row {
     mismatches: Vec<String>,
     /// Why the cycles are not constant, if they are not.
     not_constant: Option<String>,
+    /// The routines the controller's object calls, one per call site.
+    calls: Vec<String>,
+    /// Cycles per evaluation with `tests/avr/ct_mul.S` linked in.
+    ct_cycles: Spread,
 }
 
 fn measure(case: &Case, harness: &Path, dir: &Path) -> Row {
@@ -431,31 +460,37 @@ fn measure(case: &Case, harness: &Path, dir: &Path) -> Row {
     let sub = dir.join(c_snake(&plan.name));
     std::fs::create_dir_all(&sub).unwrap();
     let file = Path::new(case.path).file_name().unwrap().to_str().unwrap();
-    let (object, elf) = build(&plan, &list, &sub, file);
-    let (code, text) = emu::avr::run(harness, &elf);
-    assert_eq!(code, 0, "{}: harness exit code; output:\n{text}", case.path);
-    let runs = parse(&plan, &text, list.len());
+    let (object, elf, elf_ct) = build(&plan, &list, &sub, file);
     let mut mismatches = Vec::new();
-    for (p, (got, _)) in list.iter().zip(&runs) {
-        let want = plan.eval(p);
-        if *got != want {
-            mismatches.push(format!("  codes {p:?}: AVR {got:?}, plan {want:?}"));
+    let mut spreads = Vec::new();
+    for (elf, what) in [(&elf, "AVR"), (&elf_ct, "AVR with tests/avr/ct_mul.S")] {
+        let (code, text) = emu::avr::run(harness, elf);
+        assert_eq!(code, 0, "{}: harness exit code; output:\n{text}", case.path);
+        let runs = parse(&plan, &text, list.len());
+        for (p, (got, _)) in list.iter().zip(&runs) {
+            let want = plan.eval(p);
+            if *got != want {
+                mismatches.push(format!("  codes {p:?}: {what} {got:?}, plan {want:?}"));
+            }
         }
+        let counts: Vec<u64> = runs.iter().map(|&(_, c)| c).collect();
+        spreads.push(Spread::of(&counts));
     }
-    let counts: Vec<u64> = runs.iter().map(|&(_, c)| c).collect();
-    let cycles = Spread::of(&counts);
+    let (cycles, ct_cycles) = (spreads[0], spreads[1]);
+    let calls = libgcc_calls(&object);
     let mut not_constant = None;
     if !cycles.is_constant() {
-        not_constant = Some(
-            format!(
-                "{}: cycles per evaluation are not constant: {cycles}; {} at codes {:?}, {} at codes {:?}",
-                case.path, cycles.min, list[cycles.min_at], cycles.max, list[cycles.max_at]
-            ) + &format!(
-                " (the object calls libgcc's {}; `__usmulhisi3` and `__mulhisi3` return early when \
-             their signed operand is not negative)",
-                libgcc_calls(&object).join(", ")
-            ),
-        );
+        not_constant = Some(format!(
+            "{}: cycles per evaluation are not constant: {cycles}; {} at codes {:?}, {} at \
+             codes {:?} (the object calls {}; libgcc's `__usmulhisi3` and `__mulhisi3` finish \
+             3 cycles earlier when their signed operand is not negative)",
+            case.path,
+            cycles.min,
+            list[cycles.min_at],
+            cycles.max,
+            list[cycles.max_at],
+            counted(&calls)
+        ));
     }
     let size = emu::avr::size(&object);
     Row {
@@ -470,6 +505,8 @@ fn measure(case: &Case, harness: &Path, dir: &Path) -> Row {
         bounds: plan.bound.errors.iter().map(|e| e.max).collect(),
         mismatches,
         not_constant,
+        calls,
+        ct_cycles,
     }
 }
 
@@ -495,34 +532,42 @@ fn rows() -> &'static [Row] {
     })
 }
 
-/// The goal for a deployed engine on the ATmega328P.
-const GOAL_CYCLES: u64 = 300;
-/// The goal's flash for the controller, code and tables.
-const GOAL_FLASH: u64 = 1024;
+/// The options of `case`, as `fuzzyc build` takes them.
+fn options(case: &Case) -> String {
+    let mut o = format!("`--default {}`", case.default);
+    if let Some(t) = case.tolerance {
+        o += &format!(" `--tolerance {t}`");
+    }
+    o
+}
 
-#[test]
-fn fuzzylite_engines_on_the_atmega328p_equal_the_plan() {
-    let rows = rows();
-    println!(
-        "| engine | inputs | outputs | vectors | cycles min | cycles max | flash: code + tables (bytes) \
-         | RAM: data + bss (bytes) | table bytes | stated bound per output | ≤ {GOAL_CYCLES} cycles, constant, ≤ 1 KiB |"
+/// The section of docs/benchmarks.md on these engines.
+fn markdown(rows: &[Row]) -> String {
+    let mut s = String::from(
+        "### fuzzylite engines on the ATmega328P (table strategy)\n\n\
+         Three of fuzzylite's examples, outside the fixed-point class, lowered by the table \
+         strategy over integer codes (`Model::engine`, `lower::lower_model`), the generated C \
+         built with `avr-gcc -mmcu=atmega328p -Os -std=c99 -Wall -Wextra -Werror -pedantic` and \
+         run in simavr as above, the call and return included, an empty interval subtracted. \
+         Measured by `cargo test -p fuzzy-tests --test avr_engines -- --nocapture` \
+         (`tests/tests/avr_engines.rs`). Every output equals `Plan::eval` bit for bit on every \
+         vector: every combination of the carriers' and the domain's ends, their neighbours and \
+         the middle, the codes around every table node, and ",
     );
-    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---|---|");
-    for r in rows {
+    s += &format!("{RANDOM} seeded random vectors.\n\n");
+    s += &format!(
+        "| engine | options | inputs | outputs | vectors | cycles min | cycles max | \
+         flash: code + tables (bytes) | RAM: data + bss (bytes) | table bytes | stated bound \
+         per output | ≤ {GOAL_CYCLES} cycles, constant time, ≤ 1 KiB |\n"
+    );
+    s += "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---|---|\n";
+    for (r, case) in rows.iter().zip(&CASES) {
         let bounds: Vec<String> = r.bounds.iter().map(|b| format!("{b:.4}")).collect();
-        let mut missed = Vec::new();
-        if r.cycles.max > GOAL_CYCLES {
-            missed.push("cycles");
-        }
-        if !r.cycles.is_constant() {
-            missed.push("not constant");
-        }
-        if r.flash > GOAL_FLASH {
-            missed.push("flash");
-        }
-        println!(
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
-            r.name,
+        let missed = missed(r);
+        s += &format!(
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
+            case.path,
+            options(case),
             r.inputs,
             r.outputs,
             r.vectors,
@@ -539,6 +584,89 @@ fn fuzzylite_engines_on_the_atmega328p_equal_the_plan() {
             }
         );
     }
+    s += "\nThe stated bound is the compiler's worst case over every integer input, in the \
+          output's units. ";
+    let (met, not): (Vec<&Row>, Vec<&Row>) = rows.iter().partition(|r| missed(r).is_empty());
+    let names = |v: &[&Row]| -> String {
+        v.iter()
+            .map(|r| format!("`{}`", r.name))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    s += &format!(
+        "The goal \"≤ {GOAL_CYCLES} cycles, constant time, ≤ 1 KiB\" is met by {}; not by {}.",
+        if met.is_empty() {
+            "none".to_string()
+        } else {
+            names(&met)
+        },
+        if not.is_empty() {
+            "none".to_string()
+        } else {
+            names(&not)
+        }
+    );
+    for r in &not {
+        s += &format!(" `{}`: {}", r.name, missed(r).join(", "));
+        if r.table_bytes as u64 > GOAL_FLASH {
+            s += &format!(
+                " (its tables alone are {} bytes of u16 entries)",
+                r.table_bytes
+            );
+        }
+        if !r.cycles.is_constant() {
+            s += &format!(
+                "; its cycles vary by {} because the object calls {}, and libgcc's \
+                 `__usmulhisi3` and `__mulhisi3` (16 × 16 → 32-bit multiplies with a signed \
+                 operand) finish 3 cycles earlier when that operand is not negative; with \
+                 constant-time replacements of both linked in (`tests/avr/ct_mul.S`, the same \
+                 outputs) it takes {}",
+                r.cycles.max - r.cycles.min,
+                counted(&r.calls),
+                if r.ct_cycles.is_constant() {
+                    format!("{} cycles on every vector", r.ct_cycles.min)
+                } else {
+                    format!("{} cycles", r.ct_cycles)
+                }
+            );
+        }
+        s += ".";
+    }
+    s += "\n\nFor scale, quoted in the issue and not measured here: eFLL 1.5.1 (the Arduino \
+          fuzzy library) needs 25,928–132,402 cycles, 10,176 B of flash and 1,161 B of heap for \
+          the paper's 3×3 Mamdani-equivalent controller on the same chip.\n";
+    s
+}
+
+/// The parts of the goal `r` misses.
+fn missed(r: &Row) -> Vec<&'static str> {
+    let mut m = Vec::new();
+    if r.cycles.max > GOAL_CYCLES {
+        m.push("cycles");
+    }
+    if !r.cycles.is_constant() {
+        m.push("not constant time");
+    }
+    if r.flash > GOAL_FLASH {
+        m.push("flash");
+    }
+    m
+}
+
+/// The goal for a deployed engine on the ATmega328P.
+const GOAL_CYCLES: u64 = 300;
+/// The goal's flash for the controller, code and tables.
+const GOAL_FLASH: u64 = 1024;
+
+#[test]
+fn fuzzylite_engines_on_the_atmega328p_equal_the_plan() {
+    let rows = rows();
+    let md = markdown(rows);
+    println!("{md}");
+    // scripts/bench.sh puts this section into docs/benchmarks.md.
+    if let Some(out) = std::env::var_os("FUZZY_BENCH_OUT") {
+        std::fs::write(Path::new(&out).join("avr-engines.md"), &md).unwrap();
+    }
     for r in rows {
         assert!(
             r.mismatches.is_empty(),
@@ -551,6 +679,23 @@ fn fuzzylite_engines_on_the_atmega328p_equal_the_plan() {
     }
 }
 
+/// The generated code's own cycles do not depend on the data: with libgcc's
+/// signed multiplies replaced by constant-time ones, every engine takes the
+/// same cycles on every vector.
+#[test]
+fn the_generated_code_has_no_data_dependent_cycles_of_its_own() {
+    for r in rows() {
+        assert!(
+            r.ct_cycles.is_constant(),
+            "{}: with tests/avr/ct_mul.S, cycles per evaluation {}",
+            r.name,
+            r.ct_cycles
+        );
+    }
+}
+
+/// The deployed program (libgcc as it is) takes the same cycles on every
+/// vector.
 #[test]
 fn fuzzylite_engines_on_the_atmega328p_take_constant_time() {
     let rows = rows();
