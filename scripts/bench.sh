@@ -8,6 +8,8 @@
 #            fuzzylite 6's process() (C and C++ harnesses built here);
 #   AVR      ATmega328P in simavr: cycles per evaluation (min/max over the
 #            input list), flash and RAM (avr-size), per strategy, for C;
+#            and three fuzzylite engines by the table strategy
+#            (tests/tests/avr_engines.rs);
 #   Cortex-M M3 and M0 under qemu: instructions per evaluation (a TCG plugin
 #            counting between two marker symbols), code and table bytes;
 #   build    the time to expand fuzzy! for the paper's controller, and, when
@@ -86,6 +88,11 @@ for s in inline table float_by_hand; do
   avr-size "$d/golden.elf" >"$d/size-elf.txt"
   timeout 600 "$A/harness" "$d/golden.elf" >"$d/run.txt" 2>"$d/run.err"
 done
+
+echo "==> fuzzylite engines on the ATmega328P (tests/tests/avr_engines.rs)" >&2
+FUZZY_BENCH_OUT=$OUT cargo test -q -p fuzzy-tests --test avr_engines -- --exact \
+  fuzzylite_engines_on_the_atmega328p_equal_the_plan >"$OUT/avr-engines.log" 2>&1 \
+  || { cat "$OUT/avr-engines.log" >&2; exit 1; }
 
 echo "==> Cortex-M under qemu" >&2
 (cd examples/firmware && env -u CARGO_TARGET_DIR cargo build -q --release --bin count \

@@ -168,6 +168,10 @@ for s in ["inline", "table", "float_by_hand"]:
 w("")
 w("`avr-gcc -Os -mmcu=atmega328p`; the controller's object file measured by `avr-size` (text + data for flash, data + bss for RAM; tables live in flash via PROGMEM). Cycles: simavr's cycle counter between two marker writes around the call (`tests/avr/golden.c`, `tests/avr/harness.c`), minus an interval with the same data movement and no call; the call and return are included.")
 w("")
+# The section tests/tests/avr_engines.rs writes (bench.sh runs it).
+if os.path.exists(os.path.join(OUT, "avr-engines.md")):
+    w(read("avr-engines.md").rstrip("\n"))
+    w("")
 w("## Cortex-M under qemu: instructions per evaluation, code and table bytes")
 w("")
 w("| core | strategy | instructions min | instructions max | code bytes | table bytes | error (mm/s) |")

@@ -532,6 +532,34 @@ fn rows() -> &'static [Row] {
     })
 }
 
+/// SimpleDimmer with the default 0.75 cannot meet the tolerance 0.3: the
+/// jump to the default at the top of the range is 0.5 (why its case takes
+/// 0.5).
+#[test]
+fn simple_dimmer_with_the_default_0_75_misses_the_tolerance_0_3() {
+    let case = Case {
+        default: 0.75,
+        ..CASES[0]
+    };
+    let file = Path::new(EXAMPLES).join(case.path);
+    let source = std::fs::read_to_string(&file).unwrap();
+    let engine = Format::Fll.read(&source).engine.unwrap();
+    let m = Model::engine(&engine, &[Some(case.default)]).unwrap();
+    let err = lower::lower_model(
+        &m,
+        &LowerOptions {
+            tolerance: case.tolerance,
+            ..LowerOptions::default()
+        },
+    )
+    .expect_err("SimpleDimmer with the default 0.75 met the tolerance 0.3: take 0.75 in CASES");
+    let text = err.to_string();
+    assert!(
+        text.contains("above its tolerance 0.3") && text.contains("[65534]"),
+        "{text}"
+    );
+}
+
 /// The options of `case`, as `fuzzyc build` takes them.
 fn options(case: &Case) -> String {
     let mut o = format!("`--default {}`", case.default);
@@ -584,7 +612,11 @@ fn markdown(rows: &[Row]) -> String {
             }
         );
     }
-    s += "\nThe stated bound is the compiler's worst case over every integer input, in the \
+    s += "\nSimpleDimmer's default is 0.5, not 0.75: no rule fires at either end of its range, \
+          where Power jumps to the default from about 0.75 (at 0) and about 0.25 (at 1); with \
+          `--default 0.75` the compiler refuses `--tolerance 0.3` (an error of 0.4667 at code \
+          65534), and 0.5 halves both jumps. ";
+    s += "The stated bound is the compiler's worst case over every integer input, in the \
           output's units. ";
     let (met, not): (Vec<&Row>, Vec<&Row>) = rows.iter().partition(|r| missed(r).is_empty());
     let names = |v: &[&Row]| -> String {
