@@ -7,8 +7,13 @@
 //! the code domain, the codes around every table node, seeded random
 //! vectors). Every output must equal `Plan::eval` bit for bit, and every
 //! evaluation must take the same number of cycles (the table strategy does
-//! not branch on data). `cargo test -p fuzzy-tests --test avr_engines --
-//! --nocapture` prints the cycles, flash and RAM of each.
+//! not branch on data). The same program linked with `tests/avr/ct_mul.S`
+//! (constant-time versions of libgcc's signed 16 × 16 → 32-bit multiplies,
+//! which finish early on a non-negative operand) measures the generated
+//! code's own cycles apart from libgcc's. `cargo test -p fuzzy-tests --test
+//! avr_engines -- --nocapture` prints the cycles, flash and RAM of each: the
+//! section "fuzzylite engines on the ATmega328P" of docs/benchmarks.md
+//! (scripts/bench.sh writes it from this test with `FUZZY_BENCH_OUT` set).
 
 mod emu;
 
