@@ -471,6 +471,37 @@ impl Syntax for C<'_> {
     }
 
     fn mul(&mut self, w: &Walk, k: usize, a: usize, b: usize) -> String {
+        // A signed 16-bit operand times an unsigned one into 32 bits is a
+        // library call on AVR whose time depends on the signed operand's
+        // sign: bias it into 0..=65535 instead, `(s + 2^15)·u − 2^15·u`,
+        // an unsigned 16×16-bit multiply.
+        let (ra, rb, rk) = (w.range(a), w.range(b), w.range(k));
+        let signed16 = |r: (i64, i64)| r.0 < 0 && r.0 >= i16::MIN as i64 && r.1 <= i16::MAX as i64;
+        let small = |r: (i64, i64)| r.0 >= 0 && r.1 <= i16::MAX as i64;
+        let wide32 = !within(rk, Ty::I16) && !within(rk, Ty::U16) && within(rk, Ty::I32);
+        let pair = if signed16(ra) && small(rb) {
+            Some((a, b))
+        } else if signed16(rb) && small(ra) {
+            Some((b, a))
+        } else {
+            None
+        };
+        if let (true, Some((sv, uv))) = (wide32, pair) {
+            let ct = cty(w.ty(k));
+            let bias = -(i16::MIN as i64);
+            let su = format!(
+                "(uint32_t)(uint16_t)((int32_t){} + {bias})",
+                Self::val(w, sv)
+            );
+            let off = match w.konst(uv) {
+                Some(c) => konst(bias * c, Ty::I32),
+                None => format!("((int32_t){} << 15)", Self::val(w, uv)),
+            };
+            return format!(
+                "({ct})((int32_t)({su} * (uint16_t){}) - {off})",
+                Self::val(w, uv)
+            );
+        }
         Self::binary(w, k, a, b, "*")
     }
 
@@ -661,6 +692,50 @@ impl Syntax for C<'_> {
                 )
             };
             return format!("({ct})(uint16_t)({e})");
+        }
+        let sixteen = |x: usize| {
+            let r = w.range(x);
+            r.0 >= i16::MIN as i64 && r.1 <= u16::MAX as i64 && (r.1 - r.0) <= u16::MAX as i64
+        };
+        let weights = w.range(lo).0 >= 0 && w.range(hi).1 <= one && one <= 1 << 15;
+        if n.iter().all(|&x| sixteen(x)) && weights {
+            // n0·(one − hi) + n1·(hi − lo) + n2·lo, weights non-negative and
+            // summing to `one`: with each entry biased into 0..=65535 (the
+            // bias times `one` taken off at the end), every product is an
+            // unsigned 16×16-bit multiply. A signed one would be a library
+            // call on AVR whose time depends on the operands' signs.
+            let bias: i64 = if n.iter().any(|&x| w.range(x).0 < 0) {
+                -(i16::MIN as i64)
+            } else {
+                0
+            };
+            let u = |x: usize| {
+                if bias == 0 {
+                    format!("(uint32_t)(uint16_t){}", Self::val(w, x))
+                } else {
+                    format!(
+                        "(uint32_t)(uint16_t)((int32_t){} + {bias})",
+                        Self::val(w, x)
+                    )
+                }
+            };
+            let (h, l) = (Self::val(w, hi), Self::val(w, lo));
+            let mut e = format!("{} * (uint16_t)({one} - {h})", u(n[0]));
+            if seg {
+                let _ = write!(e, " + {} * (uint16_t){h}", u(n[1]));
+            } else {
+                let _ = write!(
+                    e,
+                    " + {} * (uint16_t)({h} - {l}) + {} * (uint16_t){l}",
+                    u(n[1]),
+                    u(n[2])
+                );
+            }
+            return if bias == 0 {
+                format!("({ct})({e})")
+            } else {
+                format!("({ct})((int32_t)({e}) - {})", konst(bias * one, Ty::I32))
+            };
         }
         let bound = w.p.tri_term_bound(n, hi, lo, one);
         let t = wide(-bound, bound);

@@ -359,7 +359,11 @@ impl Model {
         let mut why = None;
         super::bound::for_each_point(&idx, |p| {
             if why.is_none() {
-                let c: Vec<i64> = p.iter().zip(&samples).map(|(&j, v)| v[j as usize]).collect();
+                let c: Vec<i64> = p
+                    .iter()
+                    .zip(&samples)
+                    .map(|(&j, v)| v[j as usize])
+                    .collect();
                 why = first.cell(&c).err();
             }
         });
@@ -372,10 +376,7 @@ impl Model {
             2 => 8,
             _ => 4,
         };
-        let tiles: Vec<(i64, i64)> = dom
-            .iter()
-            .map(|&(lo, hi)| (0, (hi - lo) / side))
-            .collect();
+        let tiles: Vec<(i64, i64)> = dom.iter().map(|&(lo, hi)| (0, (hi - lo) / side)).collect();
         let mut blocks = vec![];
         super::bound::for_each_point(&tiles, |t| {
             let lo: Vec<i64> = t.iter().zip(&dom).map(|(&k, d)| d.0 + k * side).collect();
@@ -509,9 +510,7 @@ impl<'a> Rounder<'a> {
                 continue;
             }
             // Halve the longest side.
-            let k = (0..lo.len())
-                .max_by_key(|&k| hi[k] - lo[k])
-                .unwrap_or(0);
+            let k = (0..lo.len()).max_by_key(|&k| hi[k] - lo[k]).unwrap_or(0);
             let m = lo[k] + (hi[k] - lo[k]) / 2;
             let (mut h1, mut l2) = (hi.clone(), lo.clone());
             h1[k] = m;
