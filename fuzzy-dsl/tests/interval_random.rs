@@ -408,6 +408,23 @@ fn random_engines_are_enclosed() {
                 lo.push(start);
                 hi.push(start + w);
             }
+            if rng.chance(50) {
+                // A box around one term's parameter, where the tolerance
+                // of 10⁻⁶ switches the interpreter's branches.
+                let i = rng.below(e.inputs.len());
+                let terms = &e.inputs[i].terms;
+                let text = format!("{:?}", terms[rng.below(terms.len())].kind);
+                let params: Vec<f64> = text
+                    .split(|c: char| !(c.is_ascii_digit() || ".-e".contains(c)))
+                    .filter_map(|w| w.parse().ok())
+                    .collect();
+                if !params.is_empty() {
+                    let p = rng.pick(&params);
+                    let h = rng.pick(&[0.0, 1e-7, 1e-6, 2e-6, 1e-5]);
+                    lo[i] = p - h * rng.unit();
+                    hi[i] = p + h * rng.unit();
+                }
+            }
             let enc = match e.eval_box(&lo, &hi) {
                 Ok(enc) => enc,
                 Err(err) => {

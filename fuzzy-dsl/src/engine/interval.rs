@@ -303,7 +303,13 @@ impl Val {
     }
 
     fn times(self, o: Val) -> Val {
-        self.corners(o, |a, b| a * b)
+        // 0 · ∞ is NaN, also where 0 is inside an operand (not a corner).
+        let zero_inf = |a: Option<Interval>, b: Option<Interval>| {
+            a.is_some_and(|a| a.lo <= 0.0 && a.hi >= 0.0)
+                && b.is_some_and(|b| b.lo.is_infinite() || b.hi.is_infinite())
+        };
+        let nan = zero_inf(self.r, o.r) || zero_inf(o.r, self.r);
+        self.corners(o, |a, b| a * b).with_nan(nan)
     }
 
     fn over(self, o: Val) -> Val {
@@ -1802,13 +1808,45 @@ fn weighted_average(items: &[(Val, Val, bool)]) -> Val {
         lo_pts.push((z.lo, wl, w.hi));
         hi_pts.push((z.hi, wl, w.hi));
     }
+    let size: f64 = hi_pts
+        .iter()
+        .chain(&lo_pts)
+        .map(|p| p.2.abs() * p.0.abs().max(1.0))
+        .sum();
+    if !(size < 1e300) {
+        return Val::FULL_NAN;
+    }
     let (Some(lo), Some(hi)) = (scan(&mut lo_pts, false), scan(&mut hi_pts, true)) else {
         return Val::NAN;
     };
     let gamma = (2.0 * items.len() as f64 + 8.0) * f64::EPSILON * zmax * 2.0;
+    let dmin = items
+        .iter()
+        .filter_map(|(w, _, _)| w.r.map(|r| r.lo))
+        .fold(f64::INFINITY, f64::min);
+    let under = underflow(items.len(), dmin, true);
     Val::iv(lo, hi)
-        .abs_widen(gamma)
+        .abs_widen(gamma + under)
         .with_nan(nan || may_be_zero)
+}
+
+/// Below it a membership or weight is tiny: its products with the
+/// samples may underflow.
+const TINY: f64 = 1e-280;
+
+/// A bound on what underflow adds to the error of `Σ μ z / Σ μ` over `n`
+/// terms: each product may lose up to 2⁻¹⁰⁷⁵ (the sums of subnormals are
+/// exact), divided by the least area, `least` when it is at least
+/// [`TINY`] or when no term may be tiny without being 0 (`tiny` false:
+/// then a nonzero area is at least [`TINY`]), else by the least positive
+/// float; the quotient itself may lose 2⁻¹⁰⁷⁵.
+fn underflow(n: usize, least: f64, tiny: bool) -> f64 {
+    let lost = (n as f64 + 2.0) * 2f64.powi(-1074);
+    if least >= TINY || !tiny {
+        lost / least.max(TINY / 2.0)
+    } else {
+        n as f64 + 2.0
+    }
 }
 
 /// The extreme of `Σ μ z / Σ μ` over `μ_i ∈ [l_i, h_i]` (points `(z, l,
@@ -1831,6 +1869,9 @@ fn scan(pts: &mut [(f64, f64, f64)], max: bool) -> Option<f64> {
         let (num, den) = (num_lo + num_hi[k], den_lo + den_hi[k]);
         if den > 0.0 {
             let y = num / den;
+            if y.is_nan() {
+                return Some(f64::NAN);
+            }
             best = Some(match best {
                 None => y,
                 Some(b) if max => b.max(y),
@@ -1871,6 +1912,7 @@ fn integral(
     let dx = (max - min) / n as f64;
     let left: Vec<f64> = (0..n).map(|i| min + (i as f64 + 0.5) * dx).collect();
     let right: Vec<f64> = (0..n).map(|i| max - (i as f64 + 0.5) * dx).collect();
+    let tiny = std::cell::Cell::new(false);
     let mu = |z: f64| -> Result<Val, IntervalError> {
         let mut acc = Val::pt(0.0);
         for a in set {
@@ -1881,7 +1923,16 @@ fn integral(
                 Val::pt(term.membership(z))
             };
             let Some(imp) = a.implication else { continue };
-            let with = agg.enclose(acc, imp.enclose(m, a.degree));
+            let v = imp.enclose(m, a.degree);
+            // A contribution that may be tiny but not 0, or outside
+            // [0, 1], may make a tiny area.
+            if v.nan
+                || v.r
+                    .is_none_or(|r| r.lo < 0.0 || r.hi > 1.0 || (r.lo < TINY && r.hi > 0.0))
+            {
+                tiny.set(true);
+            }
+            let with = agg.enclose(acc, v);
             acc = if a.maybe { acc.join(with) } else { with };
         }
         Ok(acc)
@@ -1902,6 +1953,15 @@ fn integral(
                 .zip(&m)
                 .filter_map(|(&z, v)| v.r.map(|r| (z, r.lo, r.hi)))
                 .collect();
+            // Sums that may overflow (or memberships that may be
+            // infinite) may make the interpreter's ratio NaN or infinite.
+            let size: f64 = pts
+                .iter()
+                .map(|p| p.1.abs().max(p.2.abs()) * p.0.abs().max(1.0))
+                .sum();
+            if !(size < 1e300) {
+                return Ok(Val::FULL_NAN);
+            }
             let sum_l: f64 = pts.iter().map(|p| p.1).sum();
             let all_nonneg = pts.iter().all(|p| p.1 >= 0.0);
             if !all_nonneg && sum_l <= 0.0 {
@@ -1913,12 +1973,13 @@ fn integral(
                 pts.iter().map(|p| p.1.abs().max(p.2.abs())).sum::<f64>() / sum_l
             };
             let may_be_zero = all_nonneg && pts.iter().all(|p| p.1 == 0.0);
+            let under = underflow(n as usize, sum_l, tiny.get());
             let (mut a, mut b) = (pts.clone(), pts);
             let (Some(lo), Some(hi)) = (scan(&mut a, false), scan(&mut b, true)) else {
                 return Ok(Val::NAN);
             };
             Ok(Val::iv(lo, hi)
-                .abs_widen(2.0 * gamma * (factor + 1.0))
+                .abs_widen(2.0 * gamma * (factor + 1.0) + under)
                 .with_nan(nan || may_be_zero))
         }
         Defuzzifier::Bisector { .. } => {
@@ -1926,7 +1987,10 @@ fn integral(
             if let (Some(a), Some(b)) = (points(&ml), points(&mr)) {
                 return Ok(Val::pt(bisector(&a, &b, min, max, dx)));
             }
-            let nan = ml.iter().chain(&mr).any(|v| v.nan || v.r.is_none());
+            let nan = ml
+                .iter()
+                .chain(&mr)
+                .any(|v| v.nan || v.r.is_none_or(|r| !(r.hi < 1e300)));
             if ml
                 .iter()
                 .chain(&mr)
@@ -1942,8 +2006,9 @@ fn integral(
                     .count()
             };
             let may_be_zero = zeros(&ml) + zeros(&mr) >= n as usize;
+            let under = if tiny.get() { 1.0 } else { 0.0 };
             Ok(Val::iv(min, max)
-                .abs_widen(2.0 * gamma)
+                .abs_widen(2.0 * gamma + under)
                 .with_nan(nan || may_be_zero))
         }
         Defuzzifier::MeanOfMaximum { .. }
@@ -2032,11 +2097,13 @@ fn of_maximum_box(d: Defuzzifier, m: &[Val], zs: &[f64], min: f64, max: f64) -> 
     for (&z, y) in zs.iter().zip(m) {
         let Some(yr) = y.r else { continue };
         let (dlo, dhi) = (yr.lo - st.y_max.hi, yr.hi - st.y_max.lo);
-        let gt_may = dhi >= E;
+        // Written so that a NaN difference (infinite memberships) leaves
+        // every way open.
+        let gt_may = !(dhi < E);
         let gt_sure = !y.nan && dlo >= E;
-        let lt_may = dlo <= -E;
+        let lt_may = !(dlo > -E);
         let lt_sure = !y.nan && dhi <= -E;
-        let eq_may = dlo < E && dhi > -E;
+        let eq_may = !(dlo >= E || dhi <= -E);
         let eq_sure = !y.nan && dlo > -E && dhi < E;
         let mut next: Option<MaxState> = None;
         let mut take = |s: MaxState| {
