@@ -403,6 +403,9 @@ impl TNorm {
     /// Over operands that are not NaN, each within [0, 1] or outside it.
     fn regular(self, x: Interval, y: Interval) -> Val {
         let f = |p, q| self.compute(p, q);
+        if x.lo == x.hi && y.lo == y.hi {
+            return Val::pt(f(x.lo, y.lo));
+        }
         let (xu, yu) = (unit_iv(x), unit_iv(y));
         match self {
             // Monotone on all the reals, each step correctly rounded.
@@ -457,6 +460,9 @@ impl SNorm {
     /// Over operands that are not NaN, each within [0, 1] or outside it.
     fn regular(self, x: Interval, y: Interval) -> Val {
         let f = |p, q| self.compute(p, q);
+        if x.lo == x.hi && y.lo == y.hi {
+            return Val::pt(f(x.lo, y.lo));
+        }
         let (xu, yu) = (unit_iv(x), unit_iv(y));
         match self {
             SNorm::Maximum | SNorm::BoundedSum | SNorm::UnboundedSum | SNorm::NormalizedSum => {
@@ -1913,8 +1919,11 @@ fn integral(
     let left: Vec<f64> = (0..n).map(|i| min + (i as f64 + 0.5) * dx).collect();
     let right: Vec<f64> = (0..n).map(|i| max - (i as f64 + 0.5) * dx).collect();
     let tiny = std::cell::Cell::new(false);
-    let mu = |z: f64| -> Result<Val, IntervalError> {
+    // Each sample's membership, and the entry whose degree it is for every
+    // input of the box, if any.
+    let mu_tagged = |z: f64| -> Result<(Val, Option<usize>), IntervalError> {
         let mut acc = Val::pt(0.0);
+        let mut contributions = Vec::with_capacity(set.len());
         for a in set {
             let term = &output.terms[a.term];
             let m = if term.kind.is_value() {
@@ -1934,9 +1943,11 @@ fn integral(
             }
             let with = agg.enclose(acc, v);
             acc = if a.maybe { acc.join(with) } else { with };
+            contributions.push((m, v));
         }
-        Ok(acc)
+        Ok((acc, degree_tag(set, &contributions, agg)))
     };
+    let mu = |z: f64| mu_tagged(z).map(|(v, _)| v);
     let zmax = min.abs().max(max.abs());
     let gamma = (2.0 * n as f64 + 8.0) * f64::EPSILON * zmax;
     let samples =
@@ -1987,6 +1998,7 @@ fn integral(
             if let (Some(a), Some(b)) = (points(&ml), points(&mr)) {
                 return Ok(Val::pt(bisector(&a, &b, min, max, dx)));
             }
+
             let nan = ml
                 .iter()
                 .chain(&mr)
@@ -2016,7 +2028,12 @@ fn integral(
         | Defuzzifier::LargestOfMaximum { .. } => {
             let from_right = matches!(d, Defuzzifier::LargestOfMaximum { .. });
             let zs = if from_right { &right } else { &left };
-            let m = samples(zs)?;
+            let (m, tags): (Vec<Val>, Vec<Option<usize>>) = zs
+                .iter()
+                .map(|&z| mu_tagged(z))
+                .collect::<Result<Vec<_>, _>>()?
+                .into_iter()
+                .unzip();
             if let Some(p) = points(&m) {
                 return Ok(Val::pt(of_maximum(d, &p, zs, min, max)));
             }
@@ -2040,7 +2057,7 @@ fn integral(
                 v.add(max);
                 v.add((min + max) / 2.0);
             }
-            let sim = of_maximum_box(d, &m, zs, min, max);
+            let sim = of_maximum_box(d, &m, &tags, zs, min, max);
             // Both enclose the value: keep what they share.
             let v = match (v.r, sim.r) {
                 (Some(a), Some(b)) if a.lo.max(b.lo) <= a.hi.min(b.hi) => {
@@ -2054,12 +2071,41 @@ fn integral(
     }
 }
 
+/// The entry whose degree a sample's membership is, exactly, for every
+/// input of the box: aggregated by Maximum, the entry surely present and
+/// cut by Minimum below its term's membership (or by AlgebraicProduct at
+/// membership 1), every other contribution at most its least degree.
+fn degree_tag(set: &[Entry], contributions: &[(Val, Val)], agg: SNorm) -> Option<usize> {
+    if agg != SNorm::Maximum || contributions.len() != set.len() {
+        return None;
+    }
+    let (e, _) = set.iter().enumerate().find(|(k, a)| {
+        let (Some(m), Some(d)) = (contributions[*k].0.r, a.degree.r) else {
+            return false;
+        };
+        let exact = match a.implication {
+            Some(TNorm::Minimum) => m.lo == m.hi && d.hi <= m.lo,
+            Some(TNorm::AlgebraicProduct) => m.lo == 1.0 && m.hi == 1.0,
+            _ => false,
+        };
+        !a.maybe && !a.degree.nan && !contributions[*k].0.nan && d.lo >= 0.0 && exact
+    })?;
+    let d = set[e].degree.r?;
+    let others_below = contributions
+        .iter()
+        .enumerate()
+        .all(|(j, (_, v))| j == e || (!v.nan && v.r.is_none_or(|r| r.hi <= d.lo)));
+    others_below.then_some(e)
+}
+
 /// What the *OfMaximum loop holds after a sample: the largest membership
 /// so far, the smallest and largest point of it, whether on its plateau
 /// (may be true, may be false).
 #[derive(Clone, Copy)]
 struct MaxState {
     y_max: Interval,
+    /// The entry whose degree `y_max` is, when it is one.
+    tag: Option<usize>,
     smallest: Interval,
     largest: Interval,
     plateau: (bool, bool),
@@ -2069,6 +2115,7 @@ impl MaxState {
     fn join(self, o: MaxState) -> MaxState {
         MaxState {
             y_max: self.y_max.hull(o.y_max),
+            tag: if self.tag == o.tag { self.tag } else { None },
             smallest: self.smallest.hull(o.smallest),
             largest: self.largest.hull(o.largest),
             plateau: (self.plateau.0 || o.plateau.0, self.plateau.1 || o.plateau.1),
@@ -2080,7 +2127,14 @@ impl MaxState {
 /// each comparison that may go either way takes both ways, and the states
 /// are joined. `fl(y - y_max)` decides all three comparisons: `is_gt`
 /// when at least 10⁻⁶, `is_lt` when at most -10⁻⁶, `is_eq` between.
-fn of_maximum_box(d: Defuzzifier, m: &[Val], zs: &[f64], min: f64, max: f64) -> Val {
+fn of_maximum_box(
+    d: Defuzzifier,
+    m: &[Val],
+    tags: &[Option<usize>],
+    zs: &[f64],
+    min: f64,
+    max: f64,
+) -> Val {
     let mean = matches!(d, Defuzzifier::MeanOfMaximum { .. });
     let start = if matches!(d, Defuzzifier::LargestOfMaximum { .. }) {
         max
@@ -2089,14 +2143,20 @@ fn of_maximum_box(d: Defuzzifier, m: &[Val], zs: &[f64], min: f64, max: f64) -> 
     };
     let mut st = MaxState {
         y_max: Interval::point(-1.0),
+        tag: None,
         smallest: Interval::point(if mean { min } else { start }),
         largest: Interval::point(max),
         plateau: (false, true),
     };
     const E: f64 = 1e-6;
-    for (&z, y) in zs.iter().zip(m) {
+    for ((&z, y), &tag) in zs.iter().zip(m).zip(tags) {
         let Some(yr) = y.r else { continue };
-        let (dlo, dhi) = (yr.lo - st.y_max.hi, yr.hi - st.y_max.lo);
+        // The same entry's degree: the very same float.
+        let (dlo, dhi) = if tag.is_some() && tag == st.tag {
+            (0.0, 0.0)
+        } else {
+            (yr.lo - st.y_max.hi, yr.hi - st.y_max.lo)
+        };
         // Written so that a NaN difference (infinite memberships) leaves
         // every way open.
         let gt_may = !(dhi < E);
@@ -2115,6 +2175,7 @@ fn of_maximum_box(d: Defuzzifier, m: &[Val], zs: &[f64], min: f64, max: f64) -> 
         if gt_may {
             take(MaxState {
                 y_max: yr,
+                tag,
                 smallest: Interval::point(z),
                 largest: Interval::point(z),
                 plateau: (true, false),
