@@ -958,17 +958,12 @@ fn shape_box(kind: &TermKind, l: f64, r: f64) -> Result<Val, String> {
                 && !is_gt(l, b)
                 && let Some((p, q)) = clip(l, r, dn(a), up(b))
             {
-                let f = |x: f64| {
-                    0.5 * (1.0 + (2.0 / width * std::f64::consts::PI * (x - center)).cos())
-                };
-                let mut v = Val::iv(f(p), f(q)).abs_widen(4.0 * f64::EPSILON);
-                // The extremes: 1 at the centre, 0 where the argument is ±π.
-                if p <= center && center <= q {
-                    v.add(1.0);
-                }
-                if clip(p, q, dn(a), up(a)).is_some() || clip(p, q, dn(b), up(b)).is_some() {
-                    v.add(0.0);
-                }
+                // The argument, monotone in x, may span more than the
+                // support's one period where the width is below the
+                // tolerance: the cosine's range over it, then 0.5 (1 + ·).
+                let arg = |x: f64| 2.0 / width * std::f64::consts::PI * (x - center);
+                let cos = call1(Func1::Cos, Val::iv(arg(p), arg(q))).unwrap_or(Val::FULL_NAN);
+                let v = Val::pt(0.5).times(Val::pt(1.0).plus(cos));
                 acc = acc.join(v.clamp(0.0, 1.0));
             }
         }
