@@ -1950,6 +1950,15 @@ fn integral(
     match d {
         Defuzzifier::Centroid { .. } => {
             let m = samples(&left)?;
+            if let Some(p) = points(&m) {
+                // Known memberships: the interpreter's sums themselves.
+                let (mut area, mut moment) = (0.0, 0.0);
+                for (y, z) in p.iter().zip(&left) {
+                    moment += y * z;
+                    area += y;
+                }
+                return Ok(Val::pt(moment / area));
+            }
             let nan = m.iter().any(|v| v.nan);
             if m.iter().any(|v| v.r.is_none()) {
                 return Ok(Val::NAN);
