@@ -1814,7 +1814,7 @@ fn weighted_average(items: &[(Val, Val, bool)]) -> Val {
         .chain(&lo_pts)
         .map(|p| p.2.abs() * p.0.abs().max(1.0))
         .sum();
-    if !(size < 1e300) {
+    if size.is_nan() || size >= 1e300 {
         return Val::FULL_NAN;
     }
     let (Some(lo), Some(hi)) = (scan(&mut lo_pts, false), scan(&mut hi_pts, true)) else {
@@ -1974,7 +1974,7 @@ fn integral(
                 .iter()
                 .map(|p| p.1.abs().max(p.2.abs()) * p.0.abs().max(1.0))
                 .sum();
-            if !(size < 1e300) {
+            if size.is_nan() || size >= 1e300 {
                 return Ok(Val::FULL_NAN);
             }
             let sum_l: f64 = pts.iter().map(|p| p.1).sum();
@@ -2006,7 +2006,7 @@ fn integral(
             let nan = ml
                 .iter()
                 .chain(&mr)
-                .any(|v| v.nan || v.r.is_none_or(|r| !(r.hi < 1e300)));
+                .any(|v| v.nan || v.r.is_none_or(|r| r.hi.is_nan() || r.hi >= 1e300));
             if ml
                 .iter()
                 .chain(&mr)
@@ -2163,9 +2163,9 @@ fn of_maximum_box(
         };
         // Written so that a NaN difference (infinite memberships) leaves
         // every way open.
-        let gt_may = !(dhi < E);
+        let gt_may = dhi.is_nan() || dhi >= E;
         let gt_sure = !y.nan && dlo >= E;
-        let lt_may = !(dlo > -E);
+        let lt_may = dlo.is_nan() || dlo <= -E;
         let lt_sure = !y.nan && dhi <= -E;
         let eq_may = !(dlo >= E || dhi <= -E);
         let eq_sure = !y.nan && dlo > -E && dhi < E;
