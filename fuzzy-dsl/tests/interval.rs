@@ -404,3 +404,45 @@ fn refusals_say_why() {
     let err = e.eval_box(&[1.0], &[0.5]).unwrap_err();
     assert!(matches!(err, IntervalError::Box(_)), "{err}");
 }
+
+/// fuzzylite's SimpleDimmer and AllTerms with each integral defuzzifier in
+/// place of their Centroid: enclosed at points of small boxes; prints the
+/// mean width over boxes of 1/255 of the range.
+#[test]
+fn every_integral_defuzzifier_over_small_boxes() {
+    use fuzzy_dsl::engine::Defuzzifier;
+    let mut rng = Rng(0x7777_1234_abcd_0001);
+    let engines: Vec<(String, Engine)> = fuzzylite_engines()
+        .into_iter()
+        .filter(|(n, _)| n == "mamdani/SimpleDimmer.fll" || n == "mamdani/AllTerms.fll")
+        .collect();
+    assert_eq!(engines.len(), 2);
+    for (name, base) in engines {
+        for d in [
+            Defuzzifier::Centroid { resolution: 200 },
+            Defuzzifier::Bisector { resolution: 200 },
+            Defuzzifier::MeanOfMaximum { resolution: 200 },
+            Defuzzifier::SmallestOfMaximum { resolution: 200 },
+            Defuzzifier::LargestOfMaximum { resolution: 200 },
+        ] {
+            let mut e = base.clone();
+            e.outputs[0].defuzzifier = Some(d);
+            let mut widths = Vec::new();
+            for _ in 0..150 {
+                let (lo, hi) = random_box(&e, &mut rng, 1.0 / 255.0);
+                let enc = check_box(&name, &e, &lo, &hi, &mut rng, 20)
+                    .unwrap_or_else(|err| panic!("{name} {d:?}: {err}"));
+                if let Some(r) = enc[0].interval() {
+                    widths.push(r.width() / output_width(&e, 0));
+                }
+            }
+            widths.sort_by(f64::total_cmp);
+            let mean = widths.iter().sum::<f64>() / widths.len() as f64;
+            println!(
+                "{name:30} {:18} 1/255: mean {mean:.2e} median {:.2e}",
+                d.name(),
+                widths[widths.len() / 2]
+            );
+        }
+    }
+}

@@ -2023,7 +2023,7 @@ fn integral(
             };
             let may_be_zero = zeros(&ml) + zeros(&mr) >= n as usize;
             let under = if tiny.get() { 1.0 } else { 0.0 };
-            Ok(Val::iv(min, max)
+            Ok(bisector_box(&ml, &mr, min, max, dx)
                 .abs_widen(2.0 * gamma + under)
                 .with_nan(nan || may_be_zero))
         }
@@ -2228,6 +2228,53 @@ fn points(m: &[Val]) -> Option<Vec<f64>> {
             _ => None,
         })
         .collect()
+}
+
+/// Where the Bisector may end over memberships that are not NaN and not
+/// negative: it adds each sample to the side of the smaller area (10⁻⁶
+/// tolerant), so the two areas never differ by more than the largest
+/// membership and the tolerance. Every split (`k` samples from the left,
+/// `n - k` from the right) whose areas may be that close gives its last
+/// two points; the value is between them.
+fn bisector_box(ml: &[Val], mr: &[Val], min: f64, max: f64, dx: f64) -> Val {
+    let n = ml.len();
+    let prefix = |m: &[Val], hi: bool| {
+        let mut p = vec![0.0; n + 1];
+        for (i, v) in m.iter().enumerate() {
+            let x = v.r.map_or(0.0, |r| if hi { r.hi } else { r.lo });
+            p[i + 1] = p[i] + x;
+        }
+        p
+    };
+    let (left_lo, left_hi) = (prefix(ml, false), prefix(ml, true));
+    let (right_lo, right_hi) = (prefix(mr, false), prefix(mr, true));
+    let largest = ml
+        .iter()
+        .chain(mr)
+        .filter_map(|v| v.r.map(|r| r.hi))
+        .fold(0.0, f64::max);
+    let total = left_hi[n] + right_hi[n];
+    let slack = largest + M + (4.0 * n as f64 + 8.0) * f64::EPSILON * total;
+    let mut v = Val::EMPTY;
+    for k in 0..=n {
+        let r = n - k;
+        if left_lo[k] - right_hi[r] <= slack && left_hi[k] - right_lo[r] >= -slack {
+            v.add(if k >= 1 {
+                min + ((k - 1) as f64 + 0.5) * dx
+            } else {
+                min
+            });
+            v.add(if r >= 1 {
+                max - ((r - 1) as f64 + 0.5) * dx
+            } else {
+                max
+            });
+        }
+    }
+    if v.r.is_none() {
+        return Val::iv(min, max);
+    }
+    v
 }
 
 /// The interpreter's Bisector over known memberships at the left samples
