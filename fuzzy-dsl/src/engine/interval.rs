@@ -1510,11 +1510,53 @@ impl Engine {
     /// output of `self.eval(&mut self.state(), x)` (a fresh state) lies in
     /// the returned enclosure, one per output in declaration order.
     ///
+    /// As in the interpreter, an output takes its default only where its
+    /// fuzzy set is empty (or the defuzzifier cannot read it); a set whose
+    /// defuzzified value is NaN (an area of 0) leaves NaN. A disabled
+    /// output keeps the fresh state's NaN. An output with `lock-previous`
+    /// is enclosed where it cannot fall back (its flag is then never read,
+    /// whatever the state).
+    ///
     /// Errs where it cannot enclose soundly: an output with `lock-previous`
     /// that may fall back to its previous value, a `Function` that reads
     /// an output's value from before the evaluation, a term or operator it
     /// does not bound (e.g. `tan`, a Gaussian of deviation 0), a malformed
-    /// engine or box. A disabled output keeps the fresh state's NaN.
+    /// engine or box.
+    ///
+    /// ```
+    /// let fll = "Engine: e
+    /// InputVariable: x
+    ///   enabled: true
+    ///   range: 0 1
+    ///   lock-range: false
+    ///   term: low Ramp 1 0
+    ///   term: high Ramp 0 1
+    /// OutputVariable: y
+    ///   enabled: true
+    ///   range: 0 10
+    ///   lock-range: false
+    ///   aggregation: none
+    ///   defuzzifier: WeightedAverage TakagiSugeno
+    ///   default: nan
+    ///   lock-previous: false
+    ///   term: zero Constant 0
+    ///   term: ten Constant 10
+    /// RuleBlock: rules
+    ///   enabled: true
+    ///   conjunction: none
+    ///   disjunction: none
+    ///   implication: none
+    ///   activation: General
+    ///   rule: if x is low then y is zero
+    ///   rule: if x is high then y is ten
+    /// ";
+    /// let e = fuzzy_dsl::fll::read(fll).0.expect("an engine");
+    /// // y = 10 x: over x in [0.25, 0.5], [2.5, 5] (to rounding), never NaN.
+    /// let y = e.eval_box(&[0.25], &[0.5]).unwrap();
+    /// let r = y[0].interval().unwrap();
+    /// assert!(!y[0].may_be_nan());
+    /// assert!(r.lo <= 2.5 && r.lo > 2.5 - 1e-12 && r.hi >= 5.0 && r.hi < 5.0 + 1e-12);
+    /// ```
     pub fn eval_box(&self, lo: &[f64], hi: &[f64]) -> Result<Vec<Enclosure>, IntervalError> {
         let n = self.inputs.len();
         if lo.len() != n || hi.len() != n {
