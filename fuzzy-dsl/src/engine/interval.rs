@@ -303,7 +303,13 @@ impl Val {
     }
 
     fn times(self, o: Val) -> Val {
-        self.corners(o, |a, b| a * b)
+        // 0 · ∞ is NaN, also where 0 is inside an operand (not a corner).
+        let zero_inf = |a: Option<Interval>, b: Option<Interval>| {
+            a.is_some_and(|a| a.lo <= 0.0 && a.hi >= 0.0)
+                && b.is_some_and(|b| b.lo.is_infinite() || b.hi.is_infinite())
+        };
+        let nan = zero_inf(self.r, o.r) || zero_inf(o.r, self.r);
+        self.corners(o, |a, b| a * b).with_nan(nan)
     }
 
     fn over(self, o: Val) -> Val {
@@ -397,6 +403,9 @@ impl TNorm {
     /// Over operands that are not NaN, each within [0, 1] or outside it.
     fn regular(self, x: Interval, y: Interval) -> Val {
         let f = |p, q| self.compute(p, q);
+        if x.lo == x.hi && y.lo == y.hi {
+            return Val::pt(f(x.lo, y.lo));
+        }
         let (xu, yu) = (unit_iv(x), unit_iv(y));
         match self {
             // Monotone on all the reals, each step correctly rounded.
@@ -451,6 +460,9 @@ impl SNorm {
     /// Over operands that are not NaN, each within [0, 1] or outside it.
     fn regular(self, x: Interval, y: Interval) -> Val {
         let f = |p, q| self.compute(p, q);
+        if x.lo == x.hi && y.lo == y.hi {
+            return Val::pt(f(x.lo, y.lo));
+        }
         let (xu, yu) = (unit_iv(x), unit_iv(y));
         match self {
             SNorm::Maximum | SNorm::BoundedSum | SNorm::UnboundedSum | SNorm::NormalizedSum => {
@@ -946,17 +958,12 @@ fn shape_box(kind: &TermKind, l: f64, r: f64) -> Result<Val, String> {
                 && !is_gt(l, b)
                 && let Some((p, q)) = clip(l, r, dn(a), up(b))
             {
-                let f = |x: f64| {
-                    0.5 * (1.0 + (2.0 / width * std::f64::consts::PI * (x - center)).cos())
-                };
-                let mut v = Val::iv(f(p), f(q)).abs_widen(4.0 * f64::EPSILON);
-                // The extremes: 1 at the centre, 0 where the argument is ±π.
-                if p <= center && center <= q {
-                    v.add(1.0);
-                }
-                if clip(p, q, dn(a), up(a)).is_some() || clip(p, q, dn(b), up(b)).is_some() {
-                    v.add(0.0);
-                }
+                // The argument, monotone in x, may span more than the
+                // support's one period where the width is below the
+                // tolerance: the cosine's range over it, then 0.5 (1 + ·).
+                let arg = |x: f64| 2.0 / width * std::f64::consts::PI * (x - center);
+                let cos = call1(Func1::Cos, Val::iv(arg(p), arg(q))).unwrap_or(Val::FULL_NAN);
+                let v = Val::pt(0.5).times(Val::pt(1.0).plus(cos));
                 acc = acc.join(v.clamp(0.0, 1.0));
             }
         }
@@ -1503,11 +1510,53 @@ impl Engine {
     /// output of `self.eval(&mut self.state(), x)` (a fresh state) lies in
     /// the returned enclosure, one per output in declaration order.
     ///
+    /// As in the interpreter, an output takes its default only where its
+    /// fuzzy set is empty (or the defuzzifier cannot read it); a set whose
+    /// defuzzified value is NaN (an area of 0) leaves NaN. A disabled
+    /// output keeps the fresh state's NaN. An output with `lock-previous`
+    /// is enclosed where it cannot fall back (its flag is then never read,
+    /// whatever the state).
+    ///
     /// Errs where it cannot enclose soundly: an output with `lock-previous`
     /// that may fall back to its previous value, a `Function` that reads
     /// an output's value from before the evaluation, a term or operator it
     /// does not bound (e.g. `tan`, a Gaussian of deviation 0), a malformed
-    /// engine or box. A disabled output keeps the fresh state's NaN.
+    /// engine or box.
+    ///
+    /// ```
+    /// let fll = "Engine: e
+    /// InputVariable: x
+    ///   enabled: true
+    ///   range: 0 1
+    ///   lock-range: false
+    ///   term: low Ramp 1 0
+    ///   term: high Ramp 0 1
+    /// OutputVariable: y
+    ///   enabled: true
+    ///   range: 0 10
+    ///   lock-range: false
+    ///   aggregation: none
+    ///   defuzzifier: WeightedAverage TakagiSugeno
+    ///   default: nan
+    ///   lock-previous: false
+    ///   term: zero Constant 0
+    ///   term: ten Constant 10
+    /// RuleBlock: rules
+    ///   enabled: true
+    ///   conjunction: none
+    ///   disjunction: none
+    ///   implication: none
+    ///   activation: General
+    ///   rule: if x is low then y is zero
+    ///   rule: if x is high then y is ten
+    /// ";
+    /// let e = fuzzy_dsl::fll::read(fll).0.expect("an engine");
+    /// // y = 10 x: over x in [0.25, 0.5], [2.5, 5] (to rounding), never NaN.
+    /// let y = e.eval_box(&[0.25], &[0.5]).unwrap();
+    /// let r = y[0].interval().unwrap();
+    /// assert!(!y[0].may_be_nan());
+    /// assert!(r.lo <= 2.5 && r.lo > 2.5 - 1e-12 && r.hi >= 5.0 && r.hi < 5.0 + 1e-12);
+    /// ```
     pub fn eval_box(&self, lo: &[f64], hi: &[f64]) -> Result<Vec<Enclosure>, IntervalError> {
         let n = self.inputs.len();
         if lo.len() != n || hi.len() != n {
@@ -1802,13 +1851,45 @@ fn weighted_average(items: &[(Val, Val, bool)]) -> Val {
         lo_pts.push((z.lo, wl, w.hi));
         hi_pts.push((z.hi, wl, w.hi));
     }
+    let size: f64 = hi_pts
+        .iter()
+        .chain(&lo_pts)
+        .map(|p| p.2.abs() * p.0.abs().max(1.0))
+        .sum();
+    if size.is_nan() || size >= 1e300 {
+        return Val::FULL_NAN;
+    }
     let (Some(lo), Some(hi)) = (scan(&mut lo_pts, false), scan(&mut hi_pts, true)) else {
         return Val::NAN;
     };
     let gamma = (2.0 * items.len() as f64 + 8.0) * f64::EPSILON * zmax * 2.0;
+    let dmin = items
+        .iter()
+        .filter_map(|(w, _, _)| w.r.map(|r| r.lo))
+        .fold(f64::INFINITY, f64::min);
+    let under = underflow(items.len(), dmin, true);
     Val::iv(lo, hi)
-        .abs_widen(gamma)
+        .abs_widen(gamma + under)
         .with_nan(nan || may_be_zero)
+}
+
+/// Below it a membership or weight is tiny: its products with the
+/// samples may underflow.
+const TINY: f64 = 1e-280;
+
+/// A bound on what underflow adds to the error of `Σ μ z / Σ μ` over `n`
+/// terms: each product may lose up to 2⁻¹⁰⁷⁵ (the sums of subnormals are
+/// exact), divided by the least area, `least` when it is at least
+/// [`TINY`] or when no term may be tiny without being 0 (`tiny` false:
+/// then a nonzero area is at least [`TINY`]), else by the least positive
+/// float; the quotient itself may lose 2⁻¹⁰⁷⁵.
+fn underflow(n: usize, least: f64, tiny: bool) -> f64 {
+    let lost = (n as f64 + 2.0) * 2f64.powi(-1074);
+    if least >= TINY || !tiny {
+        lost / least.max(TINY / 2.0)
+    } else {
+        n as f64 + 2.0
+    }
 }
 
 /// The extreme of `Σ μ z / Σ μ` over `μ_i ∈ [l_i, h_i]` (points `(z, l,
@@ -1831,6 +1912,9 @@ fn scan(pts: &mut [(f64, f64, f64)], max: bool) -> Option<f64> {
         let (num, den) = (num_lo + num_hi[k], den_lo + den_hi[k]);
         if den > 0.0 {
             let y = num / den;
+            if y.is_nan() {
+                return Some(f64::NAN);
+            }
             best = Some(match best {
                 None => y,
                 Some(b) if max => b.max(y),
@@ -1871,8 +1955,12 @@ fn integral(
     let dx = (max - min) / n as f64;
     let left: Vec<f64> = (0..n).map(|i| min + (i as f64 + 0.5) * dx).collect();
     let right: Vec<f64> = (0..n).map(|i| max - (i as f64 + 0.5) * dx).collect();
-    let mu = |z: f64| -> Result<Val, IntervalError> {
+    let tiny = std::cell::Cell::new(false);
+    // Each sample's membership, and the entry whose degree it is for every
+    // input of the box, if any.
+    let mu_tagged = |z: f64| -> Result<(Val, Option<usize>), IntervalError> {
         let mut acc = Val::pt(0.0);
+        let mut contributions = Vec::with_capacity(set.len());
         for a in set {
             let term = &output.terms[a.term];
             let m = if term.kind.is_value() {
@@ -1881,11 +1969,22 @@ fn integral(
                 Val::pt(term.membership(z))
             };
             let Some(imp) = a.implication else { continue };
-            let with = agg.enclose(acc, imp.enclose(m, a.degree));
+            let v = imp.enclose(m, a.degree);
+            // A contribution that may be tiny but not 0, or outside
+            // [0, 1], may make a tiny area.
+            if v.nan
+                || v.r
+                    .is_none_or(|r| r.lo < 0.0 || r.hi > 1.0 || (r.lo < TINY && r.hi > 0.0))
+            {
+                tiny.set(true);
+            }
+            let with = agg.enclose(acc, v);
             acc = if a.maybe { acc.join(with) } else { with };
+            contributions.push((m, v));
         }
-        Ok(acc)
+        Ok((acc, degree_tag(set, &contributions, agg)))
     };
+    let mu = |z: f64| mu_tagged(z).map(|(v, _)| v);
     let zmax = min.abs().max(max.abs());
     let gamma = (2.0 * n as f64 + 8.0) * f64::EPSILON * zmax;
     let samples =
@@ -1893,6 +1992,15 @@ fn integral(
     match d {
         Defuzzifier::Centroid { .. } => {
             let m = samples(&left)?;
+            if let Some(p) = points(&m) {
+                // Known memberships: the interpreter's sums themselves.
+                let (mut area, mut moment) = (0.0, 0.0);
+                for (y, z) in p.iter().zip(&left) {
+                    moment += y * z;
+                    area += y;
+                }
+                return Ok(Val::pt(moment / area));
+            }
             let nan = m.iter().any(|v| v.nan);
             if m.iter().any(|v| v.r.is_none()) {
                 return Ok(Val::NAN);
@@ -1902,6 +2010,15 @@ fn integral(
                 .zip(&m)
                 .filter_map(|(&z, v)| v.r.map(|r| (z, r.lo, r.hi)))
                 .collect();
+            // Sums that may overflow (or memberships that may be
+            // infinite) may make the interpreter's ratio NaN or infinite.
+            let size: f64 = pts
+                .iter()
+                .map(|p| p.1.abs().max(p.2.abs()) * p.0.abs().max(1.0))
+                .sum();
+            if size.is_nan() || size >= 1e300 {
+                return Ok(Val::FULL_NAN);
+            }
             let sum_l: f64 = pts.iter().map(|p| p.1).sum();
             let all_nonneg = pts.iter().all(|p| p.1 >= 0.0);
             if !all_nonneg && sum_l <= 0.0 {
@@ -1913,12 +2030,13 @@ fn integral(
                 pts.iter().map(|p| p.1.abs().max(p.2.abs())).sum::<f64>() / sum_l
             };
             let may_be_zero = all_nonneg && pts.iter().all(|p| p.1 == 0.0);
+            let under = underflow(n as usize, sum_l, tiny.get());
             let (mut a, mut b) = (pts.clone(), pts);
             let (Some(lo), Some(hi)) = (scan(&mut a, false), scan(&mut b, true)) else {
                 return Ok(Val::NAN);
             };
             Ok(Val::iv(lo, hi)
-                .abs_widen(2.0 * gamma * (factor + 1.0))
+                .abs_widen(2.0 * gamma * (factor + 1.0) + under)
                 .with_nan(nan || may_be_zero))
         }
         Defuzzifier::Bisector { .. } => {
@@ -1926,7 +2044,11 @@ fn integral(
             if let (Some(a), Some(b)) = (points(&ml), points(&mr)) {
                 return Ok(Val::pt(bisector(&a, &b, min, max, dx)));
             }
-            let nan = ml.iter().chain(&mr).any(|v| v.nan || v.r.is_none());
+
+            let nan = ml
+                .iter()
+                .chain(&mr)
+                .any(|v| v.nan || v.r.is_none_or(|r| r.hi.is_nan() || r.hi >= 1e300));
             if ml
                 .iter()
                 .chain(&mr)
@@ -1942,8 +2064,9 @@ fn integral(
                     .count()
             };
             let may_be_zero = zeros(&ml) + zeros(&mr) >= n as usize;
-            Ok(Val::iv(min, max)
-                .abs_widen(2.0 * gamma)
+            let under = if tiny.get() { 1.0 } else { 0.0 };
+            Ok(bisector_box(&ml, &mr, min, max, dx)
+                .abs_widen(2.0 * gamma + under)
                 .with_nan(nan || may_be_zero))
         }
         Defuzzifier::MeanOfMaximum { .. }
@@ -1951,7 +2074,12 @@ fn integral(
         | Defuzzifier::LargestOfMaximum { .. } => {
             let from_right = matches!(d, Defuzzifier::LargestOfMaximum { .. });
             let zs = if from_right { &right } else { &left };
-            let m = samples(zs)?;
+            let (m, tags): (Vec<Val>, Vec<Option<usize>>) = zs
+                .iter()
+                .map(|&z| mu_tagged(z))
+                .collect::<Result<Vec<_>, _>>()?
+                .into_iter()
+                .unzip();
             if let Some(p) = points(&m) {
                 return Ok(Val::pt(of_maximum(d, &p, zs, min, max)));
             }
@@ -1975,7 +2103,7 @@ fn integral(
                 v.add(max);
                 v.add((min + max) / 2.0);
             }
-            let sim = of_maximum_box(d, &m, zs, min, max);
+            let sim = of_maximum_box(d, &m, &tags, zs, min, max);
             // Both enclose the value: keep what they share.
             let v = match (v.r, sim.r) {
                 (Some(a), Some(b)) if a.lo.max(b.lo) <= a.hi.min(b.hi) => {
@@ -1989,12 +2117,41 @@ fn integral(
     }
 }
 
+/// The entry whose degree a sample's membership is, exactly, for every
+/// input of the box: aggregated by Maximum, the entry surely present and
+/// cut by Minimum below its term's membership (or by AlgebraicProduct at
+/// membership 1), every other contribution at most its least degree.
+fn degree_tag(set: &[Entry], contributions: &[(Val, Val)], agg: SNorm) -> Option<usize> {
+    if agg != SNorm::Maximum || contributions.len() != set.len() {
+        return None;
+    }
+    let (e, _) = set.iter().enumerate().find(|(k, a)| {
+        let (Some(m), Some(d)) = (contributions[*k].0.r, a.degree.r) else {
+            return false;
+        };
+        let exact = match a.implication {
+            Some(TNorm::Minimum) => m.lo == m.hi && d.hi <= m.lo,
+            Some(TNorm::AlgebraicProduct) => m.lo == 1.0 && m.hi == 1.0,
+            _ => false,
+        };
+        !a.maybe && !a.degree.nan && !contributions[*k].0.nan && d.lo >= 0.0 && exact
+    })?;
+    let d = set[e].degree.r?;
+    let others_below = contributions
+        .iter()
+        .enumerate()
+        .all(|(j, (_, v))| j == e || (!v.nan && v.r.is_none_or(|r| r.hi <= d.lo)));
+    others_below.then_some(e)
+}
+
 /// What the *OfMaximum loop holds after a sample: the largest membership
 /// so far, the smallest and largest point of it, whether on its plateau
 /// (may be true, may be false).
 #[derive(Clone, Copy)]
 struct MaxState {
     y_max: Interval,
+    /// The entry whose degree `y_max` is, when it is one.
+    tag: Option<usize>,
     smallest: Interval,
     largest: Interval,
     plateau: (bool, bool),
@@ -2004,6 +2161,7 @@ impl MaxState {
     fn join(self, o: MaxState) -> MaxState {
         MaxState {
             y_max: self.y_max.hull(o.y_max),
+            tag: if self.tag == o.tag { self.tag } else { None },
             smallest: self.smallest.hull(o.smallest),
             largest: self.largest.hull(o.largest),
             plateau: (self.plateau.0 || o.plateau.0, self.plateau.1 || o.plateau.1),
@@ -2015,7 +2173,14 @@ impl MaxState {
 /// each comparison that may go either way takes both ways, and the states
 /// are joined. `fl(y - y_max)` decides all three comparisons: `is_gt`
 /// when at least 10⁻⁶, `is_lt` when at most -10⁻⁶, `is_eq` between.
-fn of_maximum_box(d: Defuzzifier, m: &[Val], zs: &[f64], min: f64, max: f64) -> Val {
+fn of_maximum_box(
+    d: Defuzzifier,
+    m: &[Val],
+    tags: &[Option<usize>],
+    zs: &[f64],
+    min: f64,
+    max: f64,
+) -> Val {
     let mean = matches!(d, Defuzzifier::MeanOfMaximum { .. });
     let start = if matches!(d, Defuzzifier::LargestOfMaximum { .. }) {
         max
@@ -2024,19 +2189,27 @@ fn of_maximum_box(d: Defuzzifier, m: &[Val], zs: &[f64], min: f64, max: f64) -> 
     };
     let mut st = MaxState {
         y_max: Interval::point(-1.0),
+        tag: None,
         smallest: Interval::point(if mean { min } else { start }),
         largest: Interval::point(max),
         plateau: (false, true),
     };
     const E: f64 = 1e-6;
-    for (&z, y) in zs.iter().zip(m) {
+    for ((&z, y), &tag) in zs.iter().zip(m).zip(tags) {
         let Some(yr) = y.r else { continue };
-        let (dlo, dhi) = (yr.lo - st.y_max.hi, yr.hi - st.y_max.lo);
-        let gt_may = dhi >= E;
+        // The same entry's degree: the very same float.
+        let (dlo, dhi) = if tag.is_some() && tag == st.tag {
+            (0.0, 0.0)
+        } else {
+            (yr.lo - st.y_max.hi, yr.hi - st.y_max.lo)
+        };
+        // Written so that a NaN difference (infinite memberships) leaves
+        // every way open.
+        let gt_may = dhi.is_nan() || dhi >= E;
         let gt_sure = !y.nan && dlo >= E;
-        let lt_may = dlo <= -E;
+        let lt_may = dlo.is_nan() || dlo <= -E;
         let lt_sure = !y.nan && dhi <= -E;
-        let eq_may = dlo < E && dhi > -E;
+        let eq_may = !(dlo >= E || dhi <= -E);
         let eq_sure = !y.nan && dlo > -E && dhi < E;
         let mut next: Option<MaxState> = None;
         let mut take = |s: MaxState| {
@@ -2048,6 +2221,7 @@ fn of_maximum_box(d: Defuzzifier, m: &[Val], zs: &[f64], min: f64, max: f64) -> 
         if gt_may {
             take(MaxState {
                 y_max: yr,
+                tag,
                 smallest: Interval::point(z),
                 largest: Interval::point(z),
                 plateau: (true, false),
@@ -2096,6 +2270,53 @@ fn points(m: &[Val]) -> Option<Vec<f64>> {
             _ => None,
         })
         .collect()
+}
+
+/// Where the Bisector may end over memberships that are not NaN and not
+/// negative: it adds each sample to the side of the smaller area (10⁻⁶
+/// tolerant), so the two areas never differ by more than the largest
+/// membership and the tolerance. Every split (`k` samples from the left,
+/// `n - k` from the right) whose areas may be that close gives its last
+/// two points; the value is between them.
+fn bisector_box(ml: &[Val], mr: &[Val], min: f64, max: f64, dx: f64) -> Val {
+    let n = ml.len();
+    let prefix = |m: &[Val], hi: bool| {
+        let mut p = vec![0.0; n + 1];
+        for (i, v) in m.iter().enumerate() {
+            let x = v.r.map_or(0.0, |r| if hi { r.hi } else { r.lo });
+            p[i + 1] = p[i] + x;
+        }
+        p
+    };
+    let (left_lo, left_hi) = (prefix(ml, false), prefix(ml, true));
+    let (right_lo, right_hi) = (prefix(mr, false), prefix(mr, true));
+    let largest = ml
+        .iter()
+        .chain(mr)
+        .filter_map(|v| v.r.map(|r| r.hi))
+        .fold(0.0, f64::max);
+    let total = left_hi[n] + right_hi[n];
+    let slack = largest + M + (4.0 * n as f64 + 8.0) * f64::EPSILON * total;
+    let mut v = Val::EMPTY;
+    for k in 0..=n {
+        let r = n - k;
+        if left_lo[k] - right_hi[r] <= slack && left_hi[k] - right_lo[r] >= -slack {
+            v.add(if k >= 1 {
+                min + ((k - 1) as f64 + 0.5) * dx
+            } else {
+                min
+            });
+            v.add(if r >= 1 {
+                max - ((r - 1) as f64 + 0.5) * dx
+            } else {
+                max
+            });
+        }
+    }
+    if v.r.is_none() {
+        return Val::iv(min, max);
+    }
+    v
 }
 
 /// The interpreter's Bisector over known memberships at the left samples
