@@ -2029,7 +2029,40 @@ fn integral(
             } else {
                 pts.iter().map(|p| p.1.abs().max(p.2.abs())).sum::<f64>() / sum_l
             };
-            let may_be_zero = all_nonneg && pts.iter().all(|p| p.1 == 0.0);
+            // A zero area needs every sample at zero. An entry that may be
+            // absent lowers each sample's least membership to 0, but if
+            // each entry alone has an area above 0, so has every set
+            // holding one (an S-norm is at least each operand), and the
+            // set holding none takes the default, not this integral.
+            let alone = |a: &Entry| -> Result<f64, IntervalError> {
+                let Some(imp) = a.implication else {
+                    return Ok(0.0);
+                };
+                let term = &output.terms[a.term];
+                let mut area = 0.0;
+                for &z in &left {
+                    let m = if term.kind.is_value() {
+                        term_box(term, &output.name, Val::pt(z), vars)?
+                    } else {
+                        Val::pt(term.membership(z))
+                    };
+                    let v = imp.enclose(m, a.degree);
+                    match v.r {
+                        Some(r) if !v.nan && r.lo >= 0.0 => area += r.lo,
+                        _ => return Ok(0.0),
+                    }
+                }
+                Ok(area)
+            };
+            let mut each_positive = all_nonneg && !set.is_empty();
+            for a in set {
+                if !each_positive {
+                    break;
+                }
+                each_positive = alone(a)? > 0.0;
+            }
+            let may_be_zero =
+                all_nonneg && pts.iter().all(|p| p.1 == 0.0) && !each_positive;
             let under = underflow(n as usize, sum_l, tiny.get());
             let (mut a, mut b) = (pts.clone(), pts);
             let (Some(lo), Some(hi)) = (scan(&mut a, false), scan(&mut b, true)) else {

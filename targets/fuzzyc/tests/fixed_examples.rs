@@ -252,12 +252,12 @@ fn engine(base: &Path, dir: &Path) -> Option<Row> {
     let rs: PathBuf = std::fs::read_dir(&out)
         .unwrap()
         .map(|e| e.unwrap().path())
-        .find(|p| p.extension().is_some_and(|e| e == "rs"))
+        .find(|p| p.to_string_lossy().ends_with("_fixed.rs"))
         .unwrap_or_else(|| panic!("{tag}: no Rust source written"));
-    let lib = out.join("lib.rs");
+    let lib = out.join("crate.rs");
     std::fs::write(
         &lib,
-        format!("#![no_std]\n#![forbid(unsafe_code)]\ninclude!({rs:?});\n"),
+        format!("#![no_std]\n#![forbid(unsafe_code)]\npub mod engine {{\n    include!({rs:?});\n}}\n"),
     )
     .unwrap();
     run(
