@@ -24,6 +24,21 @@ use crate::engine::{
 };
 use crate::limits::MAX_RESOLUTION;
 
+/// `x` after `k` calls of `next_down`: for a positive or negative float
+/// away from zero, one step of its bits each (the floats of one sign are
+/// ordered as their bits), else the calls themselves.
+fn steps_down(x: f64, k: u32) -> f64 {
+    let b = x.to_bits();
+    let k64 = u64::from(k);
+    if x > 0.0 && x.is_finite() && (b & !(1 << 63)) > k64 {
+        f64::from_bits(b - k64)
+    } else if x < 0.0 && (b + k64) < f64::NEG_INFINITY.to_bits() {
+        f64::from_bits(b + k64)
+    } else {
+        (0..k).fold(x, |v, _| v.next_down())
+    }
+}
+
 /// A closed interval `[lo, hi]` of the extended reals (`lo <= hi`; an
 /// infinite end means the value may be that infinity).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -229,13 +244,9 @@ impl Val {
     /// Widened outward by `k` ulps at each end.
     fn ulps(self, k: u32) -> Val {
         Val {
-            r: self.r.map(|r| {
-                let (mut lo, mut hi) = (r.lo, r.hi);
-                for _ in 0..k {
-                    lo = lo.next_down();
-                    hi = hi.next_up();
-                }
-                Interval { lo, hi }
+            r: self.r.map(|r| Interval {
+                lo: steps_down(r.lo, k),
+                hi: -steps_down(-r.hi, k),
             }),
             nan: self.nan,
         }
@@ -378,6 +389,13 @@ fn diag(a: Interval, b: Interval, f: impl Fn(f64, f64) -> f64) -> Val {
 impl TNorm {
     fn enclose(self, a: Val, b: Val) -> Val {
         use NanCase::*;
+        // The usual case, in one piece: two numbers within [0, 1].
+        if let (false, false, Some(x), Some(y)) = (a.nan, b.nan, a.r, b.r)
+            && unit_iv(x)
+            && unit_iv(y)
+        {
+            return self.regular(x, y);
+        }
         let nan = nan_cases(
             a,
             b,
@@ -431,6 +449,13 @@ impl TNorm {
 impl SNorm {
     fn enclose(self, a: Val, b: Val) -> Val {
         use NanCase::*;
+        // The usual case, in one piece: two numbers within [0, 1].
+        if let (false, false, Some(x), Some(y)) = (a.nan, b.nan, a.r, b.r)
+            && unit_iv(x)
+            && unit_iv(y)
+        {
+            return self.regular(x, y);
+        }
         let nan = nan_cases(
             a,
             b,

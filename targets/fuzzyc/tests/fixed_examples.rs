@@ -2,12 +2,13 @@
 //! fixed point, from the installed package (`scripts/test.sh` installs it),
 //! as a user runs them:
 //!
-//! - `fuzzyc report X.fll --json --strategy table` states the bound of each
+//! - `fuzzyc build X.fll --target c,rust-fixed,json` (one lowering): the C
+//!   compiles with the host `cc` and with `avr-gcc -mmcu=atmega328p`, both
+//!   `-std=c99 -Wall -Wextra -Werror -pedantic`, the Rust with `rustc -D
+//!   warnings`, and the JSON (what `fuzzyc report X.fll --json --strategy
+//!   table` prints, checked equal on one engine) states the bound of each
 //!   output, its part at the codes (exhaustive) and its part for rounding a
-//!   real input to its code;
-//! - `fuzzyc build X.fll --target c` compiles with the host `cc` and with
-//!   `avr-gcc -mmcu=atmega328p`, both `-std=c99 -Wall -Wextra -Werror
-//!   -pedantic`; `--target rust-fixed` compiles with `rustc -D warnings`;
+//!   real input to its code (proven);
 //! - `fuzzyc eval X.fll --backend fixed --data X.fld` is within the stated
 //!   bound of X.fld's reference outputs at every row (where the reference
 //!   is NaN, no rule fires: of the declared default).
@@ -158,14 +159,13 @@ struct Row {
     outputs: Vec<(Stated, f64)>,
 }
 
-fn report(tag: &str, fll: &str, opts: &[&str]) -> (Vec<Stated>, String, u64) {
-    let mut args = vec!["report", fll, "--json", "--strategy", "table"];
-    args.extend(opts);
-    let o = fuzzyc(&args);
-    ok(&o, tag);
-    let v: serde_json::Value = serde_json::from_slice(&o.stdout)
-        .unwrap_or_else(|e| panic!("{tag}: report --json: {e}:\n{}", text(&o)));
-    let s = &v["strategies"][0];
+/// The table strategy's part of a JSON report: each output's bound, the
+/// summary and the table bytes.
+fn stated(tag: &str, v: &serde_json::Value) -> (Vec<Stated>, String, u64) {
+    let s = v["strategies"]
+        .as_array()
+        .and_then(|a| a.iter().find(|s| s["strategy"] == "table"))
+        .unwrap_or_else(|| panic!("{tag}: no table strategy in {v}"));
     assert_eq!(s["available"], true, "{tag}: {s}");
     let outputs = s["outputs"]
         .as_array()
@@ -185,6 +185,11 @@ fn report(tag: &str, fll: &str, opts: &[&str]) -> (Vec<Stated>, String, u64) {
         s["summary"].as_str().unwrap().to_string(),
         s["table_bytes"].as_u64().unwrap(),
     )
+}
+
+fn json(path: &Path) -> serde_json::Value {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
 /// Builds C and Rust, compiles them; evaluates X.fld in fixed point and
@@ -213,7 +218,6 @@ fn engine(base: &Path, dir: &Path) -> Option<Row> {
     let out = dir.join(&tag);
     std::fs::create_dir_all(&out).unwrap();
     let o = out.to_string_lossy().into_owned();
-    let (stated, summary, bytes) = report(&tag, &fll, opts);
 
     let with = |args: &[&str]| {
         let mut v: Vec<&str> = args.to_vec();
@@ -224,8 +228,23 @@ fn engine(base: &Path, dir: &Path) -> Option<Row> {
         let a: Vec<&str> = args.iter().map(String::as_str).collect();
         ok(&fuzzyc(&a), &tag);
     };
-    call(with(&["build", &fll, "--target", "c", "-o", &o]));
-    call(with(&["build", &fll, "--target", "rust-fixed", "-o", &o]));
+    call(with(&["build", &fll, "--target", "c,rust-fixed,json", "-o", &o]));
+    let report: PathBuf = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| p.extension().is_some_and(|e| e == "json"))
+        .unwrap_or_else(|| panic!("{tag}: no JSON report written"));
+    let report = json(&report);
+    let (stated, summary, bytes) = stated(&tag, &report);
+    // `report --json` says the same, on one engine (each lowers again).
+    if key == "takagi-sugeno/ObstacleAvoidance" {
+        let mut args = vec!["report", fll.as_str(), "--json", "--strategy", "table"];
+        args.extend(opts);
+        let o = fuzzyc(&args);
+        ok(&o, &tag);
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert_eq!(v, report, "{tag}: report --json and build --target json differ");
+    }
     let c: PathBuf = std::fs::read_dir(&out)
         .unwrap()
         .map(|e| e.unwrap().path())

@@ -65,7 +65,7 @@ pub fn run(args: &ReportArgs) -> Result<ExitCode, Failure> {
         plans.push((s, crate::fixed::plan(&loaded, &fixed)));
     }
     if args.json {
-        println!("{:#}", json_report(&loaded, &plans));
+        println!("{:#}", json(&loaded, &plans));
         return Ok(ExitCode::SUCCESS);
     }
     markdown(args, &loaded, &plans);
@@ -156,7 +156,8 @@ fn method(m: &Method) -> Value {
     }
 }
 
-fn json_report(loaded: &Loaded, plans: &[(Strategy, Result<Plan, Failure>)]) -> Value {
+/// The JSON report of `plans`, one per strategy (see `--json`).
+pub(crate) fn json(loaded: &Loaded, plans: &[(Strategy, Result<Plan, Failure>)]) -> Value {
     let e = &loaded.engine;
     // The encodings are the same in every plan: from the first that lowered.
     let first = plans.iter().find_map(|(_, p)| p.as_ref().ok());
