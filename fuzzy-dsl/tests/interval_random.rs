@@ -234,6 +234,7 @@ fn random_engine(rng: &mut Rng) -> Engine {
             lock_range: k != 0 && rng.chance(50),
             terms: terms(rng, false),
             carrier: None,
+            codes: None,
             unit: None,
             span: Span::default(),
         })
@@ -268,6 +269,7 @@ fn random_engine(rng: &mut Rng) -> Engine {
             lock_previous: rng.chance(5),
             terms: terms(rng, true),
             carrier: None,
+            codes: None,
             unit: None,
             tolerance: rng.chance(30).then(|| rng.num().abs() + 0.5),
             span: Span::default(),
@@ -525,6 +527,7 @@ fn mamdani_engine(rng: &mut Rng) -> Engine {
                 .map(|k| term(rng, k, 0.0, 1.0))
                 .collect(),
             carrier: None,
+            codes: None,
             unit: None,
             span: Span::default(),
         })
@@ -555,6 +558,7 @@ fn mamdani_engine(rng: &mut Rng) -> Engine {
             .map(|k| term(rng, k, olo, ohi))
             .collect(),
         carrier: None,
+        codes: None,
         unit: None,
         tolerance: None,
         span: Span::default(),

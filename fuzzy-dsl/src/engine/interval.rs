@@ -2086,8 +2086,7 @@ fn integral(
                 }
                 each_positive = alone(a)? > 0.0;
             }
-            let may_be_zero =
-                all_nonneg && pts.iter().all(|p| p.1 == 0.0) && !each_positive;
+            let may_be_zero = all_nonneg && pts.iter().all(|p| p.1 == 0.0) && !each_positive;
             let under = underflow(n as usize, sum_l, tiny.get());
             let (mut a, mut b) = (pts.clone(), pts);
             let (Some(lo), Some(hi)) = (scan(&mut a, false), scan(&mut b, true)) else {

@@ -23,9 +23,13 @@ use std::process::Command;
 mod examples;
 use examples::{EXAMPLES, engines, fld, fuzzyc, ok};
 
-/// Each engine's options, and why they are needed; `None`: refused, with
+/// How one engine is built: its options, or the words its refusal must
+/// contain.
+type Build = Result<&'static [&'static str], &'static str>;
+
+/// Each engine's options, and why they are needed; `Err`: refused, with
 /// the words the refusal must contain.
-const OPTIONS: &[(&str, Result<&[&str], &str>, &str)] = &[
+const OPTIONS: &[(&str, Build, &str)] = &[
     (
         "hybrid/ObstacleAvoidance",
         Ok(&["--default", "0"]),
@@ -228,7 +232,14 @@ fn engine(base: &Path, dir: &Path) -> Option<Row> {
         let a: Vec<&str> = args.iter().map(String::as_str).collect();
         ok(&fuzzyc(&a), &tag);
     };
-    call(with(&["build", &fll, "--target", "c,rust-fixed,json", "-o", &o]));
+    call(with(&[
+        "build",
+        &fll,
+        "--target",
+        "c,rust-fixed,json",
+        "-o",
+        &o,
+    ]));
     let report: PathBuf = std::fs::read_dir(&out)
         .unwrap()
         .map(|e| e.unwrap().path())
@@ -243,7 +254,10 @@ fn engine(base: &Path, dir: &Path) -> Option<Row> {
         let o = fuzzyc(&args);
         ok(&o, &tag);
         let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-        assert_eq!(v, report, "{tag}: report --json and build --target json differ");
+        assert_eq!(
+            v, report,
+            "{tag}: report --json and build --target json differ"
+        );
     }
     let c: PathBuf = std::fs::read_dir(&out)
         .unwrap()
@@ -276,7 +290,9 @@ fn engine(base: &Path, dir: &Path) -> Option<Row> {
     let lib = out.join("crate.rs");
     std::fs::write(
         &lib,
-        format!("#![no_std]\n#![forbid(unsafe_code)]\npub mod engine {{\n    include!({rs:?});\n}}\n"),
+        format!(
+            "#![no_std]\n#![forbid(unsafe_code)]\npub mod engine {{\n    include!({rs:?});\n}}\n"
+        ),
     )
     .unwrap();
     run(

@@ -111,12 +111,9 @@ pub fn run(args: &BuildArgs) -> Result<ExitCode, Failure> {
 
 /// The controller of the fixed-point class, for the targets only it has.
 fn classic(loaded: &failure::Loaded) -> Result<&fuzzy_dsl::ir::Controller, Failure> {
-    loaded
-        .controller
-        .as_ref()
-        .map_err(|(line, col, feature)| {
-            Failure::Unsupported(loaded.path.clone(), *line, *col, feature.clone())
-        })
+    loaded.controller.as_ref().map_err(|(line, col, feature)| {
+        Failure::Unsupported(loaded.path.clone(), *line, *col, feature.clone())
+    })
 }
 
 /// Writes the C, fixed-point Rust or JSON report of `plan`, after its
@@ -130,14 +127,17 @@ fn emit_fixed(
     let out = args.output.as_deref();
     let name = fuzzy_targets::names::c_snake(&plan.name);
     for (k, (o, e)) in plan.outputs.iter().zip(&plan.bound.errors).enumerate() {
-        let rounding = plan
-            .bound
-            .rounding
-            .as_ref()
-            .and_then(|r| r.of(k))
-            .map_or(String::new(), |r| {
-                format!(" at the codes, {r:.3} for rounding a real input, {:.3} in all", e.max + r)
-            });
+        let rounding =
+            plan.bound
+                .rounding
+                .as_ref()
+                .and_then(|r| r.of(k))
+                .map_or(String::new(), |r| {
+                    format!(
+                        " at the codes, {r:.3} for rounding a real input, {:.3} in all",
+                        e.max + r
+                    )
+                });
         eprintln!(
             "  {}: worst-case error {:.3}{rounding} ({})",
             o.name, e.max, plan.bound.method
