@@ -90,6 +90,20 @@ fn lowered(loaded: &Loaded, args: &FixedArgs, rounding: bool) -> Result<Plan, Fa
                 ));
             }
             let e = &loaded.engine;
+            if e.inputs.is_empty() || e.inputs.len() > 2 {
+                return Err(Failure::Unsupported(
+                    path.clone(),
+                    *line,
+                    *col,
+                    format!(
+                        "{feature}; outside the fixed-point class, only the table strategy \
+                         compiles an engine, and it takes one or two inputs, not {}: evaluate \
+                         it in floating point (`fuzzyc eval`), or bring it into the class \
+                         (`fuzzyc check` names what keeps it out)",
+                        e.inputs.len()
+                    ),
+                ));
+            }
             let given = resolve(e, defaults)?;
             let m = Model::engine(e, &given).map_err(|err| {
                 let (line, col) = loaded.position_of(err.variable());
