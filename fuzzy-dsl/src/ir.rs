@@ -325,17 +325,24 @@ pub enum Strategy {
     Inline,
     /// A precomputed control surface, interpolated.
     Table,
+    /// The cheaper of the two that meets the tolerance, by the back end's
+    /// cost model (a plan is never of this strategy: it says which it took).
+    Auto,
 }
 
 impl Strategy {
-    /// Every strategy, in the order they are listed to users.
+    /// Every strategy a plan can have, in the order they are listed to users.
     pub const ALL: [Strategy; 2] = [Strategy::Inline, Strategy::Table];
+
+    /// Every strategy that may be asked for: [`Strategy::ALL`] and `auto`.
+    pub const CHOICES: [Strategy; 3] = [Strategy::Inline, Strategy::Table, Strategy::Auto];
 
     /// The strategy's one name, as `.fz`, `fuzzy!` and `fuzzyc` spell it.
     pub const fn name(self) -> &'static str {
         match self {
             Strategy::Inline => "inline",
             Strategy::Table => "table",
+            Strategy::Auto => "auto",
         }
     }
 
@@ -344,16 +351,17 @@ impl Strategy {
         match self {
             Strategy::Inline => "membership, rule strengths and one division per output",
             Strategy::Table => "an interpolated control surface computed at build time",
+            Strategy::Auto => "the cheaper strategy within the tolerance, by a cost model",
         }
     }
 
-    /// "expected `inline` or `table`", from [`Strategy::ALL`].
+    /// "expected `inline`, `table` or `auto`", from [`Strategy::CHOICES`].
     pub fn expected() -> String {
         let mut s = String::from("expected ");
-        for (k, x) in Strategy::ALL.iter().enumerate() {
+        for (k, x) in Strategy::CHOICES.iter().enumerate() {
             let sep = match k {
                 0 => "",
-                k if k + 1 == Strategy::ALL.len() => " or ",
+                k if k + 1 == Strategy::CHOICES.len() => " or ",
                 _ => ", ",
             };
             s.push_str(&format!("{sep}`{x}`"));
@@ -363,7 +371,7 @@ impl Strategy {
 
     /// The strategy called `name`.
     pub fn from_name(name: &str) -> Option<Strategy> {
-        Strategy::ALL.into_iter().find(|s| s.name() == name)
+        Strategy::CHOICES.into_iter().find(|s| s.name() == name)
     }
 }
 

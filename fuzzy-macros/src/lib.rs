@@ -32,7 +32,7 @@ use proc_macro::TokenStream;
 ///   `CARGO_MANIFEST_DIR`; a `.fll` (fuzzylite) or `.fis` (MATLAB) file is
 ///   read as such, and compiles when its engine is in the fixed-point class
 ///   (else the error names its first feature outside it);
-/// - `strategy = inline | table`: the fixed-point strategy (default: the
+/// - `strategy = inline | table | auto`: the fixed-point strategy (default: the
 ///   controller's `strategy`, else inline);
 /// - `module = name`: the module's name (default: the controller's, in
 ///   snake case).

@@ -9,7 +9,7 @@
 //! ```
 //!
 //! Options are `key = value` pairs separated by commas, parsed with
-//! `syn::meta`: `strategy = inline | table`, `module = name`, and in file
+//! `syn::meta`: `strategy = inline | table | auto`, `module = name`, and in file
 //! mode `file = "path.fz"`; inline, they come before the controller and end
 //! with `;`. An unknown or repeated option is an error at its span.
 //!
@@ -564,6 +564,22 @@ mod tests {
                 "{out}"
             );
         }
+    }
+
+    #[test]
+    fn auto_takes_the_recorded_table_of_the_paper() {
+        // Both strategies from `p3dx.plan`, the cheaper by the cost model.
+        let fz = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/p3dx.fz");
+        let out = expand_file(&fz, "auto");
+        assert!(
+            out.contains("auto took table as the cheapest by the cost model"),
+            "{out}"
+        );
+        assert!(out.contains("V_L_TABLE"), "{out}");
+        assert!(
+            out.contains("measured when `p3dx.plan` was written"),
+            "{out}"
+        );
     }
 
     #[test]

@@ -483,6 +483,28 @@ pub fn lower(
     file: Option<&PlanFile>,
 ) -> Result<(Plan, Source), LowerError> {
     let strategy = opts.strategy.or(c.strategy).unwrap_or(Strategy::Inline);
+    if strategy == Strategy::Auto {
+        // Each strategy from its own entry, then the cheaper.
+        let mut whys = vec![];
+        let plan = lower::auto(|s| {
+            let (p, w) = lower(
+                source,
+                c,
+                &LowerOptions {
+                    strategy: Some(s),
+                    ..opts.clone()
+                },
+                file,
+            )?;
+            whys.push((s, w));
+            Ok(p)
+        })?;
+        let why = whys
+            .into_iter()
+            .find(|(s, _)| *s == plan.strategy)
+            .map_or(Source::NoFile, |(_, w)| w);
+        return Ok((plan, why));
+    }
     let why = match file.map(|f| f.find(key(source, c, opts), strategy)) {
         None => Source::NoFile,
         Some(None) => Source::NoEntry,

@@ -13,7 +13,7 @@
 //! program), and what holds of its timing (from the operations it has).
 
 use crate::lower::ops::V;
-use crate::lower::{Bound, Method, Op, Plan, Program, Rounding, Strategy, Table, Ty};
+use crate::lower::{Bound, Method, Op, Plan, Program, Rounding, Table, Ty};
 
 /// How a back end stores the values of a program.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -272,10 +272,7 @@ pub(crate) fn field_bound(b: &Bound, e: f64) -> String {
 /// The paragraphs every fixed-point back end prints before its evaluation:
 /// strategy, error bound, sizes and cost from the program, and `timing`.
 pub(crate) fn facts(plan: &Plan, timing: &Timing) -> Vec<String> {
-    let strategy = match plan.strategy {
-        Strategy::Inline => "inline",
-        Strategy::Table => "table",
-    };
+    let strategy = plan.strategy.name();
     let b = &plan.bound;
     let heading = match b.method {
         Method::Exhaustive => format!(

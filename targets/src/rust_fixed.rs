@@ -834,6 +834,7 @@ mod tests {
                     assert!(code.contains("no branch on data"), "{code}");
                     assert!(divisions.is_empty(), "{calls:?}");
                 }
+                Strategy::Auto => unreachable!("a plan is of a concrete strategy"),
             }
         }
     }

@@ -258,7 +258,7 @@ fn settings(cx: &mut Cx, def: &ast::ControllerDef) -> Settings {
             },
             other => cx.error(
                 Diagnostic::error(key.span, format!("unknown setting `{other}`"), "not a setting")
-                    .with_note("settings are `and = min | product;` and `strategy = inline | table;`"),
+                    .with_note("settings are `and = min | product;` and `strategy = inline | table | auto;`"),
             ),
         }
     }

@@ -126,8 +126,11 @@ fn lowered(loaded: &Loaded, args: &FixedArgs, rounding: bool) -> Result<Plan, Fa
                     fuzzy_dsl::Num(i.encoding.decode(i.hi as f64)),
                 );
             }
-            lower::lower_model(&m, &args.options(Some(Strategy::Table), rounding))
-                .map_err(|err| Failure::Lower(path.clone(), Box::new(err)))
+            lower::lower_model(
+                &m,
+                &args.options(strategy.or(Some(Strategy::Table)), rounding),
+            )
+            .map_err(|err| Failure::Lower(path.clone(), Box::new(err)))
         }
     }
 }

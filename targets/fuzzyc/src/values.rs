@@ -12,11 +12,11 @@ use fuzzy_targets::lower::Strategy;
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct StrategyArg(pub Strategy);
 
-const STRATEGIES: [StrategyArg; Strategy::ALL.len()] = {
-    let mut v = [StrategyArg(Strategy::ALL[0]); Strategy::ALL.len()];
+const STRATEGIES: [StrategyArg; Strategy::CHOICES.len()] = {
+    let mut v = [StrategyArg(Strategy::CHOICES[0]); Strategy::CHOICES.len()];
     let mut k = 0;
     while k < v.len() {
-        v[k] = StrategyArg(Strategy::ALL[k]);
+        v[k] = StrategyArg(Strategy::CHOICES[k]);
         k += 1;
     }
     v

@@ -112,6 +112,22 @@ fn declared_codes_are_honoured_stated_and_kept() {
     let rs = std::fs::read_to_string(out.join("dimmer_fixed.rs")).unwrap();
     assert!(rs.contains("code = round((x - 0) / 0.005)"), "{rs}");
 
+    // `--strategy auto` takes the table, the one strategy for an engine
+    // outside the class, and says so.
+    let o = fuzzyc(&["report", f, "--json", "--strategy", "auto"]);
+    assert!(o.status.success(), "{}", text(&o));
+    let a: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let s = &a["strategies"][0];
+    assert_eq!(s["strategy"], "table", "{s}");
+    assert_eq!(s["asked"], "auto", "{s}");
+    assert!(
+        s["summary"]
+            .as_str()
+            .unwrap()
+            .starts_with("auto took table, the one strategy for an engine outside"),
+        "{s}"
+    );
+
     // `convert` keeps the codes.
     let o = fuzzyc(&["convert", f, "--to", "fz"]);
     assert!(o.status.success(), "{}", text(&o));

@@ -716,6 +716,17 @@ pub(crate) fn domain(c: &Controller) -> Result<Vec<(i64, i64)>, LowerError> {
 /// lowers (see [`LowerOptions::measure`]).
 pub fn lower(c: &Controller, opts: &LowerOptions) -> Result<Plan, LowerError> {
     let strategy = opts.strategy.or(c.strategy).unwrap_or(Strategy::Inline);
+    if strategy == Strategy::Auto {
+        return auto(|s| {
+            lower(
+                c,
+                &LowerOptions {
+                    strategy: Some(s),
+                    ..opts.clone()
+                },
+            )
+        });
+    }
     // Not measuring: no reference values over the domain either.
     let unmeasured;
     let opts = if opts.measure {
@@ -739,7 +750,7 @@ pub fn lower(c: &Controller, opts: &LowerOptions) -> Result<Plan, LowerError> {
                 bound::measure_within(&model, &plan, &[], opts, &mut budget, bound::SPECIAL)?;
             plan
         }
-        Strategy::Table => table::lower(&model, opts)?,
+        Strategy::Table | Strategy::Auto => table::lower(&model, opts)?,
     };
     check_tolerance(&plan)?;
     Ok(plan)
@@ -760,10 +771,61 @@ pub fn lower_model(m: &Model, opts: &LowerOptions) -> Result<Plan, LowerError> {
     };
     let mut plan = table::lower(m, &opts)?;
     check_tolerance(&plan)?;
+    if opts.strategy == Some(Strategy::Auto) {
+        plan.summary = format!(
+            "auto took table, the one strategy for an engine outside the fixed-point class; {}",
+            plan.summary
+        );
+    }
     if opts.measure && opts.rounding {
         plan.bound.rounding = m.rounding();
     }
     Ok(plan)
+}
+
+/// `strategy = auto`: the plan of each strategy ([`Strategy::ALL`]) by
+/// `lower_with`, the one of least [`Program::cost`] among those that lower
+/// within the tolerance, its summary saying which it took and why; the
+/// first strategy's refusal if none lowers.
+pub fn auto(
+    mut lower_with: impl FnMut(Strategy) -> Result<Plan, LowerError>,
+) -> Result<Plan, LowerError> {
+    let mut tried = vec![];
+    let mut best: Option<Plan> = None;
+    let mut first_err = None;
+    for s in Strategy::ALL {
+        match lower_with(s) {
+            Ok(p) => {
+                let cost = p.program.cost();
+                tried.push(format!(
+                    "{s}: ~{cost} cycles, {} table bytes",
+                    p.table_bytes()
+                ));
+                if best.as_ref().is_none_or(|b| cost < b.program.cost()) {
+                    best = Some(p);
+                }
+            }
+            Err(e) => {
+                tried.push(format!("{s}: not available ({e})"));
+                first_err.get_or_insert(e);
+            }
+        }
+    }
+    match (best, first_err) {
+        (Some(mut p), _) => {
+            p.summary = format!(
+                "auto took {} as the cheapest by the cost model (estimated AVR cycles; {}); {}",
+                p.strategy,
+                tried.join("; "),
+                p.summary
+            );
+            Ok(p)
+        }
+        (None, Some(e)) => Err(e),
+        (None, None) => Err(LowerError::Unsupported(Unsupported::NoGrid {
+            densities: vec![],
+        })),
+    }
 }
 
 /// Fails with [`LowerError::Tolerance`] if any output's error exceeds its

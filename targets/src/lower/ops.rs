@@ -922,6 +922,64 @@ impl Program {
         c
     }
 
+    /// The cost model behind `strategy = auto`: an estimate of the cycles
+    /// of one evaluation on an 8-bit MCU without a divider (the AVR), from
+    /// each operation and the width of its operands. Per operation, with
+    /// `w` the widest operand's bytes: add, subtract, compare, select,
+    /// mask: `w`; multiply: 2 for bytes, 20 for 16 bits, 50 wider; divide:
+    /// 250 up to 16 bits, 650 wider; shift: `w` + 1 (+ 8 by a variable
+    /// amount); table read: 4 + `w`; the triangle interpolation: its
+    /// products and sums. An order of magnitude, for ranking strategies:
+    /// `docs/benchmarks.md` has measured cycles.
+    pub fn cost(&self) -> u64 {
+        let w = |v: &V| {
+            let (lo, hi) = self.ranges[*v];
+            let m = lo.unsigned_abs().max(hi.unsigned_abs());
+            match m {
+                0..=0xff => 1u64,
+                0x100..=0xffff => 2,
+                0x1_0000..=0xffff_ffff => 4,
+                _ => 8,
+            }
+        };
+        let wide = |vs: &[&V]| vs.iter().map(|v| w(v)).max().unwrap_or(1);
+        let mul = |b: u64| match b {
+            1 => 2,
+            2 => 20,
+            _ => 50,
+        };
+        self.ops
+            .iter()
+            .map(|op| match op {
+                Op::Input(_) | Op::Const(_) => 0,
+                Op::Add(a, b)
+                | Op::Sub(a, b)
+                | Op::Min(a, b)
+                | Op::Max(a, b)
+                | Op::Ge(a, b)
+                | Op::Xor(a, b) => wide(&[a, b]),
+                Op::AndC(a, _) | Op::Clamp(a, ..) => w(a),
+                Op::Select(c, a, b) => wide(&[c, a, b]),
+                Op::Mul(a, b) => mul(wide(&[a, b])),
+                Op::Div(a, b) => {
+                    if wide(&[a, b]) <= 2 {
+                        250
+                    } else {
+                        650
+                    }
+                }
+                Op::Shr(a, _) => w(a) + 1,
+                Op::ShrV(a, b) => wide(&[a, b]) + 9,
+                Op::Load(_, i) => 4 + w(i),
+                Op::Tri(n, hi, lo, _) => {
+                    let b = wide(&[&n[0], &n[1], &n[2], hi, lo]);
+                    let edges = if n[1] == n[2] { 1 } else { 2 };
+                    edges * (mul(b) + 2 * b)
+                }
+            })
+            .sum()
+    }
+
     /// The same program without the values no output depends on.
     fn without_dead_values(self) -> Program {
         let n = self.ops.len();

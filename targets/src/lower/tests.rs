@@ -195,6 +195,56 @@ fn one_input_table_and_too_many_inputs() {
         "unsupported: the table strategy takes 1 or 2 inputs, not 3"
     );
     assert!(lower(&three, &LowerOptions::default()).is_ok());
+    // Auto takes the strategy that lowers: inline, saying why.
+    let auto = LowerOptions {
+        strategy: Some(Strategy::Auto),
+        ..Default::default()
+    };
+    let plan = lower(&three, &auto).unwrap();
+    assert_eq!(plan.strategy, Strategy::Inline);
+    assert!(
+        plan.summary.contains(
+            "table: not available (unsupported: the table strategy takes 1 or 2 inputs, not 3)"
+        ),
+        "{}",
+        plan.summary
+    );
+}
+
+#[test]
+fn auto_takes_the_table_of_the_paper_by_the_cost_model() {
+    // Measured on the ATmega328P (docs/benchmarks.md): inline 1851-1875
+    // cycles, table 249; the model ranks them alike.
+    let c = p3dx();
+    let with = |s| {
+        lower(
+            &c,
+            &LowerOptions {
+                strategy: Some(s),
+                ..Default::default()
+            },
+        )
+        .unwrap()
+    };
+    let (inline, table, auto) = (
+        with(Strategy::Inline),
+        with(Strategy::Table),
+        with(Strategy::Auto),
+    );
+    assert!(table.program.cost() * 4 < inline.program.cost());
+    assert_eq!(auto.strategy, Strategy::Table);
+    assert_eq!(auto.program, table.program);
+    assert_eq!(auto.bound, table.bound);
+    assert!(
+        auto.summary
+            .starts_with("auto took table as the cheapest by the cost model"),
+        "{}",
+        auto.summary
+    );
+    assert!(
+        auto.summary
+            .contains(&format!("inline: ~{} cycles", inline.program.cost()))
+    );
 }
 
 #[test]

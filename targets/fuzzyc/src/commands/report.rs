@@ -199,7 +199,8 @@ pub(crate) fn json(loaded: &Loaded, plans: &[(Strategy, Result<Plan, Failure>)])
             Ok(p) => {
                 let ops = p.ops();
                 json!({
-                    "strategy": s.name(),
+                    "strategy": p.strategy.name(),
+                    "asked": s.name(),
                     "available": true,
                     "summary": p.summary,
                     "table_bytes": p.table_bytes(),
