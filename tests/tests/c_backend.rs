@@ -359,6 +359,7 @@ fn headers_claim_what_holds_per_strategy() {
                 assert!(h.contains("No branch on data and no division"), "{h}");
                 assert!(divisions.is_empty(), "{calls:?}");
             }
+            Strategy::Auto => unreachable!("a plan is of a concrete strategy"),
         }
         // Exhaustive: proven, never sampled.
         assert!(h.contains("proven"), "{h}");
