@@ -305,10 +305,13 @@ pub(crate) fn facts(plan: &Plan, timing: &Timing) -> Vec<String> {
             for (o, r) in plan.outputs.iter().zip(max) {
                 errors.push_str(&format!("\n- `{}`: {r:.3}", o.name));
             }
-            errors.push_str(
+            errors.push_str(if b.method == Method::Exhaustive {
                 "\n\nSo for every real input in the input box, encoded as below, the decoded \
-                 output is within the sum of the two of the reference interpreter:",
-            );
+                 output is within the sum of the two of the reference interpreter:"
+            } else {
+                "\n\nThe sum of the two, the first sampled (so no proof for every real \
+                 input):"
+            });
             for ((o, e), r) in plan.outputs.iter().zip(&b.errors).zip(max) {
                 errors.push_str(&format!("\n- `{}`: {:.3}", o.name, e.max + r));
             }

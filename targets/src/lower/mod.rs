@@ -778,7 +778,7 @@ pub fn lower_model(m: &Model, opts: &LowerOptions) -> Result<Plan, LowerError> {
         );
     }
     if opts.measure && opts.rounding {
-        plan.bound.rounding = m.rounding();
+        plan.bound.rounding = m.rounding(opts.max_exhaustive);
     }
     Ok(plan)
 }

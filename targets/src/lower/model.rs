@@ -326,7 +326,8 @@ impl Model {
         }
     }
 
-    /// The rounding part of the end-to-end bound ([`Rounding`]): the term
+    /// The rounding part of the end-to-end bound ([`Rounding`]), for at
+    /// most `max_cells` codes: the term
     /// of each code's cell (half a code either side, within the range) is
     /// how far the engine's interval enclosure over it reaches from the
     /// engine's value at the code. `None` for the fixed-point class, whose
@@ -340,11 +341,18 @@ impl Model {
     /// single cells. The result is the largest term of a cell enclosed
     /// alone, so it is proven for every cell. Blocks are shared by two
     /// threads.
-    pub fn rounding(&self) -> Option<Rounding> {
+    pub fn rounding(&self, max_cells: u64) -> Option<Rounding> {
         let Reference::Engine(e) = &self.reference else {
             return None;
         };
         let dom = self.domain();
+        let cells: u128 = dom.iter().map(|d| (d.1 - d.0) as u128 + 1).product();
+        if cells > max_cells as u128 {
+            return Some(Rounding::Unproven(format!(
+                "the inputs have {cells} codes, more than the {max_cells} whose cells are \
+                 enclosed; declare fewer codes (`as 0 ..= 255`)"
+            )));
+        }
         let mut first = Rounder::new(self, e);
         let samples: Vec<Vec<i64>> = dom
             .iter()
