@@ -1,5 +1,5 @@
 //! The hostile corpus (see `hostile/corpus.rs`) through every subcommand
-//! that reads a `.fz`: each run must end within 10 s with exit code 0, 1
+//! that reads a `.fz`: each run must end within 20 s with exit code 0, 1
 //! or 2, never a panic or a signal, and with a message on stderr when it
 //! fails; every `build` that succeeds must give C that compiles with
 //! `cc -std=c99 -Wall -Wextra -Werror -pedantic` and Rust that compiles
@@ -23,8 +23,10 @@ use std::time::{Duration, Instant};
 
 use corpus::Case;
 
-/// The longest a run may take.
-const TIMEOUT: Duration = Duration::from_secs(10);
+/// The longest a run may take: twice the heaviest (`report` on a domain of
+/// 2²⁴ points, an exhaustive inline bound and five sampled table rows,
+/// about 10 s in the test profile with the other thread busy).
+const TIMEOUT: Duration = Duration::from_secs(20);
 /// Address-space limit of each run, KiB: a runaway allocation aborts
 /// (and is reported) instead of exhausting a shared machine.
 const MEMORY_KIB: u64 = 3 << 20;

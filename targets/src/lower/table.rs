@@ -919,8 +919,7 @@ pub(super) fn lower(c: &Model, opts: &LowerOptions) -> Result<Plan, LowerError> 
     }
     let mut last = None;
     let pts: u128 = dom.iter().map(|d| (d.1 - d.0) as u128 + 1).product();
-    let prescreen =
-        opts.measure && cache.is_none() && pts <= opts.max_exhaustive as u128 && pts > 8 * SCREEN;
+    let prescreen = opts.measure && cache.is_none() && pts > 8 * SCREEN;
     let sampled = LowerOptions {
         max_exhaustive: 0,
         samples: opts.samples.min(SCREEN as u64),
@@ -937,8 +936,10 @@ pub(super) fn lower(c: &Model, opts: &LowerOptions) -> Result<Plan, LowerError> 
         };
         // On a domain too large for the reference values to be kept, a
         // candidate is first measured at sampled points, a subset of the
-        // domain: one over the tolerance there is over it exhaustively too,
-        // so the choice is the same, for a fraction of the work.
+        // domain: one over the tolerance there is over it in truth (its
+        // worst point is a witness), so it is refused for a fraction of the
+        // work: exhaustively measured, it would be too; measured by
+        // sampling, the larger sample would at best miss that point.
         if prescreen && opts.density.is_none() {
             measure(c, &mut plan, None, &sampled, &mut budget, measured, SCREEN)?;
             if super::check_tolerance(&plan).is_err() {
