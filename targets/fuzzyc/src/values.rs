@@ -185,10 +185,14 @@ mod tests {
             .iter()
             .map(|v| v.to_possible_value().unwrap().get_name().to_string())
             .collect();
-        assert_eq!(names, ["inline", "table"]);
+        assert_eq!(names, ["inline", "table", "auto"]);
         assert_eq!(
             StrategyArg::from_str("table", false).unwrap(),
             StrategyArg(Strategy::Table)
+        );
+        assert_eq!(
+            StrategyArg::from_str("auto", false).unwrap(),
+            StrategyArg(Strategy::Auto)
         );
     }
 
