@@ -226,7 +226,12 @@ impl Model {
                 encoding: enc,
             });
         }
-        let reach = reach(&e);
+        // Only outputs whose codes are chosen here need it.
+        let reach = if e.outputs.iter().any(|o| o.carrier.is_none()) {
+            reach(&e)
+        } else {
+            vec![(f64::INFINITY, f64::NEG_INFINITY); e.outputs.len()]
+        };
         let mut outputs = Vec::new();
         for (k, o) in e.outputs.iter().enumerate() {
             let (a, b) = o.range;
