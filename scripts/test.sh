@@ -40,7 +40,10 @@ command -v cargo-fuzz >/dev/null 2>&1 || cargo install cargo-fuzz --locked
 fuzz() {
   local target=$1 log=/tmp/fuzzy-fuzz-$1.log
   shift
-  if (cd targets && cargo +nightly fuzz run "$target" -- -timeout=10 "$@") >"$log" 2>&1; then
+  # No AddressSanitizer: every fuzzed crate forbids `unsafe`, so it would
+  # find nothing libFuzzer's own checks (panics, hangs, memory limit) miss,
+  # and it slows the build and every run.
+  if (cd targets && cargo +nightly fuzz run --sanitizer none "$target" -- -timeout=10 "$@") >"$log" 2>&1; then
     grep -E '^#[0-9]+[[:space:]]+DONE' "$log"
   else
     tail -n 40 "$log" >&2
