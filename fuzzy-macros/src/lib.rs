@@ -1,5 +1,5 @@
-//! The `fuzzy!` proc macro: a `.fz` controller compiled into a Rust module,
-//! inline or from a file.
+//! The `fuzzy!` proc macro: a fuzzy controller (`.fz`, fuzzylite's FLL or
+//! MATLAB's FIS) compiled into a Rust module, inline or from a file.
 //!
 //! ```ignore
 //! fuzzy_macros::fuzzy!(file = "examples/p3dx.fz");   // relative to CARGO_MANIFEST_DIR
@@ -30,14 +30,27 @@ use proc_macro::TokenStream;
 /// (inline, they come before the controller and end with `;`):
 /// - `file = "path.fz"` (file form only): the controller's file, relative to
 ///   `CARGO_MANIFEST_DIR`; a `.fll` (fuzzylite) or `.fis` (MATLAB) file is
-///   read as such, and compiles when its engine is in the fixed-point class
-///   (else the error names its first feature outside it);
+///   read as such;
 /// - `strategy = inline | table | auto`: the fixed-point strategy (default: the
-///   controller's `strategy`, else inline);
+///   controller's `strategy`, else inline for the fixed-point class and the
+///   table for an engine outside it);
 /// - `module = name`: the module's name (default: the controller's, in
-///   snake case).
+///   snake case);
+/// - `default = 0.0`: every output's value where no rule fires, for an
+///   engine whose outputs default to NaN (fuzzylite's usual default), which
+///   no integer code stands for.
 ///
 /// An unknown or repeated option is an error under it.
+///
+/// **Engines outside the fixed-point class** (Mamdani, Takagi–Sugeno and
+/// Tsukamoto engines with any terms, norms, hedges and defuzzifiers, as
+/// fuzzylite defines them) compile to fixed point over integer codes of
+/// their variables (declared in `.fz` with `as lo ..= hi`, else chosen by
+/// the compiler): `eval` takes each input's code and returns each output's
+/// code, and its docs say how to encode and decode them and bound the error
+/// end to end. Such a module has no `float` module and no `Float`: the `f32`
+/// back end takes the fixed-point class only. An engine no strategy takes is
+/// an error naming why.
 ///
 /// **Plan files.** Choosing the table density and proving the error bound
 /// (every integer input against the reference interpreter) is slow in an
@@ -50,7 +63,8 @@ use proc_macro::TokenStream;
 /// whether it came from the plan file.
 ///
 /// **The runtime.** If the calling crate depends on `fuzzy-runtime` (under
-/// any name), the module also has `Fixed` and `Float`, which implement
+/// any name), the module also has `Fixed` and `Float` (`Fixed` alone for
+/// an engine outside the class), which implement
 /// `fuzzy_runtime::Controller<N, M>` (inputs and outputs as `i32` arrays);
 /// otherwise they are not generated.
 #[proc_macro]

@@ -9,9 +9,15 @@
 //! ```
 //!
 //! Options are `key = value` pairs separated by commas, parsed with
-//! `syn::meta`: `strategy = inline | table | auto`, `module = name`, and in file
+//! `syn::meta`: `strategy = inline | table | auto`, `module = name`,
+//! `default = number` (engines whose outputs default to NaN), and in file
 //! mode `file = "path.fz"`; inline, they come before the controller and end
 //! with `;`. An unknown or repeated option is an error at its span.
+//!
+//! An engine outside the fixed-point class is lowered over integer codes of
+//! its variables ([`Model::engine`], [`crate::lower::lower_model`]) during the
+//! build (plan files record the class only); its module has the fixed-point
+//! `eval` and no `float` module.
 //!
 //! Inline text is rebuilt from the tokens with a map from byte offsets back
 //! to token spans, so every diagnostic lands on the offending token. For a
@@ -35,7 +41,7 @@ use quote::{ToTokens as _, format_ident, quote};
 
 use fuzzy_dsl::ir::{Controller, Strategy};
 
-use crate::lower::{LowerOptions, Method, Plan};
+use crate::lower::{LowerOptions, Method, Model, ModelError, Plan};
 use crate::plan_file::{self, PlanFile};
 use crate::{names, rust_fixed, rust_float};
 
@@ -109,6 +115,24 @@ struct Options {
     file: Option<syn::LitStr>,
     strategy: Option<Strategy>,
     module: Option<proc_macro2::Ident>,
+    /// Every output's value where no rule fires, for an engine whose
+    /// default is NaN, with where it was given.
+    default: Option<(f64, Span)>,
+}
+
+/// A number literal, optionally negative: `0`, `-1.5`.
+fn number(input: syn::parse::ParseStream) -> syn::Result<(f64, Span)> {
+    let neg = input.parse::<Option<syn::Token![-]>>()?.is_some();
+    let lit: syn::Lit = input.parse()?;
+    let v = match &lit {
+        syn::Lit::Float(f) => f.base10_parse::<f64>()?,
+        syn::Lit::Int(i) => i.base10_parse::<f64>()?,
+        _ => return Err(syn::Error::new(lit.span(), "expected a number, like `0.0`")),
+    };
+    if !v.is_finite() {
+        return Err(syn::Error::new(lit.span(), "expected a finite number"));
+    }
+    Ok((if neg { -v } else { v }, lit.span()))
 }
 
 /// Parses `key = value, …` with `syn::meta`; `inline`: the controller is
@@ -154,8 +178,13 @@ fn parse_options(input: TokenStream, inline: bool) -> syn::Result<Options> {
                 opts.module = Some(meta.value()?.parse()?);
                 Ok(())
             }
+            "default" => {
+                fresh(opts.default.is_some())?;
+                opts.default = Some(number(meta.value()?)?);
+                Ok(())
+            }
             _ => Err(meta.error(format!(
-                "unknown option `{}`: the options are {}`strategy` and `module`",
+                "unknown option `{}`: the options are {}`strategy`, `module` and `default`",
                 meta.path.to_token_stream().to_string().replace(' ', ""),
                 if inline { "" } else { "`file`, " }
             ))),
@@ -230,13 +259,52 @@ pub fn expand(input: TokenStream) -> TokenStream {
 
 /// What the generated module is built from.
 struct Input {
-    controller: Controller,
+    what: What,
     source: String,
     /// The `.fz` file and its plan file, in file mode.
     file: Option<FileInput>,
     opts: Options,
     /// Where errors about the whole controller point.
     span: Span,
+}
+
+/// A controller of the fixed-point class, or an engine outside it.
+enum What {
+    Class(Controller),
+    Engine {
+        engine: fuzzy_dsl::engine::Engine,
+        /// Its first feature outside the class, with where it is.
+        why: String,
+        /// Where each variable's errors point.
+        span_of: Vec<(String, Span)>,
+    },
+}
+
+/// What `checked` is: its controller, else its engine outside the class.
+fn what(
+    checked: fuzzy_dsl::check::Checked,
+    span: Span,
+    place: impl Fn(usize) -> (String, Span),
+) -> syn::Result<What> {
+    match (checked.controller, checked.engine, checked.unsupported) {
+        (Some(c), _, _) => Ok(What::Class(c)),
+        (None, Some(engine), Some(u)) => {
+            let (at, _) = place(u.span.start);
+            let span_of = engine
+                .inputs
+                .iter()
+                .map(|i| (i.name.clone(), i.span))
+                .chain(engine.outputs.iter().map(|o| (o.name.clone(), o.span)))
+                .map(|(n, s)| (n, place(s.start).1))
+                .collect();
+            Ok(What::Engine {
+                why: format!("{at}: {}", u.feature),
+                engine,
+                span_of,
+            })
+        }
+        _ => Err(syn::Error::new(span, "invalid controller")),
+    }
 }
 
 struct FileInput {
@@ -259,10 +327,16 @@ fn try_expand(input: TokenStream) -> syn::Result<TokenStream> {
             ) {
                 return Err(e);
             }
+            let text = &mapped.text;
+            let what = what(checked, Span::call_site(), |offset| {
+                let (line, col) = fuzzy_dsl::diag::line_col(text, offset);
+                (
+                    format!("line {line}, column {col} of the macro's text"),
+                    mapped.span_at(offset),
+                )
+            })?;
             Input {
-                controller: checked
-                    .controller
-                    .ok_or_else(|| syn::Error::new(Span::call_site(), "invalid controller"))?,
+                what,
                 source: mapped.text,
                 file: None,
                 opts,
@@ -293,20 +367,10 @@ fn try_expand(input: TokenStream) -> syn::Result<TokenStream> {
             ) {
                 return Err(e);
             }
-            let controller = match (checked.controller, checked.unsupported) {
-                (Some(c), _) => c,
-                (None, Some(u)) => {
-                    let (line, col) = fuzzy_dsl::diag::line_col(&source, u.span.start);
-                    return Err(syn::Error::new(
-                        span,
-                        format!(
-                            "{file}:{line}:{col}: fixed-point code cannot be generated for this engine: {}",
-                            u.feature
-                        ),
-                    ));
-                }
-                (None, None) => return Err(syn::Error::new(span, "invalid controller")),
-            };
+            let what = what(checked, span, |offset| {
+                let (line, col) = fuzzy_dsl::diag::line_col(&source, offset);
+                (format!("{file}:{line}:{col}"), span)
+            })?;
             let plan_path = plan_file::path_for(&path);
             let plan = match std::fs::read_to_string(&plan_path) {
                 Ok(text) => Some(PlanFile::parse(&text).map_err(|e| {
@@ -328,7 +392,7 @@ fn try_expand(input: TokenStream) -> syn::Result<TokenStream> {
                 }
             };
             Input {
-                controller,
+                what,
                 source,
                 file: Some(FileInput {
                     path,
@@ -407,14 +471,85 @@ fn bound_doc(plan: &Plan, source: &plan_file::Source, file: Option<&FileInput>) 
     format!("{what}; {whence}")
 }
 
-/// The module the macro generates for a checked controller.
+/// The module the macro generates.
 fn module_tokens(input: &Input) -> syn::Result<TokenStream> {
-    let c = &input.controller;
-    let name = input
-        .opts
-        .module
-        .clone()
-        .unwrap_or_else(|| format_ident!("{}", names::rust_snake(&c.name)));
+    match &input.what {
+        What::Class(c) => class_module(input, c),
+        What::Engine {
+            engine,
+            why,
+            span_of,
+        } => engine_module(input, engine, why, span_of),
+    }
+}
+
+/// `include_str!`s of the file and its plan file, so that cargo rebuilds
+/// when they change.
+fn tracked(input: &Input) -> TokenStream {
+    let track: Vec<String> = input
+        .file
+        .iter()
+        .flat_map(|f| {
+            std::iter::once(f.path.display().to_string())
+                .chain(f.plan.is_some().then(|| f.plan_path.display().to_string()))
+        })
+        .collect();
+    quote! { #( const _: &str = ::core::include_str!(#track); )* }
+}
+
+/// The module's name: the option's, else the controller's in snake case.
+fn module_name(input: &Input, name: &str) -> syn::Result<proc_macro2::Ident> {
+    if let Some(m) = &input.opts.module {
+        return Ok(m.clone());
+    }
+    let id = names::rust_snake(name);
+    syn::parse_str(&id).map_err(|_| {
+        syn::Error::new(
+            input.span,
+            format!(
+                "`{name}` makes no Rust module name (`{id}`): name the module with the option \
+                 `module = name`"
+            ),
+        )
+    })
+}
+
+/// The sentence on the runtime's `Controller` impls.
+fn impls_doc(has_runtime: bool, ni: usize, no: usize, float: bool) -> String {
+    let which = if float {
+        "[`Fixed`] and [`Float`] implement"
+    } else {
+        "[`Fixed`] implements"
+    };
+    if has_runtime {
+        format!("{which} `fuzzy_runtime::Controller<{ni}, {no}>`.")
+    } else {
+        format!(
+            "The calling crate does not depend on `fuzzy-runtime`, so no `Controller` impls are \
+             generated; with it, {} `fuzzy_runtime::Controller`.",
+            if float {
+                "`Fixed` and `Float` implement"
+            } else {
+                "`Fixed` implements"
+            }
+        )
+    }
+}
+
+/// The module for a controller of the fixed-point class.
+fn class_module(input: &Input, c: &Controller) -> syn::Result<TokenStream> {
+    if let Some((_, span)) = input.opts.default {
+        return Err(syn::Error::new(
+            span,
+            format!(
+                "`default` is for an engine whose outputs default to NaN; `{}` declares the \
+                 default of every output (the fixed-point class has no NaN default): change it \
+                 in the controller",
+                c.name
+            ),
+        ));
+    }
+    let name = module_name(input, &c.name)?;
     let float = rust_float::try_tokens(c, &rust_float::FloatOptions::default())
         .map_err(|e| syn::Error::new(input.span, format!("{}: {e}", c.name)))?;
     let opts = LowerOptions {
@@ -426,36 +561,21 @@ fn module_tokens(input: &Input) -> syn::Result<TokenStream> {
         .map_err(|e| syn::Error::new(input.span, format!("{}: {e}", c.name)))?;
     let fixed = rust_fixed::emit_tokens(&plan, &rust_fixed::RustOptions::default())
         .map_err(|e| syn::Error::new(input.span, e.to_string()))?;
-    // `include_str!` makes cargo rebuild when the file (or its plan) changes.
-    let track: Vec<String> = input
-        .file
-        .iter()
-        .flat_map(|f| {
-            std::iter::once(f.path.display().to_string())
-                .chain(f.plan.is_some().then(|| f.plan_path.display().to_string()))
-        })
-        .collect();
-    let track = quote! { #( const _: &str = ::core::include_str!(#track); )* };
+    let track = tracked(input);
     let (ni, no) = (c.inputs.len(), c.outputs.len());
     let runtime = runtime_path();
-    let impls_doc = if runtime.is_some() {
-        format!("[`Fixed`] and [`Float`] implement `fuzzy_runtime::Controller<{ni}, {no}>`.")
-    } else {
-        "The calling crate does not depend on `fuzzy-runtime`, so no `Controller` impls are \
-         generated; with it, `Fixed` and `Float` implement `fuzzy_runtime::Controller`."
-            .to_string()
-    };
     let doc = format!(
         " The fuzzy controller `{}`: {} inputs, {} outputs, {} rules.\n\n `eval` is the fixed-point \
-         evaluator ({} strategy, {}); `float::eval` the `f32` one. {impls_doc}",
+         evaluator ({} strategy, {}); `float::eval` the `f32` one. {}",
         c.name,
         ni,
         no,
         c.rules.len(),
         plan.strategy,
         bound_doc(&plan, &source, input.file.as_ref()),
+        impls_doc(runtime.is_some(), ni, no, true),
     );
-    let impls = runtime.map(|rt| controller_impls(c, &rt));
+    let impls = runtime.map(|rt| controller_impls(&plan, &rt, true));
     Ok(quote! {
         #[doc = #doc]
         #[allow(clippy::all)]
@@ -473,26 +593,85 @@ fn module_tokens(input: &Input) -> syn::Result<TokenStream> {
     })
 }
 
-/// `Fixed` and `Float` with their `Controller` impls, the runtime named `rt`.
-fn controller_impls(c: &Controller, rt: &TokenStream) -> TokenStream {
-    let (ni, no) = (c.inputs.len(), c.outputs.len());
-    let in_fields: Vec<_> = c
+/// The module for an engine outside the fixed-point class: fixed-point
+/// code over integer codes of its variables ([`Model::engine`]), lowered
+/// and measured during the build (plan files record the class only).
+fn engine_module(
+    input: &Input,
+    e: &fuzzy_dsl::engine::Engine,
+    why: &str,
+    span_of: &[(String, Span)],
+) -> syn::Result<TokenStream> {
+    let defaults = vec![input.opts.default.map(|d| d.0); e.outputs.len()];
+    let m = Model::engine(e, &defaults).map_err(|err| {
+        let span = span_of
+            .iter()
+            .find(|(n, _)| n == err.variable())
+            .map_or(input.span, |s| s.1);
+        let also = if matches!(err, ModelError::NanDefault { .. }) {
+            " (or give `fuzzy!` the option `default = 0.0`, for every output)"
+        } else {
+            ""
+        };
+        syn::Error::new(span, format!("{}: {err}{also}", e.name))
+    })?;
+    let opts = LowerOptions {
+        strategy: input.opts.strategy.or(m.strategy),
+        ..LowerOptions::default()
+    };
+    let plan = crate::lower::lower_model(&m, &opts)
+        .map_err(|err| syn::Error::new(input.span, format!("{}: {err}", e.name)))?;
+    let fixed = rust_fixed::emit_tokens(&plan, &rust_fixed::RustOptions::default())
+        .map_err(|err| syn::Error::new(input.span, err.to_string()))?;
+    let name = module_name(input, &e.name)?;
+    let track = tracked(input);
+    let (ni, no) = (e.inputs.len(), e.outputs.len());
+    let runtime = runtime_path();
+    let doc = format!(
+        " The fuzzy engine `{}`: {ni} inputs, {no} outputs, {} rules. It is outside the \
+         fixed-point class ({why}), so `eval` computes it over integer codes of its variables \
+         ({} strategy, lowered and measured during this build): its docs say how to encode \
+         each input and decode each output, and bound the error end to end. There is no \
+         `float` module: the `f32` back end takes the fixed-point class only. {}",
+        e.name,
+        e.rule_count(),
+        plan.strategy,
+        impls_doc(runtime.is_some(), ni, no, false),
+    );
+    let impls = runtime.map(|rt| controller_impls(&plan, &rt, false));
+    Ok(quote! {
+        #[doc = #doc]
+        #[allow(clippy::all)]
+        pub mod #name {
+            #track
+            #fixed
+
+            #impls
+        }
+    })
+}
+
+/// `Fixed` (and with `float`, `Float`) with their `Controller` impls over
+/// the plan's inputs and outputs, the runtime named `rt`.
+fn controller_impls(plan: &Plan, rt: &TokenStream, float: bool) -> TokenStream {
+    let (ni, no) = (plan.inputs.len(), plan.outputs.len());
+    let in_fields: Vec<_> = plan
         .inputs
         .iter()
         .map(|i| format_ident!("{}", names::rust_snake(&i.name)))
         .collect();
-    let in_tys: Vec<_> = c
+    let in_tys: Vec<_> = plan
         .inputs
         .iter()
         .map(|i| format_ident!("{}", i.carrier.name()))
         .collect();
-    let out_fields: Vec<_> = c
+    let out_fields: Vec<_> = plan
         .outputs
         .iter()
         .map(|o| format_ident!("{}", names::rust_snake(&o.name)))
         .collect();
     let idx: Vec<usize> = (0..ni).collect();
-    quote! {
+    let fixed = quote! {
         /// The fixed-point evaluator as a runtime `Controller` (inputs saturated to the carriers).
         #[derive(Debug, Clone, Copy, Default)]
         pub struct Fixed;
@@ -505,6 +684,12 @@ fn controller_impls(c: &Controller, rt: &TokenStream) -> TokenStream {
                 [ #( out.#out_fields as i32 ),* ]
             }
         }
+    };
+    if !float {
+        return fixed;
+    }
+    quote! {
+        #fixed
 
         /// The `f32` evaluator as a runtime `Controller`, rounding its outputs.
         #[derive(Debug, Clone, Copy, Default)]

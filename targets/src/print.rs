@@ -306,7 +306,7 @@ pub(crate) fn facts(plan: &Plan, timing: &Timing) -> Vec<String> {
                 errors.push_str(&format!("\n- `{}`: {r:.3}", o.name));
             }
             errors.push_str(if b.method == Method::Exhaustive {
-                "\n\nSo for every real input in the input box, encoded as below, the decoded \
+                "\n\nSo for every real input in the input box, encoded as above, the decoded \
                  output is within the sum of the two of the reference interpreter:"
             } else {
                 "\n\nThe sum of the two, the first sampled (so no proof for every real \
@@ -347,7 +347,7 @@ pub(crate) fn units_phrase(plan: &Plan) -> &'static str {
     if identity_codes(plan) {
         "in their declared units"
     } else {
-        "as integer codes (see the encoding above)"
+        "as integer codes (see the evaluator's docs for the encoding)"
     }
 }
 

@@ -14,7 +14,8 @@ use crate::commands;
 /// Mamdani, Takagi–Sugeno or Tsukamoto, as fuzzylite 6 defines them.
 /// `fuzzyc` checks it, evaluates it with the reference interpreter (the
 /// same answers as fuzzylite), converts between the formats, and compiles
-/// zero-order Sugeno controllers for microcontrollers.
+/// it to branch-free integer C and Rust for microcontrollers, with its
+/// worst-case error against the interpreter stated.
 #[derive(Debug, Parser)]
 #[command(name = "fuzzyc", version, propagate_version = true)]
 #[command(after_help = "Examples:
