@@ -47,6 +47,7 @@ use std::path::{Path, PathBuf};
 
 use fuzzy_dsl::ir::{Controller, Strategy};
 
+use crate::lower::table::{MAX_SHIFT, MIN_SHIFT};
 use crate::lower::{
     self, Bound, EntryFormat, LowerError, LowerOptions, Method, OutputError, Plan, Ty,
 };
@@ -151,7 +152,15 @@ fn parse_entries(s: &str) -> Result<Vec<EntryFormat>, String> {
                         .find(|t| t.name() == ty)
                         .ok_or_else(|| format!("unknown entry type `{ty}`"))?,
                     offset: offset.parse().map_err(|_| bad())?,
-                    shift: shift.parse().map_err(|_| bad())?,
+                    shift: shift
+                        .parse()
+                        .ok()
+                        .filter(|s| (MIN_SHIFT..=MAX_SHIFT).contains(s))
+                        .ok_or_else(|| {
+                            format!(
+                                "expected a shift in {MIN_SHIFT} ..= {MAX_SHIFT}, found `{shift}`"
+                            )
+                        })?,
                 }),
                 _ => Err(bad()),
             }

@@ -82,8 +82,31 @@ pub struct EntryFormat {
     pub ty: Ty,
     /// Value = offset + entry · 2^−shift.
     pub offset: i64,
-    /// Fraction bits of an entry.
-    pub shift: u32,
+    /// Fraction bits of an entry, [`MIN_SHIFT`] ..= [`MAX_SHIFT`]: negative
+    /// for entries coarser than the output's units (value = offset + entry
+    /// · 2^|shift|), which let a narrow entry type span a wide output.
+    pub shift: i32,
+}
+
+/// The most fraction bits of an entry.
+pub const MAX_SHIFT: i32 = 11;
+/// The coarsest entry: one unit of it is 2^−MIN_SHIFT (65536) output units.
+pub const MIN_SHIFT: i32 = -2 * FRAC_BITS as i32;
+
+impl EntryFormat {
+    /// What one unit of an entry is worth, in output units.
+    pub fn step(&self) -> f64 {
+        2f64.powi(-self.shift)
+    }
+
+    /// `offset N + entry / 2^shift` (or `· 2^−shift`), for docs.
+    fn describe(&self) -> String {
+        if self.shift >= 0 {
+            format!("offset {} + entry / {}", self.offset, 1u64 << self.shift)
+        } else {
+            format!("offset {} + entry · {}", self.offset, 1u64 << -self.shift)
+        }
+    }
 }
 
 /// One axis of the grid.
@@ -308,12 +331,12 @@ fn formats(vals: &[f64]) -> Vec<EntryFormat> {
         } else {
             want as i64
         };
-        let fits = |s: u32| {
-            let k = (1u64 << s) as f64;
+        let fits = |s: i32| {
+            let k = 2f64.powi(s);
             ((lo - offset as f64) * k).round() >= tmin as f64
                 && ((hi - offset as f64) * k).round() <= tmax as f64
         };
-        if let Some(shift) = (0..12).rev().find(|&s| fits(s))
+        if let Some(shift) = (MIN_SHIFT..=MAX_SHIFT).rev().find(|&s| fits(s))
             && out.iter().all(|f: &EntryFormat| f.ty.bytes() != ty.bytes())
         {
             out.push(EntryFormat { ty, offset, shift });
@@ -460,7 +483,7 @@ fn build(
         .iter()
         .zip(vals.iter().zip(fmts))
         .map(|(o, (v, f))| {
-            let k = (1u64 << f.shift) as f64;
+            let k = 1.0 / f.step();
             b.table(Table {
                 name: format!("{}_TABLE", o.name.to_uppercase()),
                 ty: f.ty,
@@ -468,12 +491,7 @@ fn build(
                     .iter()
                     .map(|x| ((x - f.offset as f64) * k).round() as i64)
                     .collect(),
-                doc: format!(
-                    "`{}` at every grid node, as offset {} + entry / {}",
-                    o.name,
-                    f.offset,
-                    1u64 << f.shift
-                ),
+                doc: format!("`{}` at every grid node, as {}", o.name, f.describe()),
             })
         })
         .collect();
@@ -564,10 +582,20 @@ fn build(
 
 /// Rounds an interpolated entry value (with [`FRAC_BITS`] fraction bits) to
 /// output units.
+///
+/// The value is `offset + v · 2^−(FRAC_BITS + shift)`: rounded by a shift
+/// where that exponent is negative, exact where it is 0, and a multiply by
+/// a power of two for entries coarser still.
 fn finish(b: &mut Builder, v: V, f: &EntryFormat) -> V {
-    let s = FRAC_BITS + f.shift;
-    let v = b.addc(v, 1 << (s - 1));
-    let v = b.shr(v, s);
+    let s = FRAC_BITS as i32 + f.shift.clamp(MIN_SHIFT, MAX_SHIFT);
+    let v = match s {
+        1.. => {
+            let v = b.addc(v, 1 << (s - 1));
+            b.shr(v, s as u32)
+        }
+        0 => v,
+        _ => b.mulc(v, 1 << -s),
+    };
     b.addc(v, f.offset)
 }
 
@@ -687,14 +715,7 @@ fn plan_of(
     };
     let ent: Vec<String> = fmts
         .iter()
-        .map(|f| {
-            format!(
-                "{} (offset {}, /{})",
-                f.ty.name(),
-                f.offset,
-                1u64 << f.shift
-            )
-        })
+        .map(|f| format!("{} ({})", f.ty.name(), f.describe()))
         .collect();
     let summary = format!(
         "table: {} nodes ({n} sub-cells per breakpoint cell), {interp}, entries {}",
