@@ -608,12 +608,16 @@ fn engine_module(
             .iter()
             .find(|(n, _)| n == err.variable())
             .map_or(input.span, |s| s.1);
-        let also = if matches!(err, ModelError::NanDefault { .. }) {
-            " (or give `fuzzy!` the option `default = 0.0`, for every output)"
-        } else {
-            ""
+        let message = match &err {
+            // fuzzyc's flag means nothing here: the macro's option instead.
+            ModelError::NanDefault { output } => format!(
+                "output `{output}` defaults to NaN (its value where no rule fires), which no \
+                 integer code stands for: declare a number (`default {output} = 0.0;` in the \
+                 controller), or give `fuzzy!` the option `default = 0.0` (for every output)"
+            ),
+            other => other.to_string(),
         };
-        syn::Error::new(span, format!("{}: {err}{also}", e.name))
+        syn::Error::new(span, format!("{}: {message}", e.name))
     })?;
     let opts = LowerOptions {
         strategy: input.opts.strategy.or(m.strategy),
