@@ -448,6 +448,8 @@ struct Row {
     flash: u64,
     ram: u64,
     table_bytes: usize,
+    /// The entry types of its tables, e.g. "u8 and u16".
+    entry_types: String,
     bounds: Vec<f64>,
     /// The vectors where the AVR and `Plan::eval` differ, one line each.
     mismatches: Vec<String>,
@@ -507,6 +509,12 @@ fn measure(case: &Case, harness: &Path, dir: &Path) -> Row {
         flash: size.flash(),
         ram: size.ram(),
         table_bytes: plan.table_bytes(),
+        entry_types: {
+            let mut tys: Vec<&str> = plan.program.tables.iter().map(|t| t.ty.name()).collect();
+            tys.sort_unstable();
+            tys.dedup();
+            tys.join(" and ")
+        },
         bounds: plan.bound.errors.iter().map(|e| e.max).collect(),
         mismatches,
         not_constant,
@@ -647,8 +655,8 @@ fn markdown(rows: &[Row]) -> String {
         s += &format!(" `{}`: {}", r.name, missed(r).join(", "));
         if r.table_bytes as u64 > GOAL_FLASH {
             s += &format!(
-                " (its tables alone are {} bytes of u16 entries)",
-                r.table_bytes
+                " (its tables alone are {} bytes of {} entries)",
+                r.table_bytes, r.entry_types
             );
         }
         if !r.cycles.is_constant() {
