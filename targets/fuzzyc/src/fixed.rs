@@ -1,7 +1,8 @@
 //! The fixed-point plan of a loaded file, shared by `build`, `eval
 //! --backend fixed` and `report`: a controller of the fixed-point class by
-//! its strategy, any other engine by the table strategy over its codes
-//! ([`Model::engine`]).
+//! its strategy, any other engine over its codes ([`Model::engine`]) by
+//! the strategy asked for, else the table strategy (one or two inputs) or
+//! the inline one (Takagi–Sugeno and Tsukamoto engines of more).
 
 use clap::Args;
 use fuzzy_targets::lower::{self, LowerOptions, Model, Plan, Strategy};
@@ -14,7 +15,8 @@ use crate::values::{self, DefaultArg, StrategyArg};
 #[derive(Debug, Clone, Default, Args)]
 pub struct FixedArgs {
     /// Fixed-point strategy: the `.fz`'s `strategy`, else inline for the
-    /// fixed-point class; an engine outside it takes the table strategy.
+    /// fixed-point class; an engine outside it takes the table strategy
+    /// (one or two inputs), else inline (Takagi–Sugeno and Tsukamoto).
     #[arg(long, value_enum)]
     pub strategy: Option<StrategyArg>,
     /// The value of OUTPUT (or, without `OUTPUT=`, of every output) where
@@ -78,29 +80,40 @@ fn lowered(loaded: &Loaded, args: &FixedArgs, rounding: bool) -> Result<Plan, Fa
                 .map_err(|e| Failure::Lower(path.clone(), Box::new(e)))
         }
         Err((line, col, feature)) => {
-            if strategy == Some(Strategy::Inline) {
-                return Err(Failure::Unsupported(
-                    path.clone(),
-                    *line,
-                    *col,
-                    format!(
-                        "{feature}; the inline strategy takes the fixed-point class only, \
-                         the table strategy any engine of one or two inputs (--strategy table)"
-                    ),
-                ));
-            }
             let e = &loaded.engine;
-            if e.inputs.is_empty() || e.inputs.len() > 2 {
+            let n = e.inputs.len();
+            // Table where it applies, else inline (Takagi–Sugeno and
+            // Tsukamoto engines of any number of inputs).
+            let strategy = strategy.or(e.strategy).unwrap_or(if n <= 2 {
+                Strategy::Table
+            } else {
+                Strategy::Inline
+            });
+            let inline = lower::engine_inline::supports(e);
+            let refusal = match (strategy, &inline) {
+                (Strategy::Table, _) if n == 0 || n > 2 => Some(format!(
+                    "the table strategy takes one or two inputs, not {n}{}",
+                    if inline.is_ok() {
+                        " (the inline strategy takes this engine: --strategy inline)"
+                    } else {
+                        ""
+                    }
+                )),
+                (Strategy::Inline | Strategy::Auto, Err(why)) if n == 0 || n > 2 => {
+                    Some(why.to_string())
+                }
+                (Strategy::Inline, Err(why)) => Some(why.to_string()),
+                _ => None,
+            };
+            if let Some(why) = refusal {
                 return Err(Failure::Unsupported(
                     path.clone(),
                     *line,
                     *col,
                     format!(
-                        "{feature}; outside the fixed-point class, only the table strategy \
-                         compiles an engine, and it takes one or two inputs, not {}: evaluate \
-                         it in floating point (`fuzzyc eval`), or bring it into the class \
-                         (`fuzzyc check` names what keeps it out)",
-                        e.inputs.len()
+                        "{feature}; outside the fixed-point class, {why}: evaluate it in \
+                         floating point (`fuzzyc eval`), or bring it into the class (`fuzzyc \
+                         check` names what keeps it out)"
                     ),
                 ));
             }
@@ -110,8 +123,8 @@ fn lowered(loaded: &Loaded, args: &FixedArgs, rounding: bool) -> Result<Plan, Fa
                 Failure::Model(path.clone(), line, col, err)
             })?;
             eprintln!(
-                "lowering `{}` to fixed point by the table strategy (the engine is outside the \
-                 class the inline strategy takes: {}:{line}:{col}: {feature}) ...",
+                "lowering `{}` to fixed point by the {strategy} strategy for engines (it is \
+                 outside the fixed-point class: {}:{line}:{col}: {feature}) ...",
                 e.name,
                 path.display()
             );
@@ -126,10 +139,7 @@ fn lowered(loaded: &Loaded, args: &FixedArgs, rounding: bool) -> Result<Plan, Fa
                     fuzzy_dsl::Num(i.encoding.decode(i.hi as f64)),
                 );
             }
-            lower::lower_model(
-                &m,
-                &args.options(strategy.or(Some(Strategy::Table)), rounding),
-            )
+            lower::lower_model(&m, &args.options(Some(strategy), rounding))
             .map_err(|err| Failure::Lower(path.clone(), Box::new(err)))
         }
     }

@@ -49,13 +49,13 @@ fn exact_one(c: &Controller) -> Option<i64> {
     Some(l)
 }
 
-struct Deg<'a> {
-    b: &'a mut Builder,
-    x: V,
+pub(super) struct Deg<'a> {
+    pub(super) b: &'a mut Builder,
+    pub(super) x: V,
     /// The input's integer domain: `x` lies in it.
-    dom: (i64, i64),
-    one: i64,
-    exact: bool,
+    pub(super) dom: (i64, i64),
+    pub(super) one: i64,
+    pub(super) exact: bool,
 }
 
 /// How far beyond its input's domain a breakpoint may lie and still be
@@ -66,7 +66,7 @@ const FAR: i64 = 1 << 31;
 
 impl Deg<'_> {
     /// `one` for `x >= t`, 0 below (integer `x`).
-    fn step_up(&mut self, t: f64) -> V {
+    pub(super) fn step_up(&mut self, t: f64) -> V {
         let t = self.near(t.ceil());
         let xc = self.b.clamp(self.x, t - 1, t);
         let lo = self.b.c(t - 1);
@@ -75,7 +75,7 @@ impl Deg<'_> {
     }
 
     /// `one` for `x <= t`, 0 above.
-    fn step_down(&mut self, t: f64) -> V {
+    pub(super) fn step_down(&mut self, t: f64) -> V {
         let t = self.near(t.floor());
         let xc = self.b.clamp(self.x, t, t + 1);
         let hi = self.b.c(t + 1);
@@ -148,7 +148,7 @@ impl Deg<'_> {
     }
 
     /// 0 at `a`, `one` at `b` and beyond; 0 before `a`.
-    fn rise(&mut self, a: f64, b: f64) -> V {
+    pub(super) fn rise(&mut self, a: f64, b: f64) -> V {
         if a >= b {
             return self.step_up(b);
         }
@@ -170,7 +170,7 @@ impl Deg<'_> {
     }
 
     /// `one` up to `b`, 0 at `c` and beyond.
-    fn fall(&mut self, b: f64, c: f64) -> V {
+    pub(super) fn fall(&mut self, b: f64, c: f64) -> V {
         if b >= c {
             return self.step_down(b);
         }

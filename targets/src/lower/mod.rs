@@ -29,6 +29,7 @@ pub use fuzzy_dsl::ir::Strategy;
 use fuzzy_dsl::ir::{Carrier, Controller};
 
 pub mod bound;
+pub mod engine_inline;
 mod inline;
 pub mod model;
 pub mod ops;
@@ -491,6 +492,12 @@ pub enum Unsupported {
         /// The densities tried.
         densities: Vec<u32>,
     },
+    /// The inline strategy of an engine outside the fixed-point class
+    /// ([`engine_inline`]) does not take this.
+    EngineInline {
+        /// What it does not take, in the engine's words.
+        feature: String,
+    },
 }
 
 impl fmt::Display for Unsupported {
@@ -525,6 +532,11 @@ impl fmt::Display for Unsupported {
             Unsupported::NoGrid { densities } => {
                 write!(f, "no table grid fits at the densities {densities:?}")
             }
+            Unsupported::EngineInline { feature } => write!(
+                f,
+                "the inline strategy takes Takagi–Sugeno and Tsukamoto engines, not {feature}; \
+                 the table strategy takes any engine of one or two inputs (`--strategy table`)"
+            ),
         }
     }
 }
@@ -756,9 +768,11 @@ pub fn lower(c: &Controller, opts: &LowerOptions) -> Result<Plan, LowerError> {
     Ok(plan)
 }
 
-/// Lowers a model (an engine with its codes, [`Model::engine`]) by the
-/// table strategy, the one that takes any engine (of one or two inputs);
-/// fails as [`lower`] does.
+/// Lowers a model (an engine with its codes, [`Model::engine`]) by its
+/// strategy (the options', else the source's, else table): table takes
+/// any engine of one or two inputs, inline ([`engine_inline`]) a
+/// Takagi–Sugeno or Tsukamoto engine of any number, auto the cheaper of
+/// those that lower; fails as [`lower`] does.
 pub fn lower_model(m: &Model, opts: &LowerOptions) -> Result<Plan, LowerError> {
     let opts = if opts.measure {
         opts.clone()
@@ -769,14 +783,18 @@ pub fn lower_model(m: &Model, opts: &LowerOptions) -> Result<Plan, LowerError> {
             ..opts.clone()
         }
     };
-    let mut plan = table::lower(m, &opts)?;
-    check_tolerance(&plan)?;
-    if opts.strategy == Some(Strategy::Auto) {
-        plan.summary = format!(
-            "auto took table, the one strategy for an engine outside the fixed-point class; {}",
-            plan.summary
-        );
-    }
+    let by = |s: Strategy| -> Result<Plan, LowerError> {
+        let plan = match s {
+            Strategy::Inline => engine_inline::lower(m, &opts)?,
+            _ => table::lower(m, &opts)?,
+        };
+        check_tolerance(&plan)?;
+        Ok(plan)
+    };
+    let mut plan = match opts.strategy.or(m.strategy).unwrap_or(Strategy::Table) {
+        Strategy::Auto => auto(by)?,
+        s => by(s)?,
+    };
     if opts.measure && opts.rounding {
         plan.bound.rounding = m.rounding(opts.max_exhaustive);
     }

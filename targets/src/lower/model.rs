@@ -300,6 +300,15 @@ impl Model {
         d
     }
 
+    /// The engine the model was made from ([`Model::engine`], with the
+    /// defaults it was given); `None` for the fixed-point class.
+    pub fn source_engine(&self) -> Option<&Engine> {
+        match &self.reference {
+            Reference::Engine(e) => Some(e),
+            Reference::Classic(_) => None,
+        }
+    }
+
     /// Whether the reference is the engine model's interpreter.
     pub fn is_engine(&self) -> bool {
         matches!(self.reference, Reference::Engine(_))
@@ -537,7 +546,8 @@ impl<'a> Rounder<'a> {
 
 /// The smallest and largest finite value of each output of `e` on a grid
 /// over its inputs' ranges (4,097 points on one input, 129² on two, 17 per
-/// axis on more): where codes chosen for an output must reach. A value
+/// axis on three and four, fewer on more, at most some 2²⁰ points in all):
+/// where codes chosen for an output must reach. A value
 /// beyond them between grid points is clamped by the code, and the
 /// measured bound shows it.
 fn reach(e: &Engine) -> Vec<(f64, f64)> {
@@ -545,7 +555,10 @@ fn reach(e: &Engine) -> Vec<(f64, f64)> {
     let per: i64 = match n {
         0 | 1 => 4096,
         2 => 128,
-        _ => 16,
+        3 | 4 => 16,
+        // (per + 1)^n at most 2^20: 15 on five inputs, 9 on six, 6 on
+        // seven, 4 on eight.
+        _ => (2f64.powf(20.0 / n as f64).floor() as i64 - 1).max(1),
     };
     let dom: Vec<(i64, i64)> = vec![(0, per); n];
     let mut out = vec![(f64::INFINITY, f64::NEG_INFINITY); e.outputs.len()];
