@@ -47,6 +47,9 @@ pub const ONE: i64 = 1 << ONE_BITS;
 
 /// The largest spacing exponent `k` of a table (entries `2^k` codes apart).
 const MAX_K: u32 = 12;
+/// The largest `k` of a table whose ends have tables of their own (of
+/// `2^k` entries each).
+const MAX_END_K: u32 = 6;
 
 /// The fineness levels tried in turn until the measured error meets the
 /// tolerance: the largest interpolation error allowed in a membership
@@ -188,17 +191,23 @@ fn output_kind(e: &Engine, k: usize) -> Result<(WeightedKind, bool), LowerError>
     Ok((kind, average))
 }
 
-/// A table with its spacing: entries `2^k` apart.
+/// A table with its spacing: entries `2^k` apart; with `ends`, the
+/// first and the last `2^k` offsets read from tables of their own, one
+/// entry per offset (where the function is steepest: a Tsukamoto inverse
+/// near a degree of 0 or 1).
 #[derive(Debug, Clone, Copy)]
 struct Curve {
     table: usize,
     k: u32,
+    span: i64,
+    ends: Option<(usize, usize)>,
 }
 
 /// Interpolation of `f` (exact values at the offsets `0..=span`, and
 /// beyond for the last node) on nodes `2^k` apart: the entries, and the
-/// largest error over the offsets.
-fn fit(f: &dyn Fn(i64) -> f64, exact: &[f64], k: u32) -> (Vec<i64>, f64) {
+/// largest error over the offsets, and over those beyond the first and
+/// the last `2^k`.
+fn fit(f: &dyn Fn(i64) -> f64, exact: &[f64], k: u32) -> (Vec<i64>, f64, f64) {
     let span = exact.len() as i64 - 1;
     let n = (span >> k) + 2;
     let entry = |j: i64| {
@@ -207,6 +216,7 @@ fn fit(f: &dyn Fn(i64) -> f64, exact: &[f64], k: u32) -> (Vec<i64>, f64) {
     };
     let e: Vec<i64> = (0..n).map(|i| entry(i << k)).collect();
     let mut worst = 0.0f64;
+    let mut inner = 0.0f64;
     let mask = (1i64 << k) - 1;
     for (j, &x) in exact.iter().enumerate() {
         let j = j as i64;
@@ -217,9 +227,13 @@ fn fit(f: &dyn Fn(i64) -> f64, exact: &[f64], k: u32) -> (Vec<i64>, f64) {
         } else {
             (e[i] * (1 << k) + (e[i + 1] - e[i]) * fr + (1 << (k - 1))) >> k
         };
-        worst = worst.max((v as f64 - x).abs());
+        let err = (v as f64 - x).abs();
+        worst = worst.max(err);
+        if j >= 1 << k && j <= span - (1 << k) {
+            inner = inner.max(err);
+        }
     }
-    (e, worst)
+    (e, worst, inner)
 }
 
 /// The narrowest entry type holding `data`.
@@ -276,44 +290,78 @@ struct Lowering<'a> {
 impl Lowering<'_> {
     /// A table of `f` over the offsets `0..=span` (`f` in the entries'
     /// units), its spacing the largest within `target` and `max_len`
-    /// entries (else the closest to it within `max_len`).
+    /// entries (else the closest to it within `max_len`); with `ends`, the
+    /// error is judged beyond the first and last `2^k` offsets, which get
+    /// tables of their own where the whole would exceed `target`.
+    #[allow(clippy::too_many_arguments)]
     fn curve(
         &mut self,
         f: &dyn Fn(i64) -> f64,
         span: i64,
         target: f64,
         max_len: usize,
+        ends: bool,
         name: String,
         doc: String,
     ) -> Curve {
         let exact: Vec<f64> = (0..=span).map(f).collect();
-        let mut best: Option<(u32, Vec<i64>, f64)> = None;
+        let mut best: Option<(u32, Vec<i64>, f64, f64)> = None;
         let mut chosen = None;
         for k in (0..=MAX_K).rev() {
-            if (span >> k) + 2 > max_len as i64 {
-                break;
+            // With ends, at most 2^MAX_END_K entries in each end table.
+            if (span >> k) + 2 > max_len as i64 || (ends && (4 << k > span || k > MAX_END_K)) {
+                continue;
             }
-            let (e, err) = fit(f, &exact, k);
+            let (e, all, inner) = fit(f, &exact, k);
+            let err = if ends { inner } else { all };
             if err <= target {
-                chosen = Some((k, e, err));
+                chosen = Some((k, e, all, err));
                 break;
             }
-            if best.as_ref().is_none_or(|b| err < b.2) {
-                best = Some((k, e, err));
+            if best.as_ref().is_none_or(|b| err < b.3) {
+                best = Some((k, e, all, err));
             }
         }
-        let (k, data, _) = chosen.or(best).unwrap_or_else(|| {
-            let (e, err) = fit(f, &exact, MAX_K);
-            (MAX_K, e, err)
+        let (k, data, all, _) = chosen.or(best).unwrap_or_else(|| {
+            let (e, all, inner) = fit(f, &exact, MAX_K);
+            (MAX_K, e, all, inner)
         });
         let ty = entry_ty(&data);
         let table = self.b.table(Table {
-            name,
+            name: name.clone(),
             ty,
             data,
-            doc,
+            doc: doc.clone(),
         });
-        Curve { table, k }
+        let ends = (ends && k > 0 && all > target).then(|| {
+            let w = 1i64 << k;
+            let piece = |from: i64| -> Vec<i64> {
+                (from..from + w)
+                    .map(|j| f(j).round().clamp(i32::MIN as f64, i32::MAX as f64) as i64)
+                    .collect()
+            };
+            let (lo, hi) = (piece(0), piece(span - w + 1));
+            let (tlo, thi) = (entry_ty(&lo), entry_ty(&hi));
+            let a = self.b.table(Table {
+                name: format!("{name}_LO"),
+                ty: tlo,
+                data: lo,
+                doc: format!("{doc}: at each of the first {w} offsets"),
+            });
+            let b = self.b.table(Table {
+                name: format!("{name}_HI"),
+                ty: thi,
+                data: hi,
+                doc: format!("{doc}: at each of the last {w} offsets"),
+            });
+            (a, b)
+        });
+        Curve {
+            table,
+            k,
+            span,
+            ends,
+        }
     }
 
     /// The curve's value at the offset `t` (proven in its span).
@@ -328,7 +376,23 @@ impl Lowering<'_> {
         let fr = self.b.andc(t, (1 << c.k) - 1);
         let r = self.b.tri([e0, e1, e1], fr, fr, 1 << c.k);
         let r = self.b.addc(r, 1 << (c.k - 1));
-        self.b.shr(r, c.k)
+        let mut v = self.b.shr(r, c.k);
+        if let Some((lo, hi)) = c.ends {
+            let w = 1i64 << c.k;
+            let last = self.b.c(w - 1);
+            let first = self.b.min(t, last);
+            let below = self.b.ge(last, t);
+            let vlo = self.b.load(lo, first);
+            v = self.b.select(below, vlo, v);
+            let from = self.b.c(c.span - w + 1);
+            let off = self.b.sub(t, from);
+            let zero = self.b.c(0);
+            let off = self.b.max(off, zero);
+            let above = self.b.ge(t, from);
+            let vhi = self.b.load(hi, off);
+            v = self.b.select(above, vhi, v);
+        }
+        v
     }
 
     /// `round(a · b / ONE)`.
@@ -362,10 +426,12 @@ impl Lowering<'_> {
         }
     }
 
-    /// `round(n · ONE / d)`, `d` at least 1.
+    /// `round(n · ONE / d)`, `d` at least 1, within `0..=ONE`: the
+    /// quotient norms of degrees in `0..=1` lie there.
     fn ratio(&mut self, n: V, d: V) -> V {
         let n = self.b.mulc(n, ONE);
-        self.rdiv(n, d)
+        let q = self.rdiv(n, d);
+        self.b.clamp(q, 0, ONE)
     }
 
     fn tnorm(&mut self, t: TNorm, a: V, c: V) -> V {
@@ -514,6 +580,7 @@ impl Lowering<'_> {
                             ONE,
                             self.deg_target,
                             1 << 12,
+                            true,
                             format!("HEDGE_{}", ident(h.name())),
                             format!("the hedge `{}` of a degree (2^15 = 1)", h.name()),
                         );
@@ -672,6 +739,7 @@ impl Lowering<'_> {
                     mi.hi - mi.lo,
                     self.deg_target,
                     4097,
+                    false,
                     format!("MU{i}_{t}_{}_{}", ident(&input.name), ident(&term.name)),
                     format!(
                         "the degree (2^15 = 1) of term `{}` of input `{}`, at every 2^k-th code",
@@ -830,6 +898,22 @@ pub(super) fn build(m: &Model, level: usize, z_bits: u32) -> Result<(Program, St
             notes.push(format!("{}: no rule, its default", out.name));
             continue;
         }
+        // Fraction bits: as many as asked where a Linear term needs them,
+        // none for values read from tables (the entries stay narrow), 8
+        // for constants.
+        let linear = acts[o]
+            .iter()
+            .any(|a| matches!(out.terms.get(a.term).map(|t| &t.kind), Some(TermKind::Linear { .. })));
+        let curves = acts[o]
+            .iter()
+            .any(|a| out.terms.get(a.term).is_some_and(|t| !t.kind.is_value()));
+        let z_bits = if linear {
+            z_bits
+        } else if curves {
+            0
+        } else {
+            z_bits.min(8)
+        };
         let scale_f = (1u64 << z_bits) as f64;
         let mut tables: HashMap<usize, Curve> = HashMap::new();
         let mut zs = Vec::with_capacity(acts[o].len());
@@ -924,6 +1008,7 @@ pub(super) fn build(m: &Model, level: usize, z_bits: u32) -> Result<(Program, St
                                 ONE,
                                 target,
                                 1025,
+                                true,
                                 format!("Z{o}_{}_{}_{}", act.term, ident(&out.name), ident(&term.name)),
                                 format!(
                                     "the {what} of term `{}` of output `{}` at a degree (2^15 \
@@ -981,7 +1066,7 @@ pub(super) fn build(m: &Model, level: usize, z_bits: u32) -> Result<(Program, St
         y = lw.b.clamp(y, cmin, cmax);
         outs.push((y, carrier));
         notes.push(format!(
-            "{}: {} {}, {} activated terms",
+            "{}: {} {}, {} activated terms, {z_bits} fraction bits",
             out.name,
             match kind {
                 WeightedKind::Tsukamoto => "Tsukamoto",
@@ -1005,8 +1090,7 @@ pub(super) fn build(m: &Model, level: usize, z_bits: u32) -> Result<(Program, St
         p,
         format!(
             "inline (engine): degrees on the scale ONE = 2^{ONE_BITS}, {closed} terms in closed \
-             form, {tabled} by interpolated tables (within {deg_target} of ONE); output codes \
-             with {z_bits} fraction bits; {}",
+             form, {tabled} by interpolated tables (within {deg_target} of ONE); {}",
             notes.join("; ")
         ),
     ))
