@@ -1145,3 +1145,7 @@ pub(super) fn lower(m: &Model, opts: &LowerOptions) -> Result<Plan, LowerError> 
     }
     Err(last.map_or_else(|| refuse("no program"), |l| l.1))
 }
+
+#[cfg(test)]
+#[path = "engine_inline_tests.rs"]
+mod tests;
