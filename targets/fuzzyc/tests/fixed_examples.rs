@@ -13,7 +13,9 @@
 //!   bound of X.fld's reference outputs at every row (where the reference
 //!   is NaN, no rule fires: of the declared default).
 //!
-//! Each engine is built with the options of [`OPTIONS`], which say why.
+//! Each engine is built with the options of [`OPTIONS`], which say why:
+//! the Takagi–Sugeno and Tsukamoto engines by the inline strategy (but
+//! one, kept on the table strategy), the others by the table strategy.
 //! `cargo test -p fuzzyc --test fixed_examples -- --nocapture` prints the
 //! table.
 
@@ -85,8 +87,8 @@ const OPTIONS: &[(&str, Build, &str)] = &[
     ),
     (
         "takagi-sugeno/SimpleDimmer",
-        Ok(&["--default", "0.5", "--tolerance", "0.3"]),
-        "as mamdani/SimpleDimmer",
+        Ok(&["--default", "0.5", "--tolerance", "0.3", "--strategy", "inline"]),
+        "as mamdani/SimpleDimmer; inline (Takagi–Sugeno)",
     ),
     (
         "takagi-sugeno/approximation",
@@ -95,28 +97,29 @@ const OPTIONS: &[(&str, Build, &str)] = &[
     ),
     (
         "takagi-sugeno/octave/cubic_approximator",
-        Ok(&["--default", "0"]),
-        "fuzzylite's default is NaN",
+        Ok(&["--default", "0", "--strategy", "inline"]),
+        "fuzzylite's default is NaN; inline (Takagi–Sugeno)",
     ),
     (
         "takagi-sugeno/octave/heart_disease_risk",
-        Ok(&["--default", "0"]),
+        Ok(&["--default", "0", "--strategy", "inline"]),
         "as above",
     ),
     (
         "takagi-sugeno/octave/linear_tip_calculator",
-        Ok(&["--default", "0"]),
+        Ok(&["--default", "0", "--strategy", "inline"]),
         "as above",
     ),
     (
         "takagi-sugeno/octave/sugeno_tip_calculator",
-        Ok(&["--default", "0"]),
+        Ok(&["--default", "0", "--strategy", "inline"]),
         "as above",
     ),
     (
         "tsukamoto/tsukamoto",
-        Ok(&["--default", "0", "--tolerance", "0.5"]),
-        "Tsukamoto's inverse of a Sigmoid term jumps where the activation crosses it",
+        Ok(&["--default", "0", "--tolerance", "0.5", "--strategy", "inline"]),
+        "Tsukamoto's inverse of a Sigmoid term jumps to the range's end at a degree of 1, \
+         which a degree in 2^15 steps cannot tell from one just below; inline (Tsukamoto)",
     ),
 ];
 
@@ -163,13 +166,13 @@ struct Row {
     outputs: Vec<(Stated, f64)>,
 }
 
-/// The table strategy's part of a JSON report: each output's bound, the
-/// summary and the table bytes.
-fn stated(tag: &str, v: &serde_json::Value) -> (Vec<Stated>, String, u64) {
+/// The built strategy's part of a JSON report (`want`: its name): each
+/// output's bound, the summary and the table bytes.
+fn stated(tag: &str, v: &serde_json::Value, want: &str) -> (Vec<Stated>, String, u64) {
     let s = v["strategies"]
         .as_array()
-        .and_then(|a| a.iter().find(|s| s["strategy"] == "table"))
-        .unwrap_or_else(|| panic!("{tag}: no table strategy in {v}"));
+        .and_then(|a| a.iter().find(|s| s["strategy"] == want))
+        .unwrap_or_else(|| panic!("{tag}: no {want} strategy in {v}"));
     assert_eq!(s["available"], true, "{tag}: {s}");
     let outputs = s["outputs"]
         .as_array()
@@ -246,7 +249,11 @@ fn engine(base: &Path, dir: &Path) -> Option<Row> {
         .find(|p| p.extension().is_some_and(|e| e == "json"))
         .unwrap_or_else(|| panic!("{tag}: no JSON report written"));
     let report = json(&report);
-    let (stated, summary, bytes) = stated(&tag, &report);
+    let want = opts
+        .iter()
+        .position(|o| *o == "--strategy")
+        .map_or("table", |k| opts[k + 1]);
+    let (stated, summary, bytes) = stated(&tag, &report, want);
     // `report --json` says the same, on one engine (each lowers again).
     if key == "takagi-sugeno/ObstacleAvoidance" {
         let mut args = vec!["report", fll.as_str(), "--json", "--strategy", "table"];
@@ -370,7 +377,7 @@ fn the_18_engines_build_to_c_and_rust_and_stay_within_their_bounds() {
         first
     });
     println!(
-        "| engine | table | rows | output: stated bound (at codes + rounding), largest difference on X.fld |"
+        "| engine | table bytes, plan | rows | output: stated bound (at codes + rounding), largest difference on X.fld |"
     );
     println!("|---|---|---|---|");
     for (base, row) in all.iter().zip(&rows) {

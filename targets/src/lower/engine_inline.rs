@@ -411,19 +411,19 @@ impl Lowering<'_> {
         self.prod(a, c)
     }
 
-    /// `n / d` rounded (to nearest where `n >= 0` is proven), with `d`
-    /// taken as at least 1.
+    /// `n / d` rounded to nearest, `n` taken as at least 0 and `d` as at
+    /// least 1 (the emitters divide non-negative numbers only; every
+    /// quotient here is of non-negative ones, which the intervals may not
+    /// show).
     fn rdiv(&mut self, n: V, d: V) -> V {
         let one = self.b.c(1);
         let d = self.b.max(d, one);
-        if self.b.range(n).0 >= 0 {
-            let n2 = self.b.add(n, n);
-            let n2 = self.b.add(n2, d);
-            let d2 = self.b.add(d, d);
-            self.b.div(n2, d2)
-        } else {
-            self.b.div(n, d)
-        }
+        let zero = self.b.c(0);
+        let n = self.b.max(n, zero);
+        let n2 = self.b.add(n, n);
+        let n2 = self.b.add(n2, d);
+        let d2 = self.b.add(d, d);
+        self.b.div(n2, d2)
     }
 
     /// `round(n · ONE / d)`, `d` at least 1, within `0..=ONE`: the
@@ -873,6 +873,9 @@ pub(super) fn build(m: &Model, level: usize, z_bits: u32) -> Result<(Program, St
                 } else {
                     d
                 };
+                // Weights are not negative (a hedge of a degree in 0..=1
+                // stays there; the intervals may not show it).
+                let w = lw.b.max(w, zero);
                 acts[c.output].push(Act { w, term: c.term });
             }
         }
