@@ -37,7 +37,7 @@ use fuzzy_dsl::engine::{
 
 use super::inline::Deg;
 use super::model::Model;
-use super::ops::{Builder, Program, Table, Ty, V};
+use super::ops::{Builder, Op, Program, Table, Ty, V};
 use super::{Budget, LowerError, LowerOptions, Plan, Strategy, Unsupported, bound};
 
 /// Bits of the degree scale.
@@ -1089,6 +1089,7 @@ pub(super) fn build(m: &Model, level: usize, z_bits: u32) -> Result<(Program, St
         .b
         .finish_in_context(outs)
         .map_err(|f| LowerError::unprovable(&names, *f))?;
+    let p = without_unread_tables(p);
     Ok((
         p,
         format!(
@@ -1097,6 +1098,32 @@ pub(super) fn build(m: &Model, level: usize, z_bits: u32) -> Result<(Program, St
             notes.join("; ")
         ),
     ))
+}
+
+/// The program without the tables no operation reads (an end table
+/// whose offsets the degree never reaches), the rest renumbered.
+fn without_unread_tables(mut p: Program) -> Program {
+    let mut read = vec![false; p.tables.len()];
+    for op in &p.ops {
+        if let Op::Load(t, _) = op {
+            read[*t] = true;
+        }
+    }
+    let mut map = vec![0; p.tables.len()];
+    let mut kept = vec![];
+    for (k, t) in std::mem::take(&mut p.tables).into_iter().enumerate() {
+        if read[k] {
+            map[k] = kept.len();
+            kept.push(t);
+        }
+    }
+    p.tables = kept;
+    for op in &mut p.ops {
+        if let Op::Load(t, i) = *op {
+            *op = Op::Load(map[t], i);
+        }
+    }
+    p
 }
 
 /// Fraction bits of the output codes to try, most first: enough that a
