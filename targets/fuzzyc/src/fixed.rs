@@ -100,9 +100,9 @@ fn lowered(loaded: &Loaded, args: &FixedArgs, rounding: bool) -> Result<Plan, Fa
                     }
                 )),
                 (Strategy::Inline | Strategy::Auto, Err(why)) if n == 0 || n > 2 => {
-                    Some(why.to_string())
+                    Some(words(why))
                 }
-                (Strategy::Inline, Err(why)) => Some(why.to_string()),
+                (Strategy::Inline, Err(why)) => Some(words(why)),
                 _ => None,
             };
             if let Some(why) = refusal {
@@ -140,8 +140,16 @@ fn lowered(loaded: &Loaded, args: &FixedArgs, rounding: bool) -> Result<Plan, Fa
                 );
             }
             lower::lower_model(&m, &args.options(Some(strategy), rounding))
-            .map_err(|err| Failure::Lower(path.clone(), Box::new(err)))
+                .map_err(|err| Failure::Lower(path.clone(), Box::new(err)))
         }
+    }
+}
+
+/// A refusal in words, without the `unsupported:` of its kind.
+fn words(e: &lower::LowerError) -> String {
+    match e {
+        lower::LowerError::Unsupported(u) => u.to_string(),
+        e => e.to_string(),
     }
 }
 

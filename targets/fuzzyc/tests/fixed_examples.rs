@@ -87,7 +87,14 @@ const OPTIONS: &[(&str, Build, &str)] = &[
     ),
     (
         "takagi-sugeno/SimpleDimmer",
-        Ok(&["--default", "0.5", "--tolerance", "0.3", "--strategy", "inline"]),
+        Ok(&[
+            "--default",
+            "0.5",
+            "--tolerance",
+            "0.3",
+            "--strategy",
+            "inline",
+        ]),
         "as mamdani/SimpleDimmer; inline (Takagi–Sugeno)",
     ),
     (
@@ -117,7 +124,14 @@ const OPTIONS: &[(&str, Build, &str)] = &[
     ),
     (
         "tsukamoto/tsukamoto",
-        Ok(&["--default", "0", "--tolerance", "0.5", "--strategy", "inline"]),
+        Ok(&[
+            "--default",
+            "0",
+            "--tolerance",
+            "0.5",
+            "--strategy",
+            "inline",
+        ]),
         "Tsukamoto's inverse of a Sigmoid term jumps to the range's end at a degree of 1, \
          which a degree in 2^15 steps cannot tell from one just below; inline (Tsukamoto)",
     ),

@@ -105,7 +105,7 @@ fn an_engine_outside_the_fixed_point_class_is_evaluated_and_refused_by_name() {
             assert!(text(&o).contains("tsTip = 13\n"), "{}", text(&o));
         }
         // Fixed point: NaN defaults have no code, and the inline strategy
-        // takes the class only; the float back end takes the class only.
+        // takes no Mamdani output; the float back end takes the class only.
         for target in ["c", "rust-fixed"] {
             let o = fuzzyc(&["build", &file, "--target", target]);
             assert_eq!(o.status.code(), Some(1), "{}", text(&o));
@@ -126,7 +126,10 @@ fn an_engine_outside_the_fixed_point_class_is_evaluated_and_refused_by_name() {
             ]);
             assert_eq!(o.status.code(), Some(1), "{}", text(&o));
             assert!(
-                text(&o).contains("the inline strategy takes the fixed-point class only"),
+                text(&o).contains(
+                    "the inline strategy takes Takagi–Sugeno and Tsukamoto engines, not the \
+                     Centroid defuzzifier of output `mTip`"
+                ),
                 "{}",
                 text(&o)
             );

@@ -647,9 +647,7 @@ impl Lowering<'_> {
                 let f = (c != f64::INFINITY).then(|| dg.fall(code(b), code(c)));
                 Some(min_of(&mut self.b, r, f))
             }
-            TermKind::Trapezoid { a, b, c, d }
-                if fin(&[b, c]) && !a.is_nan() && !d.is_nan() =>
-            {
+            TermKind::Trapezoid { a, b, c, d } if fin(&[b, c]) && !a.is_nan() && !d.is_nan() => {
                 let mut dg = Deg {
                     b: &mut self.b,
                     x,
@@ -719,7 +717,9 @@ impl Lowering<'_> {
                 if h == 1.0 {
                     d
                 } else {
-                    let hc = (h * ONE as f64).round().clamp(-(ONE * 64) as f64, (ONE * 64) as f64);
+                    let hc = (h * ONE as f64)
+                        .round()
+                        .clamp(-(ONE * 64) as f64, (ONE * 64) as f64);
                     self.prodc(d, hc as i64)
                 }
             }
@@ -849,7 +849,9 @@ pub(super) fn build(m: &Model, level: usize, z_bits: u32) -> Result<(Program, St
             let a = if r.weight == 1.0 {
                 a
             } else {
-                let w = (r.weight * ONE as f64).round().clamp(-(ONE * 64) as f64, (ONE * 64) as f64);
+                let w = (r.weight * ONE as f64)
+                    .round()
+                    .clamp(-(ONE * 64) as f64, (ONE * 64) as f64);
                 lw.prodc(a, w as i64)
             };
             // A rule fires where its degree is above 0.
@@ -894,7 +896,10 @@ pub(super) fn build(m: &Model, level: usize, z_bits: u32) -> Result<(Program, St
         let carrier: Ty = mo.carrier.into();
         let (cmin, cmax) = (mo.carrier.min(), mo.carrier.max());
         let enc = mo.encoding;
-        let def = enc.encode(mo.default).round().clamp(cmin as f64, cmax as f64) as i64;
+        let def = enc
+            .encode(mo.default)
+            .round()
+            .clamp(cmin as f64, cmax as f64) as i64;
         if acts[o].is_empty() {
             let v = lw.b.c(def);
             outs.push((v, carrier));
@@ -904,9 +909,12 @@ pub(super) fn build(m: &Model, level: usize, z_bits: u32) -> Result<(Program, St
         // Fraction bits: as many as asked where a Linear term needs them,
         // none for values read from tables (the entries stay narrow), 8
         // for constants.
-        let linear = acts[o]
-            .iter()
-            .any(|a| matches!(out.terms.get(a.term).map(|t| &t.kind), Some(TermKind::Linear { .. })));
+        let linear = acts[o].iter().any(|a| {
+            matches!(
+                out.terms.get(a.term).map(|t| &t.kind),
+                Some(TermKind::Linear { .. })
+            )
+        });
         let curves = acts[o]
             .iter()
             .any(|a| out.terms.get(a.term).is_some_and(|t| !t.kind.is_value()));
@@ -922,7 +930,10 @@ pub(super) fn build(m: &Model, level: usize, z_bits: u32) -> Result<(Program, St
         let mut zs = Vec::with_capacity(acts[o].len());
         for act in &acts[o] {
             let Some(term) = out.terms.get(act.term) else {
-                return Err(refuse(format!("a conclusion on a missing term of `{}`", out.name)));
+                return Err(refuse(format!(
+                    "a conclusion on a missing term of `{}`",
+                    out.name
+                )));
             };
             let z = match &term.kind {
                 TermKind::Function(_) => {
@@ -1012,7 +1023,12 @@ pub(super) fn build(m: &Model, level: usize, z_bits: u32) -> Result<(Program, St
                                 target,
                                 1025,
                                 true,
-                                format!("Z{o}_{}_{}_{}", act.term, ident(&out.name), ident(&term.name)),
+                                format!(
+                                    "Z{o}_{}_{}_{}",
+                                    act.term,
+                                    ident(&out.name),
+                                    ident(&term.name)
+                                ),
                                 format!(
                                     "the {what} of term `{}` of output `{}` at a degree (2^15 \
                                      = 1), in its codes times 2^{z_bits}, every 2^k-th degree",
@@ -1064,7 +1080,8 @@ pub(super) fn build(m: &Model, level: usize, z_bits: u32) -> Result<(Program, St
             let a = enc.encode(out.range.0).round();
             let b = enc.encode(out.range.1).round();
             let (a, b) = (a.min(b), a.max(b));
-            y = lw.b.clamp(y, a.max(cmin as f64) as i64, b.min(cmax as f64) as i64);
+            y =
+                lw.b.clamp(y, a.max(cmin as f64) as i64, b.min(cmax as f64) as i64);
         }
         y = lw.b.clamp(y, cmin, cmax);
         outs.push((y, carrier));
@@ -1085,10 +1102,9 @@ pub(super) fn build(m: &Model, level: usize, z_bits: u32) -> Result<(Program, St
     }
     let (closed, tabled) = (lw.closed, lw.tabled);
     let names: Vec<&str> = m.outputs.iter().map(|o| o.name.as_str()).collect();
-    let p = lw
-        .b
-        .finish_in_context(outs)
-        .map_err(|f| LowerError::unprovable(&names, *f))?;
+    let p =
+        lw.b.finish_in_context(outs)
+            .map_err(|f| LowerError::unprovable(&names, *f))?;
     let p = without_unread_tables(p);
     Ok((
         p,
@@ -1136,7 +1152,13 @@ pub(super) fn z_bits(m: &Model) -> Vec<u32> {
             .flat_map(|o| &o.terms)
             .any(|t| matches!(t.kind, TermKind::Linear { .. }))
     });
-    let span = m.inputs.iter().map(|i| i.hi - i.lo).max().unwrap_or(1).max(1) as f64;
+    let span = m
+        .inputs
+        .iter()
+        .map(|i| i.hi - i.lo)
+        .max()
+        .unwrap_or(1)
+        .max(1) as f64;
     let bits = (span.log2().ceil() as u32 + 4).clamp(8, 22);
     if linear && bits > 8 {
         vec![bits, 8, 0]

@@ -5,11 +5,13 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use fuzzy_dsl::engine::Engine;
 use fuzzy_dsl::Format;
+use fuzzy_dsl::engine::Engine;
 
 use crate::lower::bound::Rng;
-use crate::lower::{LowerError, LowerOptions, Method, Model, Plan, Strategy, Unsupported, lower_model};
+use crate::lower::{
+    LowerError, LowerOptions, Method, Model, Plan, Strategy, Unsupported, lower_model,
+};
 
 const EXAMPLES: &str = "/usr/share/doc/fuzzylite/examples";
 
@@ -78,12 +80,48 @@ fn points(plan: &Plan, n: usize, seed: u64) -> Vec<Vec<i64>> {
 /// tolerances `fuzzyc` builds them with (tests/fixed_examples.rs), the
 /// largest error measured inline, and whether a table is read.
 const CASES: &[(&str, f64, Option<f64>, f64, bool)] = &[
-    ("takagi-sugeno/ObstacleAvoidance.fll", 0.0, None, 0.001, false),
-    ("takagi-sugeno/SimpleDimmer.fll", 0.5, Some(0.3), 0.001, false),
-    ("takagi-sugeno/octave/cubic_approximator.fll", 0.0, None, 0.01, false),
-    ("takagi-sugeno/octave/heart_disease_risk.fll", 0.0, None, 0.001, false),
-    ("takagi-sugeno/octave/linear_tip_calculator.fll", 0.0, None, 0.001, false),
-    ("takagi-sugeno/octave/sugeno_tip_calculator.fll", 0.0, None, 0.005, false),
+    (
+        "takagi-sugeno/ObstacleAvoidance.fll",
+        0.0,
+        None,
+        0.001,
+        false,
+    ),
+    (
+        "takagi-sugeno/SimpleDimmer.fll",
+        0.5,
+        Some(0.3),
+        0.001,
+        false,
+    ),
+    (
+        "takagi-sugeno/octave/cubic_approximator.fll",
+        0.0,
+        None,
+        0.01,
+        false,
+    ),
+    (
+        "takagi-sugeno/octave/heart_disease_risk.fll",
+        0.0,
+        None,
+        0.001,
+        false,
+    ),
+    (
+        "takagi-sugeno/octave/linear_tip_calculator.fll",
+        0.0,
+        None,
+        0.001,
+        false,
+    ),
+    (
+        "takagi-sugeno/octave/sugeno_tip_calculator.fll",
+        0.0,
+        None,
+        0.005,
+        false,
+    ),
     ("tsukamoto/tsukamoto.fll", 0.0, Some(0.5), 0.5, true),
 ];
 
@@ -118,8 +156,14 @@ fn fuzzylites_takagi_sugeno_and_tsukamoto_examples_lower_inline_within_their_tol
 #[test]
 fn engines_outside_takagi_sugeno_and_tsukamoto_are_refused_by_name() {
     for (path, words) in [
-        ("mamdani/SimpleDimmer.fll", "the Centroid defuzzifier of output `Power`"),
-        ("takagi-sugeno/approximation.fll", "the Function term `fx` of output `trueFx`"),
+        (
+            "mamdani/SimpleDimmer.fll",
+            "the Centroid defuzzifier of output `Power`",
+        ),
+        (
+            "takagi-sugeno/approximation.fll",
+            "the Function term `fx` of output `trueFx`",
+        ),
         ("mamdani/SimpleDimmerChained.fll", "Mamdani"),
     ] {
         let e = read(path);
@@ -128,7 +172,10 @@ fn engines_outside_takagi_sugeno_and_tsukamoto_are_refused_by_name() {
         assert!(text.contains(words), "{path}: {text}");
         assert!(text.contains("the table strategy"), "{path}: {text}");
         assert!(
-            matches!(err, LowerError::Unsupported(Unsupported::EngineInline { .. })),
+            matches!(
+                err,
+                LowerError::Unsupported(Unsupported::EngineInline { .. })
+            ),
             "{path}"
         );
     }
@@ -279,7 +326,13 @@ fn run_c(plan: &Plan, points: &[Vec<i64>]) -> Vec<Vec<i64>> {
     );
     let input: String = points
         .iter()
-        .map(|p| p.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(" ") + "\n")
+        .map(|p| {
+            p.iter()
+                .map(|v| v.to_string())
+                .collect::<Vec<_>>()
+                .join(" ")
+                + "\n"
+        })
         .collect();
     let mut child = Command::new(&exe)
         .stdin(std::process::Stdio::piped())
@@ -314,7 +367,13 @@ fn engines_of_three_and_four_inputs_lower_inline_and_their_c_equals_the_plan() {
         let plan = inline(&m, None).unwrap_or_else(|err| panic!("{}: {err}", e.name));
         assert_eq!(plan.bound.method, Method::Exhaustive, "{}", e.name);
         assert!(plan.bound.max() <= 0.02, "{}: {:?}", e.name, plan.bound);
-        assert_eq!(plan.program.tables.len(), tables, "{}: {}", e.name, plan.summary);
+        assert_eq!(
+            plan.program.tables.len(),
+            tables,
+            "{}: {}",
+            e.name,
+            plan.summary
+        );
         let pts = points(&plan, 3000, 11);
         for p in &pts {
             within_bound(&m, &plan, p, &e.name);
@@ -322,7 +381,12 @@ fn engines_of_three_and_four_inputs_lower_inline_and_their_c_equals_the_plan() {
         let got = run_c(&plan, &pts);
         assert_eq!(got.len(), pts.len(), "{}", e.name);
         for (p, g) in pts.iter().zip(&got) {
-            assert_eq!(g, &plan.eval(p), "{} at {p:?}: C differs from the plan", e.name);
+            assert_eq!(
+                g,
+                &plan.eval(p),
+                "{} at {p:?}: C differs from the plan",
+                e.name
+            );
         }
         println!(
             "{}: bound {:.4}, {} table bytes, cost {}, {}",
@@ -345,7 +409,11 @@ fn auto_takes_inline_for_three_inputs_and_the_cheaper_for_one() {
     };
     let plan = lower_model(&m, &opts).unwrap();
     assert_eq!(plan.strategy, Strategy::Inline);
-    assert!(plan.summary.contains("table: not available"), "{}", plan.summary);
+    assert!(
+        plan.summary.contains("table: not available"),
+        "{}",
+        plan.summary
+    );
     let e = read("takagi-sugeno/octave/heart_disease_risk.fll");
     let m = Model::engine(&e, &[Some(0.0)]).unwrap();
     let plan = lower_model(&m, &opts).unwrap();

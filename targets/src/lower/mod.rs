@@ -792,7 +792,18 @@ pub fn lower_model(m: &Model, opts: &LowerOptions) -> Result<Plan, LowerError> {
         Ok(plan)
     };
     let mut plan = match opts.strategy.or(m.strategy).unwrap_or(Strategy::Table) {
-        Strategy::Auto => auto(by)?,
+        Strategy::Auto => match m.source_engine().map(engine_inline::supports) {
+            Some(Err(LowerError::Unsupported(u))) => {
+                let mut p = by(Strategy::Table)?;
+                p.summary = format!(
+                    "auto took table, the one strategy for an engine outside the fixed-point \
+                     class and outside what the inline strategy takes ({u}); {}",
+                    p.summary
+                );
+                p
+            }
+            _ => auto(by)?,
+        },
         s => by(s)?,
     };
     if opts.measure && opts.rounding {
