@@ -100,7 +100,16 @@ fn lowered(loaded: &Loaded, args: &FixedArgs, rounding: bool) -> Result<Plan, Fa
                     }
                 )),
                 (Strategy::Inline | Strategy::Auto, Err(why)) if n == 0 || n > 2 => {
-                    Some(words(why))
+                    Some(match why {
+                        lower::LowerError::Unsupported(lower::Unsupported::EngineInline {
+                            feature,
+                        }) => format!(
+                            "the inline strategy takes Takagi–Sugeno and Tsukamoto engines, \
+                             not {feature}, and the table strategy takes one or two inputs, \
+                             not {n}"
+                        ),
+                        e => words(e),
+                    })
                 }
                 (Strategy::Inline, Err(why)) => Some(words(why)),
                 _ => None,
