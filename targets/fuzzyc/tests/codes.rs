@@ -207,3 +207,80 @@ fn defaults_on_the_command_line_are_checked() {
         text(&o)
     );
 }
+
+/// A Takagi–Sugeno engine of three inputs (Gaussian terms, a Linear term).
+const TS3: &str = "\
+controller ts3 {
+    input a: u8 in 0.0 ..= 1.0 as 0 ..= 63 { L = gaussian(0.0, 0.35) H = gaussian(1.0, 0.35) }
+    input b: u8 in 0.0 ..= 1.0 as 0 ..= 63 { L = gaussian(0.0, 0.4) H = bell(1.0, 0.5, 2.0) }
+    input c: u8 in -1.0 ..= 1.0 as 0 ..= 63 { N = ramp(1.0, -1.0) P = gaussian(1.0, 0.8) }
+    output y: i16 in -2.0 ..= 2.0 as -20000 ..= 20000 {
+        Z = 0.0
+        A = linear(1.0, -0.5, 0.25, 0.1)
+        B = 1.5
+    }
+    defuzzifier y = weighted_average(takagi_sugeno);
+    default y = 0.0;
+    tolerance y = 0.02;
+    and = product;
+    or = max;
+    if a is L and b is L then y is Z;
+    if a is H and b is very L then y is A;
+    if a is H and b is H or c is P then y is B with 0.75;
+}
+";
+
+#[test]
+fn engines_of_three_inputs_compile_inline_when_takagi_sugeno_and_are_refused_when_mamdani() {
+    let d = dir();
+    let f = d.join("ts3.fz");
+    std::fs::write(&f, TS3).unwrap();
+    let f = f.to_string_lossy().into_owned();
+    let out = d.join("ts3-c");
+    let o = fuzzyc(&[
+        "build",
+        &f,
+        "--target",
+        "c,json",
+        "-o",
+        &out.to_string_lossy(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(text(&o).contains("by the inline strategy"), "{}", text(&o));
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("ts3.json")).unwrap()).unwrap();
+    let s = &v["strategies"][0];
+    assert_eq!(s["strategy"], "inline", "{s}");
+    let bound = s["outputs"][0]["at_codes"]["bound"].as_f64().unwrap();
+    assert!(bound > 0.0 && bound <= 0.02, "{s}");
+    assert!(s["table_bytes"].as_u64().unwrap() > 0, "{s}");
+    // The table strategy does not take three inputs, and says what does.
+    let o = fuzzyc(&["build", &f, "--target", "c", "--strategy", "table"]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    assert!(
+        text(&o).contains("the table strategy takes one or two inputs, not 3 (the inline strategy takes this engine"),
+        "{}",
+        text(&o)
+    );
+    // A Mamdani output of three inputs: neither strategy, both reasons.
+    let m = d.join("m3.fz");
+    std::fs::write(
+        &m,
+        TS3.replace("weighted_average(takagi_sugeno)", "centroid(100)")
+            .replace("Z = 0.0", "Z = tri(-2.0, -1.0, 0.0)")
+            .replace(
+                "A = linear(1.0, -0.5, 0.25, 0.1)",
+                "A = tri(-1.0, 0.0, 1.0)",
+            )
+            .replace("B = 1.5", "B = tri(0.0, 1.0, 2.0)"),
+    )
+    .unwrap();
+    let o = fuzzyc(&["build", &m.to_string_lossy(), "--target", "c"]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    assert!(
+        text(&o).contains("not the Centroid defuzzifier of output `y`")
+            && text(&o).contains("the table strategy takes one or two inputs, not 3"),
+        "{}",
+        text(&o)
+    );
+}
