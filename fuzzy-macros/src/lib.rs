@@ -32,8 +32,8 @@ use proc_macro::TokenStream;
 ///   `CARGO_MANIFEST_DIR`; a `.fll` (fuzzylite) or `.fis` (MATLAB) file is
 ///   read as such;
 /// - `strategy = inline | table | auto`: the fixed-point strategy (default: the
-///   controller's `strategy`, else inline for the fixed-point class and the
-///   table for an engine outside it);
+///   controller's `strategy`, else inline for the fixed-point class, and for
+///   an engine outside it the table for one or two inputs, inline for more);
 /// - `module = name`: the module's name (default: the controller's, in
 ///   snake case);
 /// - `default = 0.0`: every output's value where no rule fires, for an

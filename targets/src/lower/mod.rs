@@ -769,7 +769,8 @@ pub fn lower(c: &Controller, opts: &LowerOptions) -> Result<Plan, LowerError> {
 }
 
 /// Lowers a model (an engine with its codes, [`Model::engine`]) by its
-/// strategy (the options', else the source's, else table): table takes
+/// strategy (the options', else the source's, else table for one or two
+/// inputs and inline for more): table takes
 /// any engine of one or two inputs, inline ([`engine_inline`]) a
 /// Takagi–Sugeno or Tsukamoto engine of any number, auto the cheaper of
 /// those that lower; fails as [`lower`] does.
@@ -791,7 +792,12 @@ pub fn lower_model(m: &Model, opts: &LowerOptions) -> Result<Plan, LowerError> {
         check_tolerance(&plan)?;
         Ok(plan)
     };
-    let mut plan = match opts.strategy.or(m.strategy).unwrap_or(Strategy::Table) {
+    let applies = if m.inputs.len() <= 2 {
+        Strategy::Table
+    } else {
+        Strategy::Inline
+    };
+    let mut plan = match opts.strategy.or(m.strategy).unwrap_or(applies) {
         Strategy::Auto => match m.source_engine().map(engine_inline::supports) {
             Some(Err(LowerError::Unsupported(u))) => {
                 let mut p = by(Strategy::Table)?;
