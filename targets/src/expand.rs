@@ -370,6 +370,12 @@ fn bound_doc(plan: &Plan, source: &plan_file::Source, file: Option<&FileInput>) 
             b.max(),
             b.points
         ),
+        Method::Proven { .. } => format!(
+            "worst-case error at most {:.3} output units against the reference interpreter \
+             ({})",
+            b.max(),
+            b.method
+        ),
         Method::Sampled { .. } => format!(
             "largest error found {:.3} output units against the reference interpreter ({}; not a \
              proof)",

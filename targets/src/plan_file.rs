@@ -265,6 +265,18 @@ impl PlanFile {
             match e.bound.method {
                 Method::None => s.push_str("method = none\n"),
                 Method::Exhaustive => s.push_str("method = exhaustive\n"),
+                Method::Proven {
+                    boxes,
+                    ref seen,
+                    complete,
+                } => {
+                    let seen: Vec<String> = seen.iter().map(|e| format!("{e:?}")).collect();
+                    let _ = writeln!(
+                        s,
+                        "method = proven, boxes {boxes}, complete {complete}, seen {}",
+                        seen.join(" ")
+                    );
+                }
                 Method::Sampled {
                     special,
                     random,
@@ -440,6 +452,28 @@ fn parse_method(s: &str) -> Result<Method, String> {
     match s {
         "none" => Ok(Method::None),
         "exhaustive" => Ok(Method::Exhaustive),
+        _ if s.starts_with("proven, boxes ") => {
+            let bad = || {
+                format!("expected `proven, boxes N, complete true|false, seen E …`, found `{s}`")
+            };
+            let rest = &s["proven, boxes ".len()..];
+            let (boxes, rest) = rest.split_once(", complete ").ok_or_else(bad)?;
+            let (complete, seen) = rest.split_once(", seen").ok_or_else(bad)?;
+            let complete = match complete {
+                "true" => true,
+                "false" => false,
+                _ => return Err(bad()),
+            };
+            let seen = seen
+                .split_whitespace()
+                .map(|e| e.parse::<f64>().map_err(|_| bad()))
+                .collect::<Result<Vec<f64>, String>>()?;
+            Ok(Method::Proven {
+                boxes: parse_u64(boxes)?,
+                seen,
+                complete,
+            })
+        }
         _ => {
             let rest = s
                 .strip_prefix("sampled, special ")

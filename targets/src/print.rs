@@ -253,6 +253,7 @@ pub(crate) struct Timing {
 pub(crate) fn qualifier(b: &Bound) -> &'static str {
     match b.method {
         Method::Exhaustive => "proven",
+        Method::Proven { .. } => "proven by interval evaluation, an upper bound",
         Method::Sampled { .. } => "sampled, a lower bound on the true maximum",
         Method::None => "not measured",
     }
@@ -278,6 +279,11 @@ pub(crate) fn facts(plan: &Plan, timing: &Timing) -> Vec<String> {
         Method::Exhaustive => format!(
             "Worst-case error against the reference interpreter, proven ({}, {} points).",
             b.method, b.points
+        ),
+        // The method says what is proven and the largest error seen.
+        Method::Proven { .. } => format!(
+            "Error against the reference interpreter, an upper bound for every integer input, {}.",
+            b.method
         ),
         // The method says "a lower bound on the true maximum".
         Method::Sampled { .. } => format!(
@@ -305,7 +311,7 @@ pub(crate) fn facts(plan: &Plan, timing: &Timing) -> Vec<String> {
             for (o, r) in plan.outputs.iter().zip(max) {
                 errors.push_str(&format!("\n- `{}`: {r:.3}", o.name));
             }
-            errors.push_str(if b.method == Method::Exhaustive {
+            errors.push_str(if b.method.is_proof() {
                 "\n\nSo for every real input in the input box, encoded as below, the decoded \
                  output is within the sum of the two of the reference interpreter:"
             } else {

@@ -10,6 +10,12 @@
 //!   than 2²⁰ points, 2²⁰ seeded random picks from it), plus
 //!   [`super::LowerOptions::samples`] seeded uniform random points. It is a
 //!   lower bound on the true maximum; the seed and counts are recorded.
+//! - **Proven** beyond that, for an engine: the sampled points first, then
+//!   interval evaluation over boxes of codes ([`super::prove`]), an upper
+//!   bound on the true maximum that holds wherever the search stopped.
+//!   Where the sampled points already err beyond an output's tolerance
+//!   (a witness: the plan is refused either way), or the reference has no
+//!   interval evaluation (the fixed-point class), the bound stays sampled.
 
 use std::fmt;
 
@@ -26,7 +32,7 @@ pub struct OutputError {
 }
 
 /// How the error was measured.
-#[derive(Debug, Clone, Default, PartialEq, Eq)]
+#[derive(Debug, Clone, Default, PartialEq)]
 pub enum Method {
     /// Not measured.
     #[default]
@@ -42,6 +48,36 @@ pub enum Method {
         /// The random generator's seed.
         seed: u64,
     },
+    /// Interval evaluation over boxes of codes ([`super::prove`]): each
+    /// output's error is at most the bound, for every input code.
+    Proven {
+        /// Boxes evaluated.
+        boxes: u64,
+        /// Per output, the largest error seen at a point (sampled points
+        /// and box centres): a lower bound on the true maximum.
+        seen: Vec<f64>,
+        /// Whether every box was within its target (the largest error seen,
+        /// or a sixteenth of the tolerance) before the work limit: if not,
+        /// the bound still holds but is looser.
+        complete: bool,
+    },
+}
+
+impl Method {
+    /// Its name in reports: `none`, `exhaustive`, `proven` or `sampled`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Method::None => "none",
+            Method::Exhaustive => "exhaustive",
+            Method::Proven { .. } => "proven",
+            Method::Sampled { .. } => "sampled",
+        }
+    }
+
+    /// Whether the bound holds for every input code (exhaustive or proven).
+    pub fn is_proof(&self) -> bool {
+        matches!(self, Method::Exhaustive | Method::Proven { .. })
+    }
 }
 
 impl fmt::Display for Method {
@@ -59,6 +95,23 @@ impl fmt::Display for Method {
                  nodes and centres, and {random} uniform random points (xorshift seed {seed:#x}); \
                  a lower bound on the true maximum"
             ),
+            Method::Proven {
+                boxes,
+                seen,
+                complete,
+            } => {
+                let seen: Vec<String> = seen.iter().map(|e| format!("{e:.4}")).collect();
+                write!(
+                    f,
+                    "proven by interval evaluation over {boxes} boxes of codes, an upper bound \
+                     for every integer input; the largest error seen at a point is {}",
+                    seen.join(", ")
+                )?;
+                if !*complete {
+                    write!(f, " (the work limit stopped the refinement)")?;
+                }
+                Ok(())
+            }
         }
     }
 }
@@ -223,15 +276,17 @@ pub(crate) fn domain_points(plan: &Plan) -> u128 {
 }
 
 /// Measures `plan` against `c`: exhaustively if the domain is small enough,
-/// else by the sampled method with `extra` special values per axis.
+/// else by the sampled method with `extra` special values per axis, followed
+/// by a proof within `opts.max_work` where one is possible (see the module
+/// docs).
 /// With `opts.measure` false, measures nothing ([`Method::None`]).
 pub fn measure(c: &Model, plan: &Plan, extra: &[Vec<f64>], opts: &LowerOptions) -> Bound {
-    let opts = LowerOptions {
+    let unlimited = LowerOptions {
         max_work: u64::MAX,
         ..opts.clone()
     };
-    let mut budget = Budget::new(&opts);
-    measure_within(c, plan, extra, &opts, &mut budget, SPECIAL).unwrap_or_default()
+    let mut budget = Budget::new(&unlimited);
+    measure_within(c, plan, extra, opts, &mut budget, SPECIAL, true).unwrap_or_default()
 }
 
 /// Steps of one point of a measurement: the interpreter and the plan.
@@ -245,7 +300,9 @@ pub(crate) const SPECIAL: u128 = 1 << 20;
 /// As [`measure`], within `budget`: exhaustively only if that fits it too,
 /// and refused with [`LowerError::Cost`] if even the sampled method does not;
 /// at most `special` combinations of special values ([`SPECIAL`], or fewer
-/// for a quick screening).
+/// for a quick screening). Beyond the exhaustive method, with `prove`, the
+/// sampled bound is followed by a proof where one is possible (see the
+/// module docs) with what is left of the budget.
 pub(crate) fn measure_within(
     c: &Model,
     plan: &Plan,
@@ -253,6 +310,7 @@ pub(crate) fn measure_within(
     opts: &LowerOptions,
     budget: &mut Budget,
     special: u128,
+    prove: bool,
 ) -> Result<Bound, LowerError> {
     if !opts.measure {
         return Ok(Bound::default());
@@ -318,7 +376,7 @@ pub(crate) fn measure_within(
         }
         t.point(&x, None);
     }
-    Ok(Bound {
+    let sampled = Bound {
         errors: t.errors,
         method: Method::Sampled {
             special,
@@ -327,7 +385,15 @@ pub(crate) fn measure_within(
         },
         points: t.points,
         rounding: None,
-    })
+    };
+    // A point over the tolerance is a witness: no proof changes the verdict.
+    let over = plan.outputs.iter().zip(&sampled.errors).any(|(o, e)| {
+        !(e.max <= opts.tolerance.unwrap_or(o.tolerance) + super::tolerance_slack(o.carrier))
+    });
+    if !prove || over {
+        return Ok(sampled);
+    }
+    Ok(super::prove::prove(c, plan, &sampled, opts, budget).unwrap_or(sampled))
 }
 
 /// The special values of each axis, sorted and within the domain.

@@ -32,6 +32,7 @@ pub mod bound;
 mod inline;
 pub mod model;
 pub mod ops;
+pub mod prove;
 pub mod table;
 
 pub use bound::{Bound, Method, OutputError, Rounding};
@@ -162,6 +163,14 @@ pub enum Task {
         /// Candidates measured within the limit.
         measured: usize,
     },
+    /// Proving a bound by interval evaluation over boxes of codes, with
+    /// what is left of the limit ([`prove`]).
+    ProvenBound {
+        /// Boxes the limit takes at most.
+        boxes: u64,
+        /// Steps per box.
+        per_box: u64,
+    },
 }
 
 impl fmt::Display for Task {
@@ -182,6 +191,10 @@ impl fmt::Display for Task {
             Task::TableCandidates { measured } => write!(
                 f,
                 "measuring the table candidates ({measured} measured so far)"
+            ),
+            Task::ProvenBound { boxes, per_box } => write!(
+                f,
+                "proving the error bound over at most {boxes} boxes of codes ({per_box} steps each)"
             ),
         }
     }
@@ -214,6 +227,7 @@ impl fmt::Display for Cost {
             Task::TableCandidates { .. } => {
                 "give one density (e.g. `--density 4`), or use `strategy = inline`"
             }
+            Task::ProvenBound { .. } => "declare fewer codes, or raise the work limit",
         };
         write!(
             f,
@@ -747,7 +761,7 @@ pub fn lower(c: &Controller, opts: &LowerOptions) -> Result<Plan, LowerError> {
             let mut plan = skeleton(&model, opts, strategy, program, None, summary);
             let mut budget = Budget::new(opts);
             plan.bound =
-                bound::measure_within(&model, &plan, &[], opts, &mut budget, bound::SPECIAL)?;
+                bound::measure_within(&model, &plan, &[], opts, &mut budget, bound::SPECIAL, true)?;
             plan
         }
         Strategy::Table | Strategy::Auto => table::lower(&model, opts)?,

@@ -300,6 +300,14 @@ impl Model {
         d
     }
 
+    /// The engine, if the reference is the engine model's interpreter.
+    pub(crate) fn engine_ref(&self) -> Option<&Engine> {
+        match &self.reference {
+            Reference::Engine(e) => Some(e),
+            Reference::Classic(_) => None,
+        }
+    }
+
     /// Whether the reference is the engine model's interpreter.
     pub fn is_engine(&self) -> bool {
         matches!(self.reference, Reference::Engine(_))

@@ -282,7 +282,7 @@ fn a_coarse_table_fails_its_tolerance() {
 }
 
 /// Every example under `examples/`, checked.
-fn examples() -> Vec<(String, Controller)> {
+pub(crate) fn examples() -> Vec<(String, Controller)> {
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../examples");
     let mut out: Vec<(String, Controller)> = std::fs::read_dir(dir)
         .unwrap()
