@@ -13,7 +13,9 @@
 //!
 //! The worst-case error against the interpreter is measured over the whole
 //! integer input domain when it has at most [`LowerOptions::max_exhaustive`]
-//! points, otherwise by the sampling method of [`bound`]; a plan whose error
+//! points, otherwise by the sampling method of [`bound`] followed, for an
+//! engine, by a proof by interval evaluation over boxes of codes
+//! ([`prove`]); a plan whose error
 //! exceeds an output's tolerance is refused with [`LowerError::Tolerance`].
 //!
 //! The work of each stage (the table search's surfaces, the reference
@@ -448,7 +450,8 @@ pub enum LowerError {
         strategy: Strategy,
         /// The output.
         output: String,
-        /// The worst error found.
+        /// The worst error found (with [`Method::Proven`], the proven
+        /// upper bound).
         error: f64,
         /// The tolerance.
         tolerance: f64,
@@ -634,12 +637,21 @@ impl fmt::Display for LowerError {
                 tolerance,
                 at,
                 method,
-            } => write!(
-                f,
-                "{strategy:?} code is off by {error:.4} on `{output}` at {at:?}, \
-                 above its tolerance {} ({method})",
-                fuzzy_dsl::Num(*tolerance)
-            ),
+            } => match method {
+                // An upper bound: the largest error seen may be within.
+                Method::Proven { .. } => write!(
+                    f,
+                    "{strategy:?} code's error on `{output}` is proven at most {error:.4}, not \
+                     within its tolerance {} (the largest error seen is at {at:?}; {method})",
+                    fuzzy_dsl::Num(*tolerance)
+                ),
+                _ => write!(
+                    f,
+                    "{strategy:?} code is off by {error:.4} on `{output}` at {at:?}, \
+                     above its tolerance {} ({method})",
+                    fuzzy_dsl::Num(*tolerance)
+                ),
+            },
         }
     }
 }

@@ -140,18 +140,40 @@ impl Program {
                 }
                 Op::Load(t, i) => {
                     let d = &self.tables[t].data;
-                    let n = d.len() as i64;
-                    let (i0, i1) = (vals[i].0.clamp(0, n - 1), vals[i].1.clamp(0, n - 1));
-                    let s = d.get(i0 as usize..=i1 as usize).unwrap_or(&[]);
-                    match (s.iter().min(), s.iter().max()) {
-                        (Some(&a), Some(&b)) => (a as i128, b as i128),
-                        _ => (self.ranges[k].0 as i128, self.ranges[k].1 as i128),
+                    let whole = (self.ranges[k].0 as i128, self.ranges[k].1 as i128);
+                    match self.ops[i] {
+                        // An index that is one of two: either entry range
+                        // (the triangle's middle corner), not all between.
+                        Op::Select(c, x, y) if vals[c] == (0, 1) => {
+                            let (a, b) = (entries(d, vals[x]), entries(d, vals[y]));
+                            match (a, b) {
+                                (Some(a), Some(b)) => (a.0.min(b.0), a.1.max(b.1)),
+                                _ => whole,
+                            }
+                        }
+                        _ => entries(d, vals[i]).unwrap_or(whole),
                     }
                 }
                 Op::Xor(x, y) => {
                     let (x, y) = (vals[x], vals[y]);
+                    // A constant mask of low bits over a value within them
+                    // is `mask − value`; 0 changes nothing.
+                    let flip = |v: (i64, i64), m: (i64, i64)| {
+                        let c = m.0;
+                        if m == (0, 0) {
+                            return Some((v.0 as i128, v.1 as i128));
+                        }
+                        (m.0 == m.1
+                            && c >= 0
+                            && (c as u64).wrapping_add(1).is_power_of_two()
+                            && v.0 >= 0
+                            && v.1 <= c)
+                            .then(|| ((c - v.1) as i128, (c - v.0) as i128))
+                    };
                     if x.0 == x.1 && y.0 == y.1 {
                         ((x.0 ^ y.0) as i128, (x.0 ^ y.0) as i128)
+                    } else if let Some(r) = flip(x, y).or_else(|| flip(y, x)) {
+                        r
                     } else {
                         let top = x.1.max(y.1).max(0) as u64;
                         let bits = 64 - top.leading_zeros();
@@ -180,6 +202,15 @@ impl Program {
         self.eval_box_into(lo, hi, &mut vals);
         self.outputs.iter().map(|&v| vals[v]).collect()
     }
+}
+
+/// The least and greatest entries of `d` at indices `i.0 ..= i.1` (within
+/// the table).
+fn entries(d: &[i64], i: (i64, i64)) -> Option<(i128, i128)> {
+    let n = d.len() as i64;
+    let (i0, i1) = (i.0.clamp(0, n - 1), i.1.clamp(0, n - 1));
+    let s = d.get(i0 as usize..=i1 as usize)?;
+    Some((*s.iter().min()? as i128, *s.iter().max()? as i128))
 }
 
 fn min4(c: [i128; 4]) -> i128 {
@@ -262,6 +293,8 @@ struct Shared {
 /// One thread's evaluator.
 struct Prover<'a> {
     model: &'a Model,
+    /// Per input, the codes where the plan's table cell changes.
+    edges: &'a [Vec<i64>],
     engine: &'a Engine,
     plan: &'a Plan,
     shared: &'a Shared,
@@ -283,10 +316,17 @@ struct Prover<'a> {
 const TOLERANCE_FRACTION: f64 = 1.0 / 16.0;
 
 impl<'a> Prover<'a> {
-    fn new(model: &'a Model, engine: &'a Engine, plan: &'a Plan, shared: &'a Shared) -> Self {
+    fn new(
+        model: &'a Model,
+        engine: &'a Engine,
+        plan: &'a Plan,
+        shared: &'a Shared,
+        edges: &'a [Vec<i64>],
+    ) -> Self {
         let n = plan.outputs.len();
         Prover {
             model,
+            edges,
             engine,
             plan,
             shared,
@@ -433,7 +473,7 @@ impl<'a> Prover<'a> {
             let k = (0..c.lo.len())
                 .max_by_key(|&k| c.hi[k] - c.lo[k])
                 .unwrap_or(0);
-            let m = c.lo[k] + (c.hi[k] - c.lo[k]) / 2;
+            let m = split_at(self.edges.get(k).map_or(&[][..], |e| e), c.lo[k], c.hi[k]);
             let (mut h1, mut l2) = (c.hi.clone(), c.lo.clone());
             h1[k] = m;
             l2[k] = m + 1;
@@ -457,12 +497,67 @@ pub(crate) fn box_steps(c: &Model, plan: &Plan) -> u64 {
     9 * c.steps + 3 * plan.program.ops.len() as u64
 }
 
+/// The last code of the lower half when `lo ..= hi` (`lo < hi`) is halved:
+/// at the edge (the first code of a cell) nearest the middle if one lies
+/// within, so that fewer boxes straddle a cell; else the middle.
+fn split_at(edges: &[i64], lo: i64, hi: i64) -> i64 {
+    let mid = lo + (hi - lo) / 2;
+    let a = edges.partition_point(|&e| e <= lo);
+    let b = edges.partition_point(|&e| e <= hi);
+    edges[a..b]
+        .iter()
+        .min_by_key(|&&e| (e - 1 - mid).abs())
+        .map_or(mid, |&e| e - 1)
+}
+
+/// Per input, the codes where a table index of the plan changes along the
+/// line through the other inputs' smallest codes (at most
+/// [`MAX_EDGE_SCAN`] codes scanned per input; none beyond).
+fn edges(plan: &Plan) -> Vec<Vec<i64>> {
+    let p = &plan.program;
+    let loads: Vec<usize> = p
+        .ops
+        .iter()
+        .filter_map(|op| match *op {
+            Op::Load(_, i) => Some(i),
+            _ => None,
+        })
+        .collect();
+    let base: Vec<i64> = plan.inputs.iter().map(|i| i.lo).collect();
+    let mut out = vec![];
+    let mut vals = Vec::new();
+    let mut o = vec![0; p.outputs.len()];
+    for (k, i) in plan.inputs.iter().enumerate() {
+        let mut e = vec![];
+        if loads.is_empty() || (i.hi - i.lo) as u64 >= MAX_EDGE_SCAN {
+            out.push(e);
+            continue;
+        }
+        let mut x = base.clone();
+        let mut prev: Option<Vec<i64>> = None;
+        for c in i.lo..=i.hi {
+            x[k] = c;
+            p.eval_into(&x, &mut vals, &mut o);
+            let idx: Vec<i64> = loads.iter().map(|&v| vals[v]).collect();
+            if prev.as_ref().is_some_and(|q| *q != idx) {
+                e.push(c);
+            }
+            prev = Some(idx);
+        }
+        out.push(e);
+    }
+    out
+}
+
+/// Codes of an input scanned at most for its edges.
+const MAX_EDGE_SCAN: u64 = 1 << 20;
+
 /// Boxes at most of the starting tiling.
 const MAX_START: usize = 1 << 16;
 
 /// The starting boxes: the domain cut where the plan's table grid (or the
 /// inputs' breakpoints) has its nodes, coarsened to at most `max` boxes.
-fn tiling(c: &Model, plan: &Plan, max: usize) -> Vec<(Vec<i64>, Vec<i64>)> {
+fn tiling(c: &Model, plan: &Plan, edges: &[Vec<i64>], max: usize) -> Vec<(Vec<i64>, Vec<i64>)> {
     let dom: Vec<(i64, i64)> = plan.inputs.iter().map(|i| (i.lo, i.hi)).collect();
     let mut cuts: Vec<Vec<i64>> = dom
         .iter()
@@ -472,14 +567,17 @@ fn tiling(c: &Model, plan: &Plan, max: usize) -> Vec<(Vec<i64>, Vec<i64>)> {
                 Some(g) => g.axes.get(k).map(|a| a.nodes.clone()).unwrap_or_default(),
                 None => c.inputs.get(k).map(|i| i.axis.clone()).unwrap_or_default(),
             };
-            // Each segment starts at a cut.
-            let mut v: Vec<i64> = nodes
-                .iter()
-                .filter(|t| t.is_finite())
-                .map(|t| t.ceil())
-                .filter(|&t| t > lo as f64 && t <= hi as f64)
-                .map(|t| t as i64)
-                .collect();
+            // Each segment starts at a cut: an edge, else a node.
+            let mut v: Vec<i64> = match edges.get(k) {
+                Some(e) if !e.is_empty() => e.clone(),
+                _ => nodes
+                    .iter()
+                    .filter(|t| t.is_finite())
+                    .map(|t| t.ceil())
+                    .filter(|&t| t > lo as f64 && t <= hi as f64)
+                    .map(|t| t as i64)
+                    .collect(),
+            };
             v.push(lo);
             v.sort_unstable();
             v.dedup();
@@ -542,7 +640,8 @@ pub(crate) fn prove(
     let per_box = box_steps(c, plan);
     let left = budget.limit.saturating_sub(budget.spent);
     let fits = (left / per_box.max(1)) as usize;
-    let start = tiling(c, plan, (fits / 4).min(MAX_START));
+    let edges = edges(plan);
+    let start = tiling(c, plan, &edges, (fits / 4).min(MAX_START));
     if start.len() > fits {
         return None;
     }
@@ -573,7 +672,7 @@ pub(crate) fn prove(
     let strip = |v: Vec<(usize, (Vec<i64>, Vec<i64>))>| v.into_iter().map(|(_, c)| c).collect();
     let (a, b): (Vec<_>, Vec<_>) = (strip(a), strip(b));
     let run = |part: Vec<(Vec<i64>, Vec<i64>)>| {
-        let mut p = Prover::new(c, engine, plan, &shared);
+        let mut p = Prover::new(c, engine, plan, &shared, &edges);
         let (max, stopped) = p.search(part);
         (max, stopped, p.errors, p.points, p.boxes)
     };
@@ -738,5 +837,120 @@ controller two {
             }
         }
         assert_eq!((lo, hi), (-4 * 16, 10 * 16));
+    }
+
+    #[test]
+    fn a_proven_bound_holds_the_exhaustive_one() {
+        let (m, plan) = engine_plan(TWO, Some(4));
+        assert_eq!(plan.bound.method, Method::Exhaustive);
+        let opts = LowerOptions {
+            max_exhaustive: 0,
+            samples: 1000,
+            ..Default::default()
+        };
+        let mut budget = Budget::new(&opts);
+        let b =
+            super::super::bound::measure_within(&m, &plan, &[], &opts, &mut budget, 1 << 12, true)
+                .unwrap();
+        let Method::Proven {
+            boxes,
+            seen,
+            complete,
+        } = &b.method
+        else {
+            panic!("not proven: {b:?}");
+        };
+        println!("{b:?}");
+        assert!(*complete && *boxes > 0);
+        for ((p, x), (s, o)) in b
+            .errors
+            .iter()
+            .zip(&plan.bound.errors)
+            .zip(seen.iter().zip(&plan.outputs))
+        {
+            // Sound: at least the true maximum, which is at least any point's.
+            assert!(p.max >= x.max && x.max >= *s, "{p:?} {x:?} {s}");
+            // And tight: within its target of the largest error seen.
+            assert!(
+                p.max <= s.max(TOLERANCE_FRACTION * o.tolerance) + 1e-12,
+                "{p:?} {x:?} {s}"
+            );
+        }
+    }
+
+    /// The proof on fuzzylite's two-input example with 2^16 codes per
+    /// input (2^32 points): `cargo test -p fuzzy-targets --lib --release
+    /// -- --ignored --nocapture proof_of_tipper`; `PROVE_WORK` sets the
+    /// work limit.
+    #[test]
+    #[ignore]
+    fn proof_of_tipper_at_u16_codes() {
+        let path = "/usr/share/doc/fuzzylite/examples/hybrid/tipper.fll";
+        let src = std::fs::read_to_string(path).expect("fuzzylite's examples are installed");
+        let mut e = fuzzy_dsl::Format::Fll
+            .read(&src)
+            .engine
+            .expect("tipper reads");
+        for i in &mut e.inputs {
+            i.carrier = Some(fuzzy_dsl::ir::Carrier::U16);
+            i.codes = Some((0, 65535));
+        }
+        let m = Model::engine(&e, &[Some(0.0), Some(0.0)]).expect("a model");
+        let work: u64 = std::env::var("PROVE_WORK")
+            .ok()
+            .and_then(|w| w.parse().ok())
+            .unwrap_or(super::super::DEFAULT_MAX_WORK);
+        println!("| density | table bytes | sampled max (s) | proven max (s), boxes, complete |");
+        for d in [4, 8, 16] {
+            let unmeasured = LowerOptions {
+                density: Some(d),
+                measure: false,
+                max_exhaustive: 0,
+                samples: 0,
+                ..Default::default()
+            };
+            let plan = super::super::table::lower(&m, &unmeasured).expect("lowers");
+            let extra = super::super::table::extra(plan.grid.as_ref().unwrap());
+            let opts = LowerOptions {
+                max_work: work,
+                ..Default::default()
+            };
+            let t = std::time::Instant::now();
+            let mut budget = Budget::new(&LowerOptions::default());
+            let s = super::super::bound::measure_within(
+                &m,
+                &plan,
+                &extra,
+                &LowerOptions::default(),
+                &mut budget,
+                super::super::bound::SPECIAL,
+                false,
+            )
+            .unwrap();
+            let ts = t.elapsed().as_secs_f64();
+            let t = std::time::Instant::now();
+            let mut budget = Budget::new(&opts);
+            let p = prove(&m, &plan, &s, &opts, &mut budget).expect("proven");
+            let tp = t.elapsed().as_secs_f64();
+            let f = |b: &Bound| {
+                b.errors
+                    .iter()
+                    .map(|e| format!("{:.4}", e.max))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            };
+            let (boxes, complete) = match p.method {
+                Method::Proven {
+                    boxes, complete, ..
+                } => (boxes, complete),
+                _ => (0, false),
+            };
+            println!(
+                "| {d} | {} | {} ({ts:.1} s) | {} ({tp:.1} s), {boxes}, {complete} |",
+                plan.table_bytes(),
+                f(&s),
+                f(&p)
+            );
+        }
     }
 }

@@ -712,7 +712,7 @@ fn plan_of(
 }
 
 /// The extra special values of the sampled method: nodes and sub-cell centres.
-fn extra(g: &Grid) -> Vec<Vec<f64>> {
+pub(super) fn extra(g: &Grid) -> Vec<Vec<f64>> {
     g.axes
         .iter()
         .map(|a| {

@@ -76,10 +76,10 @@ pub fn run(args: &PlotArgs) -> Result<ExitCode, Failure> {
         .map_err(|e| Failure::Lower(args.file.clone(), Box::new(e)))?;
     let g = Grid2::evaluate(&c, &plan, args.grid as usize);
     let label = s.name();
-    let kind = if plan.bound.method == Method::Exhaustive {
-        "proven bound, every integer input"
-    } else {
-        "sampled bound, a lower bound on the true maximum"
+    let kind = match plan.bound.method {
+        Method::Exhaustive => "proven bound, every integer input",
+        Method::Proven { .. } => "proven upper bound by interval evaluation, every integer input",
+        _ => "sampled bound, a lower bound on the true maximum",
     };
     for (o, output) in c.outputs.iter().enumerate() {
         let svg = surfaces(&c, &g, o, label).map_err(draw)?;

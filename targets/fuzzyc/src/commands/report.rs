@@ -25,7 +25,7 @@ pub struct ReportArgs {
     )]
     pub densities: Vec<u32>,
     /// Print one JSON document instead of Markdown: per strategy and
-    /// output, the bound and how it was found (`exhaustive`, `sampled`),
+    /// output, the bound and how it was found (`exhaustive`, `proven`, `sampled`),
     /// the table bytes and operation counts; per input and output, its
     /// encoding (`value = offset + scale · code`). No trade-off table.
     #[arg(long)]
@@ -148,6 +148,11 @@ fn method(m: &Method) -> Value {
     match m {
         Method::None => json!({"kind": "none"}),
         Method::Exhaustive => json!({"kind": "exhaustive"}),
+        Method::Proven {
+            boxes,
+            seen,
+            complete,
+        } => json!({"kind": "proven", "boxes": boxes, "seen": seen, "complete": complete}),
         Method::Sampled {
             special,
             random,
