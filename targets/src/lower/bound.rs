@@ -57,7 +57,7 @@ pub enum Method {
         /// and box centres): a lower bound on the true maximum.
         seen: Vec<f64>,
         /// Whether every box was within its target (the largest error seen,
-        /// or a sixteenth of the tolerance) before the work limit: if not,
+        /// or a quarter of the tolerance) before the work limit: if not,
         /// the bound still holds but is looser.
         complete: bool,
     },
@@ -388,7 +388,8 @@ pub(crate) fn measure_within(
     };
     // A point over the tolerance is a witness: no proof changes the verdict.
     let over = plan.outputs.iter().zip(&sampled.errors).any(|(o, e)| {
-        !(e.max <= opts.tolerance.unwrap_or(o.tolerance) + super::tolerance_slack(o.carrier))
+        let limit = opts.tolerance.unwrap_or(o.tolerance) + super::tolerance_slack(o.carrier);
+        e.max.is_nan() || e.max > limit
     });
     if !prove || over {
         return Ok(sampled);

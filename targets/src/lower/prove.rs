@@ -8,8 +8,9 @@
 //! more than `max(P.hi − R.lo, R.hi − P.lo)`. The domain is tiled in boxes
 //! aligned to the plan's table grid (or the inputs' breakpoints); the box of
 //! largest bound is halved on its widest axis while its bound exceeds
-//! `max(largest error seen at a point, a sixteenth of the tolerance)` and
-//! the work budget allows; every box's centre is evaluated as a point. The
+//! `max(largest error seen at a point, a quarter of the tolerance)` and
+//! half of what is left of the work budget allows (a later table candidate
+//! may need a proof too); every box's centre is evaluated as a point. The
 //! proven bound is the largest over the boxes left, so it holds wherever
 //! the search stops. A box of one code is evaluated exactly. Two threads
 //! share the boxes.
@@ -312,8 +313,8 @@ struct Prover<'a> {
     boxes: u64,
 }
 
-/// A sixteenth of the tolerance: boxes bounded below it are not split.
-const TOLERANCE_FRACTION: f64 = 1.0 / 16.0;
+/// A quarter of the tolerance: boxes bounded below it are not split.
+const TOLERANCE_FRACTION: f64 = 1.0 / 4.0;
 
 impl<'a> Prover<'a> {
     fn new(
@@ -552,6 +553,9 @@ fn edges(plan: &Plan) -> Vec<Vec<i64>> {
 /// Codes of an input scanned at most for its edges.
 const MAX_EDGE_SCAN: u64 = 1 << 20;
 
+/// The smallest and the largest corner of a box of codes.
+type Corners = (Vec<i64>, Vec<i64>);
+
 /// Boxes at most of the starting tiling.
 const MAX_START: usize = 1 << 16;
 
@@ -604,8 +608,8 @@ fn tiling(c: &Model, plan: &Plan, edges: &[Vec<i64>], max: usize) -> Vec<(Vec<i6
     out
 }
 
-/// A proven bound of `plan` against an engine model, within `budget`
-/// (charged what it spends), with `sampled` (a measurement of the same
+/// A proven bound of `plan` against an engine model, within half of what
+/// is left of `budget` and at most `opts.max_work` (charged what it spends), with `sampled` (a measurement of the same
 /// plan at points) as the errors seen so far. `None` when the model has no
 /// interval evaluation (the fixed-point class), the engine cannot be
 /// enclosed, or the budget does not take the starting boxes.
@@ -638,7 +642,9 @@ pub(crate) fn prove(
         .unzip();
     engine.eval_box(&lo, &hi).ok()?;
     let per_box = box_steps(c, plan);
-    let left = budget.limit.saturating_sub(budget.spent);
+    // Half of what is left (a later table candidate may need a proof too),
+    // and never more than the options' limit.
+    let left = (budget.limit.saturating_sub(budget.spent) / 2).min(opts.max_work);
     let fits = (left / per_box.max(1)) as usize;
     let edges = edges(plan);
     let start = tiling(c, plan, &edges, (fits / 4).min(MAX_START));
@@ -669,8 +675,8 @@ pub(crate) fn prove(
             .collect(),
     };
     let (a, b): (Vec<_>, Vec<_>) = start.into_iter().enumerate().partition(|(k, _)| k % 2 == 0);
-    let strip = |v: Vec<(usize, (Vec<i64>, Vec<i64>))>| v.into_iter().map(|(_, c)| c).collect();
-    let (a, b): (Vec<_>, Vec<_>) = (strip(a), strip(b));
+    let strip = |v: Vec<(usize, Corners)>| v.into_iter().map(|(_, c)| c).collect();
+    let (a, b): (Vec<Corners>, Vec<Corners>) = (strip(a), strip(b));
     let run = |part: Vec<(Vec<i64>, Vec<i64>)>| {
         let mut p = Prover::new(c, engine, plan, &shared, &edges);
         let (max, stopped) = p.search(part);

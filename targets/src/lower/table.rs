@@ -754,7 +754,6 @@ fn measure(
     budget: &mut Budget,
     measured: usize,
     special: u128,
-    prove: bool,
 ) -> Result<(), LowerError> {
     let extra = extra(plan.grid.as_ref().expect("a table plan has a grid"));
     let refused = |e: LowerError| match e {
@@ -787,6 +786,8 @@ fn measure(
             };
         }
         None => {
+            // A screening (fewer special points) samples only.
+            let prove = special == bound::SPECIAL;
             plan.bound = bound::measure_within(c, plan, &extra, opts, budget, special, prove)
                 .map_err(refused)?
         }
@@ -942,16 +943,7 @@ pub(super) fn lower(c: &Model, opts: &LowerOptions) -> Result<Plan, LowerError> 
         // work: exhaustively measured, it would be too; measured by
         // sampling, the larger sample would at best miss that point.
         if prescreen && opts.density.is_none() {
-            measure(
-                c,
-                &mut plan,
-                None,
-                &sampled,
-                &mut budget,
-                measured,
-                SCREEN,
-                false,
-            )?;
+            measure(c, &mut plan, None, &sampled, &mut budget, measured, SCREEN)?;
             if super::check_tolerance(&plan).is_err() {
                 measured += 1;
                 last = Some(Ok(plan));
@@ -966,7 +958,6 @@ pub(super) fn lower(c: &Model, opts: &LowerOptions) -> Result<Plan, LowerError> 
             &mut budget,
             measured,
             bound::SPECIAL,
-            true,
         )?;
         measured += 1;
         let ok = super::check_tolerance(&plan);
@@ -1061,7 +1052,6 @@ fn lower_lazily(c: &Model, opts: &LowerOptions) -> Result<Plan, LowerError> {
                 &mut budget,
                 measured,
                 bound::SPECIAL,
-                true,
             )?;
             measured += 1;
             if super::check_tolerance(&plan).is_ok() || opts.density.is_some() {
@@ -1125,7 +1115,6 @@ pub fn tradeoff(
             &mut budget,
             k,
             bound::SPECIAL,
-            true,
         )?;
         out.push((n, plan.table_bytes(), plan.bound.max(), plan.bound.method));
     }
