@@ -638,6 +638,17 @@ mod tests {
         };
         file.entries[0].bound.errors[0].max = 0.1 + 0.2;
         assert_eq!(PlanFile::parse(&file.render()).unwrap(), file);
+        // And a proven one, with the errors seen.
+        file.entries[0].bound.method = Method::Proven {
+            boxes: 4096,
+            seen: vec![0.1 + 0.2],
+            complete: false,
+        };
+        let text = file.render();
+        assert!(
+            text.contains("method = proven, boxes 4096, complete false, seen 0.30000000000000004")
+        );
+        assert_eq!(PlanFile::parse(&text).unwrap(), file);
     }
 
     #[test]

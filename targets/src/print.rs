@@ -293,14 +293,24 @@ pub(crate) fn facts(plan: &Plan, timing: &Timing) -> Vec<String> {
         Method::None => "Error against the reference interpreter: not measured.".into(),
     };
     let mut errors = heading;
-    for (o, e) in plan.outputs.iter().zip(&b.errors) {
-        errors.push_str(&format!(
-            "\n- `{}`: {:.3} (at {:?}; tolerance {})",
-            o.name,
-            e.max,
-            e.at,
-            fuzzy_dsl::Num(o.tolerance)
-        ));
+    for (k, (o, e)) in plan.outputs.iter().zip(&b.errors).enumerate() {
+        match &b.method {
+            Method::Proven { seen, .. } => errors.push_str(&format!(
+                "\n- `{}`: at most {:.3} (the largest seen {:.3}, at {:?}; tolerance {})",
+                o.name,
+                e.max,
+                seen.get(k).copied().unwrap_or(f64::NAN),
+                e.at,
+                fuzzy_dsl::Num(o.tolerance)
+            )),
+            _ => errors.push_str(&format!(
+                "\n- `{}`: {:.3} (at {:?}; tolerance {})",
+                o.name,
+                e.max,
+                e.at,
+                fuzzy_dsl::Num(o.tolerance)
+            )),
+        }
     }
     match &b.rounding {
         Some(Rounding::Proven { max, .. }) => {

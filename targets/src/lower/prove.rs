@@ -884,6 +884,35 @@ controller two {
         }
     }
 
+    #[test]
+    fn a_proven_plan_says_upper_bound_in_its_code() {
+        let checked = fuzzy_dsl::Format::Fz.read(TWO);
+        let m = Model::engine(&checked.engine.expect("reads"), &[]).expect("a model");
+        let plan = super::super::lower_model(
+            &m,
+            &LowerOptions {
+                density: Some(4),
+                max_exhaustive: 0,
+                samples: 1000,
+                rounding: false,
+                ..Default::default()
+            },
+        )
+        .expect("lowers");
+        assert!(
+            matches!(plan.bound.method, Method::Proven { .. }),
+            "{:?}",
+            plan.bound
+        );
+        let code = crate::rust_fixed::emit(&plan, &Default::default()).expect("emits");
+        assert!(
+            code.contains("an upper bound for every integer input"),
+            "{code}"
+        );
+        assert!(code.contains("the largest seen"), "{code}");
+        assert!(!code.contains("sampled"), "{code}");
+    }
+
     /// The proof on fuzzylite's two-input example with 2^16 codes per
     /// input (2^32 points): `cargo test -p fuzzy-targets --lib --release
     /// -- --ignored --nocapture proof_of_tipper`; `PROVE_WORK` sets the
