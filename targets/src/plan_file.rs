@@ -274,6 +274,18 @@ impl PlanFile {
             match e.bound.method {
                 Method::None => s.push_str("method = none\n"),
                 Method::Exhaustive => s.push_str("method = exhaustive\n"),
+                Method::Proven {
+                    boxes,
+                    ref seen,
+                    complete,
+                } => {
+                    let seen: Vec<String> = seen.iter().map(|e| format!("{e:?}")).collect();
+                    let _ = writeln!(
+                        s,
+                        "method = proven, boxes {boxes}, complete {complete}, seen {}",
+                        seen.join(" ")
+                    );
+                }
                 Method::Sampled {
                     special,
                     random,
@@ -449,6 +461,28 @@ fn parse_method(s: &str) -> Result<Method, String> {
     match s {
         "none" => Ok(Method::None),
         "exhaustive" => Ok(Method::Exhaustive),
+        _ if s.starts_with("proven, boxes ") => {
+            let bad = || {
+                format!("expected `proven, boxes N, complete true|false, seen E …`, found `{s}`")
+            };
+            let rest = &s["proven, boxes ".len()..];
+            let (boxes, rest) = rest.split_once(", complete ").ok_or_else(bad)?;
+            let (complete, seen) = rest.split_once(", seen").ok_or_else(bad)?;
+            let complete = match complete {
+                "true" => true,
+                "false" => false,
+                _ => return Err(bad()),
+            };
+            let seen = seen
+                .split_whitespace()
+                .map(|e| e.parse::<f64>().map_err(|_| bad()))
+                .collect::<Result<Vec<f64>, String>>()?;
+            Ok(Method::Proven {
+                boxes: parse_u64(boxes)?,
+                seen,
+                complete,
+            })
+        }
         _ => {
             let rest = s
                 .strip_prefix("sampled, special ")
@@ -613,6 +647,17 @@ mod tests {
         };
         file.entries[0].bound.errors[0].max = 0.1 + 0.2;
         assert_eq!(PlanFile::parse(&file.render()).unwrap(), file);
+        // And a proven one, with the errors seen.
+        file.entries[0].bound.method = Method::Proven {
+            boxes: 4096,
+            seen: vec![0.1 + 0.2],
+            complete: false,
+        };
+        let text = file.render();
+        assert!(
+            text.contains("method = proven, boxes 4096, complete false, seen 0.30000000000000004")
+        );
+        assert_eq!(PlanFile::parse(&text).unwrap(), file);
     }
 
     #[test]

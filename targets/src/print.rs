@@ -253,6 +253,7 @@ pub(crate) struct Timing {
 pub(crate) fn qualifier(b: &Bound) -> &'static str {
     match b.method {
         Method::Exhaustive => "proven",
+        Method::Proven { .. } => "proven by interval evaluation, an upper bound",
         Method::Sampled { .. } => "sampled, a lower bound on the true maximum",
         Method::None => "not measured",
     }
@@ -279,6 +280,11 @@ pub(crate) fn facts(plan: &Plan, timing: &Timing) -> Vec<String> {
             "Worst-case error against the reference interpreter, proven ({}, {} points).",
             b.method, b.points
         ),
+        // The method says what is proven and the largest error seen.
+        Method::Proven { .. } => format!(
+            "Error against the reference interpreter, an upper bound for every integer input, {}.",
+            b.method
+        ),
         // The method says "a lower bound on the true maximum".
         Method::Sampled { .. } => format!(
             "Largest error against the reference interpreter, {}.",
@@ -287,14 +293,24 @@ pub(crate) fn facts(plan: &Plan, timing: &Timing) -> Vec<String> {
         Method::None => "Error against the reference interpreter: not measured.".into(),
     };
     let mut errors = heading;
-    for (o, e) in plan.outputs.iter().zip(&b.errors) {
-        errors.push_str(&format!(
-            "\n- `{}`: {:.3} (at {:?}; tolerance {})",
-            o.name,
-            e.max,
-            e.at,
-            fuzzy_dsl::Num(o.tolerance)
-        ));
+    for (k, (o, e)) in plan.outputs.iter().zip(&b.errors).enumerate() {
+        match &b.method {
+            Method::Proven { seen, .. } => errors.push_str(&format!(
+                "\n- `{}`: at most {:.3} (the largest seen {:.3}, at {:?}; tolerance {})",
+                o.name,
+                e.max,
+                seen.get(k).copied().unwrap_or(f64::NAN),
+                e.at,
+                fuzzy_dsl::Num(o.tolerance)
+            )),
+            _ => errors.push_str(&format!(
+                "\n- `{}`: {:.3} (at {:?}; tolerance {})",
+                o.name,
+                e.max,
+                e.at,
+                fuzzy_dsl::Num(o.tolerance)
+            )),
+        }
     }
     match &b.rounding {
         Some(Rounding::Proven { max, .. }) => {
@@ -305,7 +321,7 @@ pub(crate) fn facts(plan: &Plan, timing: &Timing) -> Vec<String> {
             for (o, r) in plan.outputs.iter().zip(max) {
                 errors.push_str(&format!("\n- `{}`: {r:.3}", o.name));
             }
-            errors.push_str(if b.method == Method::Exhaustive {
+            errors.push_str(if b.method.is_proof() {
                 "\n\nSo for every real input in the input box, encoded as above, the decoded \
                  output is within the sum of the two of the reference interpreter:"
             } else {

@@ -90,10 +90,7 @@ fn a_sugeno_engine_from_a_file_is_its_plan_and_within_its_bound() {
                 plan.eval(&[i64::from(x), i64::from(y)])[0],
                 "at codes ({x}, {y})"
             );
-            assert_eq!(
-                fixed.eval([i32::from(x), i32::from(y)]),
-                [i32::from(out.z)]
-            );
+            assert_eq!(fixed.eval([i32::from(x), i32::from(y)]), [i32::from(out.z)]);
         }
     }
     let bound = end_to_end(&plan, 0);
@@ -111,7 +108,10 @@ fn a_sugeno_engine_from_a_file_is_its_plan_and_within_its_bound() {
         // The reference at the real input (fractional codes).
         let mut r = [0.0];
         m.eval_into(
-            &[m.inputs[0].encoding.encode(xv), m.inputs[1].encoding.encode(yv)],
+            &[
+                m.inputs[0].encoding.encode(xv),
+                m.inputs[1].encoding.encode(yv),
+            ],
             &mut r,
         );
         let want = m.outputs[0].encoding.decode(r[0]);
@@ -121,7 +121,10 @@ fn a_sugeno_engine_from_a_file_is_its_plan_and_within_its_bound() {
             "at ({xv}, {yv}): {got} against {want}, bound {bound}"
         );
     }
-    assert!(worst > 0.0, "a fixed-point plan that is never off is suspicious");
+    assert!(
+        worst > 0.0,
+        "a fixed-point plan that is never off is suspicious"
+    );
 }
 
 #[test]

@@ -1189,7 +1189,7 @@ pub(super) fn lower(m: &Model, opts: &LowerOptions) -> Result<Plan, LowerError> 
             continue;
         }
         let mut plan = super::skeleton(m, opts, Strategy::Inline, program, None, summary);
-        plan.bound = bound::measure_within(m, &plan, &[], opts, &mut budget, bound::SPECIAL)?;
+        plan.bound = bound::measure_within(m, &plan, &[], opts, &mut budget, bound::SPECIAL, true)?;
         match super::check_tolerance(&plan) {
             Ok(()) => return Ok(plan),
             Err(e) => last = Some((plan.program, e)),

@@ -13,7 +13,9 @@
 //!
 //! The worst-case error against the interpreter is measured over the whole
 //! integer input domain when it has at most [`LowerOptions::max_exhaustive`]
-//! points, otherwise by the sampling method of [`bound`]; a plan whose error
+//! points, otherwise by the sampling method of [`bound`] followed, for an
+//! engine, by a proof by interval evaluation over boxes of codes
+//! ([`prove`]); a plan whose error
 //! exceeds an output's tolerance is refused with [`LowerError::Tolerance`].
 //!
 //! The work of each stage (the table search's surfaces, the reference
@@ -33,6 +35,7 @@ pub mod engine_inline;
 mod inline;
 pub mod model;
 pub mod ops;
+pub mod prove;
 pub mod table;
 
 pub use bound::{Bound, Method, OutputError, Rounding};
@@ -163,6 +166,14 @@ pub enum Task {
         /// Candidates measured within the limit.
         measured: usize,
     },
+    /// Proving a bound by interval evaluation over boxes of codes, with
+    /// what is left of the limit ([`prove`]).
+    ProvenBound {
+        /// Boxes the limit takes at most.
+        boxes: u64,
+        /// Steps per box.
+        per_box: u64,
+    },
 }
 
 impl fmt::Display for Task {
@@ -183,6 +194,10 @@ impl fmt::Display for Task {
             Task::TableCandidates { measured } => write!(
                 f,
                 "measuring the table candidates ({measured} measured so far)"
+            ),
+            Task::ProvenBound { boxes, per_box } => write!(
+                f,
+                "proving the error bound over at most {boxes} boxes of codes ({per_box} steps each)"
             ),
         }
     }
@@ -215,6 +230,7 @@ impl fmt::Display for Cost {
             Task::TableCandidates { .. } => {
                 "give one density (e.g. `--density 4`), or use `strategy = inline`"
             }
+            Task::ProvenBound { .. } => "declare fewer codes, or raise the work limit",
         };
         write!(
             f,
@@ -435,7 +451,8 @@ pub enum LowerError {
         strategy: Strategy,
         /// The output.
         output: String,
-        /// The worst error found.
+        /// The worst error found (with [`Method::Proven`], the proven
+        /// upper bound).
         error: f64,
         /// The tolerance.
         tolerance: f64,
@@ -632,12 +649,21 @@ impl fmt::Display for LowerError {
                 tolerance,
                 at,
                 method,
-            } => write!(
-                f,
-                "{strategy:?} code is off by {error:.4} on `{output}` at {at:?}, \
-                 above its tolerance {} ({method})",
-                fuzzy_dsl::Num(*tolerance)
-            ),
+            } => match method {
+                // An upper bound: the largest error seen may be within.
+                Method::Proven { .. } => write!(
+                    f,
+                    "{strategy:?} code's error on `{output}` is proven at most {error:.4}, not \
+                     within its tolerance {} (the largest error seen is at {at:?}; {method})",
+                    fuzzy_dsl::Num(*tolerance)
+                ),
+                _ => write!(
+                    f,
+                    "{strategy:?} code is off by {error:.4} on `{output}` at {at:?}, \
+                     above its tolerance {} ({method})",
+                    fuzzy_dsl::Num(*tolerance)
+                ),
+            },
         }
     }
 }
@@ -759,7 +785,7 @@ pub fn lower(c: &Controller, opts: &LowerOptions) -> Result<Plan, LowerError> {
             let mut plan = skeleton(&model, opts, strategy, program, None, summary);
             let mut budget = Budget::new(opts);
             plan.bound =
-                bound::measure_within(&model, &plan, &[], opts, &mut budget, bound::SPECIAL)?;
+                bound::measure_within(&model, &plan, &[], opts, &mut budget, bound::SPECIAL, true)?;
             plan
         }
         Strategy::Table | Strategy::Auto => table::lower(&model, opts)?,

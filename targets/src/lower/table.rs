@@ -733,7 +733,7 @@ fn plan_of(
 }
 
 /// The extra special values of the sampled method: nodes and sub-cell centres.
-fn extra(g: &Grid) -> Vec<Vec<f64>> {
+pub(super) fn extra(g: &Grid) -> Vec<Vec<f64>> {
     g.axes
         .iter()
         .map(|a| {
@@ -807,8 +807,10 @@ fn measure(
             };
         }
         None => {
-            plan.bound =
-                bound::measure_within(c, plan, &extra, opts, budget, special).map_err(refused)?
+            // A screening (fewer special points) samples only.
+            let prove = special == bound::SPECIAL;
+            plan.bound = bound::measure_within(c, plan, &extra, opts, budget, special, prove)
+                .map_err(refused)?
         }
     }
     Ok(())
