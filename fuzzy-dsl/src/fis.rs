@@ -1491,6 +1491,36 @@ impl Reader {
             b.disjunction = or;
             b.implication = imp;
         }
+        // fuzzylite reads such a rule but throws when it is evaluated.
+        for (conj, missing, key) in [
+            (true, and.is_none(), "AndMethod"),
+            (false, or.is_none(), "OrMethod"),
+        ] {
+            let users: Vec<Span> = engine
+                .blocks
+                .iter()
+                .flat_map(|b| &b.rules)
+                .filter(|r| crate::fll::uses(&r.antecedent, conj))
+                .map(|r| r.span)
+                .collect();
+            if let (true, Some(&first)) = (missing, users.first()) {
+                let word = if conj { "1 (and)" } else { "2 (or)" };
+                let mut d = Diagnostic::error(
+                    first,
+                    format!("the rule's connective is {word}, but [System] has no {key}"),
+                    "needs it",
+                )
+                .with_note(format!(
+                    "fuzzylite reads it and throws when the rule is evaluated; add e.g. \
+                     {key}='{}'",
+                    if conj { "min" } else { "max" }
+                ));
+                if users.len() > 1 {
+                    d = d.with_note(format!("{} more rules use it", users.len() - 1));
+                }
+                self.diags.push(d);
+            }
+        }
         for o in &mut engine.outputs {
             o.aggregation = agg;
             o.defuzzifier = defuzz;

@@ -8,7 +8,8 @@
 //!
 //! Everything is `f64`; back ends are measured against it.
 
-use crate::ir::{And, Controller};
+use crate::engine::Interval;
+use crate::ir::{And, Controller, Shape};
 
 /// Why the controller gave what it gave at one point.
 #[derive(Debug, Clone, PartialEq)]
@@ -79,6 +80,72 @@ impl Controller {
         if z.is_finite() { z } else { 0.0 }
     }
 
+    /// An interval per output holding every value [`Controller::eval`]
+    /// gives (in `f64`, as computed) for inputs `x` with `lo[k] <= x[k] <=
+    /// hi[k]` (finite bounds, either order; a missing input counts as 0):
+    /// the interval arithmetic behind proven bounds over boxes too large to
+    /// evaluate point by point.
+    ///
+    /// Each degree's interval is exact over the floats of the box (a shape
+    /// is monotone between its breakpoints, so its extremes are at the
+    /// box's ends and at each breakpoint and its neighbouring floats);
+    /// strengths follow, min and product being monotone. The weighted
+    /// average (10) over independent strengths `zᵢ ∈ [lᵢ, hᵢ]` takes its
+    /// extremes where the rules of the largest (or smallest) singletons
+    /// are strongest and the rest weakest, and is widened by its rounding
+    /// error; the default is included where every strength may be zero.
+    pub fn eval_box(&self, lo: &[f64], hi: &[f64]) -> Vec<Interval> {
+        let degrees: Vec<Vec<(f64, f64)>> = self
+            .inputs
+            .iter()
+            .enumerate()
+            .map(|(k, i)| {
+                let (a, b) = (
+                    lo.get(k).copied().unwrap_or(0.0),
+                    hi.get(k).copied().unwrap_or(0.0),
+                );
+                let (a, b) = (i.clamp(a.min(b)), i.clamp(a.max(b)));
+                i.terms
+                    .iter()
+                    .map(|t| degree_range(&t.shape, a, b))
+                    .collect()
+            })
+            .collect();
+        let strengths: Vec<(f64, f64)> = self
+            .rules
+            .iter()
+            .map(|r| {
+                let mut z = match self.and {
+                    And::Min => (f64::INFINITY, f64::INFINITY),
+                    And::Product => (1.0, 1.0),
+                };
+                for &(i, t) in &r.antecedent {
+                    let d = degrees[i][t];
+                    z = match self.and {
+                        And::Min => (z.0.min(d.0), z.1.min(d.1)),
+                        And::Product => (z.0 * d.0, z.1 * d.1),
+                    };
+                }
+                if z.1.is_finite() { z } else { (0.0, 0.0) }
+            })
+            .collect();
+        self.outputs
+            .iter()
+            .enumerate()
+            .map(|(o, output)| {
+                let mut terms: Vec<(f64, f64, f64)> = vec![];
+                for (r, z) in self.rules.iter().zip(&strengths) {
+                    for &(ro, s) in &r.consequent {
+                        if ro == o {
+                            terms.push((z.0, z.1, output.terms[s].value));
+                        }
+                    }
+                }
+                weighted_average_range(&mut terms, output.default)
+            })
+            .collect()
+    }
+
     /// Evaluates and explains: every degree, every rule's strength.
     pub fn explain(&self, inputs: &[f64]) -> Explanation {
         let clamped: Vec<f64> = self
@@ -138,4 +205,73 @@ impl Controller {
             .collect();
         format!("if {} then {}", ante.join(" and "), cons.join(", "))
     }
+}
+
+/// The least and greatest degree of `shape` over the floats of `a ..= b`
+/// (`a <= b`): between breakpoints a shape is constant or a ratio of a
+/// difference by a positive constant, monotone in `f64` too, so its
+/// extremes over a piece are at the piece's last floats.
+fn degree_range(shape: &Shape, a: f64, b: f64) -> (f64, f64) {
+    let mut lo = shape.degree(a).min(shape.degree(b));
+    let mut hi = shape.degree(a).max(shape.degree(b));
+    for p in shape.breakpoints() {
+        for x in [p.next_down(), p, p.next_up()] {
+            if a <= x && x <= b {
+                let d = shape.degree(x);
+                lo = lo.min(d);
+                hi = hi.max(d);
+            }
+        }
+    }
+    (lo, hi)
+}
+
+/// The range of `Σ zᵢ·vᵢ / Σ zᵢ` over `zᵢ ∈ [lᵢ, hᵢ]` (`terms` holds
+/// `(lᵢ, hᵢ, vᵢ)`, `0 <= lᵢ <= hᵢ`), with `default` where every `zᵢ` may
+/// be 0. A ratio of linear functions over a box takes its extremes at a
+/// vertex; the greatest is where the rules of the `k` largest singletons
+/// are at `hᵢ` and the others at `lᵢ`, for some `k` (the least likewise).
+/// Widened by twice the rounding error of either sum and the division.
+fn weighted_average_range(terms: &mut [(f64, f64, f64)], default: f64) -> Interval {
+    if terms.iter().all(|t| t.1 <= 0.0) {
+        return Interval {
+            lo: default,
+            hi: default,
+        };
+    }
+    let ratio = |terms: &[(f64, f64, f64)], k: usize| {
+        let (mut num, mut den) = (0.0, 0.0);
+        for (j, &(l, h, v)) in terms.iter().enumerate() {
+            let z = if j < k { h } else { l };
+            num += z * v;
+            den += z;
+        }
+        (den > 0.0).then(|| num / den)
+    };
+    let mut hi = f64::NEG_INFINITY;
+    let mut lo = f64::INFINITY;
+    terms.sort_by(|x, y| y.2.total_cmp(&x.2));
+    for k in 0..=terms.len() {
+        if let Some(r) = ratio(terms, k) {
+            hi = hi.max(r);
+        }
+    }
+    terms.reverse();
+    for k in 0..=terms.len() {
+        if let Some(r) = ratio(terms, k) {
+            lo = lo.min(r);
+        }
+    }
+    // Each sum of n products errs by at most (n + 1)·u of its terms'
+    // magnitudes (u = ε/2), so the computed ratio is within about
+    // (2n + 4)·u·max|v| of the exact one; the reference's and the
+    // candidates' errors add up.
+    let v = terms.iter().map(|t| t.2.abs()).fold(0.0, f64::max);
+    let slack = (2 * terms.len() + 6) as f64 * f64::EPSILON * v;
+    let (mut lo, mut hi) = (lo - slack, hi + slack);
+    if terms.iter().all(|t| t.0 <= 0.0) {
+        lo = lo.min(default);
+        hi = hi.max(default);
+    }
+    Interval { lo, hi }
 }

@@ -330,6 +330,15 @@ fn malformed_files_are_refused_at_the_token() {
     let src = "[Input1]\nName=a\nMF1=lo:trimf,[0 1 2]\n[Input2]\nName=b\nMF1=lo:trimf,[0 1 2]\n\
                [Output1]\nName=y\nMF1=lo:trimf,[0 1 2]\n[Rules]\n1 1, 1 (1) : 3\n";
     refused(src, "3", "connective");
+    // And without an AndMethod (or or without an OrMethod): fuzzylite reads
+    // the rule but cannot evaluate it.
+    for (c, key) in [("1", "has no AndMethod"), ("2", "has no OrMethod")] {
+        let src = format!(
+            "[Input1]\nName=a\nMF1=lo:trimf,[0 1 2]\n[Input2]\nName=b\nMF1=lo:trimf,[0 1 2]\n\
+             [Output1]\nName=y\nMF1=lo:trimf,[0 1 2]\n[Rules]\n1 1, 1 (1) : {c}\n"
+        );
+        refused(&src, &format!("1 1, 1 (1) : {c}"), key);
+    }
     // A name fuzzylite's rule parser misreads.
     let src = "[Input1]\nName=a\nMF1=max:trimf,[0 1 2]\n[Output1]\nName=y\n\
                MF1=lo:trimf,[0 1 2]\n[Rules]\n1, 1 (1) : 1\n";
@@ -642,7 +651,7 @@ fn generated_files_read_as_fuzzylite_reads_them() {
     let dir = std::env::temp_dir().join(format!("fuzzy-dsl-fis-gen-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temporary directory");
     let mut failures = Vec::new();
-    let (mut both_read, mut both_refused) = (0, 0);
+    let (mut both_read, mut both_refused, mut unevaluable) = (0, 0, 0);
     for case in 0..400 {
         let mut s = String::new();
         if next(3) == 0 {
@@ -755,6 +764,33 @@ fn generated_files_read_as_fuzzylite_reads_them() {
         match (engine, theirs.trim().is_empty()) {
             (None, true) => both_refused += 1,
             (Some(_), true) => failures.push(format!("case {case}: read, fuzzylite refuses:\n{s}")),
+            // A rule of `and` without an AndMethod (`or`, OrMethod):
+            // fuzzylite converts the file but throws when it evaluates it.
+            (None, false) if diags.iter().any(|d| d.message.contains("[System] has no")) => {
+                let data = dir.join(format!("case{case}.in.fld"));
+                std::fs::write(&data, format!("{}\n", vec!["0.5"; nin].join(" ")))
+                    .expect("temporary file");
+                let run = Command::new("fuzzylite")
+                    .arg("-i")
+                    .arg(&path)
+                    .args(["-if", "fis", "-of", "fld", "-d"])
+                    .arg(&data)
+                    .arg("-o")
+                    .arg(dir.join(format!("case{case}.out.fld")))
+                    .output()
+                    .expect("fuzzylite runs");
+                let err = String::from_utf8_lossy(&run.stdout).into_owned()
+                    + &String::from_utf8_lossy(&run.stderr);
+                if err.contains("requires a conjunction operator")
+                    || err.contains("requires a disjunction operator")
+                {
+                    unevaluable += 1;
+                } else {
+                    failures.push(format!(
+                        "case {case}: refused for a missing method, but fuzzylite evaluates it:\n{s}\n{err}"
+                    ));
+                }
+            }
             (None, false) => failures.push(format!(
                 "case {case}: refused, fuzzylite reads it:\n{s}\n{}",
                 diags.render("t.fis", &s, false)
@@ -786,7 +822,10 @@ fn generated_files_read_as_fuzzylite_reads_them() {
         }
     }
     let _ = std::fs::remove_dir_all(&dir);
-    eprintln!("generated FIS files: {both_read} read by both, {both_refused} refused by both");
+    eprintln!(
+        "generated FIS files: {both_read} read by both, {both_refused} refused by both, \
+         {unevaluable} refused that fuzzylite converts but cannot evaluate"
+    );
     assert!(
         failures.is_empty(),
         "{} failures:\n{}",

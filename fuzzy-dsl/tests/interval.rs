@@ -446,3 +446,200 @@ fn every_integral_defuzzifier_over_small_boxes() {
         }
     }
 }
+
+/// Every shape the fixed-point class has, the degenerate ones too, under
+/// both conjunctions and with rules no input can fire together.
+const CLASSIC: &str = "\
+controller shapes {
+    input a: i16 in -100.0 ..= 100.0 {
+        T = tri(-100.0, -20.0, 30.0)
+        L = tri(-50.0, -50.0, 0.0)
+        R = tri(0.0, 40.0, 40.0)
+        P = tri(6.0, 7.0, 7.5)
+        Z = trap(-30.0, -30.0, 10.0, 60.0)
+        Y = trap(-80.0, -10.0, 20.0, 20.0)
+        U = ramp(10.0, 70.0)
+        D = ramp(-10.0, -90.0)
+        S = ramp(25.0, 26.0)
+        Q = rect(-5.0, 15.0)
+        O = rect(33.0, 34.0)
+    }
+    input b: u8 in 0.0 ..= 200.0 {
+        LO = ramp(120.0, 10.0)
+        MID = tri(20.0, 100.0, 180.0)
+        HI = ramp(90.0, 190.0)
+        EDGE = rect(0.0, 3.0)
+    }
+    output y: i16 in -500.0 ..= 500.0 {
+        N = -400.0
+        M = -17.5
+        C = 3.0
+        X = 250.0
+        F = 480.0
+    }
+    output w: i16 {
+        A = -2.0
+        B = 9.0
+    }
+    default y = 123.0;
+    default w = -7.0;
+    and = AND;
+    if a is T and b is LO then y is N, w is A;
+    if a is L and b is MID then y is X;
+    if a is R and b is HI then y is F, w is B;
+    if a is P then y is M;
+    if a is Z and b is EDGE then y is C, w is B;
+    if a is Y and b is MID then y is M;
+    if a is U and b is LO then y is X, w is A;
+    if a is D and b is HI then y is N;
+    if a is S then y is F;
+    if a is Q and b is MID then y is C;
+    if a is O and b is EDGE then y is N, w is A;
+}
+";
+
+/// `Controller::eval_box` (the fixed-point class's interpreter) holds every
+/// value `Controller::eval` gives in random boxes, boxes around every
+/// breakpoint and the boxes of single floats around them; a point box gives
+/// the point within its rounding slack.
+#[test]
+fn classic_interpreter_values_lie_in_their_boxes() {
+    let mut controllers = vec![];
+    for and in ["min", "product"] {
+        let src = CLASSIC.replace("and = AND", &format!("and = {and}"));
+        let checked = fuzzy_dsl::Format::Fz.read(&src);
+        assert!(!checked.diagnostics.has_errors(), "{src}");
+        controllers.push((
+            format!("shapes/{and}"),
+            checked.controller.expect("in the class"),
+        ));
+    }
+    for file in ["p3dx.fz", "p3dx-5x5.fz", "p3dx-corrected.fz", "avoid.fz"] {
+        let path = format!("{}/../examples/{file}", env!("CARGO_MANIFEST_DIR"));
+        let checked = fuzzy_dsl::Format::Fz.read(&std::fs::read_to_string(&path).unwrap());
+        controllers.push((file.to_string(), checked.controller.expect("in the class")));
+    }
+    let mut rng = Rng(0x5eed_1234_abcd);
+    let mut checked_points = 0u64;
+    for (name, c) in &controllers {
+        let n = c.inputs.len();
+        let range = |k: usize| (c.inputs[k].lo, c.inputs[k].hi);
+        let mut boxes: Vec<(Vec<f64>, Vec<f64>)> = vec![];
+        for frac in [1.2, 1.0, 0.3, 0.05, 0.004, 0.0] {
+            for _ in 0..150 {
+                let (lo, hi): (Vec<f64>, Vec<f64>) = (0..n)
+                    .map(|k| {
+                        let (a, b) = range(k);
+                        let w = (b - a) * frac;
+                        let m = (w - (b - a)).max(0.0) / 2.0;
+                        let start = a - m + (b - a - w).max(0.0) * rng.next();
+                        (start, start + w)
+                    })
+                    .unzip();
+                boxes.push((lo, hi));
+            }
+        }
+        // Around each breakpoint of each input: the float box and a few units.
+        for k in 0..n {
+            let mut bps: Vec<f64> = c.inputs[k]
+                .terms
+                .iter()
+                .flat_map(|t| t.shape.breakpoints())
+                .collect();
+            bps.sort_by(f64::total_cmp);
+            for p in bps {
+                for (l, h) in [
+                    (p.next_down(), p.next_up()),
+                    (p, p),
+                    (p.next_down(), p.next_down()),
+                    (p.next_up(), p.next_up()),
+                    (p - 1.0, p + 1.0),
+                    (p, p + 3.0),
+                    (p - 3.0, p),
+                ] {
+                    let (mut lo, mut hi): (Vec<f64>, Vec<f64>) = (0..n)
+                        .map(|j| {
+                            let (a, b) = range(j);
+                            let x = a + (b - a) * rng.next();
+                            (x, x)
+                        })
+                        .unzip();
+                    lo[k] = l;
+                    hi[k] = h;
+                    boxes.push((lo, hi));
+                }
+            }
+        }
+        for (lo, hi) in &boxes {
+            let enc = c.eval_box(lo, hi);
+            assert_eq!(enc.len(), c.outputs.len());
+            for p in 0..40 {
+                let x: Vec<f64> = lo
+                    .iter()
+                    .zip(hi)
+                    .map(|(&a, &b)| match p {
+                        0 => a,
+                        1 => b,
+                        2 => b.next_down().max(a),
+                        3 => a.next_up().min(b),
+                        // Integers inside, as codes are.
+                        4..=9 => (a + (b - a) * rng.next()).round().clamp(a, b),
+                        _ => (a + (b - a) * rng.next()).clamp(a, b),
+                    })
+                    .collect();
+                let y = c.eval(&x);
+                for (o, (v, iv)) in y.iter().zip(&enc).enumerate() {
+                    assert!(
+                        iv.contains(*v),
+                        "{name}: output `{}` at {x:?} is {v}, outside {iv:?} over {lo:?}..{hi:?}",
+                        c.outputs[o].name
+                    );
+                }
+                checked_points += 1;
+            }
+            if lo == hi {
+                for (v, iv) in c.eval(lo).iter().zip(&enc) {
+                    assert!(
+                        iv.width() <= 1e-9 * (1.0 + v.abs()),
+                        "{name}: {iv:?} at {lo:?}"
+                    );
+                }
+            }
+        }
+    }
+    assert!(checked_points > 100_000, "{checked_points}");
+}
+
+/// The boxes are not trivially wide: over small boxes of the paper's
+/// controller the enclosure's width shrinks with the box.
+#[test]
+fn classic_enclosures_shrink_with_the_box() {
+    let path = format!("{}/../examples/p3dx.fz", env!("CARGO_MANIFEST_DIR"));
+    let checked = fuzzy_dsl::Format::Fz.read(&std::fs::read_to_string(&path).unwrap());
+    let c = checked.controller.expect("in the class");
+    let whole: Vec<f64> = c
+        .eval_box(
+            &[c.inputs[0].lo, c.inputs[1].lo],
+            &[c.inputs[0].hi, c.inputs[1].hi],
+        )
+        .iter()
+        .map(|i| i.width())
+        .collect();
+    let mut rng = Rng(0x77);
+    for side in [100.0, 10.0, 1.0] {
+        let mut worst = 0.0f64;
+        for _ in 0..500 {
+            let x: Vec<f64> = c
+                .inputs
+                .iter()
+                .map(|i| i.lo + (i.hi - i.lo - side) * rng.next())
+                .collect();
+            let hi: Vec<f64> = x.iter().map(|v| v + side).collect();
+            for (w, iv) in whole.iter().zip(c.eval_box(&x, &hi)) {
+                worst = worst.max(iv.width() / w);
+            }
+        }
+        println!("side {side}: widest enclosure {worst:.4} of the whole");
+        assert!(worst < side / 50.0, "side {side}: {worst}");
+    }
+}

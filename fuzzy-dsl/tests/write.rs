@@ -418,6 +418,7 @@ fn every_norm_defuzzifier_and_hedge_round_trips() {
     e.blocks.push(RuleBlock {
         name: "hedges".into(),
         rules,
+        conjunction: Some(TNorm::HamacherProduct),
         disjunction: Some(SNorm::AlgebraicSum),
         ..e.blocks[0].clone()
     });

@@ -85,6 +85,7 @@ fn options_line(c: &Controller, opts: &LowerOptions) -> String {
         measure: _,
         // Classic controllers only here, whose inputs are integers.
         rounding: _,
+        prove,
         progress: _,
     } = opts;
     let strategy = strategy.or(c.strategy).unwrap_or(Strategy::Inline);
@@ -101,9 +102,11 @@ fn options_line(c: &Controller, opts: &LowerOptions) -> String {
     } else {
         format!(", work up to {max_work}")
     };
+    // Likewise a bound left sampled beyond the exhaustive limit.
+    let sampled = if *prove { "" } else { ", sampled beyond" };
     format!(
         "strategy {}, density {density}, entries {entries}, tolerance {tolerance}, \
-         exhaustive up to {max_exhaustive}, samples {samples}, seed {seed:#x}{work}",
+         exhaustive up to {max_exhaustive}, samples {samples}, seed {seed:#x}{work}{sampled}",
         strategy.name()
     )
 }

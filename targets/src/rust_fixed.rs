@@ -845,6 +845,7 @@ mod tests {
             strategy: Some(Strategy::Inline),
             max_exhaustive: 0,
             samples: 1000,
+            prove: false,
             ..Default::default()
         };
         let plan = lower(&p3dx(), &opts).unwrap();

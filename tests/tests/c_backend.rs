@@ -387,6 +387,7 @@ fn a_sampled_bound_says_sampled() {
             strategy: Some(Strategy::Table),
             max_exhaustive: 0,
             samples: 1000,
+            prove: false,
             ..LowerOptions::default()
         },
     )

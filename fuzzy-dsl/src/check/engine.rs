@@ -1223,6 +1223,37 @@ fn block(
             )),
         }
     }
+    // A connective needs its norm: fuzzylite reads such a rule, then throws
+    // when it evaluates it (and FLL written from it would not read back).
+    for (conj, missing, word) in [
+        (true, b.conjunction.is_none(), "and"),
+        (false, b.disjunction.is_none(), "or"),
+    ] {
+        let users: Vec<Span> = b
+            .rules
+            .iter()
+            .filter(|r| crate::fll::uses(&r.antecedent, conj))
+            .map(|r| r.span)
+            .collect();
+        if let (true, Some(&first)) = (missing, users.first()) {
+            let example = if conj { "min" } else { "max" };
+            let mut d = Diagnostic::error(
+                first,
+                format!("the rule uses `{word}`, but its block has no `{word}` norm"),
+                format!("uses `{word}`"),
+            )
+            .with_note(format!(
+                "declare one in the block (at the top for the first block): `{word} = {example};`"
+            ));
+            if users.len() > 1 {
+                d = d.with_note(format!(
+                    "{} more rules of the block use it",
+                    users.len() - 1
+                ));
+            }
+            cx.error(d);
+        }
+    }
     b
 }
 

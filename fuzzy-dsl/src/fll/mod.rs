@@ -4,5 +4,6 @@
 mod read;
 mod write;
 
+pub(crate) use read::uses;
 pub use read::{MAX_DIAGNOSTICS, MAX_RESOLUTION, read};
 pub use write::write;

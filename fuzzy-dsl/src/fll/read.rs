@@ -1401,7 +1401,7 @@ fn variable(inputs: &[InputVariable], outputs: &[OutputVariable], name: &str) ->
 }
 
 /// Whether `a` uses `and` (`conj`) or `or`.
-fn uses(a: &Antecedent, conj: bool) -> bool {
+pub(crate) fn uses(a: &Antecedent, conj: bool) -> bool {
     match a {
         Antecedent::Is(_) => false,
         Antecedent::And(l, r) => conj || uses(l, conj) || uses(r, conj),

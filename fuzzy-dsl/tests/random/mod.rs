@@ -377,8 +377,10 @@ pub fn random_engine(rng: &mut Rng) -> Engine {
             name,
             description: rng.pick(&descriptions).into(),
             enabled: rng.chance(80),
-            conjunction: rng.chance(80).then(|| rng.pick(&TNorm::ALL)),
-            disjunction: rng.chance(60).then(|| rng.pick(&SNorm::ALL)),
+            // A connective a rule uses has its norm (the readers refuse
+            // a rule without it); an unused one may be none.
+            conjunction: (uses(&rules, true) || rng.chance(80)).then(|| rng.pick(&TNorm::ALL)),
+            disjunction: (uses(&rules, false) || rng.chance(60)).then(|| rng.pick(&SNorm::ALL)),
             implication: rng.chance(60).then(|| rng.pick(&TNorm::ALL)),
             activation: Activation::General,
             rules,
@@ -419,4 +421,16 @@ pub fn random_antecedent(rng: &mut Rng, e: &Engine, depth: usize) -> Antecedent 
     } else {
         Antecedent::Or(a, b)
     }
+}
+
+/// Whether a rule of `rules` uses `and` (`conj`) or `or`.
+pub fn uses(rules: &[Rule], conj: bool) -> bool {
+    fn walk(a: &Antecedent, conj: bool) -> bool {
+        match a {
+            Antecedent::Is(_) => false,
+            Antecedent::And(l, r) => conj || walk(l, conj) || walk(r, conj),
+            Antecedent::Or(l, r) => !conj || walk(l, conj) || walk(r, conj),
+        }
+    }
+    rules.iter().any(|r| walk(&r.antecedent, conj))
 }

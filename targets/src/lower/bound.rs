@@ -10,12 +10,15 @@
 //!   than 2²⁰ points, 2²⁰ seeded random picks from it), plus
 //!   [`super::LowerOptions::samples`] seeded uniform random points. It is a
 //!   lower bound on the true maximum; the seed and counts are recorded.
-//! - **Proven** beyond that, for an engine: the sampled points first, then
+//! - **Proven** beyond that: the sampled points first, then
 //!   interval evaluation over boxes of codes ([`super::prove`]), an upper
 //!   bound on the true maximum that holds wherever the search stopped.
 //!   Where the sampled points already err beyond an output's tolerance
-//!   (a witness: the plan is refused either way), or the reference has no
-//!   interval evaluation (the fixed-point class), the bound stays sampled.
+//!   (a witness: the plan is refused either way), the reference cannot be
+//!   enclosed (a term the interval evaluation does not take), or the work
+//!   limit stops the proof above a tolerance the sampled points are
+//!   within, the bound stays sampled (and says so). A proof of the
+//!   fixed-point class takes at most a sixteenth of the work limit.
 
 use std::fmt;
 
@@ -387,14 +390,23 @@ pub(crate) fn measure_within(
         rounding: None,
     };
     // A point over the tolerance is a witness: no proof changes the verdict.
-    let over = plan.outputs.iter().zip(&sampled.errors).any(|(o, e)| {
-        let limit = opts.tolerance.unwrap_or(o.tolerance) + super::tolerance_slack(o.carrier);
-        e.max.is_nan() || e.max > limit
-    });
-    if !prove || over {
+    if !prove || !opts.prove || over_tolerance(plan, &sampled, opts) {
         return Ok(sampled);
     }
-    Ok(super::prove::prove(c, plan, &sampled, opts, budget).unwrap_or(sampled))
+    match super::prove::prove(c, plan, &sampled, opts, budget) {
+        // A proof the work limit stopped above a tolerance the sampled
+        // points are within decides nothing: the bound stays sampled.
+        Some(p) if !over_tolerance(plan, &p, opts) => Ok(p),
+        _ => Ok(sampled),
+    }
+}
+
+/// Whether an output's error in `b` exceeds its tolerance (NaN does).
+fn over_tolerance(plan: &Plan, b: &Bound, opts: &LowerOptions) -> bool {
+    plan.outputs.iter().zip(&b.errors).any(|(o, e)| {
+        let limit = opts.tolerance.unwrap_or(o.tolerance) + super::tolerance_slack(o.carrier);
+        e.max.is_nan() || e.max > limit
+    })
 }
 
 /// The special values of each axis, sorted and within the domain.

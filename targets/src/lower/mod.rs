@@ -79,6 +79,11 @@ pub struct LowerOptions {
     /// to its code too ([`Rounding`]; engines with codes only): a caller
     /// that only evaluates the plan does without.
     pub rounding: bool,
+    /// With `measure`, whether a bound beyond the exhaustive limit is
+    /// proven by interval evaluation over boxes of codes ([`prove`]) after
+    /// the sampled points; without, it stays sampled (a lower bound, and
+    /// said so).
+    pub prove: bool,
     /// Called before each stage is started, with its estimate: for a
     /// caller that shows progress on long work (`fuzzyc` prints the stages
     /// estimated at more than a few seconds).
@@ -130,6 +135,7 @@ impl Default for LowerOptions {
             max_work: DEFAULT_MAX_WORK,
             measure: true,
             rounding: true,
+            prove: true,
             progress: None,
         }
     }
@@ -839,7 +845,7 @@ pub fn lower_model(m: &Model, opts: &LowerOptions) -> Result<Plan, LowerError> {
         s => by(s)?,
     };
     if opts.measure && opts.rounding {
-        plan.bound.rounding = m.rounding(opts.max_exhaustive);
+        plan.bound.rounding = m.rounding(opts.max_exhaustive, opts.max_work);
     }
     Ok(plan)
 }

@@ -340,6 +340,48 @@ impl Model {
         }
     }
 
+    /// Per output, an interval of output codes (unrounded) holding every
+    /// value of the reference for input codes `lo[k] ..= hi[k]` (the real
+    /// box between them for an engine), or `None` for an output that may be
+    /// NaN there; `Err` when the reference cannot be enclosed at all (a
+    /// term or norm the interval evaluation does not take). The engine's
+    /// interval evaluation ([`Engine::eval_box`]) or the fixed-point
+    /// class's ([`Controller::eval_box`]).
+    pub fn enclose(&self, lo: &[f64], hi: &[f64]) -> Result<Vec<Option<(f64, f64)>>, String> {
+        match &self.reference {
+            Reference::Classic(c) => Ok(c
+                .eval_box(lo, hi)
+                .iter()
+                .map(|r| (r.lo.is_finite() && r.hi.is_finite()).then_some((r.lo, r.hi)))
+                .collect()),
+            Reference::Engine(e) => {
+                let (a, b): (Vec<f64>, Vec<f64>) = self
+                    .inputs
+                    .iter()
+                    .zip(lo.iter().zip(hi))
+                    .map(|(i, (&l, &h))| {
+                        let (x0, x1) = (i.encoding.decode(l), i.encoding.decode(h));
+                        (x0.min(x1), x0.max(x1))
+                    })
+                    .unzip();
+                let encl = e.eval_box(&a, &b).map_err(|err| err.to_string())?;
+                Ok(encl
+                    .iter()
+                    .zip(&self.outputs)
+                    .map(|(en, o)| match en {
+                        Enclosure::Range(r) if r.lo.is_finite() && r.hi.is_finite() => {
+                            let (c0, c1) = (o.encoding.encode(r.lo), o.encoding.encode(r.hi));
+                            // Outward, for the rounding of the encoding.
+                            let slack = 4.0 * f64::EPSILON * c0.abs().max(c1.abs()).max(1.0);
+                            Some((c0.min(c1) - slack, c0.max(c1) + slack))
+                        }
+                        _ => None,
+                    })
+                    .collect())
+            }
+        }
+    }
+
     /// The rounding part of the end-to-end bound ([`Rounding`]), for at
     /// most `max_cells` codes: the term
     /// of each code's cell (half a code either side, within the range) is
@@ -355,17 +397,18 @@ impl Model {
     /// single cells. The result is the largest term of a cell enclosed
     /// alone, so it is proven for every cell. Blocks are shared by two
     /// threads.
-    pub fn rounding(&self, max_cells: u64) -> Option<Rounding> {
+    ///
+    /// Beyond `max_cells` codes, [`Model::rounding_in_boxes`] within
+    /// `max_work` steps.
+    pub fn rounding(&self, max_cells: u64, max_work: u64) -> Option<Rounding> {
         let Reference::Engine(e) = &self.reference else {
             return None;
         };
         let dom = self.domain();
         let cells: u128 = dom.iter().map(|d| (d.1 - d.0) as u128 + 1).product();
         if cells > max_cells as u128 {
-            return Some(Rounding::Unproven(format!(
-                "the inputs have {cells} codes, more than the {max_cells} whose cells are \
-                 enclosed; declare fewer codes (`as 0 ..= 255`)"
-            )));
+            let boxes = max_work / (9 * self.steps).max(1);
+            return Some(self.rounding_in_boxes(e, boxes));
         }
         let mut first = Rounder::new(self, e);
         let samples: Vec<Vec<i64>> = dom
@@ -443,6 +486,116 @@ impl Model {
         Some(Rounding::Proven { max, cells, boxes })
     }
 
+    /// The rounding term over a domain of too many codes to enclose every
+    /// cell alone, in at most about `max_boxes` enclosures: any cell's term
+    /// is at most the width of the enclosure of any block holding it. Cells
+    /// on a grid (some 2¹² of them) give the largest terms seen; blocks
+    /// tiling the domain (some 2¹⁰) are halved, widest first, while wider
+    /// than both that and a sixteenth of the output's tolerance, each
+    /// half's centre cell enclosed too; a single cell counts its own term.
+    /// The term is the largest over the cells and the blocks left, so it is
+    /// proven wherever the work stops, and looser than the cells' own terms
+    /// by how wide the blocks left are.
+    pub fn rounding_in_boxes(&self, e: &Engine, max_boxes: u64) -> Rounding {
+        let dom = self.domain();
+        let n = dom.len();
+        let (seeds, pieces): (u64, u64) = match n {
+            1 => (4096, 1024),
+            2 => (64, 32),
+            3 => (16, 10),
+            4 => (8, 5),
+            5 | 6 => (4, 3),
+            _ => (2, 2),
+        };
+        let grid = |per: u64| -> Vec<Vec<(i64, i64)>> {
+            dom.iter()
+                .map(|&(lo, hi)| {
+                    let w = (hi - lo) as u128 + 1;
+                    let k = (per as u128).min(w);
+                    (0..k)
+                        .map(|j| {
+                            let a = lo + (w * j / k) as i64;
+                            let b = lo + (w * (j + 1) / k) as i64 - 1;
+                            (a, b)
+                        })
+                        .collect()
+                })
+                .collect()
+        };
+        let mut first = Rounder::new(self, e);
+        let axes = grid(seeds);
+        let idx: Vec<(i64, i64)> = axes.iter().map(|v| (0, v.len() as i64 - 1)).collect();
+        let mut why = None;
+        super::bound::for_each_point(&idx, |p| {
+            if why.is_none() {
+                let c: Vec<i64> = p
+                    .iter()
+                    .zip(&axes)
+                    .map(|(&j, v)| {
+                        let (a, b) = v[j as usize];
+                        a + (b - a) / 2
+                    })
+                    .collect();
+                why = first.cell(&c).err();
+            }
+        });
+        if let Some(w) = why {
+            return Rounding::Unproven(w);
+        }
+        let axes = grid(pieces);
+        let idx: Vec<(i64, i64)> = axes.iter().map(|v| (0, v.len() as i64 - 1)).collect();
+        let mut blocks = vec![];
+        super::bound::for_each_point(&idx, |p| {
+            let (lo, hi): (Vec<i64>, Vec<i64>) =
+                p.iter().zip(&axes).map(|(&j, v)| v[j as usize]).unzip();
+            blocks.push((lo, hi));
+        });
+        let target: Vec<f64> = self.outputs.iter().map(|o| o.tolerance / 16.0).collect();
+        let (a, b) = blocks.split_at(blocks.len() / 2);
+        let per_part = max_boxes.saturating_sub(first.boxes) / 2;
+        let run = |part: &[(Vec<i64>, Vec<i64>)]| {
+            let mut r = Rounder::new(self, e);
+            r.max = first.max.clone();
+            let left = r.refine(part, per_part, &target)?;
+            Ok::<_, String>((r, left))
+        };
+        let (ra, rb) = std::thread::scope(|s| {
+            let h = s.spawn(|| run(a));
+            let rb = run(b);
+            (h.join(), rb)
+        });
+        let parts = match (ra, rb) {
+            (Ok(Ok(x)), Ok(y)) => [x, y],
+            (Ok(Err(w)), _) | (_, Err(w)) => return Rounding::Unproven(w),
+            (Err(_), _) => {
+                return Rounding::Unproven("the interval evaluation stopped unexpectedly".into());
+            }
+        };
+        let mut max = first.max;
+        for (r, left) in &parts {
+            for ((m, v), l) in max.iter_mut().zip(&r.max).zip(left) {
+                *m = m.max(*v).max(*l);
+            }
+        }
+        let cells = first.cells + parts.iter().map(|p| p.0.cells).sum::<u64>();
+        let boxes = first.boxes + parts.iter().map(|p| p.0.boxes).sum::<u64>();
+        Rounding::Proven { max, cells, boxes }
+    }
+
+    /// The largest rounding term, per output, of the cells of `codes`
+    /// (each enclosed alone).
+    #[cfg(test)]
+    pub(crate) fn cell_terms(&self, codes: &[Vec<i64>]) -> Vec<f64> {
+        let Reference::Engine(e) = &self.reference else {
+            return vec![];
+        };
+        let mut r = Rounder::new(self, e);
+        for c in codes {
+            r.cell(c).expect("enclosed");
+        }
+        r.max
+    }
+
     /// The output names, in order.
     pub fn output_names(&self) -> Vec<&str> {
         self.outputs.iter().map(|o| o.name.as_str()).collect()
@@ -512,6 +665,114 @@ impl<'a> Rounder<'a> {
         }
         self.cells += 1;
         Ok(())
+    }
+
+    /// The widths of the enclosure over the block `lo ..= hi`, per output
+    /// (in its units).
+    fn widths(&mut self, lo: &[i64], hi: &[i64]) -> Result<Vec<f64>, String> {
+        let encl = self.enclose(lo, hi)?;
+        encl.iter()
+            .map(|en| match en {
+                Enclosure::Range(r) => Ok(r.width()),
+                Enclosure::MayBeNaN(_) => Err(format!(
+                    "an output may be NaN for codes {lo:?} ..= {hi:?} (a Function term, or a \
+                     defuzzifier of an empty set)"
+                )),
+            })
+            .collect()
+    }
+
+    /// Refines `blocks` (see [`Model::rounding_in_boxes`]) in at most
+    /// `limit` enclosures: per output, the largest width of the blocks
+    /// left wider than the largest term found.
+    fn refine(
+        &mut self,
+        blocks: &[(Vec<i64>, Vec<i64>)],
+        limit: u64,
+        target: &[f64],
+    ) -> Result<Vec<f64>, String> {
+        struct Block {
+            key: f64,
+            lo: Vec<i64>,
+            hi: Vec<i64>,
+            w: Vec<f64>,
+        }
+        impl PartialEq for Block {
+            fn eq(&self, o: &Self) -> bool {
+                self.key.total_cmp(&o.key).is_eq()
+            }
+        }
+        impl Eq for Block {}
+        impl PartialOrd for Block {
+            fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
+                Some(self.cmp(o))
+            }
+        }
+        impl Ord for Block {
+            fn cmp(&self, o: &Self) -> std::cmp::Ordering {
+                self.key.total_cmp(&o.key)
+            }
+        }
+        let start = self.boxes;
+        let key = |w: &[f64]| {
+            w.iter()
+                .zip(target)
+                .map(|(w, t)| w / t.max(f64::MIN_POSITIVE))
+                .fold(0.0, f64::max)
+        };
+        let mut heap = std::collections::BinaryHeap::new();
+        for (lo, hi) in blocks {
+            let w = self.widths(lo, hi)?;
+            heap.push(Block {
+                key: key(&w),
+                lo: lo.clone(),
+                hi: hi.clone(),
+                w,
+            });
+        }
+        let mut left = vec![0.0f64; self.max.len()];
+        while let Some(b) = heap.pop() {
+            let covered =
+                b.w.iter()
+                    .zip(&self.max)
+                    .zip(target)
+                    .all(|((w, m), t)| *w <= m.max(*t));
+            if covered || self.boxes - start >= limit {
+                for (l, w) in left.iter_mut().zip(&b.w) {
+                    *l = l.max(*w);
+                }
+                continue;
+            }
+            if b.lo == b.hi {
+                self.cell(&b.lo)?;
+                continue;
+            }
+            let k = (0..b.lo.len())
+                .max_by_key(|&k| b.hi[k] - b.lo[k])
+                .unwrap_or(0);
+            let m = b.lo[k] + (b.hi[k] - b.lo[k]) / 2;
+            let (mut h1, mut l2) = (b.hi.clone(), b.lo.clone());
+            h1[k] = m;
+            l2[k] = m + 1;
+            for (lo, hi) in [(b.lo.clone(), h1), (l2, b.hi.clone())] {
+                let centre: Vec<i64> = lo.iter().zip(&hi).map(|(&l, &h)| l + (h - l) / 2).collect();
+                self.cell(&centre)?;
+                let w = self.widths(&lo, &hi)?;
+                heap.push(Block {
+                    key: key(&w),
+                    lo,
+                    hi,
+                    w,
+                });
+            }
+        }
+        // A block within the largest term found adds nothing.
+        for (l, m) in left.iter_mut().zip(&self.max) {
+            if *l <= *m {
+                *l = 0.0;
+            }
+        }
+        Ok(left)
     }
 
     /// Every cell of the block `lo ..= hi` has a term at most the largest

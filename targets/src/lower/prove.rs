@@ -2,29 +2,23 @@
 //! point by point: interval evaluation over boxes of codes.
 //!
 //! For a box `B` of input codes, [`Program::eval_box`] gives an interval
-//! holding every value the plan's program takes on `B`, and the engine's
-//! interval evaluation ([`Engine::eval_box`]) one holding every value the
-//! reference takes on the real box `decode(B)`, so no point of `B` errs by
-//! more than `max(P.hi − R.lo, R.hi − P.lo)`. The domain is tiled in boxes
-//! aligned to the plan's table grid (or the inputs' breakpoints); the box of
-//! largest bound is halved on its widest axis while its bound exceeds
-//! `max(largest error seen at a point, a quarter of the tolerance)` and
-//! half of what is left of the work budget allows (a later table candidate
-//! may need a proof too); every box's centre is evaluated as a point. The
-//! proven bound is the largest over the boxes left, so it holds wherever
-//! the search stops. A box of one code is evaluated exactly. Two threads
-//! share the boxes.
-//!
-//! Only an engine's reference has an interval evaluation: the fixed-point
-//! class's interpreter (which differs from the engine's at rules of
-//! strength at most 10⁻⁶) is measured by sampling beyond
-//! [`super::LowerOptions::max_exhaustive`] points.
+//! holding every value the plan's program takes on `B`, and the
+//! reference's interval evaluation ([`Model::enclose`]: the engine's over
+//! the real box `decode(B)`, or the fixed-point class's interpreter's) one
+//! holding every value the reference takes there, so no point of `B` errs
+//! by more than `max(P.hi − R.lo, R.hi − P.lo)`. The domain is tiled in
+//! boxes aligned to the plan's table grid (or the inputs' breakpoints); the
+//! box of largest bound is halved on its widest axis while its bound
+//! exceeds `max(largest error seen at a point, a quarter of the
+//! tolerance)` and half of what is left of the work budget allows (a later
+//! table candidate may need a proof too); every box's centre is evaluated
+//! as a point. The proven bound is the largest over the boxes left, so it
+//! holds wherever the search stops. A box of one code is evaluated
+//! exactly. Two threads share the boxes.
 
 use std::cmp::Ordering as CmpOrdering;
 use std::collections::BinaryHeap;
 use std::sync::atomic::{AtomicU64, Ordering};
-
-use fuzzy_dsl::engine::{Enclosure, Engine};
 
 use super::bound::{Bound, Method, OutputError};
 use super::model::Model;
@@ -296,7 +290,6 @@ struct Prover<'a> {
     model: &'a Model,
     /// Per input, the codes where the plan's table cell changes.
     edges: &'a [Vec<i64>],
-    engine: &'a Engine,
     plan: &'a Plan,
     shared: &'a Shared,
     per_box: u64,
@@ -317,18 +310,11 @@ struct Prover<'a> {
 const TOLERANCE_FRACTION: f64 = 1.0 / 4.0;
 
 impl<'a> Prover<'a> {
-    fn new(
-        model: &'a Model,
-        engine: &'a Engine,
-        plan: &'a Plan,
-        shared: &'a Shared,
-        edges: &'a [Vec<i64>],
-    ) -> Self {
+    fn new(model: &'a Model, plan: &'a Plan, shared: &'a Shared, edges: &'a [Vec<i64>]) -> Self {
         let n = plan.outputs.len();
         Prover {
             model,
             edges,
-            engine,
             plan,
             shared,
             per_box: box_steps(model, plan),
@@ -407,32 +393,23 @@ impl<'a> Prover<'a> {
     /// `max(P.hi − R.lo, R.hi − P.lo)` per output, in its units.
     fn bound(&mut self, lo: &[i64], hi: &[i64]) -> Vec<f64> {
         self.plan.program.eval_box_into(lo, hi, &mut self.vals);
-        for (k, i) in self.model.inputs.iter().enumerate() {
-            let (x0, x1) = (
-                i.encoding.decode(lo[k] as f64),
-                i.encoding.decode(hi[k] as f64),
-            );
-            self.a[k] = x0.min(x1);
-            self.b[k] = x0.max(x1);
+        for (k, (&l, &h)) in lo.iter().zip(hi).enumerate() {
+            self.a[k] = l as f64;
+            self.b[k] = h as f64;
         }
-        let encl = self.engine.eval_box(&self.a, &self.b);
         let n = self.plan.outputs.len();
-        let Ok(encl) = encl else {
+        let Ok(encl) = self.model.enclose(&self.a, &self.b) else {
             return vec![f64::INFINITY; n];
         };
         let mut out = Vec::with_capacity(n);
         for (o, (en, mo)) in encl.iter().zip(&self.model.outputs).enumerate() {
             let p = self.vals[self.plan.program.outputs[o]];
-            let b = match en {
-                Enclosure::Range(r) if r.lo.is_finite() && r.hi.is_finite() => {
-                    let (c0, c1) = (mo.encoding.encode(r.lo), mo.encoding.encode(r.hi));
-                    let (c0, c1) = (c0.min(c1), c0.max(c1));
-                    // Outward, for the rounding of the encoding.
-                    let slack = 4.0 * f64::EPSILON * c0.abs().max(c1.abs()).max(1.0);
-                    let e = (p.1 as f64 - (c0 - slack)).max((c1 + slack) - p.0 as f64);
+            let b = match *en {
+                Some((c0, c1)) => {
+                    let e = (p.1 as f64 - c0).max(c1 - p.0 as f64);
                     e.max(0.0) * mo.encoding.scale.abs()
                 }
-                _ => f64::INFINITY,
+                None => f64::INFINITY,
             };
             out.push(b);
         }
@@ -556,6 +533,10 @@ const MAX_EDGE_SCAN: u64 = 1 << 20;
 /// The smallest and the largest corner of a box of codes.
 type Corners = (Vec<i64>, Vec<i64>);
 
+/// The share of [`LowerOptions::max_work`] a proof of the fixed-point class
+/// takes at most (an engine's takes half of what is left).
+const CLASS_SHARE: u64 = 16;
+
 /// Boxes at most of the starting tiling.
 const MAX_START: usize = 1 << 16;
 
@@ -608,11 +589,10 @@ fn tiling(c: &Model, plan: &Plan, edges: &[Vec<i64>], max: usize) -> Vec<(Vec<i6
     out
 }
 
-/// A proven bound of `plan` against an engine model, within half of what
+/// A proven bound of `plan` against its model, within half of what
 /// is left of `budget` and at most `opts.max_work` (charged what it spends), with `sampled` (a measurement of the same
-/// plan at points) as the errors seen so far. `None` when the model has no
-/// interval evaluation (the fixed-point class), the engine cannot be
-/// enclosed, or the budget does not take the starting boxes.
+/// plan at points) as the errors seen so far. `None` when the reference
+/// cannot be enclosed, or the budget does not take the starting boxes.
 pub(crate) fn prove(
     c: &Model,
     plan: &Plan,
@@ -620,31 +600,24 @@ pub(crate) fn prove(
     opts: &LowerOptions,
     budget: &mut Budget,
 ) -> Option<Bound> {
-    let engine = c.source_engine()?;
     if !opts.measure || plan.inputs.len() != c.inputs.len() {
         return None;
     }
-    // The engine must be enclosed at all (its terms and norms supported).
-    let lo: Vec<f64> = c
-        .inputs
-        .iter()
-        .map(|i| i.encoding.decode(i.lo as f64))
-        .collect();
-    let hi: Vec<f64> = c
-        .inputs
-        .iter()
-        .map(|i| i.encoding.decode(i.hi as f64))
-        .collect();
-    let (lo, hi): (Vec<f64>, Vec<f64>) = lo
-        .iter()
-        .zip(&hi)
-        .map(|(&a, &b)| (a.min(b), a.max(b)))
-        .unzip();
-    engine.eval_box(&lo, &hi).ok()?;
+    // The reference must be enclosed at all (its terms and norms supported).
+    let lo: Vec<f64> = c.inputs.iter().map(|i| i.lo as f64).collect();
+    let hi: Vec<f64> = c.inputs.iter().map(|i| i.hi as f64).collect();
+    c.enclose(&lo, &hi).ok()?;
     let per_box = box_steps(c, plan);
     // Half of what is left (a later table candidate may need a proof too),
     // and never more than the options' limit.
-    let left = (budget.limit.saturating_sub(budget.spent) / 2).min(opts.max_work);
+    let mut left = (budget.limit.saturating_sub(budget.spent) / 2).min(opts.max_work);
+    if !c.is_engine() {
+        // The class's enclosures are looser (every rule's strength is
+        // taken apart from the others'), and its outputs' tolerances are
+        // often their rounding: a proof that cannot reach them should not
+        // cost more than the sampled bound it would replace.
+        left = left.min(opts.max_work / CLASS_SHARE);
+    }
     let fits = (left / per_box.max(1)) as usize;
     let edges = edges(plan);
     let start = tiling(c, plan, &edges, (fits / 4).min(MAX_START));
@@ -678,7 +651,7 @@ pub(crate) fn prove(
     let strip = |v: Vec<(usize, Corners)>| v.into_iter().map(|(_, c)| c).collect();
     let (a, b): (Vec<Corners>, Vec<Corners>) = (strip(a), strip(b));
     let run = |part: Vec<(Vec<i64>, Vec<i64>)>| {
-        let mut p = Prover::new(c, engine, plan, &shared, &edges);
+        let mut p = Prover::new(c, plan, &shared, &edges);
         let (max, stopped) = p.search(part);
         (max, stopped, p.errors, p.points, p.boxes)
     };
@@ -817,6 +790,10 @@ controller two {
     }
     defuzzifier power = centroid(100);
     default power = 0.5;
+    tolerance power = 0.1;
+    or = max;
+    implication = min;
+    aggregation power = max;
     if light is DARK and heat is COLD then power is HIGH;
     if light is BRIGHT or heat is HOT then power is LOW;
 }
@@ -881,6 +858,126 @@ controller two {
                 p.max <= s.max(TOLERANCE_FRACTION * o.tolerance) + 1e-12,
                 "{p:?} {x:?} {s}"
             );
+        }
+    }
+
+    /// The fixed-point class is proven too beyond the exhaustive limit
+    /// (its interpreter's own interval evaluation, `Controller::eval_box`):
+    /// on the paper's controller the proof (within the class's share of
+    /// the default work) holds the exhaustive bound and is within the
+    /// tolerance. On avoid.fz (9·10⁶ points, each
+    /// output's tolerance its rounding) the work stops it above the
+    /// tolerance, and the bound stays sampled.
+    #[test]
+    fn a_proven_bound_of_the_class_holds_the_exhaustive_one() {
+        let examples = super::super::tests::examples();
+        for name in ["p3dx.fz", "avoid.fz"] {
+            let c = &examples.iter().find(|e| e.0 == name).expect("an example").1;
+            let m = Model::classic(c).expect("a model");
+            let plan = super::super::lower(c, &LowerOptions::default()).expect("lowers");
+            assert_eq!(plan.bound.method, Method::Exhaustive, "{name}");
+            let opts = LowerOptions {
+                max_exhaustive: 0,
+                samples: 1000,
+                ..Default::default()
+            };
+            let mut budget = Budget::new(&opts);
+            let b = super::super::bound::measure_within(
+                &m,
+                &plan,
+                &[],
+                &opts,
+                &mut budget,
+                1 << 12,
+                true,
+            )
+            .unwrap();
+            println!("{name}: {:?} vs exhaustive {:?}", b, plan.bound.errors);
+            if name == "avoid.fz" {
+                assert!(matches!(b.method, Method::Sampled { .. }), "{b:?}");
+                continue;
+            }
+            let Method::Proven {
+                boxes,
+                seen,
+                complete,
+            } = &b.method
+            else {
+                panic!("{name}: not proven: {b:?}");
+            };
+            assert!(*boxes > 1000, "{b:?}");
+            for ((p, x), (s, o)) in b
+                .errors
+                .iter()
+                .zip(&plan.bound.errors)
+                .zip(seen.iter().zip(&plan.outputs))
+            {
+                assert!(p.max >= x.max && x.max >= *s, "{name}: {p:?} {x:?} {s}");
+                // Within the tolerance; within the target if not stopped.
+                assert!(p.max <= o.tolerance, "{name}: {p:?} {o:?}");
+                if *complete {
+                    assert!(
+                        p.max <= s.max(TOLERANCE_FRACTION * o.tolerance) + 1e-9,
+                        "{name}: {p:?} {x:?} {s}"
+                    );
+                }
+            }
+        }
+    }
+
+    /// The rounding term in boxes (beyond 2^24 codes) holds the term of
+    /// every cell (computed cell by cell on a small domain), is within its
+    /// target of it with enough work, and stays proven (wider) with little.
+    #[test]
+    fn rounding_in_boxes_holds_every_cell() {
+        let checked = fuzzy_dsl::Format::Fz.read(TWO);
+        let e = checked.engine.expect("reads");
+        let m = Model::engine(&e, &[]).expect("a model");
+        let Some(super::super::bound::Rounding::Proven { max: exact, .. }) =
+            m.rounding(1 << 24, u64::MAX)
+        else {
+            panic!("the cells are enclosed");
+        };
+        for (limit, tight) in [(1u64 << 20, true), (300, false)] {
+            let super::super::bound::Rounding::Proven { max, boxes, .. } =
+                m.rounding_in_boxes(&e, limit)
+            else {
+                panic!("proven");
+            };
+            println!("{limit}: {max:?} in {boxes} boxes; cell by cell {exact:?}");
+            assert!(boxes <= limit + 8192, "{boxes}");
+            for ((b, x), o) in max.iter().zip(&exact).zip(&m.outputs) {
+                assert!(b >= x, "{b} < {x}");
+                if tight {
+                    assert!(*b <= x.max(o.tolerance / 16.0) + 1e-12, "{b} vs {x}");
+                }
+            }
+        }
+    }
+
+    /// With 2^32 codes the rounding term is proven within the work limit.
+    #[test]
+    fn rounding_beyond_2_24_codes_is_proven() {
+        let wide = TWO
+            .replace("as 0 ..= 100 {", "as 0 ..= 65535 {")
+            .replace("u8 in", "u16 in");
+        let checked = fuzzy_dsl::Format::Fz.read(&wide);
+        let e = checked
+            .engine
+            .unwrap_or_else(|| panic!("{wide}\n{:?}", checked.diagnostics));
+        let m = Model::engine(&e, &[]).expect("a model");
+        assert_eq!(m.domain(), vec![(0, 65535), (0, 65535)]);
+        let Some(super::super::bound::Rounding::Proven { max, boxes, .. }) =
+            m.rounding(1 << 24, 40_000 * 9 * m.steps)
+        else {
+            panic!("proven");
+        };
+        println!("{max:?} in {boxes} boxes");
+        // At least the term of a cell where the reference is steepest, and
+        // at most what the tolerance allows.
+        let r = m.cell_terms(&[vec![32768, 20000], vec![100, 50000], vec![65535, 0]]);
+        for ((b, x), o) in max.iter().zip(&r).zip(&m.outputs) {
+            assert!(b.is_finite() && b >= x && *b < o.tolerance, "{b} {x}");
         }
     }
 

@@ -90,6 +90,7 @@ fn sampled_method_finds_a_planted_worst_case() {
     let sampled_opts = LowerOptions {
         max_exhaustive: 0,
         samples: 1000,
+        prove: false,
         ..opts.clone()
     };
     let sampled = bound::measure(&Model::classic(&c).unwrap(), &plan, &extra, &sampled_opts);
@@ -633,13 +634,30 @@ fn the_work_limit_bounds_every_stage() {
         "{err}"
     );
     // An exhaustive bound beyond the limit is measured by sampling instead
-    // (its special points only, here).
+    // (its special points only, here), then proven with half of what is
+    // left: the limit stops the refinement, and the bound says so.
     let exhaustive_too_dear = LowerOptions {
         max_work: 1_000_000,
         samples: 0,
         ..tiny(Strategy::Inline)
     };
     let plan = lower(&c, &exhaustive_too_dear).unwrap();
+    assert!(
+        matches!(
+            plan.bound.method,
+            Method::Proven {
+                complete: false,
+                ..
+            }
+        ),
+        "{:?}",
+        plan.bound
+    );
+    let unproven = LowerOptions {
+        prove: false,
+        ..exhaustive_too_dear
+    };
+    let plan = lower(&c, &unproven).unwrap();
     assert!(
         matches!(plan.bound.method, Method::Sampled { .. }),
         "{:?}",
