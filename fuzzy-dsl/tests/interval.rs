@@ -628,18 +628,24 @@ fn classic_enclosures_shrink_with_the_box() {
     let mut rng = Rng(0x77);
     for side in [100.0, 10.0, 1.0] {
         let mut worst = 0.0f64;
+        let mut all = vec![];
         for _ in 0..500 {
-            let x: Vec<f64> = c
-                .inputs
+            // Where the terms slope: within ±150 mm and ±100 mm/s.
+            let x: Vec<f64> = [150.0, 100.0]
                 .iter()
-                .map(|i| i.lo + (i.hi - i.lo - side) * rng.next())
+                .map(|m| -m + (2.0 * m - side) * rng.next())
                 .collect();
             let hi: Vec<f64> = x.iter().map(|v| v + side).collect();
             for (w, iv) in whole.iter().zip(c.eval_box(&x, &hi)) {
                 worst = worst.max(iv.width() / w);
+                all.push(iv.width() / w);
             }
         }
-        println!("side {side}: widest enclosure {worst:.4} of the whole");
+        all.sort_by(f64::total_cmp);
+        println!(
+            "side {side}: enclosures {:.5} of the whole at the median, {worst:.5} at most",
+            all[all.len() / 2]
+        );
         assert!(worst < side / 50.0, "side {side}: {worst}");
     }
 }
