@@ -180,6 +180,15 @@ pub enum Task {
         /// Steps per box.
         per_box: u64,
     },
+    /// Bounding the effect of rounding a real input to its code over
+    /// blocks of cells, beyond [`LowerOptions::max_exhaustive`] codes
+    /// ([`Model::rounding_in_boxes`]).
+    RoundingBound {
+        /// Enclosures the limit takes at most.
+        boxes: u64,
+        /// Steps per enclosure.
+        per_box: u64,
+    },
 }
 
 impl fmt::Display for Task {
@@ -204,6 +213,11 @@ impl fmt::Display for Task {
             Task::ProvenBound { boxes, per_box } => write!(
                 f,
                 "proving the error bound over at most {boxes} boxes of codes ({per_box} steps each)"
+            ),
+            Task::RoundingBound { boxes, per_box } => write!(
+                f,
+                "bounding the rounding of inputs to codes over at most {boxes} blocks of cells \
+                 ({per_box} steps each)"
             ),
         }
     }
@@ -236,7 +250,9 @@ impl fmt::Display for Cost {
             Task::TableCandidates { .. } => {
                 "give one density (e.g. `--density 4`), or use `strategy = inline`"
             }
-            Task::ProvenBound { .. } => "declare fewer codes, or raise the work limit",
+            Task::ProvenBound { .. } | Task::RoundingBound { .. } => {
+                "declare fewer codes, or raise the work limit"
+            }
         };
         write!(
             f,
@@ -845,6 +861,23 @@ pub fn lower_model(m: &Model, opts: &LowerOptions) -> Result<Plan, LowerError> {
         s => by(s)?,
     };
     if opts.measure && opts.rounding {
+        let codes: u128 = m.domain().iter().map(|d| (d.1 - d.0) as u128 + 1).product();
+        if let (Some(progress), true, true) = (
+            opts.progress,
+            m.is_engine(),
+            codes > opts.max_exhaustive as u128,
+        ) {
+            let per_box = 9 * m.steps.max(1);
+            (progress.0)(&Stage {
+                task: &Task::RoundingBound {
+                    boxes: opts.max_work / per_box,
+                    per_box,
+                },
+                steps: opts.max_work,
+                spent: 0,
+                limit: opts.max_work,
+            });
+        }
         plan.bound.rounding = m.rounding(opts.max_exhaustive, opts.max_work);
     }
     Ok(plan)

@@ -407,6 +407,7 @@ impl Model {
         let dom = self.domain();
         let cells: u128 = dom.iter().map(|d| (d.1 - d.0) as u128 + 1).product();
         if cells > max_cells as u128 {
+            // The stage's estimate (`Task::RoundingBound`) counts the same.
             let boxes = max_work / (9 * self.steps).max(1);
             return Some(self.rounding_in_boxes(e, boxes));
         }
