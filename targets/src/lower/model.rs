@@ -421,19 +421,7 @@ impl Model {
                 v
             })
             .collect();
-        let idx: Vec<(i64, i64)> = samples.iter().map(|v| (0, v.len() as i64 - 1)).collect();
-        let mut why = None;
-        super::bound::for_each_point(&idx, |p| {
-            if why.is_none() {
-                let c: Vec<i64> = p
-                    .iter()
-                    .zip(&samples)
-                    .map(|(&j, v)| v[j as usize])
-                    .collect();
-                why = first.cell(&c).err();
-            }
-        });
-        if let Some(w) = why {
+        if let Err(w) = first.cells_on(&samples) {
             return Some(Rounding::Unproven(w));
         }
         // Blocks of 64 codes on one input, 8×8 on two, 4 per axis beyond.
@@ -453,38 +441,20 @@ impl Model {
                 .collect();
             blocks.push((lo, hi));
         });
-        let (a, b) = blocks.split_at(blocks.len() / 2);
-        let run = |part: &[(Vec<i64>, Vec<i64>)]| {
-            let mut r = Rounder::new(self, e);
-            r.max = first.max.clone();
+        let all = first.in_two(&blocks, |r, part| {
             for (lo, hi) in part {
                 r.block(lo, hi)?;
             }
-            Ok::<Rounder<'_>, String>(r)
-        };
-        let (ra, rb) = std::thread::scope(|s| {
-            let h = s.spawn(|| run(a));
-            let rb = run(b);
-            (h.join(), rb)
+            Ok(())
         });
-        let parts = match (ra, rb) {
-            (Ok(Ok(x)), Ok(y)) => [x, y],
-            (Ok(Err(w)), _) | (_, Err(w)) => return Some(Rounding::Unproven(w)),
-            (Err(_), _) => {
-                return Some(Rounding::Unproven(
-                    "the interval evaluation stopped unexpectedly".into(),
-                ));
-            }
-        };
-        let mut max = first.max;
-        for p in &parts {
-            for (m, v) in max.iter_mut().zip(&p.max) {
-                *m = m.max(*v);
-            }
-        }
-        let cells = first.cells + parts.iter().map(|p| p.cells).sum::<u64>();
-        let boxes = first.boxes + parts.iter().map(|p| p.boxes).sum::<u64>();
-        Some(Rounding::Proven { max, cells, boxes })
+        Some(match all {
+            Ok((r, _)) => Rounding::Proven {
+                max: r.max,
+                cells: r.cells,
+                boxes: r.boxes,
+            },
+            Err(w) => Rounding::Unproven(w),
+        })
     }
 
     /// The rounding term over a domain of too many codes to enclose every
@@ -524,23 +494,11 @@ impl Model {
                 .collect()
         };
         let mut first = Rounder::new(self, e);
-        let axes = grid(seeds);
-        let idx: Vec<(i64, i64)> = axes.iter().map(|v| (0, v.len() as i64 - 1)).collect();
-        let mut why = None;
-        super::bound::for_each_point(&idx, |p| {
-            if why.is_none() {
-                let c: Vec<i64> = p
-                    .iter()
-                    .zip(&axes)
-                    .map(|(&j, v)| {
-                        let (a, b) = v[j as usize];
-                        a + (b - a) / 2
-                    })
-                    .collect();
-                why = first.cell(&c).err();
-            }
-        });
-        if let Some(w) = why {
+        let centres: Vec<Vec<i64>> = grid(seeds)
+            .iter()
+            .map(|v| v.iter().map(|&(a, b)| a + (b - a) / 2).collect())
+            .collect();
+        if let Err(w) = first.cells_on(&centres) {
             return Rounding::Unproven(w);
         }
         let axes = grid(pieces);
@@ -552,35 +510,22 @@ impl Model {
             blocks.push((lo, hi));
         });
         let target: Vec<f64> = self.outputs.iter().map(|o| o.tolerance / 16.0).collect();
-        let (a, b) = blocks.split_at(blocks.len() / 2);
         let per_part = max_boxes.saturating_sub(first.boxes) / 2;
-        let run = |part: &[(Vec<i64>, Vec<i64>)]| {
-            let mut r = Rounder::new(self, e);
-            r.max = first.max.clone();
-            let left = r.refine(part, per_part, &target)?;
-            Ok::<_, String>((r, left))
-        };
-        let (ra, rb) = std::thread::scope(|s| {
-            let h = s.spawn(|| run(a));
-            let rb = run(b);
-            (h.join(), rb)
-        });
-        let parts = match (ra, rb) {
-            (Ok(Ok(x)), Ok(y)) => [x, y],
-            (Ok(Err(w)), _) | (_, Err(w)) => return Rounding::Unproven(w),
-            (Err(_), _) => {
-                return Rounding::Unproven("the interval evaluation stopped unexpectedly".into());
+        match first.in_two(&blocks, |r, part| r.refine(part, per_part, &target)) {
+            Ok((mut r, left)) => {
+                for l in &left {
+                    for (m, v) in r.max.iter_mut().zip(l) {
+                        *m = m.max(*v);
+                    }
+                }
+                Rounding::Proven {
+                    max: r.max,
+                    cells: r.cells,
+                    boxes: r.boxes,
+                }
             }
-        };
-        let mut max = first.max;
-        for (r, left) in &parts {
-            for ((m, v), l) in max.iter_mut().zip(&r.max).zip(left) {
-                *m = m.max(*v).max(*l);
-            }
+            Err(w) => Rounding::Unproven(w),
         }
-        let cells = first.cells + parts.iter().map(|p| p.0.cells).sum::<u64>();
-        let boxes = first.boxes + parts.iter().map(|p| p.0.boxes).sum::<u64>();
-        Rounding::Proven { max, cells, boxes }
     }
 
     /// The largest rounding term, per output, of the cells of `codes`
@@ -621,6 +566,55 @@ impl<'a> Rounder<'a> {
             cells: 0,
             boxes: 0,
         }
+    }
+
+    /// Encloses the cell of every point of the grid `axes` (its codes per
+    /// axis), stopping at the first that cannot be.
+    fn cells_on(&mut self, axes: &[Vec<i64>]) -> Result<(), String> {
+        let idx: Vec<(i64, i64)> = axes.iter().map(|v| (0, v.len() as i64 - 1)).collect();
+        let mut why = Ok(());
+        super::bound::for_each_point(&idx, |p| {
+            if why.is_ok() {
+                let c: Vec<i64> = p.iter().zip(axes).map(|(&j, v)| v[j as usize]).collect();
+                why = self.cell(&c);
+            }
+        });
+        why
+    }
+
+    /// `work` on each half of `blocks`, in two threads, each from the
+    /// terms found so far: this with every term and count merged, and
+    /// what each half returned.
+    fn in_two<T: Send>(
+        mut self,
+        blocks: &[(Vec<i64>, Vec<i64>)],
+        work: impl Fn(&mut Rounder<'a>, &[(Vec<i64>, Vec<i64>)]) -> Result<T, String> + Sync,
+    ) -> Result<(Rounder<'a>, [T; 2]), String> {
+        let (a, b) = blocks.split_at(blocks.len() / 2);
+        let run = |part: &[(Vec<i64>, Vec<i64>)]| {
+            let mut r = Rounder::new(self.model, self.e);
+            r.max.clone_from(&self.max);
+            let t = work(&mut r, part)?;
+            Ok::<_, String>((r, t))
+        };
+        let (ra, rb) = std::thread::scope(|s| {
+            let h = s.spawn(|| run(a));
+            let rb = run(b);
+            (h.join(), rb)
+        });
+        let ((x, tx), (y, ty)) = match (ra, rb) {
+            (Ok(Ok(x)), Ok(y)) => (x, y),
+            (Ok(Err(w)), _) | (_, Err(w)) => return Err(w),
+            (Err(_), _) => return Err("the interval evaluation stopped unexpectedly".into()),
+        };
+        for p in [&x, &y] {
+            for (m, v) in self.max.iter_mut().zip(&p.max) {
+                *m = m.max(*v);
+            }
+            self.cells += p.cells;
+            self.boxes += p.boxes;
+        }
+        Ok((self, [tx, ty]))
     }
 
     /// The enclosure of the engine over the cells of codes `lo ..= hi`

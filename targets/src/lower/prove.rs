@@ -1015,7 +1015,7 @@ controller two {
     /// -- --ignored --nocapture proof_of_tipper`; `PROVE_WORK` sets the
     /// work limit.
     #[test]
-    #[ignore]
+    #[ignore = "minutes of work at the default limit: a measurement for the README, run by hand"]
     fn proof_of_tipper_at_u16_codes() {
         let path = "/usr/share/doc/fuzzylite/examples/hybrid/tipper.fll";
         let src = std::fs::read_to_string(path).expect("fuzzylite's examples are installed");
