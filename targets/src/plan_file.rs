@@ -47,7 +47,7 @@ use std::path::{Path, PathBuf};
 
 use fuzzy_dsl::ir::{Controller, Strategy};
 
-use crate::lower::table::{MAX_SHIFT, MIN_SHIFT};
+use crate::lower::table::{GridChoice, MAX_SHIFT, MIN_SHIFT};
 use crate::lower::{
     self, Bound, EntryFormat, LowerError, LowerOptions, Method, OutputError, Plan, Ty,
 };
@@ -77,6 +77,7 @@ fn options_line(c: &Controller, opts: &LowerOptions) -> String {
         strategy,
         density,
         entries,
+        grid,
         tolerance,
         max_exhaustive,
         samples,
@@ -94,6 +95,8 @@ fn options_line(c: &Controller, opts: &LowerOptions) -> String {
         .as_deref()
         .map_or("search".to_string(), entries_text);
     let tolerance = tolerance.map_or("declared".to_string(), |t| format!("{t:?}"));
+    // A grid given to the search; written only when given, like the work.
+    let grid = grid.map_or(String::new(), |g| format!(", grid {}", g.text()));
     // The work limit decides between the exhaustive and the sampled bound;
     // written only when it is not the default, so that the keys of files
     // written before it existed still hold.
@@ -106,7 +109,7 @@ fn options_line(c: &Controller, opts: &LowerOptions) -> String {
     let sampled = if *prove { "" } else { ", sampled beyond" };
     format!(
         "strategy {}, density {density}, entries {entries}, tolerance {tolerance}, \
-         exhaustive up to {max_exhaustive}, samples {samples}, seed {seed:#x}{work}{sampled}",
+         exhaustive up to {max_exhaustive}, samples {samples}, seed {seed:#x}{grid}{work}{sampled}",
         strategy.name()
     )
 }
@@ -188,6 +191,10 @@ pub struct Entry {
     pub density: Option<u32>,
     /// The entry format of each output's table (table strategy).
     pub entries: Option<Vec<EntryFormat>>,
+    /// The grid's shape besides its density (table strategy; a file
+    /// without it leaves it to the search, whose first candidate must then
+    /// have the fingerprint).
+    pub grid: Option<GridChoice>,
     /// The plan's one-line summary (for the reader).
     pub summary: String,
     /// The measured bound.
@@ -207,6 +214,7 @@ impl Entry {
             program: fingerprint(plan),
             density: plan.grid.as_ref().map(|g| g.density),
             entries: plan.grid.as_ref().map(|g| g.entries.clone()),
+            grid: plan.grid.as_ref().map(|g| g.choice),
             summary: plan.summary.clone(),
             bound: plan.bound.clone(),
             outputs: plan.outputs.iter().map(|o| o.name.clone()).collect(),
@@ -262,7 +270,7 @@ impl PlanFile {
             let _ = write!(
                 s,
                 "\n[{} {}]\noptions = {}\nkey = {:#034x}\nprogram = {:#034x}\ndensity = {}\n\
-                 entries = {}\nsummary = {}\n",
+                 entries = {}\n",
                 e.controller,
                 e.strategy.name(),
                 e.options,
@@ -272,8 +280,11 @@ impl PlanFile {
                 e.entries
                     .as_deref()
                     .map_or("none".to_string(), entries_text),
-                e.summary
             );
+            if let Some(g) = e.grid {
+                let _ = writeln!(s, "grid = {}", g.text());
+            }
+            let _ = writeln!(s, "summary = {}", e.summary);
             match e.bound.method {
                 Method::None => s.push_str("method = none\n"),
                 Method::Exhaustive => s.push_str("method = exhaustive\n"),
@@ -340,6 +351,7 @@ impl PlanFile {
                     program: 0,
                     density: None,
                     entries: None,
+                    grid: None,
                     summary: String::new(),
                     bound: Bound::default(),
                     outputs: vec![],
@@ -378,7 +390,8 @@ impl PlanFile {
                 continue;
             }
             let known = [
-                "options", "key", "program", "density", "entries", "summary", "method", "points",
+                "options", "key", "program", "density", "entries", "grid", "summary", "method",
+                "points",
             ];
             let Some(&f) = known.iter().find(|&&f| f == field) else {
                 return Err(err(format!("unknown field `{field}`")));
@@ -405,6 +418,12 @@ impl PlanFile {
                         "none" => None,
                         v => Some(parse_entries(v).map_err(err)?),
                     }
+                }
+                "grid" => {
+                    e.grid = Some(
+                        GridChoice::parse(value)
+                            .ok_or_else(|| err(format!("`{value}` is not a grid")))?,
+                    )
                 }
                 "summary" => e.summary = value.to_string(),
                 "method" => e.bound.method = parse_method(value).map_err(err)?,
@@ -559,6 +578,7 @@ pub fn lower(
                 strategy: Some(strategy),
                 density: opts.density.or(e.density),
                 entries: opts.entries.clone().or_else(|| e.entries.clone()),
+                grid: opts.grid.or(e.grid),
                 measure: false,
                 ..opts.clone()
             };

@@ -54,6 +54,9 @@ pub struct LowerOptions {
     /// Table strategy: the entry format of each output's table; `None`
     /// chooses the narrowest that meet the tolerance.
     pub entries: Option<Vec<EntryFormat>>,
+    /// Table strategy: the grid's shape besides its density; `None`
+    /// chooses the fewest bytes that meet the tolerance.
+    pub grid: Option<table::GridChoice>,
     /// Overrides every output's declared tolerance, in output units.
     pub tolerance: Option<f64>,
     /// Largest domain (points) measured exhaustively.
@@ -128,6 +131,7 @@ impl Default for LowerOptions {
             strategy: None,
             density: None,
             entries: None,
+            grid: None,
             tolerance: None,
             max_exhaustive: 1 << 24,
             samples: 1 << 20,

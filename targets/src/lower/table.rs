@@ -4,21 +4,27 @@
 //!
 //! - Each axis runs from the input's outermost breakpoint to the other
 //!   (inputs beyond are clamped first: every shape is flat there); each cell
-//!   between two breakpoints is split into `density` sub-cells.
-//! - Equal cells ([`AxisMap`]): the input maps to its grid coordinate (an
-//!   index byte and a fraction byte) by one 16-bit multiply and a shift,
+//!   between two breakpoints is split into `density` sub-cells, or into one
+//!   where the surface is affine along the axis ([`affine_cells`]: the
+//!   plateaus of trapezoids, most often), if that meets the tolerance.
+//! - Equal sub-cells ([`AxisMap`]): the input maps to its grid coordinate
+//!   (an index byte and a fraction byte) by one 16-bit multiply and a shift,
 //!   `((clamp(x) − lo)·k) >> shift`. The scale is rounded down, so nodes sit
 //!   where that map puts them (within 1 % of the breakpoints'
 //!   subdivision), the last a little beyond the range: its entries are
 //!   extended from the range's end so the interpolation is exact there.
-//!   Unequal cells: a clamped 32-bit multiply-shift per breakpoint cell, nodes
-//!   on the breakpoints.
+//! - Unequal sub-cells whose breakpoints lie on a lattice of equal cells
+//!   ([`Lattice`]): the same map onto the lattice, then a base and a slope
+//!   read per lattice cell and one byte multiply; nodes on the breakpoints.
+//!   Others: a clamped multiply-shift per breakpoint cell.
 //! - One input: linear interpolation between two entries.
 //! - Two inputs: each sub-cell is split into two triangles along one of its
-//!   diagonals, chosen at build time per sub-cell as the one that fits the
-//!   surface better, so that the kinks of min AND along the diagonals of each
-//!   breakpoint cell fall on triangle edges; one mask byte per sub-cell (bits
-//!   beyond [`MASK_SPLITS_UP_TO`] sub-cells). With the split mirrored to the
+//!   diagonals: the same diagonal everywhere (no table, no read) where that
+//!   meets the tolerance, else chosen at build time per sub-cell as the one
+//!   that fits the surface better, so that the kinks of min AND along the
+//!   diagonals of each breakpoint cell fall on triangle edges; one mask byte
+//!   per sub-cell (bits beyond [`MASK_SPLITS_UP_TO`] sub-cells). With the
+//!   split mirrored to the
 //!   main diagonal (`fx ^ mask`), the value is the convex combination
 //!   `v00·(1 − max) + vM·(max − min) + v11·min` of three entries, with
 //!   `max`, `min` of `(fx, fy)` ([`super::ops::Op::Tri`]): three reads.
@@ -66,11 +72,21 @@ pub fn table_nodes(c: &Controller, n: u32) -> usize {
 
 /// Nodes per table of `c` at density `n` (saturating).
 fn nodes(c: &Model, n: u32) -> usize {
+    nodes_within(c, n, None)
+}
+
+/// Nodes per table of `c` at density `n`, the cells of `affine` taking one
+/// sub-cell each (saturating).
+fn nodes_within(c: &Model, n: u32, affine: Option<&[Vec<bool>]>) -> usize {
     c.inputs
         .iter()
-        .map(|i| {
+        .enumerate()
+        .map(|(k, i)| {
             let cells = i.axis.len() - 1;
-            cells.saturating_mul(n as usize).saturating_add(1)
+            let flat = affine.map_or(0, |a| a[k].iter().filter(|&&f| f).count());
+            (cells - flat)
+                .saturating_mul(n as usize)
+                .saturating_add(flat + 1)
         })
         .fold(1usize, usize::saturating_mul)
 }
@@ -114,11 +130,48 @@ impl EntryFormat {
 pub struct Axis {
     /// The breakpoints, from the first to the last: cell edges.
     pub breakpoints: Vec<f64>,
+    /// Sub-cells of each breakpoint cell: the density, or 1 where the
+    /// surface is affine along the axis ([`affine_cells`]).
+    pub cells: Vec<u32>,
     /// Every node, in input units.
     pub nodes: Vec<f64>,
-    /// Uniform cells: the input's map to its grid coordinate.
+    /// Equal sub-cells: the input's map to its grid coordinate.
     pub map: Option<AxisMap>,
+    /// Unequal sub-cells whose breakpoints lie on a lattice of equal cells:
+    /// the map through it.
+    pub lattice: Option<Lattice>,
 }
+
+/// The grid coordinate of an axis of unequal sub-cells, through a lattice
+/// of equal cells with every breakpoint on a lattice edge: `map` takes the
+/// input to its lattice coordinate `q` (one multiply, as for equal cells),
+/// with `b = FRAC_BITS + extra` fraction bits; lattice cell `l = q >> b`
+/// starts at grid coordinate `base[l]` and rises by `slope[l] · 2^unit`
+/// across it, so the grid coordinate is `base[l] + (f · slope[l] +
+/// 2^(b − unit − 1)) >> (b − unit)` for the fraction `f = q mod 2^b`. That
+/// is two reads and one 8 × 8-bit multiply (for byte fractions and slopes)
+/// more than equal cells take, where a sum of clamped pieces would take one
+/// wider multiply per breakpoint cell.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Lattice {
+    /// Input to lattice coordinate (lattice edges at multiples of
+    /// `2^(FRAC_BITS + extra)`).
+    pub map: LatticeMap,
+    /// The grid coordinate at each lattice edge but the last.
+    pub base: Vec<i64>,
+    /// The grid coordinates each lattice cell spans.
+    pub slope: Vec<i64>,
+    /// Fraction bits of the lattice coordinate beyond [`FRAC_BITS`].
+    pub extra: u32,
+    /// The slopes are in units of `2^unit` grid coordinates.
+    pub unit: u32,
+}
+
+/// Lattices of at most this many cells are taken.
+pub const MAX_LATTICE: i64 = 64;
+/// Lattices are taken for axes of at most this many integer inputs (each is
+/// fitted to them).
+pub const MAX_LATTICE_CODES: i64 = 1 << 17;
 
 /// The map of an input `x` to its grid coordinate `g` (nodes at multiples
 /// of `2^FRAC_BITS`) for an axis of equal cells, one multiply and one shift:
@@ -146,18 +199,27 @@ impl AxisMap {
     /// cell of the end, else in 32; none if even 32 bits take no `k >= 1`
     /// (an axis wider than 2^30 units: it takes the per-cell map instead).
     fn scale(w: i64, cells: i64) -> Option<(u32, i64)> {
+        let narrow = Self::scale_within(w, cells, 1 << 16)
+            .filter(|&(s, k)| k >= 100 && Self::covers(w, cells, (s, k)));
+        narrow.or_else(|| Self::scale_within(w, cells, 1 << 30))
+    }
+
+    /// The finest `(shift, k)` for `cells` equal cells over a width `w`
+    /// whose grid coordinate at the top stays within `limit`.
+    fn scale_within(w: i64, cells: i64, limit: i64) -> Option<(u32, i64)> {
         let w = w.max(1);
         let top = cells << FRAC_BITS;
-        let pick = |limit: i64| {
-            (0..=40u32)
-                .rev()
-                .filter(|&s| top.checked_mul(1 << s).is_some_and(|t| t <= limit))
-                .map(|s| (s, ((top << s) - 1) / w))
-                .find(|&(_, k)| k >= 1)
-        };
-        let covers = |(s, k): (u32, i64)| (w * k) >> s >= top - (1 << (FRAC_BITS - 1));
-        let narrow = pick(1 << 16).filter(|&(s, k)| k >= 100 && covers((s, k)));
-        narrow.or_else(|| pick(1 << 30))
+        (0..=40u32)
+            .rev()
+            .filter(|&s| top.checked_mul(1 << s).is_some_and(|t| t <= limit))
+            .map(|s| (s, ((top << s) - 1) / w))
+            .find(|&(_, k)| k >= 1)
+    }
+
+    /// Whether the last node lies within half a cell of the end.
+    fn covers(w: i64, cells: i64, (s, k): (u32, i64)) -> bool {
+        let top = cells << FRAC_BITS;
+        (w.max(1) * k) >> s >= top - (1 << (FRAC_BITS - 1))
     }
 
     /// The map for `cells` equal cells from the first breakpoint `first`
@@ -172,11 +234,25 @@ impl AxisMap {
         inner: &[(f64, i64)],
         floor: i64,
     ) -> Option<AxisMap> {
+        Self::best(first, (lo, hi), cells, inner, floor, Self::scale)
+    }
+
+    /// Of the maps from `lo` or up to a cell before it (not below `floor`)
+    /// to `hi`, with the scale `scale` gives, the one whose nodes lie
+    /// closest to the inner cell edges.
+    fn best(
+        first: f64,
+        (lo, hi): (i64, i64),
+        cells: i64,
+        inner: &[(f64, i64)],
+        floor: i64,
+        scale: impl Fn(i64, i64) -> Option<(u32, i64)>,
+    ) -> Option<AxisMap> {
         let cell = (hi as f64 - first) / cells as f64;
         let reach = (cell.ceil() as i64).clamp(0, 64);
         let mut best: Option<(f64, AxisMap)> = None;
         for start in ((lo - reach).max(floor)..=lo).rev() {
-            let (shift, k) = Self::scale(hi - start, cells)?;
+            let (shift, k) = scale(hi - start, cells)?;
             let m = AxisMap {
                 lo: start,
                 hi,
@@ -200,11 +276,64 @@ impl AxisMap {
     }
 }
 
+/// How sub-cells are split into triangles (two inputs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Split {
+    /// Along the diagonal that fits the surface better, per sub-cell (a
+    /// table of the choices).
+    Chosen,
+    /// Along the main diagonal, everywhere.
+    Main,
+    /// Along the anti-diagonal, everywhere.
+    Anti,
+}
+
+/// The shape of a table's grid besides its density.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct GridChoice {
+    /// Whether the cells the surface is affine along take one sub-cell
+    /// ([`affine_cells`]).
+    pub affine: bool,
+    /// How sub-cells are split.
+    pub split: Split,
+}
+
+impl GridChoice {
+    /// As plan files write it: `affine chosen`, `full main`, ….
+    pub fn text(&self) -> String {
+        let split = match self.split {
+            Split::Chosen => "chosen",
+            Split::Main => "main",
+            Split::Anti => "anti",
+        };
+        format!("{} {split}", if self.affine { "affine" } else { "full" })
+    }
+
+    /// Reads [`GridChoice::text`].
+    pub fn parse(s: &str) -> Option<GridChoice> {
+        let mut w = s.split_whitespace();
+        let affine = match w.next()? {
+            "affine" => true,
+            "full" => false,
+            _ => return None,
+        };
+        let split = match w.next()? {
+            "chosen" => Split::Chosen,
+            "main" => Split::Main,
+            "anti" => Split::Anti,
+            _ => return None,
+        };
+        w.next().is_none().then_some(GridChoice { affine, split })
+    }
+}
+
 /// The grid of a table plan.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Grid {
     /// Sub-cells per breakpoint cell on every axis.
     pub density: u32,
+    /// Its shape besides the density.
+    pub choice: GridChoice,
     /// One per input.
     pub axes: Vec<Axis>,
     /// One per output.
@@ -220,7 +349,14 @@ impl Grid {
     }
 }
 
-fn axis(i: &ModelInput, density: u32, dom: (i64, i64)) -> Result<Axis, LowerError> {
+/// The axis of input `i` at `density`, each breakpoint cell marked in
+/// `affine` taking one sub-cell.
+fn axis(
+    i: &ModelInput,
+    density: u32,
+    dom: (i64, i64),
+    affine: &[bool],
+) -> Result<Axis, LowerError> {
     let bp = i.axis.clone();
     let (first, last) = (bp[0], bp[bp.len() - 1]);
     if first >= last {
@@ -228,39 +364,323 @@ fn axis(i: &ModelInput, density: u32, dom: (i64, i64)) -> Result<Axis, LowerErro
             input: i.name.clone(),
         }));
     }
+    let cells: Vec<u32> = (0..bp.len() - 1)
+        .map(|c| {
+            if affine.get(c).copied().unwrap_or(false) {
+                1
+            } else {
+                density
+            }
+        })
+        .collect();
     let widths: Vec<f64> = bp.windows(2).map(|w| w[1] - w[0]).collect();
-    let uniform = widths
-        .iter()
-        .all(|w| (w - widths[0]).abs() < 1e-9 * widths[0].abs().max(1.0));
+    let even = |w: &[f64]| {
+        w.iter()
+            .all(|x| (x - w[0]).abs() < 1e-9 * w[0].abs().max(1.0))
+    };
     let lo = (first.floor() as i64).max(dom.0);
     let hi = (last.ceil() as i64).min(dom.1);
-    let cells = density as i64 * widths.len() as i64;
-    if uniform && hi > lo {
-        let inner: Vec<(f64, i64)> = bp[1..bp.len() - 1]
-            .iter()
-            .enumerate()
-            .map(|(j, &x)| (x, (j as i64 + 1) * density as i64))
-            .collect();
-        if let Some(map) = AxisMap::new(first, lo, hi, cells, &inner, i.carrier.min()) {
+    let subs: Vec<f64> = widths
+        .iter()
+        .zip(&cells)
+        .map(|(w, &d)| w / d as f64)
+        .collect();
+    let total: i64 = cells.iter().map(|&d| d as i64).sum();
+    if even(&subs) && hi > lo {
+        let mut inner = vec![];
+        let mut j = 0i64;
+        for (c, &x) in bp[1..bp.len() - 1].iter().enumerate() {
+            j += cells[c] as i64;
+            inner.push((x, j));
+        }
+        if let Some(map) = AxisMap::new(first, lo, hi, total, &inner, i.carrier.min()) {
             return Ok(Axis {
                 breakpoints: bp,
-                nodes: (0..=cells).map(|j| map.node(j)).collect(),
+                cells,
+                nodes: (0..=total).map(|j| map.node(j)).collect(),
                 map: Some(map),
+                lattice: None,
             });
         }
     }
     let mut nodes = vec![];
-    for w in bp.windows(2) {
-        for k in 0..density {
-            nodes.push(w[0] + (w[1] - w[0]) * k as f64 / density as f64);
+    for (w, &d) in bp.windows(2).zip(&cells) {
+        for k in 0..d {
+            nodes.push(w[0] + (w[1] - w[0]) * k as f64 / d as f64);
         }
     }
     nodes.push(last);
+    let lattice = if hi > lo {
+        Lattice::new(&bp, &cells, lo, hi)
+    } else {
+        None
+    };
     Ok(Axis {
         breakpoints: bp,
+        cells,
         nodes,
         map: None,
+        lattice,
     })
+}
+
+impl Lattice {
+    /// The lattice of fewest cells (at most [`MAX_LATTICE`]) with every
+    /// breakpoint of `bp` on an edge, over the clamped inputs `lo ..= hi`
+    /// (at most [`MAX_LATTICE_CODES`] of them), in the narrowest arithmetic
+    /// whose map puts every integer input on the side of each breakpoint
+    /// it lies on; none if there is none.
+    fn new(bp: &[f64], cells: &[u32], lo: i64, hi: i64) -> Option<Lattice> {
+        let (first, last) = (bp[0], bp[bp.len() - 1]);
+        let span = last - first;
+        if hi - lo > MAX_LATTICE_CODES {
+            return None;
+        }
+        let n = (1..=MAX_LATTICE).find(|&n| {
+            bp.iter().all(|&x| {
+                let t = (x - first) / span * n as f64;
+                (t - t.round()).abs() < 1e-6
+            })
+        })?;
+        // The lattice fraction has FRAC_BITS bits and `extra` more, so that
+        // it resolves a 32nd of a sub-cell in the densest cell.
+        let most = bp
+            .windows(2)
+            .zip(cells)
+            .map(|(w, &d)| d as f64 * span / (n as f64 * (w[1] - w[0])))
+            .fold(1.0, f64::max);
+        let extra = (most.log2().ceil() as i64 - 3).max(0) as u32;
+        let bits = FRAC_BITS + extra;
+        let top = n << bits;
+        let edges: Vec<(f64, i64)> = bp[1..bp.len() - 1]
+            .iter()
+            .map(|&x| (x, (((x - first) / span * n as f64).round() as i64) << bits))
+            .collect();
+        let w = (hi - lo).max(1);
+        let map = [16u32, 20, 24, 30].into_iter().find_map(|limit| {
+            let s = (0..=40u32)
+                .rev()
+                .find(|&s| top.checked_shl(s).is_some_and(|t| t <= 1 << limit))?;
+            let ideal = (top << s) as f64 / (last - lo as f64);
+            let ks = [ideal.floor() as i64, ideal.ceil() as i64];
+            // The ideal offset first, then the others up to a whole input.
+            let c0 = ((lo as f64 - first) * ideal).round() as i64;
+            let k_max = ks[1].max(1);
+            ks.into_iter()
+                .filter(|&k| k >= 1)
+                .flat_map(|k| {
+                    (0..=k_max)
+                        .flat_map(move |d| [c0 + d, c0 - d])
+                        .filter(|&c| c >= 0)
+                        .map(move |add| LatticeMap {
+                            lo,
+                            hi,
+                            k,
+                            add,
+                            shift: s,
+                        })
+                })
+                .find(|m| {
+                    w * m.k + m.add < 1 << limit && edges.iter().all(|&(x, e)| m.separates(x, e))
+                })
+        })?;
+        Some(Self::fit(bp, cells, map, n, extra))
+    }
+
+    /// The bases and slopes of `map`'s lattice cells, each fitted to the
+    /// grid coordinates of the integer inputs it holds (on one breakpoint
+    /// cell each, as `map` separates them), slopes rounded to a multiple of
+    /// a power of two that keeps them in a byte where that costs at most 8
+    /// 256ths of a sub-cell.
+    fn fit(bp: &[f64], cells: &[u32], map: LatticeMap, n: i64, extra: u32) -> Lattice {
+        let bits = FRAC_BITS + extra;
+        let one = (1i64 << FRAC_BITS) as f64;
+        // The grid coordinate along breakpoint cell `c`'s line at `x`.
+        let mut starts = vec![0i64];
+        for &d in cells {
+            starts.push(starts[starts.len() - 1] + d as i64);
+        }
+        let line = |c: usize, x: f64| {
+            let (p0, p1) = (bp[c], bp[c + 1]);
+            (starts[c] as f64 + cells[c] as f64 * (x - p0) / (p1 - p0)) * one
+        };
+        let cell_of = |x: f64| {
+            (0..cells.len())
+                .find(|&c| x <= bp[c + 1])
+                .unwrap_or(cells.len() - 1)
+        };
+        let q = |x: i64| map.coordinate(x);
+        let last_cell = q(map.hi) >> bits;
+        let count = (last_cell + 1).max(n) as usize;
+        // Lattice cell `l`'s inputs and the slope of its line per lattice
+        // cell, in grid coordinates.
+        let mut spans: Vec<Option<(i64, i64)>> = vec![None; count];
+        for x in map.lo..=map.hi {
+            let l = (q(x) >> bits) as usize;
+            let s = spans[l].get_or_insert((x, x));
+            s.1 = x;
+        }
+        let per_cell = |l: usize| -> (usize, f64) {
+            let c = match spans[l] {
+                Some((a, b)) => cell_of((a + b) as f64 / 2.0),
+                None => cell_of(map.node((l as i64) << extra) + 1e-9),
+            };
+            // Grid coordinates per lattice coordinate, times a lattice cell.
+            let (p0, p1) = (bp[c], bp[c + 1]);
+            let dg = cells[c] as f64 * one / (p1 - p0);
+            let dx = ((1i64 << bits) << map.shift) as f64 / map.k as f64;
+            (c, dg * dx)
+        };
+        let most = (0..count).map(|l| per_cell(l).1).fold(0.0, f64::max);
+        let unit = (0..=4u32)
+            .find(|&u| (most / (1u64 << u) as f64).round() <= 255.0)
+            .unwrap_or(4);
+        let t = bits - unit;
+        let (mut base, mut slope) = (vec![], vec![]);
+        for (l, span) in spans.iter().enumerate() {
+            let (c, full) = per_cell(l);
+            let s = (full / (1u64 << unit) as f64).round().max(0.0) as i64;
+            let partial = |x: i64| ((q(x) - ((l as i64) << bits)) * s + (1 << (t - 1))) >> t;
+            let b = match *span {
+                Some((a, z)) => {
+                    let (lo, hi) = (a..=z)
+                        .map(|x| line(c, x as f64) - partial(x) as f64)
+                        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), r| {
+                            (lo.min(r), hi.max(r))
+                        });
+                    ((lo + hi) / 2.0).round()
+                }
+                None => line(c, map.node((l as i64) << extra)).round(),
+            };
+            base.push(b.max(0.0) as i64);
+            slope.push(s);
+        }
+        Lattice {
+            map,
+            extra,
+            unit,
+            base,
+            slope,
+        }
+    }
+}
+
+/// The map of an input `x` to its lattice coordinate: `(u · k + add) >>
+/// shift` for `u = clamp(x, lo, hi) − lo`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct LatticeMap {
+    /// Smallest integer mapped (smaller inputs are clamped to it).
+    pub lo: i64,
+    /// Largest integer mapped.
+    pub hi: i64,
+    /// The multiplier.
+    pub k: i64,
+    /// Added before the shift.
+    pub add: i64,
+    /// The shift.
+    pub shift: u32,
+}
+
+impl LatticeMap {
+    /// The coordinate of input `x`, as the code computes it.
+    fn coordinate(&self, x: i64) -> i64 {
+        ((x.clamp(self.lo, self.hi) - self.lo) * self.k + self.add) >> self.shift
+    }
+
+    /// The input where the coordinate reaches `q` (a real number).
+    fn node(&self, q: i64) -> f64 {
+        self.lo as f64 + ((q << self.shift) - self.add) as f64 / self.k as f64
+    }
+
+    /// Whether every integer input below `x` has a coordinate below `e`
+    /// and every one above it at least `e` (an integer `x` may go either
+    /// way: both cells meet there).
+    fn separates(&self, x: f64, e: i64) -> bool {
+        let below = if x.fract() == 0.0 { x - 1.0 } else { x.floor() } as i64;
+        let above = if x.fract() == 0.0 { x + 1.0 } else { x.ceil() } as i64;
+        (below < self.lo || self.coordinate(below) < e)
+            && (above > self.hi || self.coordinate(above) >= e)
+    }
+}
+
+/// Which breakpoint cells of each input the surface is affine along: at
+/// sampled values of the other inputs (their breakpoints and four points
+/// inside each of their cells), every output at seven points inside the
+/// cell lies on the line through its values at the cell's ends, to 10⁻⁹ of
+/// their size. Such a cell (a plateau of every term, most often) needs one
+/// sub-cell at any density; the bound is measured as for any other table,
+/// so a cell wrongly taken as affine costs accuracy, never a false bound.
+pub(super) fn affine_cells(c: &Model) -> Vec<Vec<bool>> {
+    let samples = |k: usize| -> Vec<f64> {
+        let a = &c.inputs[k].axis;
+        let mut v = a.clone();
+        for w in a.windows(2) {
+            v.extend((1..5).map(|t| w[0] + (w[1] - w[0]) * t as f64 / 5.0));
+        }
+        v
+    };
+    let n = c.inputs.len();
+    let mut r = vec![0.0; c.outputs.len()];
+    let (mut r0, mut r1) = (r.clone(), r.clone());
+    (0..n)
+        .map(|k| {
+            let others: Vec<Vec<f64>> = (0..n)
+                .map(|j| if j == k { vec![0.0] } else { samples(j) })
+                .collect();
+            let idx: Vec<(i64, i64)> = others.iter().map(|o| (0, o.len() as i64 - 1)).collect();
+            c.inputs[k]
+                .axis
+                .windows(2)
+                .map(|w| {
+                    let mut flat = true;
+                    let mut x = vec![0.0; n];
+                    bound::for_each_point(&idx, |p| {
+                        if !flat {
+                            return;
+                        }
+                        for (j, &q) in p.iter().enumerate() {
+                            x[j] = others[j][q as usize];
+                        }
+                        x[k] = w[0];
+                        c.eval_into(&x, &mut r0);
+                        x[k] = w[1];
+                        c.eval_into(&x, &mut r1);
+                        for t in 1..8 {
+                            let f = t as f64 / 8.0;
+                            x[k] = w[0] + (w[1] - w[0]) * f;
+                            c.eval_into(&x, &mut r);
+                            for o in 0..r.len() {
+                                let line = r0[o] + (r1[o] - r0[o]) * f;
+                                let size = 1.0 + r0[o].abs() + r1[o].abs();
+                                let off = (r[o] - line).abs();
+                                if off.is_nan() || off > 1e-9 * size {
+                                    flat = false;
+                                }
+                            }
+                        }
+                    });
+                    flat
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// Steps of [`affine_cells`].
+fn affine_steps(c: &Model) -> u128 {
+    let n = c.inputs.len();
+    let samples: Vec<u128> = c
+        .inputs
+        .iter()
+        .map(|i| (i.axis.len() + 4 * (i.axis.len() - 1)) as u128)
+        .collect();
+    (0..n)
+        .map(|k| {
+            let others: u128 = (0..n).filter(|&j| j != k).map(|j| samples[j]).product();
+            (c.inputs[k].axis.len() - 1) as u128 * others * 9
+        })
+        .sum::<u128>()
+        * c.steps as u128
 }
 
 /// Interpolation weights, as in the emitted code, for a reference split.
@@ -369,9 +789,16 @@ fn all_formats(c: &Model, s: &Surface) -> Result<Vec<Vec<EntryFormat>>, LowerErr
 }
 
 /// Maps input `k` to its grid coordinate, with [`FRAC_BITS`] fraction bits.
-fn coordinate(b: &mut Builder, k: usize, i: &ModelInput, a: &Axis, n: u32, dom: (i64, i64)) -> V {
+/// `prefix` names the input's tables.
+fn coordinate(
+    b: &mut Builder,
+    k: usize,
+    (i, prefix): (&ModelInput, &str),
+    a: &Axis,
+    dom: (i64, i64),
+) -> V {
     let x = b.input(k, i.carrier.into());
-    if let Some(m) = a.map {
+    let uniform = |b: &mut Builder, m: &AxisMap| {
         // max(min(x, hi) − lo, 0)·k, then the shift: each step fits the
         // input's own width.
         let hi = b.c(m.hi);
@@ -381,16 +808,60 @@ fn coordinate(b: &mut Builder, k: usize, i: &ModelInput, a: &Axis, n: u32, dom: 
         let zero = b.c(0);
         let u = b.max(u, zero);
         let p = b.mulc(u, m.k);
-        return b.shr(p, m.shift);
+        b.shr(p, m.shift)
+    };
+    if let Some(m) = a.map {
+        return uniform(b, &m);
+    }
+    if let Some(l) = &a.lattice {
+        let m = l.map;
+        let hi = b.c(m.hi);
+        let x = b.min(x, hi);
+        let lo = b.c(m.lo);
+        let u = b.sub(x, lo);
+        let zero = b.c(0);
+        let u = b.max(u, zero);
+        let p = b.mulc(u, m.k);
+        let p = if m.add > 0 { b.addc(p, m.add) } else { p };
+        let q = b.shr(p, m.shift);
+        let bits = FRAC_BITS + l.extra;
+        let cell = b.shr(q, bits);
+        let f = b.andc(q, (1 << bits) - 1);
+        let base = b.table(Table {
+            name: format!("{prefix}_BASE"),
+            ty: entry_ty(&l.base),
+            data: l.base.clone(),
+            doc: format!(
+                "the grid coordinate of `{}` at each of {} lattice edges",
+                i.name,
+                l.base.len()
+            ),
+        });
+        let slope = b.table(Table {
+            name: format!("{prefix}_SLOPE"),
+            ty: entry_ty(&l.slope),
+            data: l.slope.clone(),
+            doc: format!(
+                "the grid coordinates each lattice cell of `{}` spans",
+                i.name
+            ),
+        });
+        let g0 = b.load(base, cell);
+        let s = b.load(slope, cell);
+        let t = b.mul(f, s);
+        let sh = bits - l.unit;
+        let t = b.addc(t, 1 << (sh - 1));
+        let t = b.shr(t, sh);
+        return b.add(g0, t);
     }
     let first = a.breakpoints[0];
     let last = a.breakpoints[a.breakpoints.len() - 1];
     let lo = (first.floor() as i64).max(dom.0);
     let hi = (last.ceil() as i64).min(dom.1);
     let xc = b.clamp(x, lo, hi);
-    let cell = (n as i64) << FRAC_BITS;
     let mut g: Option<V> = None;
-    for w in a.breakpoints.windows(2) {
+    for (w, &d) in a.breakpoints.windows(2).zip(&a.cells) {
+        let cell = (d as i64) << FRAC_BITS;
         let (p0, width) = (w[0], w[1] - w[0]);
         let per_unit = cell as f64 / width;
         let s = (14 - per_unit.log2().floor() as i32).clamp(1, 40) as u32;
@@ -410,6 +881,15 @@ fn coordinate(b: &mut Builder, k: usize, i: &ModelInput, a: &Axis, n: u32, dom: 
         });
     }
     g.expect("an axis has a cell")
+}
+
+/// The narrowest unsigned entry type of non-negative `data`.
+fn entry_ty(data: &[i64]) -> Ty {
+    let hi = data.iter().copied().max().unwrap_or(0);
+    [Ty::U8, Ty::U16]
+        .into_iter()
+        .find(|t| hi <= t.range().1)
+        .unwrap_or(Ty::I32)
 }
 
 /// Splits of sub-cells are read as one mask byte per sub-cell (0 or 255)
@@ -449,7 +929,6 @@ fn build(
     c: &Model,
     dom: &[(i64, i64)],
     ax: &[Axis],
-    n: u32,
     vals: &[Vec<f64>],
     fmts: &[EntryFormat],
     flips: &[bool],
@@ -458,7 +937,14 @@ fn build(
     let one = 1i64 << FRAC_BITS;
     let mut idx = vec![];
     let mut frac = vec![];
+    let upper: Vec<String> = c.inputs.iter().map(|i| i.name.to_uppercase()).collect();
     for (k, (i, a)) in c.inputs.iter().zip(ax).enumerate() {
+        // Inputs whose names differ in case only get their number.
+        let prefix = if upper.iter().filter(|u| **u == upper[k]).count() > 1 {
+            format!("{}_{k}", upper[k])
+        } else {
+            upper[k].clone()
+        };
         b.during(format!(
             "the grid coordinate of input `{}` ({}..={}, {} nodes)",
             i.name,
@@ -466,7 +952,7 @@ fn build(
             dom[k].1,
             a.nodes.len()
         ));
-        let g = coordinate(&mut b, k, i, a, n, dom[k]);
+        let g = coordinate(&mut b, k, (i, &prefix), a, dom[k]);
         // The coordinate within the last cell at most: an index and a
         // byte of fraction (at the very end, 255/256 of the last cell for
         // all of it; the error bound counts it).
@@ -484,12 +970,17 @@ fn build(
         .zip(vals.iter().zip(fmts))
         .map(|(o, (v, f))| {
             let k = 1.0 / f.step();
+            // An entry rounded beyond the output's carrier is taken a step
+            // back, so that every interpolated value decodes within it.
+            let (cmin, cmax) = (o.carrier.min() as f64, o.carrier.max() as f64);
+            let least = ((cmin - f.offset as f64) * k).ceil() as i64;
+            let most = ((cmax - f.offset as f64) * k).floor() as i64;
             b.table(Table {
                 name: format!("{}_TABLE", o.name.to_uppercase()),
                 ty: f.ty,
                 data: v
                     .iter()
-                    .map(|x| ((x - f.offset as f64) * k).round() as i64)
+                    .map(|x| (((x - f.offset as f64) * k).round() as i64).clamp(least, most))
                     .collect(),
                 doc: format!("`{}` at every grid node, as {}", o.name, f.describe()),
             })
@@ -604,11 +1095,53 @@ struct Surface {
     axes: Vec<Axis>,
     vals: Vec<Vec<f64>>,
     flips: Vec<bool>,
+    choice: GridChoice,
 }
 
-fn surface(c: &Model, n: u32) -> Result<Surface, LowerError> {
+/// The grids tried at density `n`: with the cells of `affine` at one
+/// sub-cell (where there are such cells), then every cell at `n`; only the
+/// one `want` names, if given (a model without affine cells has only the
+/// second, whatever `want` says of them).
+fn variants(affine: &[Vec<bool>], want: Option<GridChoice>) -> Vec<Option<&[Vec<bool>]>> {
+    if !affine.iter().flatten().any(|&f| f) {
+        return vec![None];
+    }
+    match want {
+        Some(g) if g.affine => vec![Some(affine)],
+        Some(_) => vec![None],
+        None => vec![Some(affine), None],
+    }
+}
+
+/// `s` with each sub-cell split along its main diagonal, then along its
+/// anti-diagonal, then as chosen per sub-cell: a fixed split needs no table
+/// and no read, and is taken where it keeps the tolerances. One input: `s`.
+/// Only the split `want` names, if given.
+fn splits_of(s: Surface, want: Option<GridChoice>) -> Vec<Surface> {
+    let all: Vec<Surface> =
+        if s.axes.len() != 2 || s.flips.iter().all(|&f| f) || s.flips.iter().all(|&f| !f) {
+            vec![s]
+        } else {
+            let fixed = |f: bool, split: Split| Surface {
+                axes: s.axes.clone(),
+                vals: s.vals.clone(),
+                flips: vec![f; s.flips.len()],
+                choice: GridChoice { split, ..s.choice },
+            };
+            vec![fixed(false, Split::Main), fixed(true, Split::Anti), s]
+        };
+    match want {
+        Some(g) => all
+            .into_iter()
+            .filter(|s| s.choice.split == g.split)
+            .collect(),
+        None => all,
+    }
+}
+
+fn surface(c: &Model, n: u32, affine: Option<&[Vec<bool>]>) -> Result<Surface, LowerError> {
     check_density(n)?;
-    let nodes = nodes(c, n);
+    let nodes = nodes_within(c, n, affine);
     if nodes > MAX_NODES {
         return Err(LowerError::Unsupported(Unsupported::TableNodes {
             nodes,
@@ -620,7 +1153,8 @@ fn surface(c: &Model, n: u32) -> Result<Surface, LowerError> {
         .inputs
         .iter()
         .zip(&dom)
-        .map(|(i, &d)| axis(i, n, d))
+        .enumerate()
+        .map(|(k, (i, &d))| axis(i, n, d, affine.map_or(&[][..], |a| &a[k])))
         .collect::<Result<_, _>>()?;
     let total: usize = axes.iter().map(|a| a.nodes.len()).product();
     if total > MAX_NODES {
@@ -686,7 +1220,30 @@ fn surface(c: &Model, n: u32) -> Result<Surface, LowerError> {
     } else {
         vec![]
     };
-    Ok(Surface { axes, vals, flips })
+    let choice = GridChoice {
+        affine: affine.is_some(),
+        split: Split::Chosen,
+    };
+    Ok(Surface {
+        axes,
+        vals,
+        flips,
+        choice,
+    })
+}
+
+/// Table bytes of `s` with entries `f` (its lattices' included).
+fn bytes(s: &Surface, f: &[EntryFormat]) -> usize {
+    let nodes = s.vals[0].len();
+    let lattices: usize = s
+        .axes
+        .iter()
+        .filter_map(|a| a.lattice.as_ref())
+        .map(|l| {
+            entry_ty(&l.base).bytes() * l.base.len() + entry_ty(&l.slope).bytes() * l.slope.len()
+        })
+        .sum();
+    f.iter().map(|f| f.ty.bytes() * nodes).sum::<usize>() + split_bytes(&s.flips) + lattices
 }
 
 fn plan_of(
@@ -697,12 +1254,13 @@ fn plan_of(
     fmts: &[EntryFormat],
 ) -> Result<Plan, LowerError> {
     let dom = c.domain();
-    let program = build(c, &dom, &s.axes, n, &s.vals, fmts, &s.flips)
+    let program = build(c, &dom, &s.axes, &s.vals, fmts, &s.flips)
         .map_err(|u| LowerError::unprovable(&c.output_names(), *u))?;
     let flipped =
         (s.axes.len() == 2).then(|| (s.flips.iter().filter(|&&f| f).count(), s.flips.len()));
     let grid = Grid {
         density: n,
+        choice: s.choice,
         axes: s.axes.clone(),
         entries: fmts.to_vec(),
         flipped,
@@ -710,6 +1268,10 @@ fn plan_of(
     let shape: Vec<String> = s.axes.iter().map(|a| a.nodes.len().to_string()).collect();
     let interp = if s.axes.len() == 1 {
         "linear"
+    } else if s.flips.iter().all(|&f| !f) {
+        "two triangles per sub-cell, split along its main diagonal"
+    } else if s.flips.iter().all(|&f| f) {
+        "two triangles per sub-cell, split along its anti-diagonal"
     } else {
         "two triangles per sub-cell, split chosen per sub-cell"
     };
@@ -717,8 +1279,37 @@ fn plan_of(
         .iter()
         .map(|f| format!("{} ({})", f.ty.name(), f.describe()))
         .collect();
+    let affine: usize = s
+        .axes
+        .iter()
+        .map(|a| a.cells.iter().filter(|&&d| d < n).count())
+        .sum();
+    let cells = match affine {
+        0 => format!("{n} sub-cells per breakpoint cell"),
+        k => format!(
+            "{n} sub-cells per breakpoint cell, 1 in {k} where the surface is affine along the axis"
+        ),
+    };
+    let lattices: Vec<String> = c
+        .inputs
+        .iter()
+        .zip(&s.axes)
+        .filter_map(|(i, a)| {
+            let l = a.lattice.as_ref()?;
+            Some(format!(
+                "`{}` through a lattice of {} cells",
+                i.name,
+                l.base.len()
+            ))
+        })
+        .collect();
+    let lattices = if lattices.is_empty() {
+        String::new()
+    } else {
+        format!(", {}", lattices.join(", "))
+    };
     let summary = format!(
-        "table: {} nodes ({n} sub-cells per breakpoint cell), {interp}, entries {}",
+        "table: {} nodes ({cells}{lattices}), {interp}, entries {}",
         shape.join("×"),
         ent.join(", ")
     );
@@ -829,21 +1420,30 @@ fn surface_steps(c: &Model, n: u32) -> u128 {
     nodes * interp + splits
 }
 
-/// Charges the surfaces of `densities` (those that can give a table), then
-/// computes the reference values over the domain if they and one exhaustive
-/// measurement fit too.
+/// What a search starts from: the reference values over the domain, if
+/// kept, and the cells the surface is affine along ([`affine_cells`]).
+struct Start {
+    cache: Option<Vec<f64>>,
+    affine: Vec<Vec<bool>>,
+}
+
+/// Charges the search for affine cells and the surfaces of `densities`
+/// (those that can give a table, both variants), then finds the affine
+/// cells and computes the reference values over the domain if they and one
+/// exhaustive measurement fit too.
 fn start(
     c: &Model,
     dom: &[(i64, i64)],
     densities: &[u32],
     opts: &LowerOptions,
     budget: &mut Budget,
-) -> Result<Option<Vec<f64>>, LowerError> {
+) -> Result<Start, LowerError> {
     let steps: u128 = densities
         .iter()
         .filter(|&&n| check_density(n).is_ok() && nodes(c, n) <= MAX_NODES)
-        .map(|&n| surface_steps(c, n))
-        .sum();
+        .map(|&n| 2 * surface_steps(c, n))
+        .sum::<u128>()
+        + affine_steps(c);
     let pts: u128 = dom.iter().map(|d| (d.1 - d.0) as u128 + 1).product();
     // A table program has some 30 operations per output.
     let per_point = c.steps as u128 + 40 * c.outputs.len() as u128;
@@ -866,8 +1466,12 @@ fn start(
         return Err(budget.refusal(task, steps + first));
     }
     budget.charge(task, steps)?;
+    let affine = affine_cells(c);
     if !opts.measure || !budget.fits(pts * per_point) {
-        return Ok(None);
+        return Ok(Start {
+            cache: None,
+            affine,
+        });
     }
     let cache = reference(c, dom, opts);
     if cache.is_some() {
@@ -878,7 +1482,7 @@ fn start(
             pts * c.steps as u128,
         )?;
     }
-    Ok(cache)
+    Ok(Start { cache, affine })
 }
 
 fn check_inputs(c: &Model) -> Result<(), LowerError> {
@@ -906,39 +1510,48 @@ pub(super) fn lower(c: &Model, opts: &LowerOptions) -> Result<Plan, LowerError> 
         None => c.densities(),
     };
     let mut budget = Budget::new(opts);
-    let cache = start(c, &dom, &densities, opts, &mut budget)?;
+    let Start { cache, affine } = start(c, &dom, &densities, opts, &mut budget)?;
     let mut measured = 0;
     let mut cands: Vec<(usize, usize, Vec<EntryFormat>)> = vec![];
     let mut surfaces = vec![];
     let mut refused = None;
     for &n in &densities {
-        let s = match surface(c, n) {
-            Ok(s) => s,
-            Err(e) => {
-                refused.get_or_insert(e);
-                continue;
+        for v in variants(&affine, opts.grid) {
+            let s = match surface(c, n, v) {
+                Ok(s) => s,
+                Err(e) => {
+                    refused.get_or_insert(e);
+                    continue;
+                }
+            };
+            let per = match all_formats(c, &s) {
+                Ok(p) => p,
+                Err(e) => {
+                    refused.get_or_insert(e);
+                    continue;
+                }
+            };
+            let widest = per.iter().map(Vec::len).max().unwrap_or(0);
+            for s in splits_of(s, opts.grid) {
+                for w in 0..widest {
+                    let f: Vec<EntryFormat> = per.iter().map(|p| p[w.min(p.len() - 1)]).collect();
+                    cands.push((bytes(&s, &f), surfaces.len(), f));
+                }
+                surfaces.push((n, s));
             }
-        };
-        let per = match all_formats(c, &s) {
-            Ok(p) => p,
-            Err(e) => {
-                refused.get_or_insert(e);
-                continue;
-            }
-        };
-        let widest = per.iter().map(Vec::len).max().unwrap_or(0);
-        for w in 0..widest {
-            let f: Vec<EntryFormat> = per.iter().map(|p| p[w.min(p.len() - 1)]).collect();
-            let nodes = s.vals[0].len();
-            let bytes =
-                f.iter().map(|f| f.ty.bytes() * nodes).sum::<usize>() + split_bytes(&s.flips);
-            cands.push((bytes, surfaces.len(), f));
         }
-        surfaces.push((n, s));
     }
+    // Fewest bytes first; on a tie, the lower density, and at one density
+    // the grid with its affine cells at one sub-cell.
     cands.sort_by_key(|c| c.0);
     if let Some(want) = &opts.entries {
         cands.retain(|c| &c.2 == want);
+    }
+    if opts.density.is_some() {
+        // The given density: the narrowest entries of each grid, the
+        // first within the tolerances, else those of every cell at it.
+        let mut seen = vec![false; surfaces.len()];
+        cands.retain(|c| !std::mem::replace(&mut seen[c.1], true));
     }
     let mut last = None;
     let pts: u128 = dom.iter().map(|d| (d.1 - d.0) as u128 + 1).product();
@@ -981,8 +1594,7 @@ pub(super) fn lower(c: &Model, opts: &LowerOptions) -> Result<Plan, LowerError> 
             bound::SPECIAL,
         )?;
         measured += 1;
-        let ok = super::check_tolerance(&plan);
-        if ok.is_ok() || opts.density.is_some() {
+        if super::check_tolerance(&plan).is_ok() {
             return Ok(plan);
         }
         last = Some(Ok(plan));
@@ -1013,74 +1625,84 @@ fn lower_lazily(c: &Model, opts: &LowerOptions) -> Result<Plan, LowerError> {
         None => c.densities(),
     };
     let mut budget = Budget::new(opts);
-    let cache = start(c, &dom, &densities[..1], opts, &mut budget)?;
+    let Start { cache, affine } = start(c, &dom, &densities[..1], opts, &mut budget)?;
     let mut best: Option<(usize, Plan)> = None;
     let mut last: Option<Result<Plan, LowerError>> = None;
     let mut refused = None;
     let mut measured = 0;
-    for (k, &n) in densities.iter().enumerate() {
-        let least = nodes(c, n).saturating_mul(c.outputs.len());
-        if best.as_ref().is_some_and(|(b, _)| least >= *b) {
-            break;
-        }
-        if nodes(c, n) > MAX_NODES {
-            refused.get_or_insert(LowerError::Unsupported(Unsupported::TableNodes {
-                nodes: nodes(c, n),
-                max: MAX_NODES,
-            }));
-            break;
-        }
-        if k > 0 {
-            budget.charge(
-                Task::TableSearch { densities: vec![n] },
-                surface_steps(c, n),
-            )?;
-        }
-        let s = match surface(c, n).and_then(|s| all_formats(c, &s).map(|f| (s, f))) {
-            Ok(s) => s,
-            Err(e) => {
-                refused.get_or_insert(e);
+    'densities: for (k, &n) in densities.iter().enumerate() {
+        for (j, v) in variants(&affine, opts.grid).into_iter().enumerate() {
+            let count = nodes_within(c, n, v);
+            let least = count.saturating_mul(c.outputs.len());
+            if best.as_ref().is_some_and(|(b, _)| least >= *b) {
+                // The first variant has the fewest nodes, and a higher
+                // density has more.
+                if j == 0 {
+                    break 'densities;
+                }
                 continue;
             }
-        };
-        let (s, per) = s;
-        let widest = per.iter().map(Vec::len).max().unwrap_or(0);
-        for w in 0..widest {
-            let f: Vec<EntryFormat> = per.iter().map(|p| p[w.min(p.len() - 1)]).collect();
-            if opts.entries.as_ref().is_some_and(|want| *want != f) {
-                continue;
+            if count > MAX_NODES {
+                refused.get_or_insert(LowerError::Unsupported(Unsupported::TableNodes {
+                    nodes: count,
+                    max: MAX_NODES,
+                }));
+                break 'densities;
             }
-            let bytes = f
-                .iter()
-                .map(|f| f.ty.bytes() * s.vals[0].len())
-                .sum::<usize>()
-                + split_bytes(&s.flips);
-            if best.as_ref().is_some_and(|(b, _)| bytes >= *b) {
-                continue;
+            if k > 0 || j > 0 {
+                budget.charge(
+                    Task::TableSearch { densities: vec![n] },
+                    surface_steps(c, n),
+                )?;
             }
-            let mut plan = match plan_of(c, opts, &s, n, &f) {
-                Ok(p) => p,
+            let (s, per) = match surface(c, n, v).and_then(|s| all_formats(c, &s).map(|f| (s, f))) {
+                Ok(s) => s,
                 Err(e) => {
-                    last = Some(Err(e));
+                    refused.get_or_insert(e);
                     continue;
                 }
             };
-            measure(
-                c,
-                &mut plan,
-                cache.as_deref(),
-                opts,
-                &mut budget,
-                measured,
-                bound::SPECIAL,
-            )?;
-            measured += 1;
-            if super::check_tolerance(&plan).is_ok() || opts.density.is_some() {
-                // Wider entries of this density have more bytes.
-                best = Some((bytes, plan));
-                break;
+            let widest = per.iter().map(Vec::len).max().unwrap_or(0);
+            for s in splits_of(s, opts.grid) {
+                for w in 0..widest {
+                    let f: Vec<EntryFormat> = per.iter().map(|p| p[w.min(p.len() - 1)]).collect();
+                    if opts.entries.as_ref().is_some_and(|want| *want != f) {
+                        continue;
+                    }
+                    let bytes = bytes(&s, &f);
+                    if best.as_ref().is_some_and(|(b, _)| bytes >= *b) {
+                        continue;
+                    }
+                    let mut plan = match plan_of(c, opts, &s, n, &f) {
+                        Ok(p) => p,
+                        Err(e) => {
+                            last = Some(Err(e));
+                            continue;
+                        }
+                    };
+                    measure(
+                        c,
+                        &mut plan,
+                        cache.as_deref(),
+                        opts,
+                        &mut budget,
+                        measured,
+                        bound::SPECIAL,
+                    )?;
+                    measured += 1;
+                    if super::check_tolerance(&plan).is_ok() {
+                        // Wider entries of this grid have more bytes.
+                        best = Some((bytes, plan));
+                        break;
+                    }
+                    last = Some(Ok(plan));
+                    if opts.density.is_some() {
+                        // The given density: the narrowest entries of each
+                        // grid.
+                        break;
+                    }
+                }
             }
-            last = Some(Ok(plan));
         }
     }
     match (best, last) {
@@ -1115,7 +1737,7 @@ pub fn tradeoff(
         check_density(n)?;
     }
     let mut budget = Budget::new(&opts);
-    let cache = start(c, &dom, densities, &opts, &mut budget)?;
+    let Start { cache, affine } = start(c, &dom, densities, &opts, &mut budget)?;
     let opts = match cache {
         Some(_) => opts,
         None => LowerOptions {
@@ -1125,7 +1747,7 @@ pub fn tradeoff(
     };
     let mut out = vec![];
     for (k, &n) in densities.iter().enumerate() {
-        let s = surface(c, n)?;
+        let s = surface(c, n, variants(&affine, None)[0])?;
         let f: Vec<EntryFormat> = all_formats(c, &s)?.iter().map(|p| p[0]).collect();
         let mut plan = plan_of(c, &opts, &s, n, &f)?;
         measure(
