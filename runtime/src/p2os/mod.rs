@@ -35,7 +35,7 @@ pub use describe::{HexError, describe, parse_hex};
 pub use frame::{FrameError, FrameInfo, MAX_PACKET_LEN, OwnedPacket, Packet, checksum};
 pub use link::{Link, LinkConfig, LinkError, LinkEvent, LinkState, Output};
 pub use profile::{Odometry, OdometryPose, P3DX, PositionUnwrapper, RobotProfile};
-pub use reply::{ConfigLimits, ConfigReply, EncoderReply, ReplyError, Sync2Reply};
+pub use reply::{ConfigLimits, ConfigReply, ConfigTail, EncoderReply, ReplyError, Sync2Reply};
 pub use sip::{Sip, SipError, SipTail, Sonar, SonarReading};
 pub use wire::{Cursor, PacketWriter};
 

@@ -84,6 +84,51 @@ impl RobotProfile {
         self
     }
 
+    /// The CONFIG reply's block ([`ConfigLimits`]) as a robot with this
+    /// profile fills it, under the robot name `name`: its velocity and
+    /// acceleration limits as both the top and the current values, its
+    /// SIP period, and sonar present in front (any sonar) and at the rear
+    /// (more than eight). The rotational acceleration and deceleration are
+    /// those the wheels' ramp implies when they turn the robot on the spot
+    /// (each wheel at the translational limit, 2·a / b rad/s², in °/s²).
+    /// Fields the profile does not describe (PWM, baud codes, battery
+    /// thresholds, PID gains, joystick, stall) are 0. Values beyond a
+    /// field's range are clamped to it.
+    ///
+    /// [`RobotProfile::with_config`] reads back the limits it set.
+    pub fn config_limits<'a>(&self, name: &'a str) -> ConfigLimits<'a> {
+        let u16_of = |v: i32| v.clamp(0, i32::from(u16::MAX)) as u16;
+        let rot_accel = |a: i32| {
+            let deg = (2.0 * a as f32 / self.wheel_base_mm).to_degrees();
+            // NaN (b = 0 and a = 0) and infinities clamp like any value.
+            if deg.is_nan() {
+                0
+            } else {
+                libm::roundf(deg.clamp(0.0, f32::from(u16::MAX))) as u16
+            }
+        };
+        let rot_vel = u16_of(self.max_rot_vel_deg_s);
+        let trans_vel = u16_of(self.max_vel_mm_s);
+        let top_accel = self.max_accel_mm_s2.max(self.max_decel_mm_s2);
+        ConfigLimits {
+            rot_vel_top: rot_vel,
+            trans_vel_top: trans_vel,
+            rot_accel_top: rot_accel(top_accel),
+            trans_accel_top: u16_of(top_accel),
+            name,
+            sip_cycle_ms: self.sip_period_ms.min(u32::from(u8::MAX)) as u8,
+            front_sonar: u16::from(self.sonar_count > 0),
+            rear_sonar: u8::from(self.sonar_count > 8),
+            rot_vel_max: rot_vel,
+            trans_vel_max: trans_vel,
+            rot_accel: rot_accel(self.max_accel_mm_s2),
+            rot_decel: rot_accel(self.max_decel_mm_s2),
+            trans_accel: u16_of(self.max_accel_mm_s2),
+            trans_decel: u16_of(self.max_decel_mm_s2),
+            ..ConfigLimits::default()
+        }
+    }
+
     /// Position units → mm.
     pub fn dist_mm(&self, units: i32) -> f32 {
         units as f32 * self.dist_conv
@@ -283,5 +328,35 @@ mod tests {
         assert_eq!(p.max_vel_mm_s, 1500);
         assert_eq!(p.max_accel_mm_s2, P3DX.max_accel_mm_s2);
         assert_eq!(p.max_decel_mm_s2, 400);
+    }
+
+    #[test]
+    fn config_limits_carry_the_profile_and_read_back() {
+        let l = P3DX.config_limits("robbie");
+        assert_eq!(l.name, "robbie");
+        assert_eq!((l.trans_vel_top, l.trans_vel_max), (2200, 2200));
+        assert_eq!((l.rot_vel_top, l.rot_vel_max), (500, 500));
+        assert_eq!(
+            (l.trans_accel, l.trans_decel, l.trans_accel_top),
+            (300, 300, 300)
+        );
+        // 2 · 300 / 357.14 = 1.68 rad/s² = 96.3 °/s².
+        assert_eq!((l.rot_accel, l.rot_decel, l.rot_accel_top), (96, 96, 96));
+        assert_eq!(l.sip_cycle_ms, 100);
+        assert_eq!((l.front_sonar, l.rear_sonar), (1, 1));
+        assert_eq!(P3DX.with_config(&l), P3DX);
+        // Out-of-range values are clamped, not wrapped.
+        let odd = RobotProfile {
+            max_vel_mm_s: 70_000,
+            max_rot_vel_deg_s: -5,
+            sip_period_ms: 1000,
+            wheel_base_mm: 0.0,
+            sonar_count: 0,
+            ..P3DX
+        };
+        let l = odd.config_limits("");
+        assert_eq!((l.trans_vel_max, l.rot_vel_max), (u16::MAX, 0));
+        assert_eq!((l.sip_cycle_ms, l.rot_accel), (255, u16::MAX));
+        assert_eq!((l.front_sonar, l.rear_sonar), (0, 0));
     }
 }

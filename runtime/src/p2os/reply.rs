@@ -117,15 +117,19 @@ impl EncoderReply {
     }
 }
 
-/// The reply to CONFIG (type 0x20).
+/// The reply to CONFIG (type 0x20), laid out as P2OS.md's table "The
+/// CONFIG reply (type 0x20), in order" gives it.
 ///
-/// The three leading strings are always decoded. After them, the reply
-/// lays out (as the robot operations manual documents it) a block of
-/// fixed fields and one more string; [`ConfigReply::limits`] holds that
-/// block, decoded through the translational deceleration field, when the
-/// packet is long enough. The bytes after it (PID gains of the
-/// translational loop, bumper and charger settings, firmware strings…)
-/// are kept raw in [`ConfigReply::rest`].
+/// Three strings, then a block of fixed fields with the robot's name in
+/// the middle ([`ConfigLimits`], through the translational deceleration),
+/// then the fields newer firmware adds ([`ConfigTail`], through the
+/// kinematics delay). Older firmware stops earlier, so a reader stops where
+/// the packet ends: a reply that ends after the strings, or anywhere inside
+/// the block, decodes with `limits: None` (its bytes after the strings kept
+/// in [`ConfigReply::rest`]); after the block, every whole field present is
+/// decoded into the tail and a field cut short is left in `rest`, as are
+/// the bytes after the kinematics delay (lateral and power fields of other
+/// robots). Only the three strings are required.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct ConfigReply<'a> {
     /// Robot type, e.g. `"Pioneer"`.
@@ -136,6 +140,8 @@ pub struct ConfigReply<'a> {
     pub serial: &'a str,
     /// The fields after the strings, when present.
     pub limits: Option<ConfigLimits<'a>>,
+    /// The fields after the block (all `None` without `limits`).
+    pub tail: ConfigTail<'a>,
     /// Bytes after the decoded fields.
     pub rest: &'a [u8],
 }
@@ -143,7 +149,8 @@ pub struct ConfigReply<'a> {
 /// The CONFIG reply's fixed fields, in wire order.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct ConfigLimits<'a> {
-    /// Four-motor robot (u8).
+    /// The byte after the serial number, reserved (P2OS.md); the robot
+    /// operations manual calls it the four-motor flag.
     pub four_motors: u8,
     /// Top rotational velocity, °/s.
     pub rot_vel_top: u16,
@@ -283,9 +290,151 @@ impl<'a> ConfigLimits<'a> {
     }
 }
 
+/// The CONFIG reply's fields after [`ConfigLimits`], in wire order, each
+/// present only if the packet holds it whole. They form a prefix: a field
+/// is `Some` only if all before it are.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct ConfigTail<'a> {
+    /// Translational PID proportional gain.
+    pub trans_kp: Option<u16>,
+    /// Translational PID derivative gain.
+    pub trans_kv: Option<u16>,
+    /// Translational PID integral gain.
+    pub trans_ki: Option<u16>,
+    /// Number of front bumpers.
+    pub front_bumpers: Option<u8>,
+    /// Number of rear bumpers.
+    pub rear_bumpers: Option<u8>,
+    /// Charger type (0: none).
+    pub charger_type: Option<u8>,
+    /// Sonar cycle, ms.
+    pub sonar_cycle_ms: Option<u8>,
+    /// Baud rate reset on disconnect (2 = yes).
+    pub reset_baud: Option<u8>,
+    /// Gyro type (0: none).
+    pub gyro_type: Option<u8>,
+    /// Drift factor.
+    pub drift_factor: Option<i16>,
+    /// Second auxiliary serial port baud code.
+    pub aux2_baud: Option<u8>,
+    /// Third auxiliary serial port baud code.
+    pub aux3_baud: Option<u8>,
+    /// Encoder ticks per mm.
+    pub ticks_per_mm: Option<u16>,
+    /// Shutdown voltage, decivolts.
+    pub shutdown_voltage: Option<u16>,
+    /// Firmware version string.
+    pub firmware_version: Option<&'a str>,
+    /// Gyro clockwise calibration.
+    pub gyro_cw: Option<u16>,
+    /// Gyro counter-clockwise calibration.
+    pub gyro_ccw: Option<u16>,
+    /// Kinematics delay.
+    pub kinematics_delay: Option<u8>,
+}
+
+/// Number of fields a [`ConfigTail`] holds.
+pub const CONFIG_TAIL_FIELDS: usize = 18;
+
+impl<'a> ConfigTail<'a> {
+    /// How many leading fields are present.
+    pub fn present(&self) -> usize {
+        let f = [
+            self.trans_kp.is_some(),
+            self.trans_kv.is_some(),
+            self.trans_ki.is_some(),
+            self.front_bumpers.is_some(),
+            self.rear_bumpers.is_some(),
+            self.charger_type.is_some(),
+            self.sonar_cycle_ms.is_some(),
+            self.reset_baud.is_some(),
+            self.gyro_type.is_some(),
+            self.drift_factor.is_some(),
+            self.aux2_baud.is_some(),
+            self.aux3_baud.is_some(),
+            self.ticks_per_mm.is_some(),
+            self.shutdown_voltage.is_some(),
+            self.firmware_version.is_some(),
+            self.gyro_cw.is_some(),
+            self.gyro_ccw.is_some(),
+            self.kinematics_delay.is_some(),
+        ];
+        f.iter().take_while(|&&p| p).count()
+    }
+
+    /// Reads every whole field the cursor holds; stops before the first
+    /// one cut short (the cursor is left there).
+    fn decode(c: &mut Cursor<'a>) -> Self {
+        let mut t = Self::default();
+        macro_rules! field {
+            ($f:ident, $read:ident) => {
+                let mut probe = c.clone();
+                match probe.$read() {
+                    Some(v) => {
+                        t.$f = Some(v);
+                        *c = probe;
+                    }
+                    None => return t,
+                }
+            };
+        }
+        field!(trans_kp, u16);
+        field!(trans_kv, u16);
+        field!(trans_ki, u16);
+        field!(front_bumpers, u8);
+        field!(rear_bumpers, u8);
+        field!(charger_type, u8);
+        field!(sonar_cycle_ms, u8);
+        field!(reset_baud, u8);
+        field!(gyro_type, u8);
+        field!(drift_factor, i16);
+        field!(aux2_baud, u8);
+        field!(aux3_baud, u8);
+        field!(ticks_per_mm, u16);
+        field!(shutdown_voltage, u16);
+        field!(firmware_version, cstr);
+        field!(gyro_cw, u16);
+        field!(gyro_ccw, u16);
+        field!(kinematics_delay, u8);
+        t
+    }
+
+    /// Writes the leading present fields.
+    fn write(&self, w: &mut PacketWriter<'_>) {
+        macro_rules! field {
+            ($f:ident, $write:ident) => {
+                match self.$f {
+                    Some(v) => w.$write(v),
+                    None => return,
+                }
+            };
+        }
+        field!(trans_kp, u16);
+        field!(trans_kv, u16);
+        field!(trans_ki, u16);
+        field!(front_bumpers, u8);
+        field!(rear_bumpers, u8);
+        field!(charger_type, u8);
+        field!(sonar_cycle_ms, u8);
+        field!(reset_baud, u8);
+        field!(gyro_type, u8);
+        field!(drift_factor, i16);
+        field!(aux2_baud, u8);
+        field!(aux3_baud, u8);
+        field!(ticks_per_mm, u16);
+        field!(shutdown_voltage, u16);
+        field!(firmware_version, cstr);
+        field!(gyro_cw, u16);
+        field!(gyro_ccw, u16);
+        field!(kinematics_delay, u8);
+    }
+}
+
 impl<'a> ConfigReply<'a> {
-    /// Decodes a type 0x20 packet. A reply that stops after the strings, or
-    /// inside the fixed block, decodes with `limits: None`.
+    /// Decodes a type 0x20 packet. Only the three strings are required: a
+    /// reply that stops after them, or inside the fixed block, decodes with
+    /// `limits: None`; after the block, what is there is decoded (see
+    /// [`ConfigReply`]).
     pub fn decode(packet: Packet<'a>) -> Result<Self, ReplyError> {
         expect(&packet, CONFIG_REPLY)?;
         let mut c = Cursor::new(packet.payload());
@@ -295,22 +444,25 @@ impl<'a> ConfigReply<'a> {
         let serial = s("serial")?;
         let after_strings = c.clone();
         let limits = ConfigLimits::decode(&mut c);
-        let rest = if limits.is_some() {
-            c.rest()
+        let (tail, rest) = if limits.is_some() {
+            (ConfigTail::decode(&mut c), c.rest())
         } else {
-            after_strings.rest()
+            (ConfigTail::default(), after_strings.rest())
         };
         Ok(Self {
             robot_type,
             subtype,
             serial,
             limits,
+            tail,
             rest,
         })
     }
 
-    /// Writes the reply as a framed packet (the strings, the block if
-    /// present, then `rest`).
+    /// Writes the reply as a framed packet: the strings, the block if
+    /// present and then the tail's leading present fields, then `rest`.
+    /// A tail without the block is not written (on the wire it would read
+    /// as the block).
     pub fn encode(&self, buf: &mut [u8]) -> Result<usize, EncodeError> {
         let mut w = PacketWriter::new(buf, CONFIG_REPLY);
         w.cstr(self.robot_type);
@@ -318,6 +470,7 @@ impl<'a> ConfigReply<'a> {
         w.cstr(self.serial);
         if let Some(l) = &self.limits {
             l.write(&mut w);
+            self.tail.write(&mut w);
         }
         w.bytes(self.rest);
         w.finish()

@@ -248,6 +248,23 @@ proptest! {
     }
 
     #[test]
+    fn config_replies_of_any_bytes_decode_and_re_encode(
+        body in proptest::collection::vec(any::<u8>(), 0..180),
+    ) {
+        // Any payload: either refused (a string without its NUL) or
+        // decoded, and then written back byte for byte.
+        if let Ok(r) = ConfigReply::decode(Packet::new(0x20, &body)) {
+            let mut buf = [0u8; 256];
+            let n = r.encode(&mut buf).unwrap();
+            prop_assert_eq!(Packet::parse(&buf[..n]).unwrap().payload(), &body[..]);
+        }
+        // Behind three valid strings it is always decoded.
+        let mut framed = b"Pioneer\0p3dx\0SN\0".to_vec();
+        framed.extend_from_slice(&body);
+        prop_assert!(ConfigReply::decode(Packet::new(0x20, &framed)).is_ok());
+    }
+
+    #[test]
     fn random_bytes_never_panic_nor_invent_packets(
         bytes in proptest::collection::vec(any::<u8>(), 0..600),
         cuts in proptest::collection::vec(any::<usize>(), 0..8),

@@ -471,6 +471,7 @@ fn config_reply_strings_only_and_full() {
         subtype: "p3dx",
         serial: "SN1",
         limits: Some(limits),
+        tail: ConfigTail::default(),
         rest: &[9, 9],
     };
     let mut buf = [0; 200];
@@ -481,5 +482,193 @@ fn config_reply_strings_only_and_full() {
     assert_eq!(&packet.payload()[17..20], &[0x00, 0xF4, 0x01]);
     // then TransVelTop 2200 = 98 08.
     assert_eq!(&packet.payload()[20..22], &[0x98, 0x08]);
-    assert_eq!(ConfigReply::decode(packet), Ok(full));
+    // The two bytes after the block are the first tail field, trans KP.
+    let read_back = ConfigReply {
+        tail: ConfigTail {
+            trans_kp: Some(0x0909),
+            ..ConfigTail::default()
+        },
+        rest: &[],
+        ..full
+    };
+    assert_eq!(ConfigReply::decode(packet), Ok(read_back));
+}
+
+/// A full CONFIG reply laid out by hand from P2OS.md's table, every field
+/// with its own value so that a field out of place shows; the checksum was
+/// computed by hand over type and payload (big-endian words, the odd last
+/// byte XORed into the low byte).
+const CONFIG_FULL: [u8; 112] = [
+    0xFA, 0xFB, 0x6D, 0x20, // header, count 109 (payload 106 + type + checksum), type
+    0x50, 0x69, 0x6F, 0x6E, 0x65, 0x65, 0x72, 0x00, // robot type: "Pioneer\0"
+    0x70, 0x33, 0x64, 0x78, 0x00, // subtype: "p3dx\0"
+    0x53, 0x49, 0x4D, 0x00, // serial number: "SIM\0"
+    0x00, // (reserved): 0
+    0x96, 0x00, // rot vel top: 150 = 0x0096
+    0xB8, 0x0B, // trans vel top: 3000 = 0x0BB8
+    0x64, 0x00, // rot accel top: 100 = 0x0064
+    0x2C, 0x01, // trans accel top: 300 = 0x012C
+    0xE8, 0x03, // PWM max: 1000 = 0x03E8
+    0x41, 0x4D, 0x52, 0x49, 0x53, 0x69, 0x6D, 0x00, // name: "AMRISim\0"
+    0x64, // SIP cycle: 100
+    0x01, // host baud: 1
+    0x02, // aux1 baud: 2
+    0x01, 0x00, // has gripper: 1 = 0x0001
+    0x01, 0x00, // front sonar: 1 = 0x0001
+    0x01, // rear sonar: 1
+    0x73, 0x00, // low battery: 115 = 0x0073
+    0xBA, 0x40, // rev count: 16570 = 0x40BA
+    0xD0, 0x07, // watchdog: 2000 = 0x07D0
+    0x03, // normal motion packets: 3
+    0xC8, 0x00, // stall value: 200 = 0x00C8
+    0x32, 0x00, // stall count: 50 = 0x0032
+    0x90, 0x01, // joystick vel: 400 = 0x0190
+    0x3C, 0x00, // joystick rot vel: 60 = 0x003C
+    0x8C, 0x00, // rot vel max: 140 = 0x008C
+    0xC4, 0x09, // trans vel max: 2500 = 0x09C4
+    0x5A, 0x00, // rot accel: 90 = 0x005A
+    0x50, 0x00, // rot decel: 80 = 0x0050
+    0x28, 0x00, // rot KP: 40 = 0x0028
+    0x14, 0x00, // rot KV: 20 = 0x0014
+    0x05, 0x00, // rot KI: 5 = 0x0005
+    0xFA, 0x00, // trans accel: 250 = 0x00FA
+    0x5E, 0x01, // trans decel: 350 = 0x015E
+    0x1E, 0x00, // trans KP: 30 = 0x001E
+    0x1A, 0x00, // trans KV: 26 = 0x001A
+    0x04, 0x00, // trans KI: 4 = 0x0004
+    0x05, // front bumpers: 5
+    0x07, // rear bumpers: 7
+    0x01, // charger type: 1
+    0x28, // sonar cycle: 40
+    0x02, // reset baud: 2
+    0x01, // gyro type: 1
+    0xFD, 0xFF, // drift factor: -3 = 0xFFFD
+    0x03, // aux2 baud: 3
+    0x04, // aux3 baud: 4
+    0x80, 0x00, // ticks per mm: 128 = 0x0080
+    0x6E, 0x00, // shutdown voltage: 110 = 0x006E
+    0x31, 0x2E, 0x32, 0x00, // firmware version: "1.2\0"
+    0xF2, 0x03, // gyro CW: 1010 = 0x03F2
+    0xDE, 0x03, // gyro CCW: 990 = 0x03DE
+    0x09, // kinematics delay: 9
+    0xC8, 0xAD, // checksum 0xC8AD, high byte first
+];
+
+/// What [`CONFIG_FULL`] says, field by field.
+fn config_full() -> ConfigReply<'static> {
+    ConfigReply {
+        robot_type: "Pioneer",
+        subtype: "p3dx",
+        serial: "SIM",
+        limits: Some(ConfigLimits {
+            four_motors: 0,
+            rot_vel_top: 150,
+            trans_vel_top: 3000,
+            rot_accel_top: 100,
+            trans_accel_top: 300,
+            pwm_max: 1000,
+            name: "AMRISim",
+            sip_cycle_ms: 100,
+            host_baud: 1,
+            aux_baud: 2,
+            gripper: 1,
+            front_sonar: 1,
+            rear_sonar: 1,
+            low_battery: 115,
+            rev_count: 16570,
+            watchdog_ms: 2000,
+            normal_mpacs: 3,
+            stall_val: 200,
+            stall_count: 50,
+            joy_vel: 400,
+            joy_rot_vel: 60,
+            rot_vel_max: 140,
+            trans_vel_max: 2500,
+            rot_accel: 90,
+            rot_decel: 80,
+            rot_kp: 40,
+            rot_kv: 20,
+            rot_ki: 5,
+            trans_accel: 250,
+            trans_decel: 350,
+        }),
+        tail: ConfigTail {
+            trans_kp: Some(30),
+            trans_kv: Some(26),
+            trans_ki: Some(4),
+            front_bumpers: Some(5),
+            rear_bumpers: Some(7),
+            charger_type: Some(1),
+            sonar_cycle_ms: Some(40),
+            reset_baud: Some(2),
+            gyro_type: Some(1),
+            drift_factor: Some(-3),
+            aux2_baud: Some(3),
+            aux3_baud: Some(4),
+            ticks_per_mm: Some(128),
+            shutdown_voltage: Some(110),
+            firmware_version: Some("1.2"),
+            gyro_cw: Some(1010),
+            gyro_ccw: Some(990),
+            kinematics_delay: Some(9),
+        },
+        rest: &[],
+    }
+}
+
+#[test]
+fn config_reply_full_layout_byte_for_byte() {
+    let want = config_full();
+    assert_eq!(want.tail.present(), reply::CONFIG_TAIL_FIELDS);
+    let mut buf = [0u8; MAX_PACKET_LEN];
+    let n = want.encode(&mut buf).unwrap();
+    assert_eq!(&buf[..n], &CONFIG_FULL[..], "encoding");
+    // The checksum is the frame's, and the stream decoder takes the bytes.
+    let packet = Packet::parse(&CONFIG_FULL).unwrap();
+    assert_eq!(checksum(&CONFIG_FULL[3..110]), 0xC8AD);
+    let mut dec = Decoder::new();
+    let mut input = &CONFIG_FULL[..];
+    assert_eq!(dec.decode(&mut input, 0), Some(Ok(packet)));
+    assert_eq!(ConfigReply::decode(packet), Ok(want));
+    // Bytes after the kinematics delay (other robots' fields) are kept.
+    let mut longer = [0u8; 110];
+    longer[..106].copy_from_slice(packet.payload());
+    longer[106..].copy_from_slice(&[1, 2, 3, 4]);
+    let r = ConfigReply::decode(Packet::new(0x20, &longer)).unwrap();
+    assert_eq!((r.tail, r.rest), (want.tail, &[1, 2, 3, 4][..]));
+}
+
+#[test]
+fn config_reply_cut_short_stops_where_the_packet_ends() {
+    let full = config_full();
+    let payload = Packet::parse(&CONFIG_FULL).unwrap().payload();
+    let at = |len: usize| ConfigReply::decode(Packet::new(0x20, &payload[..len]));
+    // Through trans decel (offset 77): the block, no tail.
+    let r = at(77).unwrap();
+    assert_eq!(r.limits, full.limits);
+    assert_eq!((r.tail, r.rest), (ConfigTail::default(), &[][..]));
+    // Inside the block: no limits, the bytes after the strings kept.
+    let r = at(60).unwrap();
+    assert_eq!(r.limits, None);
+    assert_eq!(r.rest, &payload[17..60]);
+    // Through the gyro type (offset 89), then one byte of the drift factor:
+    // nine tail fields, the cut byte left in rest.
+    let r = at(90).unwrap();
+    assert_eq!(r.tail.present(), 9);
+    assert_eq!((r.tail.gyro_type, r.tail.drift_factor), (Some(1), None));
+    assert_eq!(r.rest, &[0xFD]);
+    // The firmware version without its NUL: stops before it.
+    let r = at(100).unwrap();
+    assert_eq!(r.tail.shutdown_voltage, Some(110));
+    assert_eq!(r.tail.firmware_version, None);
+    assert_eq!(r.rest, b"1.2");
+    // Every cut decodes (only the strings are required) and re-encodes to
+    // the same bytes.
+    for len in 17..=payload.len() {
+        let r = at(len).unwrap();
+        let mut buf = [0u8; MAX_PACKET_LEN];
+        let n = r.encode(&mut buf).unwrap();
+        assert_eq!(Packet::parse(&buf[..n]).unwrap().payload(), &payload[..len]);
+    }
+    assert_eq!(at(16), Err(ReplyError::Malformed { field: "serial" }));
 }
