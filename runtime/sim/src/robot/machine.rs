@@ -9,8 +9,12 @@ use super::SimConfig;
 use crate::rng::Rng;
 use fuzzy_runtime::kinematics::{Pose, Wheels, step_exact};
 use fuzzy_runtime::p2os::{
-    Command, Decoder, Packet, Sip, SipTail, Sonar, SonarReading, Sync2Reply, Vel2,
+    Command, ConfigLimits, ConfigReply, ConfigTail, Decoder, MAX_PACKET_LEN, Packet, RobotProfile,
+    Sip, SipTail, Sonar, SonarReading, Sync2Reply, Vel2,
 };
+
+/// The firmware version the CONFIG reply reports.
+pub const FIRMWARE_VERSION: &str = concat!("fuzzy-sim ", env!("CARGO_PKG_VERSION"));
 
 /// Where the robot's side of the connection is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -129,6 +133,69 @@ impl VirtualRobot {
         &self.config
     }
 
+    /// The CONFIG reply this robot sends now.
+    ///
+    /// Its block is the profile's ([`RobotProfile::config_limits`]) with
+    /// the simulator's own settings: the top translational velocity is
+    /// [`SimConfig::max_vel_mm_s`] (the limit it enforces), the SIP cycle
+    /// and watchdog are the configured ones, and the current maximum
+    /// velocity and accelerations are those SETV and SETA left. Of the
+    /// tail, only the firmware version ([`FIRMWARE_VERSION`]) is set; the
+    /// rest (no bumpers, charger, gyro) is 0.
+    pub fn config_reply(&self) -> ConfigReply<'_> {
+        let c = &self.config;
+        let round = |v: f32| v.round().clamp(0.0, i32::MAX as f32) as i32;
+        let configured = RobotProfile {
+            max_vel_mm_s: round(c.max_vel_mm_s),
+            sip_period_ms: c.sip_period_ms,
+            ..c.profile
+        };
+        let now = RobotProfile {
+            max_vel_mm_s: round(self.max_vel),
+            max_accel_mm_s2: round(self.accel),
+            max_decel_mm_s2: round(self.decel),
+            ..configured
+        }
+        .config_limits(&c.name);
+        let limits = ConfigLimits {
+            watchdog_ms: c.watchdog_ms.min(u32::from(u16::MAX)) as u16,
+            rot_vel_max: now.rot_vel_max,
+            trans_vel_max: now.trans_vel_max,
+            rot_accel: now.rot_accel,
+            rot_decel: now.rot_decel,
+            trans_accel: now.trans_accel,
+            trans_decel: now.trans_decel,
+            ..configured.config_limits(&c.name)
+        };
+        ConfigReply {
+            robot_type: &c.class,
+            subtype: &c.subclass,
+            serial: &c.serial,
+            limits: Some(limits),
+            tail: ConfigTail {
+                trans_kp: Some(0),
+                trans_kv: Some(0),
+                trans_ki: Some(0),
+                front_bumpers: Some(0),
+                rear_bumpers: Some(0),
+                charger_type: Some(0),
+                sonar_cycle_ms: Some(0),
+                reset_baud: Some(0),
+                gyro_type: Some(0),
+                drift_factor: Some(0),
+                aux2_baud: Some(0),
+                aux3_baud: Some(0),
+                ticks_per_mm: Some(0),
+                shutdown_voltage: Some(0),
+                firmware_version: Some(FIRMWARE_VERSION),
+                gyro_cw: Some(0),
+                gyro_ccw: Some(0),
+                kinematics_delay: Some(0),
+            },
+            rest: &[],
+        }
+    }
+
     /// Drops the connection (the client went away): closed, motors off,
     /// wheels stopped at once, pending output discarded. The pose is kept.
     pub fn disconnect(&mut self) {
@@ -242,6 +309,12 @@ impl VirtualRobot {
                 self.next_sip_ms = self.now_ms;
             }
             (S::Open, Command::Close | Command::Sync2) => self.disconnect(),
+            (S::Open, Command::Config) => {
+                let mut buf = [0u8; MAX_PACKET_LEN];
+                if let Ok(n) = self.config_reply().encode(&mut buf) {
+                    self.pending.extend_from_slice(&buf[..n]);
+                }
+            }
             (S::Open, cmd) => self.command(cmd),
             // Anything else out of turn restarts the handshake.
             (_, _) => self.state = S::Closed,

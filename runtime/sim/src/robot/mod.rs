@@ -1,8 +1,8 @@
 //! A virtual Pioneer 3-DX speaking P2OS (`std`).
 //!
 //! [`VirtualRobot`] is the sans-IO core: it echoes the handshake, answers
-//! SYNC2, sends a standard SIP every 100 ms once open (pose, wheel
-//! speeds, battery, 16 sonar ranges in a rectangular [`Room`]), obeys
+//! SYNC2 and CONFIG, sends a standard SIP every 100 ms once open (pose,
+//! wheel speeds, battery, 16 sonar ranges in a rectangular [`Room`]), obeys
 //! VEL, RVEL, VEL2, STOP, ESTOP, ENABLE, SETO, SETV, SETA, PULSE and
 //! CLOSE, stops its wheels after 2 s without a packet, and integrates the
 //! model (6) within the P3-DX's acceleration limits. Noise, wheel slip and
@@ -19,7 +19,7 @@ mod tests;
 use std::string::String;
 
 pub use crate::rng::Rng;
-pub use machine::{RobotLinkState, VirtualRobot, vel2};
+pub use machine::{FIRMWARE_VERSION, RobotLinkState, VirtualRobot, vel2};
 pub use server::{
     BUSY_MESSAGE, DEFAULT_SIM_ADDR, ServeOptions, SimServer, idle_message, serve_tcp,
     serve_tcp_with,
@@ -70,21 +70,27 @@ pub struct Faults {
 pub struct SimConfig {
     /// Conversion factors, wheel base, acceleration limits, Vel2Divisor.
     pub profile: RobotProfile,
-    /// Velocity limit, mm/s (the simulators' default is 3000).
+    /// Velocity limit, mm/s (the simulators' default is 3000); the CONFIG
+    /// reply's top translational velocity, and its current maximum until
+    /// SETV.
     pub max_vel_mm_s: f32,
-    /// SYNC2 reply: name.
+    /// SYNC2 reply: name; also the CONFIG reply's name. A name that makes
+    /// a reply longer than a packet (200 bytes) leaves it unanswered.
     pub name: String,
-    /// SYNC2 reply: class.
+    /// SYNC2 reply: class; also the CONFIG reply's robot type.
     pub class: String,
-    /// SYNC2 reply: subclass.
+    /// SYNC2 reply: subclass; also the CONFIG reply's subtype.
     pub subclass: String,
+    /// CONFIG reply: serial number.
+    pub serial: String,
     /// The room.
     pub room: Room,
     /// Start pose in the room (paper convention).
     pub start: Pose,
-    /// SIP period, ms.
+    /// SIP period, ms (the CONFIG reply's SIP cycle, at most 255).
     pub sip_period_ms: u32,
-    /// Stop the wheels after this long without a packet, ms.
+    /// Stop the wheels after this long without a packet, ms (the CONFIG
+    /// reply's watchdog).
     pub watchdog_ms: u32,
     /// Battery, decivolts.
     pub battery_dv: u8,
@@ -103,6 +109,7 @@ impl Default for SimConfig {
             name: "fuzzy-robot".into(),
             class: "Pioneer".into(),
             subclass: "p3dx".into(),
+            serial: "SIM".into(),
             start: Pose::from_p2os(room.width_mm / 2.0, room.height_mm / 2.0, 0.0),
             room,
             sip_period_ms: 100,

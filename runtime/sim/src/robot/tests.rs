@@ -7,7 +7,8 @@ use std::vec::Vec;
 use super::*;
 use fuzzy_runtime::host::{Driver, connect_tcp};
 use fuzzy_runtime::p2os::{
-    Command, Decoder, Link, LinkConfig, LinkEvent, LinkState, Odometry, P3DX, Sip, Vel2,
+    Command, ConfigReply, Decoder, Link, LinkConfig, LinkEvent, LinkState, Odometry, P3DX, Packet,
+    RobotProfile, Sip, Vel2,
 };
 
 /// A client (decoder + link) wired to a robot in memory, stepping 10 ms.
@@ -440,5 +441,184 @@ fn a_live_client_is_not_dropped_as_idle() {
     assert!(sips >= 20, "{sips} SIPs in 2.5 s");
     assert_eq!(server.dropped_idle(), 0);
     d.close().unwrap();
+    server.shutdown();
+}
+
+/// The packets in `bytes`, as owned (kind, payload) pairs.
+fn packets(bytes: &[u8]) -> Vec<(u8, Vec<u8>)> {
+    let mut dec = Decoder::new();
+    let mut rest = bytes;
+    let mut out = Vec::new();
+    while let Some(r) = dec.decode(&mut rest, 0) {
+        if let Ok(p) = r {
+            out.push((p.kind(), p.payload().to_vec()));
+        }
+    }
+    out
+}
+
+/// Sends SYNC0, SYNC1, SYNC2 and OPEN (no ENABLE), then `before_config`,
+/// then CONFIG; returns the payloads of the CONFIG replies the robot sent.
+fn config_after_open(config: SimConfig, before_config: &[Command<'_>]) -> Vec<Vec<u8>> {
+    let mut r = VirtualRobot::new(config);
+    r.tick(0);
+    for c in [
+        Command::SYNC0,
+        Command::Sync1,
+        Command::Sync2,
+        Command::Open,
+    ] {
+        send(&mut r, c);
+        r.tick(0);
+    }
+    assert_eq!(r.state(), RobotLinkState::Open);
+    for &c in before_config {
+        send(&mut r, c);
+    }
+    send(&mut r, Command::Config);
+    let bytes = r.tick(10);
+    packets(&bytes)
+        .into_iter()
+        .filter(|(kind, _)| *kind == 0x20)
+        .map(|(_, payload)| payload)
+        .collect()
+}
+
+#[test]
+fn config_is_answered_with_the_profile() {
+    // Before: CONFIG went unanswered; the Pioneer library asks six times
+    // over about a second, then falls back to its parameter file.
+    let config = SimConfig::default();
+    let replies = config_after_open(config.clone(), &[]);
+    assert_eq!(replies.len(), 1, "one CONFIG reply");
+    let r = ConfigReply::decode(Packet::new(0x20, &replies[0])).unwrap();
+    assert_eq!(
+        (r.robot_type, r.subtype, r.serial),
+        ("Pioneer", "p3dx", "SIM")
+    );
+    let l = r.limits.expect("the whole block");
+    let p = config.profile;
+    assert_eq!(l.name, config.name);
+    // The simulator's velocity limit (3000 mm/s, as the simulators).
+    assert_eq!((l.trans_vel_top, l.trans_vel_max), (3000, 3000));
+    // The profile's rotational velocity limit and accelerations.
+    let deg_s = u16::try_from(p.max_rot_vel_deg_s).unwrap();
+    assert_eq!((l.rot_vel_top, l.rot_vel_max), (deg_s, deg_s));
+    let a = u16::try_from(p.max_accel_mm_s2).unwrap();
+    let d = u16::try_from(p.max_decel_mm_s2).unwrap();
+    assert_eq!(
+        (l.trans_accel, l.trans_decel, l.trans_accel_top),
+        (a, d, a.max(d))
+    );
+    // 2 · 300 / 357 rad/s² ≈ 96 °/s² when the wheels turn it on the spot.
+    assert_eq!((l.rot_accel, l.rot_decel), (96, 96));
+    assert_eq!(l.sip_cycle_ms, 100);
+    assert_eq!(l.watchdog_ms, 2000);
+    assert_eq!((l.front_sonar, l.rear_sonar), (1, 1));
+    assert_eq!(r.tail.firmware_version, Some(FIRMWARE_VERSION));
+    assert_eq!(r.tail.kinematics_delay, Some(0));
+    assert!(r.rest.is_empty());
+    // A client reading it back gets the limits it reports.
+    let read = P3DX.with_config(&l);
+    assert_eq!((read.max_vel_mm_s, read.max_rot_vel_deg_s), (3000, 500));
+    assert_eq!((read.max_accel_mm_s2, read.max_decel_mm_s2), (300, 300));
+}
+
+#[test]
+fn config_reports_another_profile_and_what_setv_seta_changed() {
+    let profile = RobotProfile {
+        max_rot_vel_deg_s: 250,
+        max_accel_mm_s2: 400,
+        max_decel_mm_s2: 600,
+        ..P3DX
+    };
+    let config = SimConfig {
+        profile,
+        max_vel_mm_s: 1500.0,
+        name: "robbie".into(),
+        serial: "A12".into(),
+        sip_period_ms: 50,
+        watchdog_ms: 1000,
+        ..SimConfig::default()
+    };
+    let replies = config_after_open(
+        config,
+        &[Command::SetV(1200), Command::SetA(500), Command::SetA(-700)],
+    );
+    let r = ConfigReply::decode(Packet::new(0x20, &replies[0])).unwrap();
+    assert_eq!(r.serial, "A12");
+    let l = r.limits.unwrap();
+    assert_eq!(l.name, "robbie");
+    // Tops as configured, current values as SETV and SETA left them.
+    assert_eq!((l.trans_vel_top, l.trans_vel_max), (1500, 1200));
+    assert_eq!((l.rot_vel_top, l.rot_vel_max), (250, 250));
+    assert_eq!(l.trans_accel_top, 600);
+    assert_eq!((l.trans_accel, l.trans_decel), (500, 700));
+    assert_eq!((l.sip_cycle_ms, l.watchdog_ms), (50, 1000));
+}
+
+#[test]
+fn the_client_link_asking_for_config_opens_on_the_reply() {
+    let mut b = Bench::new(VirtualRobot::new(SimConfig::default()));
+    b.link = Link::new(LinkConfig {
+        request_config: true,
+        ..LinkConfig::default()
+    });
+    b.start();
+    // Without a reply the link waits config_timeout_ms (1 s) in
+    // Configuring; with one it is open well before.
+    b.run_for(400);
+    assert_eq!(b.link.state(), LinkState::Open, "{:?}", b.events);
+    assert!(b.events.contains(&LinkEvent::Opened));
+    assert!(b.robot.motors_enabled());
+}
+
+#[test]
+fn config_over_loopback_tcp() {
+    use std::io::{Read, Write};
+    use std::net::TcpStream;
+    use std::time::Instant;
+    let server = serve_tcp("127.0.0.1:0", SimConfig::default()).unwrap();
+    let mut s = TcpStream::connect(server.local_addr()).unwrap();
+    s.set_read_timeout(Some(Duration::from_millis(100)))
+        .unwrap();
+    let mut dec = Decoder::new();
+    let mut buf = [0u8; 512];
+    let t0 = Instant::now();
+    // Sends `cmd`, then reads until a packet of `kind` comes (or 5 s pass).
+    let mut ask = |cmd: Command<'_>, kind: u8| -> Vec<u8> {
+        let mut out = [0u8; 16];
+        let n = cmd.encode(&mut out).unwrap();
+        s.write_all(&out[..n]).unwrap();
+        while t0.elapsed() < Duration::from_secs(5) {
+            let n = match s.read(&mut buf) {
+                Ok(n) => n,
+                Err(_) => continue,
+            };
+            let mut rest = &buf[..n];
+            while let Some(r) = dec.decode(&mut rest, 0) {
+                if let Ok(p) = r
+                    && p.kind() == kind
+                {
+                    return p.payload().to_vec();
+                }
+            }
+        }
+        panic!("no packet of type {kind:#04X} after {cmd:?}");
+    };
+    ask(Command::SYNC0, 0);
+    ask(Command::Sync1, 1);
+    ask(Command::Sync2, 2);
+    ask(Command::Open, 0x32);
+    let payload = ask(Command::Config, 0x20);
+    let r = ConfigReply::decode(Packet::new(0x20, &payload)).unwrap();
+    assert_eq!((r.robot_type, r.subtype), ("Pioneer", "p3dx"));
+    let l = r.limits.unwrap();
+    assert_eq!(l.name, SimConfig::default().name);
+    assert_eq!(
+        (l.trans_vel_max, l.rot_vel_max, l.sip_cycle_ms),
+        (3000, 500, 100)
+    );
+    drop(s);
     server.shutdown();
 }
