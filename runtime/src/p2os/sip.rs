@@ -109,7 +109,8 @@ pub struct SipTail {
     pub digin: Option<u8>,
     /// Digital outputs.
     pub digout: Option<u8>,
-    /// Battery, tenths of a volt (finer than BATTERY).
+    /// Battery, decivolts, as BATTERY (13.0 V is 130) but on 16 bits: the
+    /// "×10" of its name is volts × 10, not BATTERY × 10.
     pub battery_x10: Option<u16>,
     /// Charge state.
     pub charge_state: Option<u8>,
@@ -133,7 +134,9 @@ pub struct SipTail {
 pub const TAIL_FIELDS: usize = 14;
 
 impl SipTail {
-    /// Every field present, with the given values (for tests and the simulator).
+    /// Every field present, with the given values (for tests and the
+    /// simulator): `battery_x10` in decivolts, `rot_vel` in 0.1 °/s,
+    /// `time_us` in µs.
     pub const fn full(battery_x10: u16, rot_vel: i16, time_us: u32) -> Self {
         Self {
             grip_state: Some(0),
@@ -387,9 +390,15 @@ impl<'a> Sip<'a> {
         self.flags & 0x0020 != 0
     }
 
-    /// Battery voltage in volts.
+    /// Battery voltage in volts, from BATTERY.
     pub fn battery_volts(&self) -> f32 {
         f32::from(self.battery) / 10.0
+    }
+
+    /// Battery voltage in volts from the optional BATTERYX10 field, when
+    /// the SIP carries it.
+    pub fn battery_x10_volts(&self) -> Option<f32> {
+        self.tail.battery_x10.map(|dv| f32::from(dv) / 10.0)
     }
 
     /// Compass heading in degrees.

@@ -443,8 +443,9 @@ impl VirtualRobot {
             flags: u16::from(self.motors) | 0x001E,
             compass: 0,
             sonar,
+            // BATTERYX10 is in decivolts too (13.0 V is 130), not ×10 again.
             tail: SipTail::full(
-                u16::from(self.config.battery_dv) * 10,
+                u16::from(self.config.battery_dv),
                 rot.round().clamp(-32768.0, 32767.0) as i16,
                 self.now_ms.wrapping_mul(1000),
             ),

@@ -92,7 +92,8 @@ pub struct SimConfig {
     /// Stop the wheels after this long without a packet, ms (the CONFIG
     /// reply's watchdog).
     pub watchdog_ms: u32,
-    /// Battery, decivolts.
+    /// Battery, decivolts (130 is 13.0 V), as the SIP's BATTERY and
+    /// BATTERYX10 fields both carry it.
     pub battery_dv: u8,
     /// Motion noise and slip.
     pub noise: Noise,

@@ -261,7 +261,8 @@ fn sips_report_sonar_battery_and_velocities() {
         assert_eq!(sip.sonar.len(), 16);
         // Sonar 0 looks left, 1500 − 200 = 1300 mm to the wall.
         assert_eq!(sip.sonar.get(0).unwrap().range, 1300);
-        assert_eq!(sip.tail.battery_x10, Some(1300));
+        // BATTERYX10 in decivolts too: 130, not 1300 (130.0 V).
+        assert_eq!(sip.tail.battery_x10, Some(130));
         assert_eq!((sip.left_vel, sip.right_vel), (0, 0));
         assert!(!sip.moving);
     }
@@ -455,6 +456,37 @@ fn packets(bytes: &[u8]) -> Vec<(u8, Vec<u8>)> {
         }
     }
     out
+}
+
+/// The SIPs of one tick's bytes, decoded.
+fn sips_in(bytes: &[u8]) -> Vec<(bool, Vec<u8>)> {
+    packets(bytes)
+        .into_iter()
+        .filter(|(kind, _)| fuzzy_runtime::p2os::sip::is_sip(*kind))
+        .map(|(kind, payload)| (kind == 0x33, payload))
+        .collect()
+}
+
+#[test]
+fn sip_battery_fields_are_decivolts() {
+    // Before: BATTERYX10 carried battery_dv × 10, and a client reading it
+    // (the Pioneer library does) saw 130.0 V for a 13.0 V battery.
+    for (dv, volts) in [(130u8, 13.0f32), (122, 12.2), (255, 25.5)] {
+        let mut r = opened(SimConfig {
+            battery_dv: dv,
+            ..SimConfig::default()
+        });
+        let bytes = r.tick(10);
+        let sips = sips_in(&bytes);
+        assert_eq!(sips.len(), 1);
+        let (moving, payload) = &sips[0];
+        let sip = Sip::decode_payload(*moving, payload).unwrap();
+        assert_eq!(sip.battery, dv);
+        assert_eq!(sip.tail.battery_x10, Some(u16::from(dv)));
+        assert!((sip.battery_volts() - volts).abs() < 1e-4);
+        let fine = sip.battery_x10_volts().unwrap();
+        assert!((fine - volts).abs() < 1e-4, "{fine} V for {volts} V");
+    }
 }
 
 /// Sends SYNC0, SYNC1, SYNC2 and OPEN (no ENABLE), then `before_config`,

@@ -372,12 +372,14 @@ fn sip_without_tail_and_with_cut_tails() {
     let sip = Sip::decode(Packet::new(0x32, &SIP_BASE[..25])).unwrap();
     assert!(!sip.moving);
     assert_eq!(sip.tail, SipTail::default());
-    // The tail through BATTERYX10 1258 = 0x04EA, then CHARGESTATE 2.
+    // The tail through BATTERYX10 126 = 0x007E (12.6 V: decivolts, as
+    // BATTERY), then CHARGESTATE 2.
     let mut p = [0u8; 40];
     p[..26].copy_from_slice(&SIP_BASE);
-    p[26..34].copy_from_slice(&[0x02, 0x80, 0x0F, 0xF0, 0xEA, 0x04, 0x02, 0x10]);
+    p[26..34].copy_from_slice(&[0x02, 0x80, 0x0F, 0xF0, 0x7E, 0x00, 0x02, 0x10]);
     let sip = Sip::decode(Packet::new(0x32, &p[..32])).unwrap();
-    assert_eq!(sip.tail.battery_x10, Some(1258));
+    assert_eq!(sip.tail.battery_x10, Some(126));
+    assert_eq!(sip.battery_x10_volts(), Some(12.6));
     assert_eq!(sip.tail.digout, Some(0xF0));
     assert_eq!(sip.tail.charge_state, None);
     assert_eq!(sip.tail.present(), 6);
