@@ -6,6 +6,7 @@ use std::collections::VecDeque;
 use std::vec::Vec;
 
 use super::SimConfig;
+use super::schedule::next_deadline;
 use crate::rng::Rng;
 use fuzzy_runtime::kinematics::{Pose, Wheels, step_exact};
 use fuzzy_runtime::p2os::{
@@ -57,6 +58,7 @@ pub struct VirtualRobot {
     started: bool,
     last_heard_ms: u32,
     next_sip_ms: u32,
+    sips_skipped: u32,
     motors: bool,
     setpoint: Setpoint,
     wheels: Wheels,
@@ -82,6 +84,7 @@ impl VirtualRobot {
             started: false,
             last_heard_ms: 0,
             next_sip_ms: 0,
+            sips_skipped: 0,
             motors: false,
             setpoint: Setpoint::Wheels(Wheels::default()),
             wheels: Wheels::default(),
@@ -131,6 +134,12 @@ impl VirtualRobot {
     /// The configuration.
     pub const fn config(&self) -> &SimConfig {
         &self.config
+    }
+
+    /// SIP deadlines skipped so far because a tick came more than a period
+    /// late (one SIP is sent for them, not a burst).
+    pub const fn sips_skipped(&self) -> u32 {
+        self.sips_skipped
     }
 
     /// The CONFIG reply this robot sends now.
@@ -244,7 +253,10 @@ impl VirtualRobot {
             && now_ms.wrapping_sub(self.next_sip_ms) < u32::MAX / 2
         {
             self.sip(&mut out);
-            self.next_sip_ms = now_ms.wrapping_add(self.config.sip_period_ms);
+            // The next deadline on the grid, not a period after this tick.
+            let next = next_deadline(self.next_sip_ms, self.config.sip_period_ms, now_ms);
+            self.next_sip_ms = next.due_ms;
+            self.sips_skipped = self.sips_skipped.wrapping_add(next.missed);
         }
         self.faults(out, now_ms)
     }

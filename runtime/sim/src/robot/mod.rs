@@ -1,8 +1,9 @@
 //! A virtual Pioneer 3-DX speaking P2OS (`std`).
 //!
 //! [`VirtualRobot`] is the sans-IO core: it echoes the handshake, answers
-//! SYNC2 and CONFIG, sends a standard SIP every 100 ms once open (pose,
-//! wheel speeds, battery, 16 sonar ranges in a rectangular [`Room`]), obeys
+//! SYNC2 and CONFIG, sends a standard SIP every 100 ms once open, on
+//! absolute deadlines ([`next_deadline`]) (pose, wheel speeds, battery,
+//! 16 sonar ranges in a rectangular [`Room`]), obeys
 //! VEL, RVEL, VEL2, STOP, ESTOP, ENABLE, SETO, SETV, SETA, PULSE and
 //! CLOSE, stops its wheels after 2 s without a packet, and integrates the
 //! model (6) within the P3-DX's acceleration limits. Noise, wheel slip and
@@ -10,6 +11,7 @@
 //! TCP port, as the Pioneer simulators do (8101).
 
 mod machine;
+mod schedule;
 mod server;
 mod world;
 
@@ -20,6 +22,7 @@ use std::string::String;
 
 pub use crate::rng::Rng;
 pub use machine::{FIRMWARE_VERSION, RobotLinkState, VirtualRobot, vel2};
+pub use schedule::{NextSip, next_deadline};
 pub use server::{
     BUSY_MESSAGE, DEFAULT_SIM_ADDR, ServeOptions, SimServer, idle_message, serve_tcp,
     serve_tcp_with,

@@ -654,3 +654,49 @@ fn config_over_loopback_tcp() {
     drop(s);
     server.shutdown();
 }
+
+/// Ticks an open robot at 0 and then at the times `ticks` gives, up to
+/// `end_ms`; returns the times at which SIPs were sent.
+fn sip_times(r: &mut VirtualRobot, mut ticks: impl FnMut(u32) -> u32, end_ms: u32) -> Vec<u32> {
+    let mut t = 0;
+    let mut times = Vec::new();
+    loop {
+        let n = sips_in(&r.tick(t)).len();
+        assert!(n <= 1, "{n} SIPs at {t} ms: a burst");
+        if n == 1 {
+            times.push(t);
+        }
+        if t % 400 < 13 {
+            send(r, Command::Pulse);
+        }
+        t = ticks(t);
+        if t > end_ms {
+            return times;
+        }
+    }
+}
+
+#[test]
+fn sips_keep_the_grid_when_ticks_come_late() {
+    // Ticks every 7 ms (simulated time, not a clock): each SIP goes out at
+    // the first tick at or after k·100 ms. Before, each SIP was scheduled a
+    // period after the late tick that sent it: 105, 105, 105… ms apart.
+    let mut r = opened(SimConfig::default());
+    let times = sip_times(&mut r, |t| t + 7, 10_000);
+    assert_eq!(times.len(), 100, "{} SIPs in 10 s", times.len());
+    for (k, &t) in times.iter().enumerate() {
+        let due = k as u32 * 100;
+        assert!((due..due + 7).contains(&t), "SIP {k} at {t} ms");
+    }
+    assert_eq!(r.sips_skipped(), 0);
+}
+
+#[test]
+fn a_tick_late_by_more_than_a_period_sends_one_sip_and_skips_ahead() {
+    let mut r = opened(SimConfig::default());
+    // Ticks at 0, 10, 20 …, except a gap from 200 to 560 ms.
+    let times = sip_times(&mut r, |t| if t == 200 { 560 } else { t + 10 }, 1000);
+    // 0, 100, 200; one SIP at 560 for 300, 400 and 500; then 600 on.
+    assert_eq!(times, [0, 100, 200, 560, 600, 700, 800, 900, 1000]);
+    assert_eq!(r.sips_skipped(), 2);
+}
