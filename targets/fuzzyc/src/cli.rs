@@ -67,8 +67,9 @@ pub enum Command {
     /// Serve a virtual Pioneer 3-DX over TCP, as the Pioneer simulators do.
     ///
     /// It answers the P2OS connection sequence, sends a SIP every 100 ms after
-    /// OPEN, obeys VEL, RVEL, VEL2, STOP, ESTOP, ENABLE, SETO and PULSE, and
-    /// stops its wheels after 2 s of silence. One client at a time: another
+    /// OPEN (on absolute deadlines: no drift), answers CONFIG with its limits,
+    /// obeys VEL, RVEL, VEL2, STOP, ESTOP, ENABLE, SETO and PULSE, and stops
+    /// its wheels after 2 s of silence. One client at a time: another
     /// that connects meanwhile reads a line saying so and is closed at once;
     /// a client that sends no packet for --idle-timeout (5 s) is dropped.
     Robot(commands::robot::RobotArgs),
