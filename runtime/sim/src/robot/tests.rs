@@ -7,7 +7,8 @@ use std::vec::Vec;
 use super::*;
 use fuzzy_runtime::host::{Driver, connect_tcp};
 use fuzzy_runtime::p2os::{
-    Command, Decoder, Link, LinkConfig, LinkEvent, LinkState, Odometry, P3DX, Sip, Vel2,
+    Command, ConfigReply, Decoder, Link, LinkConfig, LinkEvent, LinkState, Odometry, P3DX, Packet,
+    RobotProfile, Sip, Vel2,
 };
 
 /// A client (decoder + link) wired to a robot in memory, stepping 10 ms.
@@ -260,7 +261,8 @@ fn sips_report_sonar_battery_and_velocities() {
         assert_eq!(sip.sonar.len(), 16);
         // Sonar 0 looks left, 1500 − 200 = 1300 mm to the wall.
         assert_eq!(sip.sonar.get(0).unwrap().range, 1300);
-        assert_eq!(sip.tail.battery_x10, Some(1300));
+        // BATTERYX10 in decivolts too: 130, not 1300 (130.0 V).
+        assert_eq!(sip.tail.battery_x10, Some(130));
         assert_eq!((sip.left_vel, sip.right_vel), (0, 0));
         assert!(!sip.moving);
     }
@@ -441,4 +443,260 @@ fn a_live_client_is_not_dropped_as_idle() {
     assert_eq!(server.dropped_idle(), 0);
     d.close().unwrap();
     server.shutdown();
+}
+
+/// The packets in `bytes`, as owned (kind, payload) pairs.
+fn packets(bytes: &[u8]) -> Vec<(u8, Vec<u8>)> {
+    let mut dec = Decoder::new();
+    let mut rest = bytes;
+    let mut out = Vec::new();
+    while let Some(r) = dec.decode(&mut rest, 0) {
+        if let Ok(p) = r {
+            out.push((p.kind(), p.payload().to_vec()));
+        }
+    }
+    out
+}
+
+/// The SIPs of one tick's bytes, decoded.
+fn sips_in(bytes: &[u8]) -> Vec<(bool, Vec<u8>)> {
+    packets(bytes)
+        .into_iter()
+        .filter(|(kind, _)| fuzzy_runtime::p2os::sip::is_sip(*kind))
+        .map(|(kind, payload)| (kind == 0x33, payload))
+        .collect()
+}
+
+#[test]
+fn sip_battery_fields_are_decivolts() {
+    // Before: BATTERYX10 carried battery_dv × 10, and a client reading it
+    // (the Pioneer library does) saw 130.0 V for a 13.0 V battery.
+    for (dv, volts) in [(130u8, 13.0f32), (122, 12.2), (255, 25.5)] {
+        let mut r = opened(SimConfig {
+            battery_dv: dv,
+            ..SimConfig::default()
+        });
+        let bytes = r.tick(10);
+        let sips = sips_in(&bytes);
+        assert_eq!(sips.len(), 1);
+        let (moving, payload) = &sips[0];
+        let sip = Sip::decode_payload(*moving, payload).unwrap();
+        assert_eq!(sip.battery, dv);
+        assert_eq!(sip.tail.battery_x10, Some(u16::from(dv)));
+        assert!((sip.battery_volts() - volts).abs() < 1e-4);
+        let fine = sip.battery_x10_volts().unwrap();
+        assert!((fine - volts).abs() < 1e-4, "{fine} V for {volts} V");
+    }
+}
+
+/// Sends SYNC0, SYNC1, SYNC2 and OPEN (no ENABLE), then `before_config`,
+/// then CONFIG; returns the payloads of the CONFIG replies the robot sent.
+fn config_after_open(config: SimConfig, before_config: &[Command<'_>]) -> Vec<Vec<u8>> {
+    let mut r = VirtualRobot::new(config);
+    r.tick(0);
+    for c in [
+        Command::SYNC0,
+        Command::Sync1,
+        Command::Sync2,
+        Command::Open,
+    ] {
+        send(&mut r, c);
+        r.tick(0);
+    }
+    assert_eq!(r.state(), RobotLinkState::Open);
+    for &c in before_config {
+        send(&mut r, c);
+    }
+    send(&mut r, Command::Config);
+    let bytes = r.tick(10);
+    packets(&bytes)
+        .into_iter()
+        .filter(|(kind, _)| *kind == 0x20)
+        .map(|(_, payload)| payload)
+        .collect()
+}
+
+#[test]
+fn config_is_answered_with_the_profile() {
+    // Before: CONFIG went unanswered; the Pioneer library asks six times
+    // over about a second, then falls back to its parameter file.
+    let config = SimConfig::default();
+    let replies = config_after_open(config.clone(), &[]);
+    assert_eq!(replies.len(), 1, "one CONFIG reply");
+    let r = ConfigReply::decode(Packet::new(0x20, &replies[0])).unwrap();
+    assert_eq!(
+        (r.robot_type, r.subtype, r.serial),
+        ("Pioneer", "p3dx", "SIM")
+    );
+    let l = r.limits.expect("the whole block");
+    let p = config.profile;
+    assert_eq!(l.name, config.name);
+    // The simulator's velocity limit (3000 mm/s, as the simulators).
+    assert_eq!((l.trans_vel_top, l.trans_vel_max), (3000, 3000));
+    // The profile's rotational velocity limit and accelerations.
+    let deg_s = u16::try_from(p.max_rot_vel_deg_s).unwrap();
+    assert_eq!((l.rot_vel_top, l.rot_vel_max), (deg_s, deg_s));
+    let a = u16::try_from(p.max_accel_mm_s2).unwrap();
+    let d = u16::try_from(p.max_decel_mm_s2).unwrap();
+    assert_eq!(
+        (l.trans_accel, l.trans_decel, l.trans_accel_top),
+        (a, d, a.max(d))
+    );
+    // 2 · 300 / 357 rad/s² ≈ 96 °/s² when the wheels turn it on the spot.
+    assert_eq!((l.rot_accel, l.rot_decel), (96, 96));
+    assert_eq!(l.sip_cycle_ms, 100);
+    assert_eq!(l.watchdog_ms, 2000);
+    assert_eq!((l.front_sonar, l.rear_sonar), (1, 1));
+    assert_eq!(r.tail.firmware_version, Some(FIRMWARE_VERSION));
+    assert_eq!(r.tail.kinematics_delay, Some(0));
+    assert!(r.rest.is_empty());
+    // A client reading it back gets the limits it reports.
+    let read = P3DX.with_config(&l);
+    assert_eq!((read.max_vel_mm_s, read.max_rot_vel_deg_s), (3000, 500));
+    assert_eq!((read.max_accel_mm_s2, read.max_decel_mm_s2), (300, 300));
+}
+
+#[test]
+fn config_reports_another_profile_and_what_setv_seta_changed() {
+    let profile = RobotProfile {
+        max_rot_vel_deg_s: 250,
+        max_accel_mm_s2: 400,
+        max_decel_mm_s2: 600,
+        ..P3DX
+    };
+    let config = SimConfig {
+        profile,
+        max_vel_mm_s: 1500.0,
+        name: "robbie".into(),
+        serial: "A12".into(),
+        sip_period_ms: 50,
+        watchdog_ms: 1000,
+        ..SimConfig::default()
+    };
+    let replies = config_after_open(
+        config,
+        &[Command::SetV(1200), Command::SetA(500), Command::SetA(-700)],
+    );
+    let r = ConfigReply::decode(Packet::new(0x20, &replies[0])).unwrap();
+    assert_eq!(r.serial, "A12");
+    let l = r.limits.unwrap();
+    assert_eq!(l.name, "robbie");
+    // Tops as configured, current values as SETV and SETA left them.
+    assert_eq!((l.trans_vel_top, l.trans_vel_max), (1500, 1200));
+    assert_eq!((l.rot_vel_top, l.rot_vel_max), (250, 250));
+    assert_eq!(l.trans_accel_top, 600);
+    assert_eq!((l.trans_accel, l.trans_decel), (500, 700));
+    assert_eq!((l.sip_cycle_ms, l.watchdog_ms), (50, 1000));
+}
+
+#[test]
+fn the_client_link_asking_for_config_opens_on_the_reply() {
+    let mut b = Bench::new(VirtualRobot::new(SimConfig::default()));
+    b.link = Link::new(LinkConfig {
+        request_config: true,
+        ..LinkConfig::default()
+    });
+    b.start();
+    // Without a reply the link waits config_timeout_ms (1 s) in
+    // Configuring; with one it is open well before.
+    b.run_for(400);
+    assert_eq!(b.link.state(), LinkState::Open, "{:?}", b.events);
+    assert!(b.events.contains(&LinkEvent::Opened));
+    assert!(b.robot.motors_enabled());
+}
+
+#[test]
+fn config_over_loopback_tcp() {
+    use std::io::{Read, Write};
+    use std::net::TcpStream;
+    use std::time::Instant;
+    let server = serve_tcp("127.0.0.1:0", SimConfig::default()).unwrap();
+    let mut s = TcpStream::connect(server.local_addr()).unwrap();
+    s.set_read_timeout(Some(Duration::from_millis(100)))
+        .unwrap();
+    let mut dec = Decoder::new();
+    let mut buf = [0u8; 512];
+    let t0 = Instant::now();
+    // Sends `cmd`, then reads until a packet of `kind` comes (or 5 s pass).
+    let mut ask = |cmd: Command<'_>, kind: u8| -> Vec<u8> {
+        let mut out = [0u8; 16];
+        let n = cmd.encode(&mut out).unwrap();
+        s.write_all(&out[..n]).unwrap();
+        while t0.elapsed() < Duration::from_secs(5) {
+            let n = match s.read(&mut buf) {
+                Ok(n) => n,
+                Err(_) => continue,
+            };
+            let mut rest = &buf[..n];
+            while let Some(r) = dec.decode(&mut rest, 0) {
+                if let Ok(p) = r
+                    && p.kind() == kind
+                {
+                    return p.payload().to_vec();
+                }
+            }
+        }
+        panic!("no packet of type {kind:#04X} after {cmd:?}");
+    };
+    ask(Command::SYNC0, 0);
+    ask(Command::Sync1, 1);
+    ask(Command::Sync2, 2);
+    ask(Command::Open, 0x32);
+    let payload = ask(Command::Config, 0x20);
+    let r = ConfigReply::decode(Packet::new(0x20, &payload)).unwrap();
+    assert_eq!((r.robot_type, r.subtype), ("Pioneer", "p3dx"));
+    let l = r.limits.unwrap();
+    assert_eq!(l.name, SimConfig::default().name);
+    assert_eq!(
+        (l.trans_vel_max, l.rot_vel_max, l.sip_cycle_ms),
+        (3000, 500, 100)
+    );
+    drop(s);
+    server.shutdown();
+}
+
+/// Ticks an open robot at 0 and then at the times `ticks` gives, up to
+/// `end_ms`; returns the times at which SIPs were sent.
+fn sip_times(r: &mut VirtualRobot, mut ticks: impl FnMut(u32) -> u32, end_ms: u32) -> Vec<u32> {
+    let mut t = 0;
+    let mut times = Vec::new();
+    loop {
+        let n = sips_in(&r.tick(t)).len();
+        assert!(n <= 1, "{n} SIPs at {t} ms: a burst");
+        if n == 1 {
+            times.push(t);
+        }
+        if t % 400 < 13 {
+            send(r, Command::Pulse);
+        }
+        t = ticks(t);
+        if t > end_ms {
+            return times;
+        }
+    }
+}
+
+#[test]
+fn sips_keep_the_grid_when_ticks_come_late() {
+    // Ticks every 7 ms (simulated time, not a clock): each SIP goes out at
+    // the first tick at or after k·100 ms. Before, each SIP was scheduled a
+    // period after the late tick that sent it: 105, 105, 105… ms apart.
+    let mut r = opened(SimConfig::default());
+    let times = sip_times(&mut r, |t| t + 7, 10_000);
+    assert_eq!(times.len(), 100, "{} SIPs in 10 s", times.len());
+    for (k, &t) in times.iter().enumerate() {
+        let due = k as u32 * 100;
+        assert!((due..due + 7).contains(&t), "SIP {k} at {t} ms");
+    }
+    assert_eq!(r.sips_skipped(), 0);
+}
+
+#[test]
+fn a_tick_late_by_more_than_a_period_sends_one_sip_and_skips_ahead() {
+    let mut r = opened(SimConfig::default());
+    // Ticks at 0, 10, 20 …, except a gap from 200 to 560 ms.
+    let times = sip_times(&mut r, |t| if t == 200 { 560 } else { t + 10 }, 1000);
+    // 0, 100, 200; one SIP at 560 for 300, 400 and 500; then 600 on.
+    assert_eq!(times, [0, 100, 200, 560, 600, 700, 800, 900, 1000]);
+    assert_eq!(r.sips_skipped(), 2);
 }
