@@ -626,6 +626,7 @@ pub fn prepare(source: &str, c: &Controller) -> Result<PlanFile, LowerError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::lower::table::Split;
 
     /// A small controller (one input, both strategies lower quickly).
     const STEER: &str = "controller steer {
@@ -733,9 +734,15 @@ mod tests {
         let (plan, source) = lower(STEER, &c, &with(s), Some(&other)).unwrap();
         assert_eq!(source, Source::ProgramChanged);
         assert_eq!(plan, full);
+        // (Every cell of STEER's surface is affine, so a density alone
+        // changes nothing: every cell at the doubled density does.)
         let mut other = file.clone();
         for e in other.entries.iter_mut().filter(|e| e.strategy == s) {
             e.density = Some(e.density.unwrap() * 2);
+            e.grid = Some(GridChoice {
+                affine: false,
+                split: Split::Chosen,
+            });
         }
         let (plan, source) = lower(STEER, &c, &with(s), Some(&other)).unwrap();
         assert_eq!(source, Source::ProgramChanged);

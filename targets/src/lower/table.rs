@@ -449,7 +449,13 @@ impl Lattice {
             .zip(cells)
             .map(|(w, &d)| d as f64 * span / (n as f64 * (w[1] - w[0])))
             .fold(1.0, f64::max);
-        let extra = (most.log2().ceil() as i64 - 3).max(0) as u32;
+        let extra = (most.log2().ceil() - 3.0).max(0.0);
+        // Beyond 2^16 sub-cells to a lattice cell, the per-cell map is the
+        // better one (and no arithmetic here could hold it).
+        if !(extra <= 16.0) {
+            return None;
+        }
+        let extra = extra as u32;
         let bits = FRAC_BITS + extra;
         let top = n << bits;
         let edges: Vec<(f64, i64)> = bp[1..bp.len() - 1]
@@ -460,16 +466,21 @@ impl Lattice {
         let map = [16u32, 20, 24, 30].into_iter().find_map(|limit| {
             let s = (0..=40u32)
                 .rev()
-                .find(|&s| top.checked_shl(s).is_some_and(|t| t <= 1 << limit))?;
+                .find(|&s| top.checked_mul(1 << s).is_some_and(|t| t <= 1 << limit))?;
             let ideal = (top << s) as f64 / (last - lo as f64);
+            if !(1.0..=(1u64 << 40) as f64).contains(&ideal) {
+                return None;
+            }
             let ks = [ideal.floor() as i64, ideal.ceil() as i64];
-            // The ideal offset first, then the others up to a whole input.
+            // The ideal offset first, then others up to a whole input (in
+            // at most 256 steps each way).
             let c0 = ((lo as f64 - first) * ideal).round() as i64;
-            let k_max = ks[1].max(1);
+            let step = (ks[1] / 256).max(1);
             ks.into_iter()
                 .filter(|&k| k >= 1)
-                .flat_map(|k| {
-                    (0..=k_max)
+                .flat_map(move |k| {
+                    (0..=256i64)
+                        .map(move |i| i * step)
                         .flat_map(move |d| [c0 + d, c0 - d])
                         .filter(|&c| c >= 0)
                         .map(move |add| LatticeMap {
@@ -1118,18 +1129,28 @@ fn variants(affine: &[Vec<bool>], want: Option<GridChoice>) -> Vec<Option<&[Vec<
 /// and no read, and is taken where it keeps the tolerances. One input: `s`.
 /// Only the split `want` names, if given.
 fn splits_of(s: Surface, want: Option<GridChoice>) -> Vec<Surface> {
-    let all: Vec<Surface> =
-        if s.axes.len() != 2 || s.flips.iter().all(|&f| f) || s.flips.iter().all(|&f| !f) {
-            vec![s]
-        } else {
-            let fixed = |f: bool, split: Split| Surface {
-                axes: s.axes.clone(),
-                vals: s.vals.clone(),
-                flips: vec![f; s.flips.len()],
-                choice: GridChoice { split, ..s.choice },
-            };
-            vec![fixed(false, Split::Main), fixed(true, Split::Anti), s]
+    let uniform = |s: Surface, f: bool, split: Split| {
+        let one = s.flips.iter().all(|&x| x == f);
+        one.then(|| Surface {
+            choice: GridChoice { split, ..s.choice },
+            ..s
+        })
+    };
+    let all: Vec<Surface> = if s.axes.len() != 2 {
+        vec![s]
+    } else if s.flips.iter().all(|&f| !f) {
+        uniform(s, false, Split::Main).into_iter().collect()
+    } else if s.flips.iter().all(|&f| f) {
+        uniform(s, true, Split::Anti).into_iter().collect()
+    } else {
+        let fixed = |f: bool, split: Split| Surface {
+            axes: s.axes.clone(),
+            vals: s.vals.clone(),
+            flips: vec![f; s.flips.len()],
+            choice: GridChoice { split, ..s.choice },
         };
+        vec![fixed(false, Split::Main), fixed(true, Split::Anti), s]
+    };
     match want {
         Some(g) => all
             .into_iter()
@@ -1284,10 +1305,12 @@ fn plan_of(
         .iter()
         .map(|a| a.cells.iter().filter(|&&d| d < n).count())
         .sum();
+    let per = if n == 1 { "sub-cell" } else { "sub-cells" };
     let cells = match affine {
-        0 => format!("{n} sub-cells per breakpoint cell"),
+        0 => format!("{n} {per} per breakpoint cell"),
         k => format!(
-            "{n} sub-cells per breakpoint cell, 1 in {k} where the surface is affine along the axis"
+            "{n} {per} per breakpoint cell, 1 in the {k} where the surface is affine along \
+             its axis"
         ),
     };
     let lattices: Vec<String> = c
@@ -1427,10 +1450,10 @@ struct Start {
     affine: Vec<Vec<bool>>,
 }
 
-/// Charges the search for affine cells and the surfaces of `densities`
-/// (those that can give a table, both variants), then finds the affine
-/// cells and computes the reference values over the domain if they and one
-/// exhaustive measurement fit too.
+/// Charges the surfaces of `densities` (those that can give a table, both
+/// variants), then finds the affine cells if that fits too, and computes
+/// the reference values over the domain if they and one exhaustive
+/// measurement fit as well.
 fn start(
     c: &Model,
     dom: &[(i64, i64)],
@@ -1442,8 +1465,7 @@ fn start(
         .iter()
         .filter(|&&n| check_density(n).is_ok() && nodes(c, n) <= MAX_NODES)
         .map(|&n| 2 * surface_steps(c, n))
-        .sum::<u128>()
-        + affine_steps(c);
+        .sum::<u128>();
     let pts: u128 = dom.iter().map(|d| (d.1 - d.0) as u128 + 1).product();
     // A table program has some 30 operations per output.
     let per_point = c.steps as u128 + 40 * c.outputs.len() as u128;
@@ -1466,7 +1488,19 @@ fn start(
         return Err(budget.refusal(task, steps + first));
     }
     budget.charge(task, steps)?;
-    let affine = affine_cells(c);
+    // The search for affine cells only where it fits besides: without it,
+    // every cell takes the density.
+    let affine = if budget.fits(first + affine_steps(c)) {
+        budget.charge(
+            Task::TableSearch {
+                densities: densities.to_vec(),
+            },
+            affine_steps(c),
+        )?;
+        affine_cells(c)
+    } else {
+        vec![]
+    };
     if !opts.measure || !budget.fits(pts * per_point) {
         return Ok(Start {
             cache: None,
@@ -1763,3 +1797,7 @@ pub fn tradeoff(
     }
     Ok(out)
 }
+
+#[cfg(test)]
+#[path = "table_tests.rs"]
+mod tests;
