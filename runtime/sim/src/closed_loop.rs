@@ -6,10 +6,11 @@
 //! pose (optionally with seeded sensor noise), computes e (7)/(9)/(15),
 //! e′ (8), the controller's wheel speeds and the VEL2 packet; the wheels
 //! are then driven at what VEL2 carries (multiples of 20 mm/s), reaching
-//! it within the acceleration limits (the runtime's one ramp model,
-//! [`Wheels::ramp_toward`], which the virtual robot also uses), and the pose is integrated with
-//! exact arcs of (6) every substep (10 ms).
+//! it within the acceleration limits of the [`Motion`] model chosen (the
+//! one [`Drive`] the virtual robot also uses), and the pose is integrated
+//! with exact arcs of (6) every substep (10 ms).
 
+use crate::motion::{Drive, Limits, Motion, Setpoint};
 use crate::rng::Rng;
 use crate::spec::OwnedPathSpec;
 use fuzzy_runtime::Controller;
@@ -47,6 +48,11 @@ pub struct SimOptions {
     pub noise: Option<SensorNoise>,
     /// e′ low-pass time constant, s (0: the plain difference quotient (8)).
     pub rate_tau_s: f32,
+    /// How the wheels follow VEL2 ([`Motion::Wheels`] by default, the
+    /// model of the paper's figures). The velocity limit is the profile's
+    /// for [`Motion::Wheels`] and the simulator's 3000 mm/s for
+    /// [`Motion::Simulator`].
+    pub motion: Motion,
 }
 
 impl Default for SimOptions {
@@ -61,6 +67,7 @@ impl Default for SimOptions {
             profile: P3DX.with_dist_conv(1.0),
             noise: None,
             rate_tau_s: 0.0,
+            motion: Motion::Wheels,
         }
     }
 }
@@ -198,12 +205,13 @@ pub fn simulate<C: Controller<2, 2>>(
     let sub = opts.substep_ms.clamp(1, period);
     let steps = (opts.seconds.max(0.0) * 1000.0 / period as f32).round() as u64;
     let b = profile.wheel_base_mm;
-    let (accel, decel) = (
-        profile.max_accel_mm_s2 as f32,
-        profile.max_decel_mm_s2 as f32,
-    );
+    let max_vel = match opts.motion {
+        Motion::Wheels => profile.max_vel_mm_s as f32,
+        Motion::Simulator => Motion::SIMULATOR_MAX_VEL_MM_S,
+    };
+    let limits = Limits::new(opts.motion, &profile, max_vel);
+    let mut drive = Drive::new(opts.motion, limits, b, opts.start_wheels);
     let mut pose = opts.start;
-    let mut wheels = opts.start_wheels;
     let mut samples = Vec::with_capacity(steps as usize + 1);
     let mut buf = [0u8; VEL2_BUFFER];
     for k in 0..=steps {
@@ -227,7 +235,7 @@ pub fn simulate<C: Controller<2, 2>>(
             de_mm_s: step.error_rate_mm_s,
             raw: step.raw_wheels,
             cmd: [l, r],
-            wheels,
+            wheels: drive.wheels(),
             segment: step.error.segment,
             finished: step.error.finished,
         });
@@ -235,13 +243,13 @@ pub fn simulate<C: Controller<2, 2>>(
         if step.error.finished || k == steps || !finite {
             break;
         }
-        let target = Wheels::new(l as f32, r as f32);
+        let target = Setpoint::Wheels(Wheels::new(l as f32, r as f32));
         let mut left = period;
         while left > 0 {
             let dt_ms = sub.min(left);
             left -= dt_ms;
             let dt = dt_ms as f32 / 1000.0;
-            wheels = wheels.ramp_toward(target, accel, decel, dt);
+            let wheels = drive.step(target, dt);
             pose = step_exact(pose, wheels, b, dt);
         }
     }

@@ -7,6 +7,7 @@ use std::vec::Vec;
 
 use super::SimConfig;
 use super::schedule::next_deadline;
+use crate::motion::{Drive, Limits, Motion, Setpoint};
 use crate::rng::Rng;
 use fuzzy_runtime::kinematics::{Pose, Wheels, step_exact};
 use fuzzy_runtime::p2os::{
@@ -32,20 +33,13 @@ pub enum RobotLinkState {
     Open,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum Setpoint {
-    /// Translational mm/s and rotational °/s (VEL, RVEL).
-    TransRot { vel: f32, rot_deg: f32 },
-    /// Wheel speeds, mm/s (VEL2).
-    Wheels(Wheels),
-}
-
 /// Substep of the physics integration, ms.
 const SUBSTEP_MS: u32 = 10;
 
 /// A virtual Pioneer 3-DX.
 ///
-/// Its wheels follow the commanded speeds within the acceleration limits;
+/// Its wheels follow the commanded speeds within the acceleration limits,
+/// as the configured [`Motion`] model ([`SimConfig::motion`]) has them;
 /// the true pose integrates (6) from the wheels' speeds with optional
 /// Gaussian noise and slip, while odometry integrates the encoder speeds
 /// (what the wheels turned), so odometry drifts from the truth as it would.
@@ -61,10 +55,7 @@ pub struct VirtualRobot {
     sips_skipped: u32,
     motors: bool,
     setpoint: Setpoint,
-    wheels: Wheels,
-    max_vel: f32,
-    accel: f32,
-    decel: f32,
+    drive: Drive,
     world: Pose,
     odometry: Pose,
     rng: Rng,
@@ -77,6 +68,7 @@ impl VirtualRobot {
     /// A robot at `config.start` (world frame), closed, motors off.
     pub fn new(config: SimConfig) -> Self {
         let p = config.profile;
+        let limits = Limits::new(config.motion, &p, config.max_vel_mm_s);
         Self {
             decoder: Decoder::new(),
             state: RobotLinkState::Closed,
@@ -86,11 +78,8 @@ impl VirtualRobot {
             next_sip_ms: 0,
             sips_skipped: 0,
             motors: false,
-            setpoint: Setpoint::Wheels(Wheels::default()),
-            wheels: Wheels::default(),
-            max_vel: config.max_vel_mm_s,
-            accel: p.max_accel_mm_s2 as f32,
-            decel: p.max_decel_mm_s2 as f32,
+            setpoint: Setpoint::STOP,
+            drive: Drive::new(config.motion, limits, p.wheel_base_mm, Wheels::default()),
             world: config.start,
             odometry: Pose::from_p2os(0.0, 0.0, 0.0),
             rng: Rng::new(config.noise.seed),
@@ -118,7 +107,13 @@ impl VirtualRobot {
 
     /// The wheels' current speeds, mm/s.
     pub const fn wheels(&self) -> Wheels {
-        self.wheels
+        self.drive.wheels()
+    }
+
+    /// The motion model and the limits it keeps to now (SETA, SETV,
+    /// SETRA and SETRV change them).
+    pub const fn drive(&self) -> &Drive {
+        &self.drive
     }
 
     /// Whether the motors are enabled.
@@ -159,14 +154,15 @@ impl VirtualRobot {
             sip_period_ms: c.sip_period_ms,
             ..c.profile
         };
+        let l = self.drive.limits;
         let now = RobotProfile {
-            max_vel_mm_s: round(self.max_vel),
-            max_accel_mm_s2: round(self.accel),
-            max_decel_mm_s2: round(self.decel),
+            max_vel_mm_s: round(l.max_vel_mm_s),
+            max_accel_mm_s2: round(l.accel_mm_s2),
+            max_decel_mm_s2: round(l.decel_mm_s2),
             ..configured
         }
         .config_limits(&c.name);
-        let limits = ConfigLimits {
+        let mut limits = ConfigLimits {
             watchdog_ms: c.watchdog_ms.min(u32::from(u16::MAX)) as u16,
             rot_vel_max: now.rot_vel_max,
             trans_vel_max: now.trans_vel_max,
@@ -176,6 +172,17 @@ impl VirtualRobot {
             trans_decel: now.trans_decel,
             ..configured.config_limits(&c.name)
         };
+        if self.drive.motion() == Motion::Simulator {
+            // Rotation has limits of its own: the simulator's at first
+            // (150 °/s, 100 °/s²), then what SETRV and SETRA left.
+            let u16_of = |v: f32| v.round().clamp(0.0, f32::from(u16::MAX)) as u16;
+            let top = Limits::new(Motion::Simulator, &c.profile, c.max_vel_mm_s);
+            limits.rot_vel_top = u16_of(top.max_rot_vel_deg_s);
+            limits.rot_accel_top = u16_of(top.rot_accel_deg_s2);
+            limits.rot_vel_max = u16_of(l.max_rot_vel_deg_s);
+            limits.rot_accel = u16_of(l.rot_accel_deg_s2);
+            limits.rot_decel = u16_of(l.rot_decel_deg_s2);
+        }
         ConfigReply {
             robot_type: &c.class,
             subtype: &c.subclass,
@@ -210,8 +217,8 @@ impl VirtualRobot {
     pub fn disconnect(&mut self) {
         self.state = RobotLinkState::Closed;
         self.motors = false;
-        self.setpoint = Setpoint::Wheels(Wheels::default());
-        self.wheels = Wheels::default();
+        self.setpoint = Setpoint::STOP;
+        self.drive.halt();
         self.decoder.reset();
         self.pending.clear();
         self.delayed.clear();
@@ -244,7 +251,7 @@ impl VirtualRobot {
             self.now_ms = self.now_ms.wrapping_add(dt);
             if self.now_ms.wrapping_sub(self.last_heard_ms) >= self.config.watchdog_ms {
                 // Silence: the firmware watchdog stops the wheels.
-                self.setpoint = Setpoint::Wheels(Wheels::default());
+                self.setpoint = Setpoint::STOP;
             }
             self.physics(dt as f32 / 1000.0);
         }
@@ -334,7 +341,8 @@ impl VirtualRobot {
     }
 
     fn command(&mut self, cmd: Command<'_>) {
-        let stopped = Setpoint::Wheels(Wheels::default());
+        let stopped = Setpoint::STOP;
+        let limits = &mut self.drive.limits;
         match cmd {
             Command::Enable(on) => {
                 self.motors = on;
@@ -343,33 +351,37 @@ impl VirtualRobot {
                 }
             }
             Command::SetO => self.odometry = Pose::from_p2os(0.0, 0.0, 0.0),
-            Command::SetV(v) => self.max_vel = f32::from(v).abs(),
-            Command::SetA(a) if a >= 0 => self.accel = f32::from(a),
-            Command::SetA(a) => self.decel = -f32::from(a),
+            Command::SetV(v) => limits.max_vel_mm_s = f32::from(v).abs(),
+            Command::SetA(a) if a >= 0 => limits.accel_mm_s2 = f32::from(a),
+            Command::SetA(a) => limits.decel_mm_s2 = -f32::from(a),
+            // Rotation's own limits (only the simulator model keeps them).
+            Command::SetRV(v) => limits.max_rot_vel_deg_s = f32::from(v).abs(),
+            Command::SetRA(a) if a >= 0 => limits.rot_accel_deg_s2 = f32::from(a),
+            Command::SetRA(a) => limits.rot_decel_deg_s2 = -f32::from(a),
             Command::Stop => self.setpoint = stopped,
             Command::EStop => {
                 self.setpoint = stopped;
-                self.wheels = Wheels::default();
+                self.drive.halt();
             }
             _ if !self.motors => {}
             Command::Vel(v) => {
-                let rot_deg = match self.setpoint {
-                    Setpoint::TransRot { rot_deg, .. } => rot_deg,
+                let rot_deg_s = match self.setpoint {
+                    Setpoint::TransRot { rot_deg_s, .. } => rot_deg_s,
                     Setpoint::Wheels(_) => 0.0,
                 };
                 self.setpoint = Setpoint::TransRot {
-                    vel: f32::from(v),
-                    rot_deg,
+                    vel_mm_s: f32::from(v),
+                    rot_deg_s,
                 };
             }
             Command::RVel(r) => {
-                let vel = match self.setpoint {
-                    Setpoint::TransRot { vel, .. } => vel,
+                let vel_mm_s = match self.setpoint {
+                    Setpoint::TransRot { vel_mm_s, .. } => vel_mm_s,
                     Setpoint::Wheels(_) => 0.0,
                 };
                 self.setpoint = Setpoint::TransRot {
-                    vel,
-                    rot_deg: f32::from(r),
+                    vel_mm_s,
+                    rot_deg_s: f32::from(r),
                 };
             }
             Command::Vel2(v) => {
@@ -387,29 +399,17 @@ impl VirtualRobot {
         }
     }
 
-    fn target(&self) -> Wheels {
-        if !self.motors {
-            return Wheels::default();
-        }
-        let b = self.config.profile.wheel_base_mm;
-        let w = match self.setpoint {
-            Setpoint::Wheels(w) => w,
-            Setpoint::TransRot { vel, rot_deg } => {
-                let half = rot_deg.to_radians() * b / 2.0;
-                Wheels::new(vel - half, vel + half)
-            }
-        };
-        let m = self.max_vel;
-        Wheels::new(w.left.clamp(-m, m), w.right.clamp(-m, m))
-    }
-
     fn physics(&mut self, dt: f32) {
-        let target = self.target();
-        self.wheels = self.wheels.ramp_toward(target, self.accel, self.decel, dt);
+        let target = if self.motors {
+            self.setpoint
+        } else {
+            Setpoint::STOP
+        };
+        let wheels = self.drive.step(target, dt);
         let b = self.config.profile.wheel_base_mm;
-        self.odometry = step_exact(self.odometry, self.wheels, b, dt);
+        self.odometry = step_exact(self.odometry, wheels, b, dt);
         let n = self.config.noise;
-        let moving = self.wheels.left != 0.0 || self.wheels.right != 0.0;
+        let moving = wheels.left != 0.0 || wheels.right != 0.0;
         let mut true_wheel = |v: f32| {
             let noise = if moving && n.wheel_sigma_mm_s > 0.0 {
                 self.rng.normal() * n.wheel_sigma_mm_s
@@ -418,7 +418,7 @@ impl VirtualRobot {
             };
             v * (1.0 - n.slip) + noise
         };
-        let truth = Wheels::new(true_wheel(self.wheels.left), true_wheel(self.wheels.right));
+        let truth = Wheels::new(true_wheel(wheels.left), true_wheel(wheels.right));
         self.world = step_exact(self.world, truth, b, dt);
     }
 
@@ -437,18 +437,16 @@ impl VirtualRobot {
             return;
         };
         let units = |v: f32| (v / p.vel_conv).round().clamp(-32768.0, 32767.0) as i16;
-        let rot = p
-            .rot_vel_rad_s(self.wheels.left, self.wheels.right)
-            .to_degrees()
-            * 10.0;
-        let moving = self.wheels.left.abs() > 0.5 || self.wheels.right.abs() > 0.5;
+        let wheels = self.drive.wheels();
+        let rot = p.rot_vel_rad_s(wheels.left, wheels.right).to_degrees() * 10.0;
+        let moving = wheels.left.abs() > 0.5 || wheels.right.abs() > 0.5;
         let sip = Sip {
             moving,
             x: (p.dist_units(self.odometry.x) & 0x7FFF) as u16,
             y: (p.dist_units(self.odometry.y) & 0x7FFF) as u16,
             th: p.angle_units(self.odometry.theta()),
-            left_vel: units(self.wheels.left),
-            right_vel: units(self.wheels.right),
+            left_vel: units(wheels.left),
+            right_vel: units(wheels.right),
             battery: self.config.battery_dv,
             stall_bumpers: 0,
             control: 0,

@@ -3,10 +3,11 @@
 //! [`VirtualRobot`] is the sans-IO core: it echoes the handshake, answers
 //! SYNC2 and CONFIG, sends a standard SIP every 100 ms once open, on
 //! absolute deadlines ([`next_deadline`]) (pose, wheel speeds, battery,
-//! 16 sonar ranges in a rectangular [`Room`]), obeys
-//! VEL, RVEL, VEL2, STOP, ESTOP, ENABLE, SETO, SETV, SETA, PULSE and
-//! CLOSE, stops its wheels after 2 s without a packet, and integrates the
-//! model (6) within the P3-DX's acceleration limits. Noise, wheel slip and
+//! 16 sonar ranges in a rectangular [`Room`]), obeys VEL, RVEL, VEL2,
+//! STOP, ESTOP, ENABLE, SETO, SETV, SETA, SETRV, SETRA, PULSE and CLOSE,
+//! stops its wheels after 2 s without a packet, and integrates the model
+//! (6) within the P3-DX's limits as its [`Motion`] model has them
+//! ([`crate::motion`], shared with the closed loop). Noise, wheel slip and
 //! byte faults are seeded and deterministic. [`serve_tcp`] puts it on a
 //! TCP port, as the Pioneer simulators do (8101).
 
@@ -29,6 +30,7 @@ pub use server::{
 };
 pub use world::{Room, SONAR_ANGLES_DEG, SONAR_MAX_MM, SONAR_OFFSET_MM};
 
+use crate::motion::Motion;
 use fuzzy_runtime::kinematics::Pose;
 use fuzzy_runtime::p2os::{P3DX, RobotProfile};
 
@@ -73,6 +75,8 @@ pub struct Faults {
 pub struct SimConfig {
     /// Conversion factors, wheel base, acceleration limits, Vel2Divisor.
     pub profile: RobotProfile,
+    /// How the wheels follow the commands ([`Motion::Wheels`] by default).
+    pub motion: Motion,
     /// Velocity limit, mm/s (the simulators' default is 3000); the CONFIG
     /// reply's top translational velocity, and its current maximum until
     /// SETV.
@@ -109,6 +113,7 @@ impl Default for SimConfig {
         let room = Room::default();
         Self {
             profile: P3DX,
+            motion: Motion::Wheels,
             max_vel_mm_s: 3000.0,
             name: "fuzzy-robot".into(),
             class: "Pioneer".into(),

@@ -700,3 +700,37 @@ fn a_tick_late_by_more_than_a_period_sends_one_sip_and_skips_ahead() {
     assert_eq!(times, [0, 100, 200, 560, 600, 700, 800, 900, 1000]);
     assert_eq!(r.sips_skipped(), 2);
 }
+
+#[test]
+fn the_simulator_model_turns_vel2_into_whole_degrees_and_reports_its_limits() {
+    use crate::motion::Motion;
+    let config = SimConfig {
+        motion: Motion::Simulator,
+        ..SimConfig::default()
+    };
+    let mut r = opened(config.clone());
+    // VEL2(200, 300) for 5 s from rest, facing +x: 16 °/s (not 16.04),
+    // ramped at 100 °/s²: θ = 80° − 1.28° = 78.72° (+0.08° for the steps).
+    send(&mut r, vel2(200, 300, 20));
+    run(&mut r, 0, 5000, true);
+    assert_eq!(r.drive().rot_deg_s(), 16.0);
+    assert_eq!(r.drive().vel_mm_s(), 250.0);
+    let theta = r.odometry().theta().to_degrees();
+    assert!((theta - 78.80).abs() < 0.01, "{theta}");
+    // SETRA slows the rotation's ramp: from 16 to −16 °/s at 10 °/s².
+    send(&mut r, Command::SetRA(-10));
+    send(&mut r, vel2(300, 200, 20));
+    run(&mut r, 5000, 6000, true);
+    assert!(
+        (r.drive().rot_deg_s() - 6.0).abs() < 1e-3,
+        "{:?}",
+        r.drive()
+    );
+    // CONFIG: the simulator's rotational limits, and what SETRA left.
+    let replies = config_after_open(config, &[Command::SetRA(-40), Command::SetRV(90)]);
+    let reply = ConfigReply::decode(Packet::new(0x20, &replies[0])).unwrap();
+    let l = reply.limits.expect("the whole block");
+    assert_eq!((l.rot_vel_top, l.rot_accel_top), (150, 100));
+    assert_eq!((l.rot_vel_max, l.rot_accel, l.rot_decel), (90, 100, 40));
+    assert_eq!((l.trans_vel_max, l.trans_accel), (3000, 300));
+}
