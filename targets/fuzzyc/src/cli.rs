@@ -69,7 +69,8 @@ pub enum Command {
     /// It answers the P2OS connection sequence, sends a SIP every 100 ms after
     /// OPEN (on absolute deadlines: no drift), answers CONFIG with its limits,
     /// obeys VEL, RVEL, VEL2, STOP, ESTOP, ENABLE, SETO and PULSE, and stops
-    /// its wheels after 2 s of silence. One client at a time: another
+    /// its wheels after 2 s of silence; --motion picks how its wheels follow
+    /// the commands (the simulator's model by default). One client at a time: another
     /// that connects meanwhile reads a line saying so and is closed at once;
     /// a client that sends no packet for --idle-timeout (5 s) is dropped.
     Robot(commands::robot::RobotArgs),
@@ -77,8 +78,9 @@ pub enum Command {
     ///
     /// The paper's Section 6: every 100 ms the runtime's path follower
     /// computes e and e′ and the controller's wheel speeds; VEL2 quantises
-    /// them to 20 mm/s, the wheels follow within the P3-DX's acceleration
-    /// limits and the model (6) moves the robot in 10 ms steps.
+    /// them to 20 mm/s, the robot follows within the limits of the motion
+    /// model (--motion: the MobileRobots simulator's by default) and the
+    /// model (6) moves it in 10 ms steps.
     Sim(commands::sim::SimArgs),
     /// Reproduce the paper's Figs. 7-10 and write the metrics table.
     ///

@@ -37,6 +37,41 @@ pub fn strategy(s: Option<StrategyArg>) -> Option<Strategy> {
     s.map(|s| s.0)
 }
 
+/// `--motion`: how a simulated robot's wheels follow VEL2
+/// ([`fuzzy_sim::Motion`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum MotionArg {
+    /// The MobileRobots simulator's model: VEL2 becomes a translational
+    /// and a rotational velocity (whole °/s), ramped separately at
+    /// 300 mm/s² and 100 °/s², limited to 3000 mm/s and 150 °/s.
+    Simulator,
+    /// Each wheel ramped on its own at 300 mm/s² (the model of the
+    /// paper's figures in docs/paper.md).
+    Wheels,
+}
+
+impl MotionArg {
+    /// The model.
+    pub const fn motion(self) -> fuzzy_sim::Motion {
+        match self {
+            MotionArg::Simulator => fuzzy_sim::Motion::Simulator,
+            MotionArg::Wheels => fuzzy_sim::Motion::Wheels,
+        }
+    }
+}
+
+/// Why `simulator` is the default `--motion` of `fuzzyc sim` and
+/// `fuzzyc robot` (their help text).
+pub const MOTION_HELP: &str = "How the wheels follow VEL2: `simulator` (the \
+default) is the MobileRobots simulator's model, translation and rotation \
+ramped separately (300 mm/s², 100 °/s², rotation in whole °/s, at most \
+3000 mm/s and 150 °/s); `wheels` ramps each wheel at 300 mm/s². The default \
+is the simulator's because it is the closer to a real P3-DX: the robot's \
+firmware, like the simulator, limits translation and rotation separately \
+(its CONFIG reply has a translational and a rotational acceleration, \
+deceleration and velocity limit; SETA/SETRA and SETV/SETRV set them, RVEL \
+commands whole °/s), not each wheel.";
+
 /// `--default [OUTPUT=]VALUE`: the value of an output (or of every output)
 /// where no rule fires, for fixed-point code of an engine whose default is
 /// NaN.

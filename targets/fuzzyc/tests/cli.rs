@@ -367,6 +367,99 @@ fn sim_follows_a_circle_and_writes_its_log_and_plot() {
     let _ = std::fs::remove_dir_all(&out);
 }
 
+/// The metric `label` (`RMS |e| settled`, …) of a `fuzzyc sim` summary, in mm.
+fn metric_mm(text: &str, label: &str) -> f32 {
+    text.lines()
+        .find_map(|l| l.strip_prefix(label))
+        .and_then(|rest| rest.split_whitespace().next())
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("no `{label}` in {text}"))
+}
+
+/// Table 1 as printed on `circle:0,1500,1500` from (0, 0, 0°), 60 s, on
+/// `--motion MODEL` with `extra` options: (settled, RMS |e| settled mm).
+fn printed_table_on_the_circle(model: &str, extra: &[&str]) -> (bool, f32) {
+    let out = std::env::temp_dir().join(format!("fuzzy-motion-{model}-{}", std::process::id()));
+    let mut a = vec![
+        "sim",
+        "examples/p3dx.fz",
+        "--path",
+        "circle:0,1500,1500",
+        "--start",
+        "0,0,0",
+        "--motion",
+        model,
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    a.extend(extra);
+    let o = fuzzyc(&a);
+    let _ = std::fs::remove_dir_all(&out);
+    assert_eq!(o.status.code(), Some(0), "{a:?}: {}", stderr(&o));
+    assert!(
+        stderr(&o).contains(&format!("{model} motion")),
+        "{}",
+        stderr(&o)
+    );
+    let text = stdout(&o);
+    (
+        !text.contains("not settled"),
+        metric_mm(&text, "RMS |e| settled"),
+    )
+}
+
+/// The scenario of the motion-model issue. Measured: without noise the
+/// printed table settles on both models, at a standing error of 74 mm
+/// (RMS 73.9 mm on the simulator's model, 73.8 mm on the wheels'): the
+/// simulator's separate ramps and whole °/s do not by themselves make it
+/// diverge. With the pose noise of `--noise-seed 1` (5 mm, 0.5°) it never
+/// settles on either (RMS 219 and 203 mm). A run counts as diverging when
+/// the metrics module finds it never settles (e leaves a ±25 mm band
+/// around its mean over the last quarter) and RMS |e| over that quarter
+/// is above 150 mm, twice its settled figure.
+#[test]
+fn the_printed_table_on_both_motion_models() {
+    let diverges = |(settled, rms): (bool, f32)| !settled && rms > 150.0;
+    let sim = printed_table_on_the_circle("simulator", &[]);
+    let wheels = printed_table_on_the_circle("wheels", &[]);
+    for (name, (settled, rms)) in [("simulator", sim), ("wheels", wheels)] {
+        assert!(settled && (rms - 74.0).abs() < 2.0, "{name}: RMS {rms} mm");
+    }
+    let sim = printed_table_on_the_circle("simulator", &["--noise-seed", "1"]);
+    let wheels = printed_table_on_the_circle("wheels", &["--noise-seed", "1"]);
+    assert!(diverges(sim), "simulator with noise: {sim:?}");
+    assert!(diverges(wheels), "wheels with noise: {wheels:?}");
+}
+
+#[test]
+fn motion_models_are_named_or_refused_by_clap() {
+    for cmd in ["sim", "robot", "paper"] {
+        let o = fuzzyc(&[cmd, "--help"]);
+        assert!(stdout(&o).contains("--motion <MODEL>"), "{cmd}");
+        assert!(stdout(&o).contains("simulator") && stdout(&o).contains("wheels"));
+    }
+    let o = fuzzyc(&["sim", "--help"]);
+    assert!(stdout(&o).contains("[default: simulator]"));
+    assert!(stdout(&o).contains("closer to a real P3-DX"));
+    let o = fuzzyc(&["paper", "--help"]);
+    assert!(stdout(&o).contains("[default: wheels]"));
+    let o = fuzzyc(&[
+        "sim",
+        "examples/p3dx.fz",
+        "--path",
+        "circle:0,0,1000",
+        "--motion",
+        "tank",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = stderr(&o);
+    assert!(
+        err.contains("invalid value 'tank' for '--motion <MODEL>'")
+            && err.contains("[possible values: simulator, wheels]"),
+        "{err}"
+    );
+}
+
 #[test]
 fn sim_explains_bad_paths_and_numbers() {
     for (args, needle) in [

@@ -9,7 +9,7 @@ use std::process::{Child, Command, ExitStatus, Stdio};
 use std::time::{Duration, Instant};
 
 use fuzzy_runtime::kinematics::Pose;
-use fuzzy_sim::{Metrics, SimOptions, simulate};
+use fuzzy_sim::{Metrics, Motion, SimOptions, simulate};
 use fuzzyc::evaluators::{Backend, Evaluator};
 
 fn root() -> PathBuf {
@@ -106,7 +106,8 @@ fn drive_follows_the_circle_like_the_simulation() {
     assert!(out.join("trajectory.svg").exists());
     let _ = std::fs::remove_dir_all(&out);
     // The same run in the simulator: the robot at the odometry origin
-    // facing +x, 0.5 m outside the circle.
+    // facing +x, 0.5 m outside the circle, on `fuzzyc robot`'s default
+    // motion model.
     let src = std::fs::read_to_string(root().join("examples/p3dx-corrected.fz")).unwrap();
     let c = fuzzy_dsl::compile(&src).controller.unwrap();
     let path: fuzzy_sim::spec::OwnedPathSpec = fuzzy_runtime::path::PathSpec::Circle {
@@ -116,6 +117,7 @@ fn drive_follows_the_circle_like_the_simulation() {
     let opts = SimOptions {
         start: Pose::from_p2os(0.0, 0.0, 0.0),
         seconds: 25.0,
+        motion: Motion::Simulator,
         ..SimOptions::default()
     };
     let sim = Metrics::of(&simulate(

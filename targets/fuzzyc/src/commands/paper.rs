@@ -3,10 +3,11 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use crate::paper::{Tables, write_paper};
+use crate::paper::{Tables, write_paper_with};
 use clap::Args;
 
 use crate::failure::{self, Failure};
+use crate::values::MotionArg;
 
 /// `fuzzyc paper`
 #[derive(Debug, Args)]
@@ -33,6 +34,12 @@ pub struct PaperArgs {
         value_name = "FILE"
     )]
     pub corrected: PathBuf,
+    /// How the wheels follow VEL2 (see `fuzzyc sim --help`). `wheels`, the
+    /// model docs/paper.md was made with, keeps the published figures
+    /// reproducible; `simulator` reruns them on the MobileRobots
+    /// simulator's model.
+    #[arg(long, value_enum, default_value_t = MotionArg::Wheels, value_name = "MODEL")]
+    pub motion: MotionArg,
 }
 
 /// Runs `fuzzyc paper`.
@@ -43,7 +50,8 @@ pub fn run(args: &PaperArgs) -> Result<ExitCode, Failure> {
         printed: &printed,
         corrected: &corrected,
     };
-    let report = write_paper(&tables, &args.out, |line| eprintln!("{line} ..."))
+    let motion = args.motion.motion();
+    let report = write_paper_with(&tables, &args.out, motion, |line| eprintln!("{line} ..."))
         .map_err(|e| Failure::Usage(e.to_string()))?;
     for f in &report.files {
         eprintln!("wrote {}", f.display());

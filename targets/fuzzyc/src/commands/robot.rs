@@ -9,7 +9,7 @@ use fuzzy_sim::robot::{ServeOptions, SimConfig, VirtualRobot, serve_tcp_with};
 use clap::Args;
 
 use crate::failure::Failure;
-use crate::values;
+use crate::values::{self, MotionArg};
 
 /// `fuzzyc robot`
 #[derive(Debug, Args)]
@@ -26,6 +26,16 @@ pub struct RobotArgs {
     /// Start pose `x,y,theta`: mm, mm, degrees from the x-axis (P2OS convention).
     #[arg(long, value_name = "X,Y,THETA", allow_hyphen_values = true, value_parser = values::start)]
     pub start: Option<Pose>,
+    /// How the wheels follow VEL2: `simulator` (the default: the closer to
+    /// a real P3-DX, see --help) or `wheels`.
+    #[arg(
+        long,
+        value_enum,
+        default_value_t = MotionArg::Simulator,
+        value_name = "MODEL",
+        long_help = values::MOTION_HELP
+    )]
+    pub motion: MotionArg,
     /// Add seeded wheel-speed noise.
     #[arg(long, value_name = "SEED")]
     pub noise_seed: Option<u64>,
@@ -54,7 +64,10 @@ pub struct RobotArgs {
 
 /// Runs `fuzzyc robot`.
 pub fn run(args: &RobotArgs) -> Result<ExitCode, Failure> {
-    let mut config = SimConfig::default();
+    let mut config = SimConfig {
+        motion: args.motion.motion(),
+        ..SimConfig::default()
+    };
     if let Some((width, height)) = args.room {
         config.room.width_mm = width;
         config.room.height_mm = height;
@@ -80,8 +93,9 @@ pub fn run(args: &RobotArgs) -> Result<ExitCode, Failure> {
     let server = serve_tcp_with(args.tcp.as_str(), config.clone(), options)
         .map_err(|e| Failure::Serve(format!("cannot listen on {}: {e}", args.tcp)))?;
     eprintln!(
-        "virtual Pioneer 3-DX listening on {} (room {} × {} mm, start x = {} mm, y = {} mm); Ctrl-C stops it",
+        "virtual Pioneer 3-DX listening on {} ({} motion, room {} × {} mm, start x = {} mm, y = {} mm); Ctrl-C stops it",
         server.local_addr(),
+        config.motion,
         config.room.width_mm,
         config.room.height_mm,
         config.start.x,

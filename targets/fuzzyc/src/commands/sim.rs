@@ -13,7 +13,7 @@ use fuzzy_targets::lower::Strategy;
 use crate::evaluators::{Backend, Evaluator};
 
 use crate::failure::{self, Failure};
-use crate::values::{self, StrategyArg};
+use crate::values::{self, MotionArg, StrategyArg};
 
 /// `fuzzyc sim`
 #[derive(Debug, Args)]
@@ -31,7 +31,8 @@ line and column.
 Examples:
   fuzzyc sim examples/p3dx.fz --path circle:0,0,1500 --start 2500,0,90
   fuzzyc sim examples/p3dx-corrected.fz --path circle:0,0,1500 --backend fixed --strategy table
-  fuzzyc sim examples/p3dx.fz --path polyline:docs/fig10-path.csv --start -500,-400,0 --noise-seed 1"
+  fuzzyc sim examples/p3dx.fz --path polyline:docs/fig10-path.csv --start -500,-400,0 --noise-seed 1
+  fuzzyc sim examples/p3dx.fz --path circle:0,1500,1500 --start 0,0,0 --motion wheels"
 )]
 pub struct SimArgs {
     /// The controller (`.fz`, `.fll` or `.fis`): inputs (e mm, e′ mm/s), outputs (v_L, v_R mm/s).
@@ -73,6 +74,16 @@ pub struct SimArgs {
     /// Low-pass e′ with this time constant, s (0: the plain Δe/Δt of (8); at most 3600).
     #[arg(long, default_value_t = 0.0, value_name = "S", value_parser = values::time_constant, allow_hyphen_values = true)]
     pub rate_tau: f32,
+    /// How the wheels follow VEL2: `simulator` (the default: the closer to
+    /// a real P3-DX, see --help) or `wheels`.
+    #[arg(
+        long,
+        value_enum,
+        default_value_t = MotionArg::Simulator,
+        value_name = "MODEL",
+        long_help = values::MOTION_HELP
+    )]
+    pub motion: MotionArg,
     /// Directory for `trace.csv`, `trajectory.svg` and `error.svg`.
     #[arg(long, default_value = "out/sim", value_name = "DIR")]
     pub out: PathBuf,
@@ -125,11 +136,13 @@ pub fn run(args: &SimArgs) -> Result<ExitCode, Failure> {
             heading_rad: args.noise_deg.to_radians(),
         }),
         rate_tau_s: args.rate_tau,
+        motion: args.motion.motion(),
         ..SimOptions::default()
     };
     eprintln!(
-        "simulating `{}` ({b}) on the {} for {seconds} s from ({:.0}, {:.0}) mm, heading {:.1}° ...",
+        "simulating `{}` ({b}, {} motion) on the {} for {seconds} s from ({:.0}, {:.0}) mm, heading {:.1}° ...",
         c.name,
+        opts.motion,
         path,
         start.x,
         start.y,
