@@ -325,6 +325,32 @@ mod tests {
     }
 
     #[test]
+    fn the_motion_model_is_the_one_asked_for() {
+        // 5 s of VEL2(200, 300) from rest facing +y (θ = 90°): the heading
+        // turns 78.80° on the simulator's model, 66.93° on the wheels'
+        // (motion.rs works both out by hand).
+        let path: OwnedPathSpec = PathSpec::Circle {
+            center: (0.0, 0.0),
+            radius: 1000.0,
+        };
+        let turned = |motion| {
+            let opts = SimOptions {
+                seconds: 5.0,
+                motion,
+                ..SimOptions::default()
+            };
+            let t = simulate(Constant([200, 300]), &path, &opts);
+            let last = t.samples.last().unwrap();
+            assert_eq!(last.t_s, 5.0);
+            last.pose.theta().to_degrees() - 90.0
+        };
+        let sim = turned(Motion::Simulator);
+        let wheels = turned(Motion::Wheels);
+        assert!((sim - 78.80).abs() < 0.01, "{sim}");
+        assert!((wheels - 66.93).abs() < 0.01, "{wheels}");
+    }
+
+    #[test]
     fn an_open_path_ends_the_run() {
         let path: OwnedPathSpec = PathSpec::Polyline {
             points: vec![(0.0, 0.0), (0.0, 1000.0)],
