@@ -24,7 +24,7 @@ use std::sync::OnceLock;
 use emu::Spread;
 use fuzzy_dsl::Format;
 use fuzzy_dsl::ir::Carrier;
-use fuzzy_targets::lower::{self, LowerOptions, Model, Plan, Strategy};
+use fuzzy_targets::lower::{self, LowerOptions, Model, Plan, Rounding, Strategy};
 use fuzzy_targets::names::c_snake;
 
 const EXAMPLES: &str = "/usr/share/doc/fuzzylite/examples";
@@ -39,7 +39,7 @@ struct Case {
     tolerance: Option<f64>,
 }
 
-const CASES: [Case; 3] = [
+const CASES: [Case; 4] = [
     // No rule fires at either end of the range, and Power jumps there to
     // the default from about 0.75 (at 0) and about 0.25 (at 1): 0.5 halves
     // both jumps, which a table over codes cannot follow closer than about
@@ -59,6 +59,15 @@ const CASES: [Case; 3] = [
         path: "takagi-sugeno/octave/heart_disease_risk.fll",
         default: 0.0,
         tolerance: None,
+    },
+    // Its byte input codes alone move the interpreter by up to 0.253 within
+    // one code (the rounding term), so a table within 0.2 rather than 0.1
+    // (a fiftieth of the output's range) adds less to the end-to-end bound
+    // than the codes do.
+    Case {
+        path: "takagi-sugeno/octave/heart_disease_risk.fll",
+        default: 0.0,
+        tolerance: Some(0.2),
     },
 ];
 
@@ -451,6 +460,9 @@ struct Row {
     /// The entry types of its tables, e.g. "u8 and u16".
     entry_types: String,
     bounds: Vec<f64>,
+    /// The proven rounding term per output: how far the interpreter moves
+    /// within one input code.
+    rounding: Vec<f64>,
     /// The vectors where the AVR and `Plan::eval` differ, one line each.
     mismatches: Vec<String>,
     /// Why the cycles are not constant, if they are not.
@@ -461,10 +473,10 @@ struct Row {
     ct_cycles: Spread,
 }
 
-fn measure(case: &Case, harness: &Path, dir: &Path) -> Row {
+fn measure(k: usize, case: &Case, harness: &Path, dir: &Path) -> Row {
     let plan = plan(case);
     let list = input_list(&plan);
-    let sub = dir.join(c_snake(&plan.name));
+    let sub = dir.join(format!("{}-{k}", c_snake(&plan.name)));
     std::fs::create_dir_all(&sub).unwrap();
     let file = Path::new(case.path).file_name().unwrap().to_str().unwrap();
     let (object, elf, elf_ct) = build(&plan, &list, &sub, file);
@@ -501,7 +513,10 @@ fn measure(case: &Case, harness: &Path, dir: &Path) -> Row {
     }
     let size = emu::avr::size(&object);
     Row {
-        name: plan.name.clone(),
+        name: match case.tolerance {
+            Some(t) => format!("{} at tolerance {t}", plan.name),
+            None => format!("{} at its default tolerance", plan.name),
+        },
         inputs: plan.inputs.len(),
         outputs: plan.outputs.len(),
         vectors: list.len(),
@@ -516,6 +531,10 @@ fn measure(case: &Case, harness: &Path, dir: &Path) -> Row {
             tys.join(" and ")
         },
         bounds: plan.bound.errors.iter().map(|e| e.max).collect(),
+        rounding: match &plan.bound.rounding {
+            Some(Rounding::Proven { max, .. }) => max.clone(),
+            other => panic!("{}: no proven rounding term: {other:?}", case.path),
+        },
         mismatches,
         not_constant,
         calls,
@@ -533,7 +552,11 @@ fn rows() -> &'static [Row] {
         let rows: Vec<Row> = std::thread::scope(|s| {
             let handles: Vec<_> = CASES
                 .iter()
-                .map(|case| s.spawn(|| measure(case, &harness, &dir)))
+                .enumerate()
+                .map(|(k, case)| {
+                    let (harness, dir) = (&harness, &dir);
+                    s.spawn(move || measure(k, case, harness, dir))
+                })
                 .collect();
             handles
                 .into_iter()
@@ -586,7 +609,8 @@ fn options(case: &Case) -> String {
 fn markdown(rows: &[Row]) -> String {
     let mut s = String::from(
         "### fuzzylite engines on the ATmega328P (table strategy)\n\n\
-         Three of fuzzylite's examples, outside the fixed-point class, lowered by the table \
+         Three of fuzzylite's examples (one at two tolerances), outside the fixed-point class, \
+         lowered by the table \
          strategy over integer codes (`Model::engine`, `lower::lower_model`), the generated C \
          built with `avr-gcc -mmcu=atmega328p -Os -std=c99 -Wall -Wextra -Werror -pedantic` and \
          run in simavr as above, the call and return included, an empty interval subtracted. \
@@ -599,11 +623,17 @@ fn markdown(rows: &[Row]) -> String {
     s += &format!(
         "| engine | options | inputs | outputs | vectors | cycles min | cycles max | \
          flash: code + tables (bytes) | RAM: data + bss (bytes) | table bytes | stated bound \
-         per output | ≤ {GOAL_CYCLES} cycles, constant time, ≤ 1 KiB |\n"
+         per output: at the codes + rounding a real input | ≤ {GOAL_CYCLES} cycles, constant \
+         time, ≤ 1 KiB |\n"
     );
     s += "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---|---|\n";
     for (r, case) in rows.iter().zip(&CASES) {
-        let bounds: Vec<String> = r.bounds.iter().map(|b| format!("{b:.4}")).collect();
+        let bounds: Vec<String> = r
+            .bounds
+            .iter()
+            .zip(&r.rounding)
+            .map(|(b, q)| format!("{b:.4} + {q:.4}"))
+            .collect();
         let missed = missed(r);
         s += &format!(
             "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
@@ -630,11 +660,14 @@ fn markdown(rows: &[Row]) -> String {
           `--default 0.75` the compiler refuses `--tolerance 0.3` (an error of 0.4667 at code \
           65534), and 0.5 halves both jumps. ";
     s += "The stated bound is the compiler's worst case over every integer input, in the \
-          output's units. ";
+          output's units, plus its proven term for rounding a real input to its code. \
+          heart_disease_risk is shown at its default tolerance (a hundredth of its output's \
+          range, 0.1) and at 0.2: its byte codes alone cost the rounding term shown, so the \
+          coarser table adds less to the end-to-end bound than the codes do. ";
     let (met, not): (Vec<&Row>, Vec<&Row>) = rows.iter().partition(|r| missed(r).is_empty());
     let names = |v: &[&Row]| -> String {
         v.iter()
-            .map(|r| format!("`{}`", r.name))
+            .map(|r| r.name.clone())
             .collect::<Vec<_>>()
             .join(", ")
     };
@@ -652,7 +685,7 @@ fn markdown(rows: &[Row]) -> String {
         }
     );
     for r in &not {
-        s += &format!(" `{}`: {}", r.name, missed(r).join(", "));
+        s += &format!(" {}: {}", r.name, missed(r).join(", "));
         if r.table_bytes as u64 > GOAL_FLASH {
             s += &format!(
                 " (its tables alone are {} bytes of {} entries)",

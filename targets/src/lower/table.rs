@@ -452,7 +452,7 @@ impl Lattice {
         let extra = (most.log2().ceil() - 3.0).max(0.0);
         // Beyond 2^16 sub-cells to a lattice cell, the per-cell map is the
         // better one (and no arithmetic here could hold it).
-        if !(extra <= 16.0) {
+        if extra.is_nan() || extra > 16.0 {
             return None;
         }
         let extra = extra as u32;
@@ -1129,19 +1129,16 @@ fn variants(affine: &[Vec<bool>], want: Option<GridChoice>) -> Vec<Option<&[Vec<
 /// and no read, and is taken where it keeps the tolerances. One input: `s`.
 /// Only the split `want` names, if given.
 fn splits_of(s: Surface, want: Option<GridChoice>) -> Vec<Surface> {
-    let uniform = |s: Surface, f: bool, split: Split| {
-        let one = s.flips.iter().all(|&x| x == f);
-        one.then(|| Surface {
-            choice: GridChoice { split, ..s.choice },
-            ..s
-        })
+    let named = |s: Surface, split: Split| Surface {
+        choice: GridChoice { split, ..s.choice },
+        ..s
     };
     let all: Vec<Surface> = if s.axes.len() != 2 {
         vec![s]
     } else if s.flips.iter().all(|&f| !f) {
-        uniform(s, false, Split::Main).into_iter().collect()
+        vec![named(s, Split::Main)]
     } else if s.flips.iter().all(|&f| f) {
-        uniform(s, true, Split::Anti).into_iter().collect()
+        vec![named(s, Split::Anti)]
     } else {
         let fixed = |f: bool, split: Split| Surface {
             axes: s.axes.clone(),
