@@ -621,7 +621,7 @@ impl LatticeMap {
 /// their size. Such a cell (a plateau of every term, most often) needs one
 /// sub-cell at any density; the bound is measured as for any other table,
 /// so a cell wrongly taken as affine costs accuracy, never a false bound.
-pub(super) fn affine_cells(c: &Model) -> Vec<Vec<bool>> {
+pub fn affine_cells(c: &Model) -> Vec<Vec<bool>> {
     let samples = |k: usize| -> Vec<f64> {
         let a = &c.inputs[k].axis;
         let mut v = a.clone();
