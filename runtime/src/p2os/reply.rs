@@ -333,33 +333,48 @@ pub struct ConfigTail<'a> {
     pub kinematics_delay: Option<u8>,
 }
 
+/// Calls `$m!(field, wire type)` on each field of a [`ConfigTail`], in
+/// the order of the wire (one list for reading, writing and counting).
+macro_rules! tail_fields {
+    ($m:ident) => {
+        $m!(trans_kp, u16);
+        $m!(trans_kv, u16);
+        $m!(trans_ki, u16);
+        $m!(front_bumpers, u8);
+        $m!(rear_bumpers, u8);
+        $m!(charger_type, u8);
+        $m!(sonar_cycle_ms, u8);
+        $m!(reset_baud, u8);
+        $m!(gyro_type, u8);
+        $m!(drift_factor, i16);
+        $m!(aux2_baud, u8);
+        $m!(aux3_baud, u8);
+        $m!(ticks_per_mm, u16);
+        $m!(shutdown_voltage, u16);
+        $m!(firmware_version, cstr);
+        $m!(gyro_cw, u16);
+        $m!(gyro_ccw, u16);
+        $m!(kinematics_delay, u8);
+    };
+}
+
 /// Number of fields a [`ConfigTail`] holds.
 pub const CONFIG_TAIL_FIELDS: usize = 18;
 
 impl<'a> ConfigTail<'a> {
     /// How many leading fields are present.
     pub fn present(&self) -> usize {
-        let f = [
-            self.trans_kp.is_some(),
-            self.trans_kv.is_some(),
-            self.trans_ki.is_some(),
-            self.front_bumpers.is_some(),
-            self.rear_bumpers.is_some(),
-            self.charger_type.is_some(),
-            self.sonar_cycle_ms.is_some(),
-            self.reset_baud.is_some(),
-            self.gyro_type.is_some(),
-            self.drift_factor.is_some(),
-            self.aux2_baud.is_some(),
-            self.aux3_baud.is_some(),
-            self.ticks_per_mm.is_some(),
-            self.shutdown_voltage.is_some(),
-            self.firmware_version.is_some(),
-            self.gyro_cw.is_some(),
-            self.gyro_ccw.is_some(),
-            self.kinematics_delay.is_some(),
-        ];
-        f.iter().take_while(|&&p| p).count()
+        let mut n = 0;
+        macro_rules! field {
+            ($f:ident, $wire:ident) => {
+                if self.$f.is_none() {
+                    return n;
+                }
+                n += 1;
+            };
+        }
+        tail_fields!(field);
+        n
     }
 
     /// Reads every whole field the cursor holds; stops before the first
@@ -378,24 +393,7 @@ impl<'a> ConfigTail<'a> {
                 }
             };
         }
-        field!(trans_kp, u16);
-        field!(trans_kv, u16);
-        field!(trans_ki, u16);
-        field!(front_bumpers, u8);
-        field!(rear_bumpers, u8);
-        field!(charger_type, u8);
-        field!(sonar_cycle_ms, u8);
-        field!(reset_baud, u8);
-        field!(gyro_type, u8);
-        field!(drift_factor, i16);
-        field!(aux2_baud, u8);
-        field!(aux3_baud, u8);
-        field!(ticks_per_mm, u16);
-        field!(shutdown_voltage, u16);
-        field!(firmware_version, cstr);
-        field!(gyro_cw, u16);
-        field!(gyro_ccw, u16);
-        field!(kinematics_delay, u8);
+        tail_fields!(field);
         t
     }
 
@@ -409,24 +407,7 @@ impl<'a> ConfigTail<'a> {
                 }
             };
         }
-        field!(trans_kp, u16);
-        field!(trans_kv, u16);
-        field!(trans_ki, u16);
-        field!(front_bumpers, u8);
-        field!(rear_bumpers, u8);
-        field!(charger_type, u8);
-        field!(sonar_cycle_ms, u8);
-        field!(reset_baud, u8);
-        field!(gyro_type, u8);
-        field!(drift_factor, i16);
-        field!(aux2_baud, u8);
-        field!(aux3_baud, u8);
-        field!(ticks_per_mm, u16);
-        field!(shutdown_voltage, u16);
-        field!(firmware_version, cstr);
-        field!(gyro_cw, u16);
-        field!(gyro_ccw, u16);
-        field!(kinematics_delay, u8);
+        tail_fields!(field);
     }
 }
 

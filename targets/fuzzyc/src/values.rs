@@ -60,6 +60,29 @@ impl MotionArg {
     }
 }
 
+/// `--motion` as `fuzzyc sim` and `fuzzyc robot` take it, the simulator's
+/// model by default (`#[command(flatten)]`).
+#[derive(Debug, Clone, clap::Args)]
+pub struct MotionOpt {
+    /// How the wheels follow VEL2: `simulator` (the default: the closer to
+    /// a real P3-DX, see --help) or `wheels`.
+    #[arg(
+        long,
+        value_enum,
+        default_value_t = MotionArg::Simulator,
+        value_name = "MODEL",
+        long_help = MOTION_HELP
+    )]
+    pub motion: MotionArg,
+}
+
+impl MotionOpt {
+    /// The model.
+    pub const fn model(&self) -> fuzzy_sim::Motion {
+        self.motion.motion()
+    }
+}
+
 /// Why `simulator` is the default `--motion` of `fuzzyc sim` and
 /// `fuzzyc robot` (their help text).
 pub const MOTION_HELP: &str = "How the wheels follow VEL2: `simulator` (the \

@@ -1013,7 +1013,11 @@ controller two {
     /// The proof on fuzzylite's two-input example with 2^16 codes per
     /// input (2^32 points): `cargo test -p fuzzy-targets --lib --release
     /// -- --ignored --nocapture proof_of_tipper`; `PROVE_WORK` sets the
-    /// work limit.
+    /// work limit. It prints the README's figures and asserts that each
+    /// proven bound is at least the sampled one. Ignored because its debug
+    /// build takes minutes of the CI's budget for a measurement: the proof
+    /// itself is held by `a_proven_bound_of_the_class_holds_the_exhaustive_one`
+    /// and the other tests here (this one takes 30 s in a release build).
     #[test]
     #[ignore = "minutes of work at the default limit: a measurement for the README, run by hand"]
     fn proof_of_tipper_at_u16_codes() {
@@ -1083,6 +1087,9 @@ controller two {
                 f(&s),
                 f(&p)
             );
+            for (pe, se) in p.errors.iter().zip(&s.errors) {
+                assert!(pe.max >= se.max - 1e-9, "density {d}: {p:?} below {s:?}");
+            }
         }
     }
 }

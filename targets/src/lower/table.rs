@@ -15,7 +15,7 @@
 //!   extended from the range's end so the interpolation is exact there.
 //! - Unequal sub-cells whose breakpoints lie on a lattice of equal cells
 //!   ([`Lattice`]): the same map onto the lattice, then a base and a slope
-//!   read per lattice cell and one byte multiply; nodes on the breakpoints.
+//!   read per lattice cell and one multiply; nodes on the breakpoints.
 //!   Others: a clamped multiply-shift per breakpoint cell.
 //! - One input: linear interpolation between two entries.
 //! - Two inputs: each sub-cell is split into two triangles along one of its
@@ -161,6 +161,9 @@ pub struct Lattice {
     pub base: Vec<i64>,
     /// The grid coordinates each lattice cell spans.
     pub slope: Vec<i64>,
+    /// Lattice cells (the tables hold one entry more where the map reaches
+    /// the end of the last at the top of the range).
+    pub cells: i64,
     /// Fraction bits of the lattice coordinate beyond [`FRAC_BITS`].
     pub extra: u32,
     /// The slopes are in units of `2^unit` grid coordinates.
@@ -568,6 +571,7 @@ impl Lattice {
         }
         Lattice {
             map,
+            cells: n,
             extra,
             unit,
             base,
@@ -1318,8 +1322,7 @@ fn plan_of(
             let l = a.lattice.as_ref()?;
             Some(format!(
                 "`{}` through a lattice of {} cells",
-                i.name,
-                l.base.len()
+                i.name, l.cells
             ))
         })
         .collect();
@@ -1447,10 +1450,10 @@ struct Start {
     affine: Vec<Vec<bool>>,
 }
 
-/// Charges the surfaces of `densities` (those that can give a table, both
-/// variants), then finds the affine cells if that fits too, and computes
-/// the reference values over the domain if they and one exhaustive
-/// measurement fit as well.
+/// Charges the surfaces of `densities` (those that can give a table), then
+/// finds the affine cells if that and the surfaces of their grids fit too,
+/// and computes the reference values over the domain if they and one
+/// exhaustive measurement fit as well.
 fn start(
     c: &Model,
     dom: &[(i64, i64)],
@@ -1461,7 +1464,7 @@ fn start(
     let steps: u128 = densities
         .iter()
         .filter(|&&n| check_density(n).is_ok() && nodes(c, n) <= MAX_NODES)
-        .map(|&n| 2 * surface_steps(c, n))
+        .map(|&n| surface_steps(c, n))
         .sum::<u128>();
     let pts: u128 = dom.iter().map(|d| (d.1 - d.0) as u128 + 1).product();
     // A table program has some 30 operations per output.
@@ -1485,14 +1488,16 @@ fn start(
         return Err(budget.refusal(task, steps + first));
     }
     budget.charge(task, steps)?;
-    // The search for affine cells only where it fits besides: without it,
+    // The search for affine cells, and the surfaces of the grids with them
+    // (as many again, at most), only where they fit besides: without them,
     // every cell takes the density.
-    let affine = if budget.fits(first + affine_steps(c)) {
+    let more = affine_steps(c) + steps;
+    let affine = if budget.fits(first + more) {
         budget.charge(
             Task::TableSearch {
                 densities: densities.to_vec(),
             },
-            affine_steps(c),
+            more,
         )?;
         affine_cells(c)
     } else {
@@ -1680,7 +1685,8 @@ fn lower_lazily(c: &Model, opts: &LowerOptions) -> Result<Plan, LowerError> {
                 }));
                 break 'densities;
             }
-            if k > 0 || j > 0 {
+            // The first density's grids are charged by `start`.
+            if k > 0 {
                 budget.charge(
                     Task::TableSearch { densities: vec![n] },
                     surface_steps(c, n),

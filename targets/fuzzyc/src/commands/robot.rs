@@ -9,7 +9,7 @@ use fuzzy_sim::robot::{ServeOptions, SimConfig, VirtualRobot, serve_tcp_with};
 use clap::Args;
 
 use crate::failure::Failure;
-use crate::values::{self, MotionArg};
+use crate::values;
 
 /// `fuzzyc robot`
 #[derive(Debug, Args)]
@@ -26,16 +26,9 @@ pub struct RobotArgs {
     /// Start pose `x,y,theta`: mm, mm, degrees from the x-axis (P2OS convention).
     #[arg(long, value_name = "X,Y,THETA", allow_hyphen_values = true, value_parser = values::start)]
     pub start: Option<Pose>,
-    /// How the wheels follow VEL2: `simulator` (the default: the closer to
-    /// a real P3-DX, see --help) or `wheels`.
-    #[arg(
-        long,
-        value_enum,
-        default_value_t = MotionArg::Simulator,
-        value_name = "MODEL",
-        long_help = values::MOTION_HELP
-    )]
-    pub motion: MotionArg,
+    /// How the wheels follow VEL2 (`--motion`).
+    #[command(flatten)]
+    pub motion: values::MotionOpt,
     /// Add seeded wheel-speed noise.
     #[arg(long, value_name = "SEED")]
     pub noise_seed: Option<u64>,
@@ -65,7 +58,7 @@ pub struct RobotArgs {
 /// Runs `fuzzyc robot`.
 pub fn run(args: &RobotArgs) -> Result<ExitCode, Failure> {
     let mut config = SimConfig {
-        motion: args.motion.motion(),
+        motion: args.motion.model(),
         ..SimConfig::default()
     };
     if let Some((width, height)) = args.room {

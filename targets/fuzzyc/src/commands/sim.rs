@@ -13,7 +13,7 @@ use fuzzy_targets::lower::Strategy;
 use crate::evaluators::{Backend, Evaluator};
 
 use crate::failure::{self, Failure};
-use crate::values::{self, MotionArg, StrategyArg};
+use crate::values::{self, StrategyArg};
 
 /// `fuzzyc sim`
 #[derive(Debug, Args)]
@@ -74,16 +74,9 @@ pub struct SimArgs {
     /// Low-pass e′ with this time constant, s (0: the plain Δe/Δt of (8); at most 3600).
     #[arg(long, default_value_t = 0.0, value_name = "S", value_parser = values::time_constant, allow_hyphen_values = true)]
     pub rate_tau: f32,
-    /// How the wheels follow VEL2: `simulator` (the default: the closer to
-    /// a real P3-DX, see --help) or `wheels`.
-    #[arg(
-        long,
-        value_enum,
-        default_value_t = MotionArg::Simulator,
-        value_name = "MODEL",
-        long_help = values::MOTION_HELP
-    )]
-    pub motion: MotionArg,
+    /// How the wheels follow VEL2 (`--motion`).
+    #[command(flatten)]
+    pub motion: values::MotionOpt,
     /// Directory for `trace.csv`, `trajectory.svg` and `error.svg`.
     #[arg(long, default_value = "out/sim", value_name = "DIR")]
     pub out: PathBuf,
@@ -136,7 +129,7 @@ pub fn run(args: &SimArgs) -> Result<ExitCode, Failure> {
             heading_rad: args.noise_deg.to_radians(),
         }),
         rate_tau_s: args.rate_tau,
-        motion: args.motion.motion(),
+        motion: args.motion.model(),
         ..SimOptions::default()
     };
     eprintln!(
