@@ -94,7 +94,7 @@ fn drive_follows_the_circle_like_the_simulation() {
     );
     assert!(status.success(), "{stderr}");
     assert!(
-        stderr.contains("time up after 25 s: robot stopped"),
+        stderr.contains("time up after 25 s: STOP, ENABLE 0 and CLOSE sent to the robot"),
         "{stderr}"
     );
     assert!(
@@ -155,6 +155,37 @@ fn killing_the_robot_stops_drive_with_a_clear_error() {
     );
     // What was logged before the loss is kept.
     assert!(out.join("trace.csv").exists(), "{stderr}");
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+#[test]
+fn a_frozen_robot_is_told_what_was_sent_not_that_it_stopped() {
+    // SIGSTOP: the socket stays open, so STOP, ENABLE 0 and CLOSE reach its
+    // buffer, but the robot never reads them.
+    let robot = Robot::start();
+    let out = std::env::temp_dir().join(format!("fuzzy-drive-frozen-{}", std::process::id()));
+    let mut child = drive(&robot.addr, "60", &out);
+    let mut err = wait_for_status(&mut child);
+    let frozen = Command::new("kill")
+        .args(["-STOP", &robot.child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(frozen.success());
+    let status = wait(&mut child, Duration::from_secs(15));
+    let mut rest = String::new();
+    let _ = std::io::Read::read_to_string(&mut err, &mut rest);
+    let _ = Command::new("kill")
+        .args(["-CONT", &robot.child.id().to_string()])
+        .status();
+    assert_eq!(status.code(), Some(3), "{rest}");
+    assert!(
+        rest.contains(
+            "STOP, ENABLE 0 and CLOSE sent to the robot; the robot had stopped answering"
+        ),
+        "{rest}"
+    );
+    assert!(rest.contains("whether it read them is not known"), "{rest}");
+    assert!(!rest.contains("robot stopped"), "{rest}");
     let _ = std::fs::remove_dir_all(&out);
 }
 
@@ -231,7 +262,7 @@ fn signals_stop_the_robot_and_keep_the_log() {
         let _ = err.read_to_string(&mut rest);
         assert_eq!(status.code(), Some(130), "SIG{sig}: {rest}");
         assert!(
-            rest.contains("interrupted: robot stopped (STOP, ENABLE 0, CLOSE sent)"),
+            rest.contains("interrupted: STOP, ENABLE 0 and CLOSE sent to the robot"),
             "SIG{sig}: {rest}"
         );
         let csv = std::fs::read_to_string(out.join("trace.csv"))

@@ -166,10 +166,13 @@ fn finish(
     path: &OwnedPathSpec,
     report: DriveReport,
 ) -> Result<ExitCode, Failure> {
+    // What was sent, not what the robot did: the link only says the bytes
+    // left; a robot that froze may never read them.
     let stopped = if report.stopped_cleanly {
-        "robot stopped (STOP, ENABLE 0, CLOSE sent)"
+        "STOP, ENABLE 0 and CLOSE sent to the robot"
     } else {
-        "could not send STOP / CLOSE: the robot's own watchdog stops it within about 2 s"
+        "could not send STOP / CLOSE: the robot's own watchdog stops its wheels \
+         about 2 s after the last command it read"
     };
     eprintln!(
         "{} SIPs used; {} packets with a bad checksum, {} bytes skipped",
@@ -203,12 +206,20 @@ fn finish(
             Ok(ExitCode::SUCCESS)
         }
         Ok(DriveEnd::Interrupted) if report.sips == 0 && report.trace.samples.is_empty() => {
-            eprintln!("interrupted before the run started: the link was closed");
+            eprintln!("interrupted before the run started: CLOSE sent, the link closed");
             Ok(ExitCode::from(130))
         }
         Ok(DriveEnd::Interrupted) => {
             eprintln!("interrupted: {stopped}");
             Ok(ExitCode::from(130))
+        }
+        Err(e @ DriveError::SipTimeout(_)) if report.stopped_cleanly => {
+            eprintln!(
+                "{stopped}; the robot had stopped answering, so whether it read them \
+                 is not known (its watchdog stops the wheels about 2 s after the last \
+                 command it read)"
+            );
+            Err(Failure::Robot(e))
         }
         Err(e) => {
             eprintln!("{stopped}");
