@@ -137,7 +137,7 @@ fn describe_robot(line: &mut String, p: &Packet<'_>) {
                     "CONFIG reply type {:?} subtype {:?} serial {:?}",
                     r.robot_type, r.subtype, r.serial
                 );
-                match r.limits {
+                let _ = match r.limits {
                     Some(l) => write!(
                         line,
                         " name {:?} max vel {} mm/s max rot vel {} °/s accel {} decel {} mm/s² \
@@ -151,6 +151,15 @@ fn describe_robot(line: &mut String, p: &Packet<'_>) {
                         l.watchdog_ms
                     ),
                     None => Ok(()),
+                };
+                if r.tail.present() > 0 {
+                    line.push_str(";");
+                    let _ = r.tail.describe(line);
+                }
+                if r.rest.is_empty() {
+                    Ok(())
+                } else {
+                    write!(line, "; {} more bytes", r.rest.len())
                 }
             }
             Err(e) => write!(line, "CONFIG reply (malformed: {e})"),

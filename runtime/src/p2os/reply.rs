@@ -377,6 +377,21 @@ impl<'a> ConfigTail<'a> {
         n
     }
 
+    /// Writes each present field as ` name value`, in wire order (the
+    /// firmware version quoted), for a packet's description.
+    pub fn describe(&self, out: &mut impl fmt::Write) -> fmt::Result {
+        macro_rules! field {
+            ($f:ident, $wire:ident) => {
+                match &self.$f {
+                    Some(v) => write!(out, " {} {:?}", stringify!($f), v)?,
+                    None => return Ok(()),
+                }
+            };
+        }
+        tail_fields!(field);
+        Ok(())
+    }
+
     /// Reads every whole field the cursor holds; stops before the first
     /// one cut short (the cursor is left there).
     fn decode(c: &mut Cursor<'a>) -> Self {

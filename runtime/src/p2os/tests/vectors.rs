@@ -618,6 +618,35 @@ fn config_full() -> ConfigReply<'static> {
     }
 }
 
+/// `fuzzyc p2os decode` shows every field of the CONFIG reply, the tail's
+/// too, by name.
+#[cfg(feature = "std")]
+#[test]
+fn config_reply_description_names_the_tail() {
+    let d = describe(&CONFIG_FULL);
+    assert!(
+        d.starts_with("CONFIG reply type \"Pioneer\" subtype \"p3dx\""),
+        "{d}"
+    );
+    for field in [
+        "; trans_kp 30 trans_kv 26 trans_ki 4 front_bumpers 5 rear_bumpers 7",
+        " drift_factor -3 ",
+        " firmware_version \"1.2\" gyro_cw 1010 gyro_ccw 990 kinematics_delay 9",
+    ] {
+        assert!(d.contains(field), "{field:?} not in {d}");
+    }
+    assert!(!d.contains("more bytes"), "{d}");
+    // A reply cut inside the tail shows the fields it has and no more.
+    let packet = Packet::parse(&CONFIG_FULL).unwrap();
+    let mut buf = [0u8; MAX_PACKET_LEN];
+    let n = Packet::new(0x20, &packet.payload()[..90])
+        .write(&mut buf)
+        .unwrap();
+    let d = describe(&buf[..n]);
+    assert!(d.contains(" charger_type 1"), "{d}");
+    assert!(!d.contains("firmware_version"), "{d}");
+}
+
 #[test]
 fn config_reply_full_layout_byte_for_byte() {
     let want = config_full();
