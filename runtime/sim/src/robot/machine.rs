@@ -342,6 +342,15 @@ impl VirtualRobot {
 
     fn command(&mut self, cmd: Command<'_>) {
         let stopped = Setpoint::STOP;
+        // SETV, SETA, SETRV and SETRA change the limits up to the tops
+        // CONFIG reports, never beyond (a P2OS robot caps them so).
+        let top = Limits::new(
+            self.drive.motion(),
+            &self.config.profile,
+            self.config.max_vel_mm_s,
+        );
+        let top_accel = top.accel_mm_s2.max(top.decel_mm_s2);
+        let top_rot_accel = top.rot_accel_deg_s2.max(top.rot_decel_deg_s2);
         let limits = &mut self.drive.limits;
         match cmd {
             Command::Enable(on) => {
@@ -351,13 +360,17 @@ impl VirtualRobot {
                 }
             }
             Command::SetO => self.odometry = Pose::from_p2os(0.0, 0.0, 0.0),
-            Command::SetV(v) => limits.max_vel_mm_s = f32::from(v).abs(),
-            Command::SetA(a) if a >= 0 => limits.accel_mm_s2 = f32::from(a),
-            Command::SetA(a) => limits.decel_mm_s2 = -f32::from(a),
+            Command::SetV(v) => limits.max_vel_mm_s = f32::from(v).abs().min(top.max_vel_mm_s),
+            Command::SetA(a) if a >= 0 => limits.accel_mm_s2 = f32::from(a).min(top_accel),
+            Command::SetA(a) => limits.decel_mm_s2 = (-f32::from(a)).min(top_accel),
             // Rotation's own limits (only the simulator model keeps them).
-            Command::SetRV(v) => limits.max_rot_vel_deg_s = f32::from(v).abs(),
-            Command::SetRA(a) if a >= 0 => limits.rot_accel_deg_s2 = f32::from(a),
-            Command::SetRA(a) => limits.rot_decel_deg_s2 = -f32::from(a),
+            Command::SetRV(v) => {
+                limits.max_rot_vel_deg_s = f32::from(v).abs().min(top.max_rot_vel_deg_s);
+            }
+            Command::SetRA(a) if a >= 0 => {
+                limits.rot_accel_deg_s2 = f32::from(a).min(top_rot_accel);
+            }
+            Command::SetRA(a) => limits.rot_decel_deg_s2 = (-f32::from(a)).min(top_rot_accel),
             Command::Stop => self.setpoint = stopped,
             Command::EStop => {
                 self.setpoint = stopped;

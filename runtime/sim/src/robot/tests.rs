@@ -585,8 +585,50 @@ fn config_reports_another_profile_and_what_setv_seta_changed() {
     assert_eq!((l.trans_vel_top, l.trans_vel_max), (1500, 1200));
     assert_eq!((l.rot_vel_top, l.rot_vel_max), (250, 250));
     assert_eq!(l.trans_accel_top, 600);
-    assert_eq!((l.trans_accel, l.trans_decel), (500, 700));
+    // SETA −700 is beyond the top, 600: capped there.
+    assert_eq!((l.trans_accel, l.trans_decel), (500, 600));
     assert_eq!((l.sip_cycle_ms, l.watchdog_ms), (50, 1000));
+}
+
+#[test]
+fn setv_seta_setrv_setra_beyond_the_tops_are_capped_at_them() {
+    // The simulator's model, whose rotation has limits of its own.
+    let config = SimConfig {
+        max_vel_mm_s: 1500.0,
+        motion: Motion::Simulator,
+        ..SimConfig::default()
+    };
+    let replies = config_after_open(
+        config,
+        &[
+            Command::SetV(9000),
+            Command::SetA(5000),
+            Command::SetA(-6000),
+            Command::SetRV(-900),
+            Command::SetRA(800),
+            Command::SetRA(-700),
+        ],
+    );
+    let l = ConfigReply::decode(Packet::new(0x20, &replies[0]))
+        .unwrap()
+        .limits
+        .unwrap();
+    assert_eq!((l.trans_vel_top, l.trans_vel_max), (1500, 1500));
+    assert_eq!(
+        (l.trans_accel, l.trans_decel),
+        (l.trans_accel_top, l.trans_accel_top)
+    );
+    assert_eq!((l.rot_vel_top, l.rot_vel_max), (150, 150));
+    assert_eq!((l.rot_accel, l.rot_decel), (100, 100));
+    // And the robot keeps to them: VEL 9000 reaches the top and no more.
+    let mut r = opened(SimConfig {
+        max_vel_mm_s: 1500.0,
+        ..SimConfig::default()
+    });
+    send(&mut r, Command::SetV(9000));
+    send(&mut r, Command::Vel(9000));
+    run(&mut r, 0, 10_000, true);
+    assert_eq!(r.drive().vel_mm_s(), 1500.0);
 }
 
 #[test]
