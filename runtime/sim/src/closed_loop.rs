@@ -10,6 +10,8 @@
 //! one [`Drive`] the virtual robot also uses), and the pose is integrated
 //! with exact arcs of (6) every substep (10 ms).
 
+use std::collections::VecDeque;
+
 use crate::motion::{Drive, Limits, Motion, Setpoint};
 use crate::rng::Rng;
 use crate::spec::OwnedPathSpec;
@@ -53,6 +55,10 @@ pub struct SimOptions {
     /// for [`Motion::Wheels`] and the simulator's 3000 mm/s for
     /// [`Motion::Simulator`].
     pub motion: Motion,
+    /// How long after the pose it was computed from a command takes
+    /// effect, ms (0: at once). A robot reports its pose in a SIP and acts
+    /// on a command at its own next cycle: the loop sees the world late.
+    pub latency_ms: u32,
 }
 
 impl Default for SimOptions {
@@ -68,6 +74,7 @@ impl Default for SimOptions {
             noise: None,
             rate_tau_s: 0.0,
             motion: Motion::Wheels,
+            latency_ms: 0,
         }
     }
 }
@@ -214,6 +221,10 @@ pub fn simulate<C: Controller<2, 2>>(
     let mut pose = opts.start;
     let mut samples = Vec::with_capacity(steps as usize + 1);
     let mut buf = [0u8; VEL2_BUFFER];
+    // Commands not yet in effect, by the time they take effect; the one in
+    // effect (the wheels' speeds at the start until the first is due).
+    let mut pending: VecDeque<(u64, Setpoint)> = VecDeque::new();
+    let mut target = Setpoint::Wheels(opts.start_wheels);
     for k in 0..=steps {
         let seen = match (opts.noise, rng.as_mut()) {
             (Some(n), Some(r)) => Pose {
@@ -243,11 +254,26 @@ pub fn simulate<C: Controller<2, 2>>(
         if step.error.finished || k == steps || !finite {
             break;
         }
-        let target = Setpoint::Wheels(Wheels::new(l as f32, r as f32));
-        let mut left = period;
-        while left > 0 {
-            let dt_ms = sub.min(left);
-            left -= dt_ms;
+        let now_ms = k * u64::from(period);
+        pending.push_back((
+            now_ms + u64::from(opts.latency_ms),
+            Setpoint::Wheels(Wheels::new(l as f32, r as f32)),
+        ));
+        let mut t_ms = now_ms;
+        let end_ms = now_ms + u64::from(period);
+        while t_ms < end_ms {
+            // The latest command due by now; a substep ends where the next
+            // one falls due.
+            while let Some(&(due, next)) = pending.front() {
+                if due > t_ms {
+                    break;
+                }
+                target = next;
+                pending.pop_front();
+            }
+            let due = pending.front().map_or(end_ms, |&(due, _)| due.min(end_ms));
+            let dt_ms = u64::from(sub).min(due - t_ms).max(1);
+            t_ms += dt_ms;
             let dt = dt_ms as f32 / 1000.0;
             let wheels = drive.step(target, dt);
             pose = step_exact(pose, wheels, b, dt);
@@ -348,6 +374,35 @@ mod tests {
         let wheels = turned(Motion::Wheels);
         assert!((sim - 78.80).abs() < 0.01, "{sim}");
         assert!((wheels - 66.93).abs() < 0.01, "{wheels}");
+    }
+
+    #[test]
+    fn a_latency_delays_every_command_by_as_long() {
+        // From rest, VEL2(200, 200): at once the wheels reach 150 mm/s after
+        // 0.5 s; 250 ms late, the robot stands still until 0.25 s and is at
+        // 75 mm/s at 0.5 s. A latency that is not a whole period splits the
+        // substeps where the command falls due.
+        let path: OwnedPathSpec = PathSpec::Circle {
+            center: (0.0, 0.0),
+            radius: 1000.0,
+        };
+        let run = |latency_ms| {
+            let opts = SimOptions {
+                seconds: 2.0,
+                latency_ms,
+                ..SimOptions::default()
+            };
+            simulate(Constant([200, 200]), &path, &opts)
+        };
+        let (now, late) = (run(0), run(250));
+        assert!((now.samples[5].wheels.left - 150.0).abs() < 1e-3);
+        assert!((late.samples[5].wheels.left - 75.0).abs() < 1e-3);
+        assert_eq!(late.samples[2].pose, SimOptions::default().start);
+        assert_ne!(late.samples[3].pose, SimOptions::default().start);
+        // Once both run at 200 mm/s, the late robot is 250 ms × 200 mm/s
+        // = 50 mm behind.
+        let (a, b) = (now.samples[20].pose, late.samples[20].pose);
+        assert!(((a.y - b.y) - 50.0).abs() < 0.5, "{a:?} {b:?}");
     }
 
     #[test]

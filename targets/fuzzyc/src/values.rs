@@ -202,6 +202,17 @@ pub fn time_constant(text: &str) -> Result<f32, String> {
     bounded(text, 0.0, 3600.0, "a time constant in seconds")
 }
 
+/// A command latency, whole ms: 0 to 10 s.
+pub fn latency_ms(text: &str) -> Result<u32, String> {
+    match text.trim().parse::<u32>() {
+        Ok(ms) if ms <= 10_000 => Ok(ms),
+        _ => Err(format!(
+            "expected a latency in whole ms, 0 to 10000, got {}",
+            text.trim()
+        )),
+    }
+}
+
 /// The standard deviation of position noise, mm: 0 to 10 m (beyond that the
 /// pose the controller sees has nothing to do with the robot's).
 pub fn noise_mm(text: &str) -> Result<f32, String> {

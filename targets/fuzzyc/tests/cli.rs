@@ -416,7 +416,10 @@ fn printed_table_on_the_circle(model: &str, extra: &[&str]) -> (bool, f32) {
 /// settles on either (RMS 219 and 203 mm). A run counts as diverging when
 /// the metrics module finds it never settles (e leaves a ±25 mm band
 /// around its mean over the last quarter) and RMS |e| over that quarter
-/// is above 150 mm, twice its settled figure.
+/// is above 150 mm, twice its settled figure. Nor does a late loop make it
+/// diverge: with every command taking effect 100 ms after its pose (a SIP
+/// cycle, `--latency 100`) it settles at the same standing error (RMS
+/// 73.6 mm; 73.4 mm at 200 ms).
 #[test]
 fn the_printed_table_on_both_motion_models() {
     let diverges = |(settled, rms): (bool, f32)| !settled && rms > 150.0;
@@ -425,6 +428,11 @@ fn the_printed_table_on_both_motion_models() {
     for (name, (settled, rms)) in [("simulator", sim), ("wheels", wheels)] {
         assert!(settled && (rms - 74.0).abs() < 2.0, "{name}: RMS {rms} mm");
     }
+    let (settled, rms) = printed_table_on_the_circle("simulator", &["--latency", "100"]);
+    assert!(
+        settled && (rms - 74.0).abs() < 2.0,
+        "100 ms late: RMS {rms} mm"
+    );
     let sim = printed_table_on_the_circle("simulator", &["--noise-seed", "1"]);
     let wheels = printed_table_on_the_circle("wheels", &["--noise-seed", "1"]);
     assert!(diverges(sim), "simulator with noise: {sim:?}");

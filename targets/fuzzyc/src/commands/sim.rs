@@ -77,6 +77,11 @@ pub struct SimArgs {
     /// How the wheels follow VEL2 (`--motion`).
     #[command(flatten)]
     pub motion: values::MotionOpt,
+    /// Each command takes effect this long after the pose it was computed
+    /// from, ms (0 to 10000): a robot reports its pose in a SIP and acts on
+    /// a command at its own next cycle, so a real loop runs late.
+    #[arg(long, default_value_t = 0, value_name = "MS", value_parser = values::latency_ms)]
+    pub latency: u32,
     /// Directory for `trace.csv`, `trajectory.svg` and `error.svg`.
     #[arg(long, default_value = "out/sim", value_name = "DIR")]
     pub out: PathBuf,
@@ -130,6 +135,7 @@ pub fn run(args: &SimArgs) -> Result<ExitCode, Failure> {
         }),
         rate_tau_s: args.rate_tau,
         motion: args.motion.model(),
+        latency_ms: args.latency,
         ..SimOptions::default()
     };
     eprintln!(
