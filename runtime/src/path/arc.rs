@@ -56,6 +56,17 @@ impl Arc {
         })
     }
 
+    /// Signed curvature, 1/m: 1/R turning left, −1/R turning right (0
+    /// for a radius of 0).
+    pub fn curvature_per_m(&self) -> f32 {
+        let k = 1000.0 / self.radius;
+        match (k.is_finite(), self.ccw) {
+            (false, _) => 0.0,
+            (true, true) => k,
+            (true, false) => -k,
+        }
+    }
+
     /// Signed error to the arc: (7) for counter-clockwise travel, its
     /// negative for clockwise travel, so e > 0 is always right of the
     /// direction of travel (outside a left turn, inside a right turn).
@@ -120,6 +131,7 @@ impl<'a> ArcFollower<'a> {
         let mut out = self.path.error(p);
         if let (Some(arc), false) = (self.arc, out.finished) {
             out.e_mm = arc.error(p);
+            out.curvature_per_m = arc.curvature_per_m();
         }
         out
     }

@@ -24,6 +24,42 @@ pub fn ellipse_error(p: Point, focus1: Point, focus2: Point, k: f32) -> f32 {
     hypot(p.0 - focus1.0, p.1 - focus1.1) + hypot(p.0 - focus2.0, p.1 - focus2.1) - k
 }
 
+/// The ellipse's curvature near `p`, 1/mm, positive (its sense of travel
+/// is the caller's): κ = a·b / (a²·sin²t + b²·cos²t)^{3/2} at the point of
+/// eccentric anomaly t = atan2(y′/b, x′/a), where (x′, y′) is `p` in the
+/// ellipse's own frame (centre between the foci, x′ along them), a = K/2
+/// the semi-major axis and b = √(a² − c²) the semi-minor (c half the
+/// distance between the foci). That point is the ellipse point on the ray
+/// from the centre through `p` scaled to the axes: the projection itself
+/// for `p` on the ellipse, near it for `p` near it. A degenerate ellipse
+/// (K no more than the focal distance) gives 0.
+pub fn ellipse_curvature(p: Point, focus1: Point, focus2: Point, k: f32) -> f32 {
+    let (cx, cy) = ((focus1.0 + focus2.0) / 2.0, (focus1.1 + focus2.1) / 2.0);
+    let (fx, fy) = ((focus2.0 - focus1.0) / 2.0, (focus2.1 - focus1.1) / 2.0);
+    let c = hypot(fx, fy);
+    let a = k / 2.0;
+    let b2 = a * a - c * c;
+    // NaN fails both tests too.
+    let proper = b2 > 0.0 && a > 0.0;
+    if !proper {
+        return 0.0;
+    }
+    let b = libm::sqrtf(b2);
+    // The major axis's unit vector (any, for a circle).
+    let (ux, uy) = if c > 0.0 {
+        (fx / c, fy / c)
+    } else {
+        (1.0, 0.0)
+    };
+    let (dx, dy) = (p.0 - cx, p.1 - cy);
+    let (x, y) = (dx * ux + dy * uy, -dx * uy + dy * ux);
+    let t = libm::atan2f(y / b, x / a);
+    let (s, co) = (libm::sinf(t), libm::cosf(t));
+    let q = a * a * s * s + b * b * co * co;
+    let kappa = a * b / (q * libm::sqrtf(q));
+    if kappa.is_finite() { kappa } else { 0.0 }
+}
+
 /// The line through `a` and `b` as A·x + B·y + C = 0 (12), with (13):
 /// A = y_{i+1} − y_i, B = x_i − x_{i+1}, C = x_{i+1}·y_i − x_i·y_{i+1}.
 ///

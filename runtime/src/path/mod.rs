@@ -31,6 +31,11 @@ use crate::kinematics::Pose;
 pub struct PathError {
     /// Signed error, mm: positive outside / right of the direction of travel.
     pub e_mm: f32,
+    /// The path's signed curvature near the robot's projection, 1/m:
+    /// positive where the path turns left (counter-clockwise), 0 on a
+    /// straight segment or past the end. A circle's is 1/R; an ellipse's
+    /// [`geometry::ellipse_curvature`]; an arc's ±1/R by its sense.
+    pub curvature_per_m: f32,
     /// Current segment for polylines (0 for closed curves).
     pub segment: usize,
     /// The end of an open path was passed.
@@ -214,16 +219,19 @@ impl<'a> PathTracker<'a> {
         match &mut self.follower {
             Follower::Fixed(PathSpec::Circle { center, radius }) => PathError {
                 e_mm: circle_error(p, *center, *radius),
+                curvature_per_m: per_m(1.0 / *radius),
                 segment: 0,
                 finished: false,
             },
             Follower::Fixed(PathSpec::Ellipse { focus1, focus2, k }) => PathError {
                 e_mm: ellipse_error(p, *focus1, *focus2, *k),
+                curvature_per_m: per_m(geometry::ellipse_curvature(p, *focus1, *focus2, *k)),
                 segment: 0,
                 finished: false,
             },
             Follower::Fixed(_) => PathError {
                 e_mm: 0.0,
+                curvature_per_m: 0.0,
                 segment: 0,
                 finished: true,
             },
@@ -233,9 +241,85 @@ impl<'a> PathTracker<'a> {
     }
 }
 
+/// A curvature in 1/mm as 1/m; 0 where it is not finite (a circle of
+/// radius 0).
+fn per_m(per_mm: f32) -> f32 {
+    let k = per_mm * 1000.0;
+    if k.is_finite() { k } else { 0.0 }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn curvature_of_each_kind() {
+        let mut c = PathTracker::new(PathSpec::Circle {
+            center: (0.0, 0.0),
+            radius: 1500.0,
+        });
+        let k = c.error((0.0, 1700.0)).curvature_per_m;
+        assert!((k - 1.0 / 1.5).abs() < 1e-6, "{k}");
+        // An ellipse with a = 2000, c = 1200, b = 1600: at the ends of the
+        // major axis κ = a/b² = 0.78125 /m, at the ends of the minor b/a² =
+        // 0.4 /m; and near them, off the ellipse, nearly the same.
+        let mut e = PathTracker::new(PathSpec::Ellipse {
+            focus1: (-1200.0, 0.0),
+            focus2: (1200.0, 0.0),
+            k: 4000.0,
+        });
+        for (p, want) in [
+            ((2000.0, 0.0), 0.78125),
+            ((-2100.0, 0.0), 0.78125),
+            ((0.0, 1600.0), 0.4),
+            ((0.0, -1500.0), 0.4),
+        ] {
+            let k = e.error(p).curvature_per_m;
+            assert!((k - want).abs() < 1e-4, "{p:?}: {k}");
+        }
+        // Rotated and moved, the same ellipse has the same curvatures.
+        let mut r = PathTracker::new(PathSpec::Ellipse {
+            focus1: (500.0, 500.0 - 1200.0),
+            focus2: (500.0, 500.0 + 1200.0),
+            k: 4000.0,
+        });
+        let k = r.error((500.0, 2500.0)).curvature_per_m;
+        assert!((k - 0.78125).abs() < 1e-4, "{k}");
+        // Straight segments have none; an arc turning left +1/R, right −1/R.
+        let pts = [(0.0, 0.0), (1000.0, 0.0), (1000.0, 1000.0)];
+        let mut p = PathTracker::new(PathSpec::Polyline {
+            points: &pts[..],
+            closed: false,
+        });
+        assert_eq!(p.error((500.0, 10.0)).curvature_per_m, 0.0);
+        let mut a = PathTracker::new(PathSpec::Arcs {
+            points: &pts[..],
+            closed: false,
+        });
+        // From (0, 0) through (1000, 0) and (1000, 1000): the circle of
+        // centre (500, 500), radius 707 mm (√2 /m), turning left.
+        let k = a.error((0.0, 0.0)).curvature_per_m;
+        assert!((k - core::f32::consts::SQRT_2).abs() < 1e-3, "{k}");
+        let right = [(0.0, 0.0), (1000.0, 0.0), (1000.0, -1000.0)];
+        let mut a = PathTracker::new(PathSpec::Arcs {
+            points: &right[..],
+            closed: false,
+        });
+        let k = a.error((0.0, 0.0)).curvature_per_m;
+        assert!((k + core::f32::consts::SQRT_2).abs() < 1e-3, "{k}");
+        // Degenerate shapes give 0, never NaN.
+        let mut d = PathTracker::new(PathSpec::Ellipse {
+            focus1: (0.0, 0.0),
+            focus2: (1000.0, 0.0),
+            k: 500.0,
+        });
+        assert_eq!(d.error((0.0, 0.0)).curvature_per_m, 0.0);
+        let mut z = PathTracker::new(PathSpec::Circle {
+            center: (0.0, 0.0),
+            radius: 0.0,
+        });
+        assert_eq!(z.error((1.0, 0.0)).curvature_per_m, 0.0);
+    }
 
     #[test]
     fn tracker_dispatches_each_kind() {

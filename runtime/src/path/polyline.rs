@@ -111,6 +111,7 @@ impl<'a> Polyline<'a> {
         };
         PathError {
             e_mm,
+            curvature_per_m: 0.0,
             segment: self.segment,
             finished: self.finished,
         }
