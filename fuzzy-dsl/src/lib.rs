@@ -34,6 +34,7 @@ pub mod ir;
 pub mod limits;
 pub mod names;
 pub mod syntax;
+pub mod tune;
 
 pub use check::{Checked, check, compile};
 pub use diag::{Diagnostic, Diagnostics, Num, Severity, Span};

@@ -4,7 +4,7 @@
 use std::collections::HashMap;
 
 use super::{Cx, unknown};
-use crate::diag::{Diagnostic, Span};
+use crate::diag::{Diagnostic, Num, Span};
 use crate::limits;
 use crate::syntax::ast::{self, BinOp, Expr, Item};
 
@@ -19,11 +19,13 @@ pub(crate) struct Scope<'a> {
 pub(crate) fn collect(cx: &mut Cx, def: &ast::ControllerDef) -> HashMap<String, (f64, Span)> {
     let mut consts: HashMap<String, (f64, Span)> = HashMap::new();
     let mut broken: HashMap<String, Span> = HashMap::new();
-    let items: Vec<(&ast::Ident, &Expr)> = def
+    let items: Vec<(&ast::Ident, &Expr, Option<&ast::Range>)> = def
         .items
         .iter()
         .filter_map(|i| match i {
-            Item::Const { name, value, .. } => Some((name, value)),
+            Item::Const {
+                name, value, tune, ..
+            } => Some((name, value, tune.as_ref())),
             _ => None,
         })
         .collect();
@@ -41,13 +43,13 @@ pub(crate) fn collect(cx: &mut Cx, def: &ast::ControllerDef) -> HashMap<String, 
     }
     // Where each name is defined, for "used before it is defined".
     let mut defined: HashMap<&str, Vec<Span>> = HashMap::new();
-    for (name, _) in &items {
+    for (name, _, _) in &items {
         defined
             .entry(name.name.as_str())
             .or_default()
             .push(name.span);
     }
-    for (name, value) in items {
+    for (name, value, tune) in items {
         if let Some((_, first)) = consts.get(&name.name) {
             cx.error(
                 Diagnostic::error(
@@ -63,7 +65,40 @@ pub(crate) fn collect(cx: &mut Cx, def: &ast::ControllerDef) -> HashMap<String, 
             defined: Some(&defined),
             after: name.span.start,
         };
-        let v = Scope { consts: &consts }.eval_with(cx, value, &broken, &later);
+        let scope = Scope { consts: &consts };
+        let mut v = scope.eval_with(cx, value, &broken, &later);
+        if let (Some(r), Some(x)) = (tune, v) {
+            let lo = scope.eval_with(cx, &r.lo, &broken, &later);
+            let hi = scope.eval_with(cx, &r.hi, &broken, &later);
+            if let (Some(lo), Some(hi)) = (lo, hi) {
+                if lo >= hi {
+                    cx.error(Diagnostic::error(
+                        r.span,
+                        format!("the tuning range of `{}` is empty", name.name),
+                        format!("{} ..= {}: expected lo < hi", Num(lo), Num(hi)),
+                    ));
+                    v = None;
+                } else if !(lo..=hi).contains(&x) {
+                    cx.error(
+                        Diagnostic::error(
+                            value.span(),
+                            format!(
+                                "`{}` = {} is outside its tuning range {} ..= {}",
+                                name.name,
+                                Num(x),
+                                Num(lo),
+                                Num(hi)
+                            ),
+                            "this value",
+                        )
+                        .with_label(r.span, "the range"),
+                    );
+                    v = None;
+                }
+            } else {
+                v = None;
+            }
+        }
         match v {
             Some(v) => {
                 consts.insert(name.name.clone(), (v, name.span));

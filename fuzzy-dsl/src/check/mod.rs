@@ -14,7 +14,7 @@
 
 mod classic;
 pub(crate) use engine::default_tolerance;
-mod consts;
+pub(crate) mod consts;
 mod engine;
 mod names;
 mod rules;

@@ -333,12 +333,14 @@ pub struct BlockDef {
 /// One item of a controller's body.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Item {
-    /// `const M = 150.0;`
+    /// `const M = 150.0;`, or `const M = 150.0 tune 20.0 ..= 400.0;`
     Const {
         /// Its name.
         name: Ident,
         /// Its value.
         value: Expr,
+        /// The range `fuzzyc tune` may move it in, if declared tunable.
+        tune: Option<Range>,
         /// The whole item.
         span: Span,
     },

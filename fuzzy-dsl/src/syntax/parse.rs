@@ -181,6 +181,9 @@ fn rule_name(rule: &Rule) -> String {
         Rule::kw_block => "`block`",
         Rule::kw_function => "`function`",
         Rule::kw_as => "`as`",
+        // Left out of "expected ..." lists: after a constant's value, the
+        // usual mistake is a missing `;`, and `tune` would only crowd it.
+        Rule::kw_tune | Rule::tune_range => "",
         Rule::codes => "codes `as lo ..= hi`",
         Rule::call => "a call `name(...)`",
         Rule::height => "a height `* h`",
@@ -309,6 +312,7 @@ fn is_keyword(r: Rule) -> bool {
             | Rule::kw_block
             | Rule::kw_function
             | Rule::kw_as
+            | Rule::kw_tune
     )
 }
 
@@ -319,7 +323,18 @@ fn item(p: Pair<'_, Rule>) -> Item {
             let mut it = parts(p).filter(|q| q.as_rule() != Rule::semi);
             let name = ident(it.next().expect("const name"));
             let value = expr(it.next().expect("const value"));
-            Item::Const { name, value, span }
+            let tune = it.next().map(|t| {
+                let r = parts(t)
+                    .find(|q| q.as_rule() == Rule::range)
+                    .expect("tuning range");
+                range(r)
+            });
+            Item::Const {
+                name,
+                value,
+                tune,
+                span,
+            }
         }
         Rule::input_item => {
             let mut it = parts(p).peekable();

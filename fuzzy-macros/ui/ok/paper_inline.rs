@@ -1,7 +1,8 @@
 // The paper's controller written inline, used through both evaluators.
 fuzzy_macros::fuzzy! {
     controller p3dx {
-        const ME = 150.0;
+        // Tunable: `fuzzyc tune` may move it; the macro takes the value.
+        const ME = 150.0 tune 20.0 ..= 400.0;
         const MD = 100.0;
         input e: i16 mm in -1000.0 ..= 1000.0 { N = ramp(0.0, -ME) Z = tri(-ME, 0.0, ME) P = ramp(0.0, ME) }
         input de: i16 mm/s in -500.0 ..= 500.0 { N = ramp(0.0, -MD) Z = tri(-MD, 0.0, MD) P = ramp(0.0, MD) }
