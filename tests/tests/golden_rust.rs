@@ -44,6 +44,16 @@ fuzzy_macros::fuzzy!(
     module = fixed_inline
 );
 fuzzy_macros::fuzzy!(
+    file = "../examples/p3dx-tuned.fz",
+    strategy = inline,
+    module = tuned_inline
+);
+fuzzy_macros::fuzzy!(
+    file = "../examples/p3dx-tuned.fz",
+    strategy = table,
+    module = tuned_table
+);
+fuzzy_macros::fuzzy!(
     file = "../examples/p3dx-corrected.fz",
     strategy = table,
     module = fixed_table
@@ -102,7 +112,13 @@ fn inputs_named_like_generated_bindings_read_their_own_values() {
 }
 
 /// The examples this file covers; a new `.fz` under `examples/` must be added.
-const COVERED: [&str; 4] = ["avoid.fz", "p3dx-5x5.fz", "p3dx-corrected.fz", "p3dx.fz"];
+const COVERED: [&str; 5] = [
+    "avoid.fz",
+    "p3dx-5x5.fz",
+    "p3dx-corrected.fz",
+    "p3dx-tuned.fz",
+    "p3dx.fz",
+];
 
 fn controller(file: &str) -> fuzzy_dsl::ir::Controller {
     let path = format!("{}/../examples/{file}", env!("CARGO_MANIFEST_DIR"));
@@ -212,6 +228,20 @@ fn p3dx_corrected_inline() {
 fn p3dx_corrected_table() {
     check("p3dx-corrected.fz", Strategy::Table, |x| {
         fixed_table::Fixed.eval(x)
+    });
+}
+
+#[test]
+fn p3dx_tuned_inline() {
+    check("p3dx-tuned.fz", Strategy::Inline, |x| {
+        tuned_inline::Fixed.eval(x)
+    });
+}
+
+#[test]
+fn p3dx_tuned_table() {
+    check("p3dx-tuned.fz", Strategy::Table, |x| {
+        tuned_table::Fixed.eval(x)
     });
 }
 

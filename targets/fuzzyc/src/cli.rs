@@ -28,6 +28,7 @@ use crate::commands;
   fuzzyc build examples/p3dx.fz --target c --strategy table -o out/
   fuzzyc report examples/p3dx.fz
   fuzzyc p2os decode capture.txt
+  fuzzyc tune examples/p3dx-tunable.fz --generations 20
   fuzzyc robot --tcp 127.0.0.1:8101
 
 Exit codes: 0 done; 1 the controller is invalid or cannot be compiled as
@@ -82,6 +83,14 @@ pub enum Command {
     /// model (--motion: the MobileRobots simulator's by default) and the
     /// model (6) moves it in 10 ms steps.
     Sim(commands::sim::SimArgs),
+    /// Tune a controller's tunable constants by a genetic algorithm.
+    ///
+    /// The constants declared `const M = 150.0 tune LO ..= HI;` are searched
+    /// within their ranges on closed-loop runs (the paper's paths, a 1 m
+    /// circle, seeded noise): cost RMS |e| with penalties for overshoot,
+    /// slow settling and runs that never settle. Writes the tuned `.fz`, a
+    /// plot of the cost by generation and a before/after table.
+    Tune(commands::tune::TuneArgs),
     /// Reproduce the paper's Figs. 7-10 and write the metrics table.
     ///
     /// Runs Table 1 as printed and the corrected table on the four paths,
@@ -112,6 +121,7 @@ pub fn main() -> ExitCode {
         Command::P2os(commands::p2os::P2osCommand::Decode(args)) => commands::p2os::decode(&args),
         Command::Robot(args) => commands::robot::run(&args),
         Command::Sim(args) => commands::sim::run(&args),
+        Command::Tune(args) => commands::tune::run(&args),
         Command::Paper(args) => commands::paper::run(&args),
         Command::Drive(args) => commands::drive::run(&args),
         Command::Plot(args) => commands::plot::run(&args),

@@ -21,6 +21,7 @@ pub mod fixed;
 pub mod fld;
 pub mod paper;
 pub mod plot;
+pub mod tune;
 pub mod values;
 
 pub use failure::Failure;

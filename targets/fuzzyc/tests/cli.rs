@@ -874,3 +874,55 @@ fn sim_checks_out_before_it_runs() {
     assert!(!stderr(&o).contains("simulating"), "{}", stderr(&o));
     let _ = std::fs::remove_file(&file);
 }
+
+#[test]
+fn tune_writes_the_tuned_file_its_plot_and_a_table_and_refuses_files_without_tunables() {
+    let out = std::env::temp_dir().join(format!("fuzzy-tune-{}", std::process::id()));
+    let o = fuzzyc(&[
+        "tune",
+        "examples/p3dx-tuned.fz",
+        "--generations",
+        "1",
+        "--population",
+        "4",
+        "--seconds",
+        "20",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let tuned = std::fs::read_to_string(out.join("p3dx-tuned-tuned.fz")).unwrap();
+    // The file's own values are the first individual: one generation of
+    // four cannot do worse, and the result is a valid controller.
+    let t = fuzzy_dsl::tune::tunables(&tuned).unwrap();
+    assert_eq!(t.len(), 6);
+    assert!(fuzzy_dsl::compile(&tuned).controller.is_some());
+    assert!(
+        std::fs::read_to_string(out.join("cost.svg"))
+            .unwrap()
+            .contains("<svg")
+    );
+    let csv = std::fs::read_to_string(out.join("generations.csv")).unwrap();
+    assert!(
+        csv.starts_with("generation,best_mm,median_mm,ME,MD,VL,VM,VH,B\n"),
+        "{csv}"
+    );
+    assert_eq!(csv.lines().count(), 3, "{csv}");
+    let table = stdout(&o);
+    assert!(table.contains("| circle 1 m, 0.5 m inside |"), "{table}");
+    assert!(
+        stderr(&o).contains("generation   1: best"),
+        "{}",
+        stderr(&o)
+    );
+    let _ = std::fs::remove_dir_all(&out);
+    let o = fuzzyc(&[
+        "tune",
+        "examples/p3dx-corrected.fz",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("no tunable constant"), "{}", stderr(&o));
+    let _ = std::fs::remove_dir_all(&out);
+}

@@ -12,6 +12,7 @@ pub mod plot;
 pub mod report;
 pub mod robot;
 pub mod sim;
+pub mod tune;
 
 use fuzzy_targets::lower::{LowerOptions, Progress, Stage, Strategy};
 
