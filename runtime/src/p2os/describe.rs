@@ -153,7 +153,7 @@ fn describe_robot(line: &mut String, p: &Packet<'_>) {
                     None => Ok(()),
                 };
                 if r.tail.present() > 0 {
-                    line.push_str(";");
+                    line.push(';');
                     let _ = r.tail.describe(line);
                 }
                 if r.rest.is_empty() {
