@@ -1,0 +1,170 @@
+//! The paper's path follower on an ATmega2560 at 16 MHz.
+//!
+//! USART0 is the robot's serial port: its receive interrupt queues bytes
+//! (`ring`), the main loop feeds them one at a time to the runtime's sans-IO
+//! P2OS [`Link`] (SYNC0–2, OPEN, ENABLE, PULSE, watchdog) and to its one
+//! control loop [`ControlLoop`] (SIP → odometry → path error e, e′ →
+//! fuzzy controller → VEL2), and sends what they write. Timer0 ticks a
+//! millisecond clock for the decoder's inter-byte timeout and the link's
+//! timeouts. USART1, the operator's radio link, is set up and carries one
+//! status byte per step (the step count's low byte).
+//!
+//! Markers written to GPIOR1, which a simulator stamps with the cycle count
+//! (`tests/avr/hil_harness.c`): 1 as each byte is fed, 2 and 3 around the
+//! controller, 4 when the step's VEL2 is encoded, 5 when the link's VEL2 is
+//! ready to send; with the `split` feature 6–8 around the SIP decode and
+//! the path error, run once more on copies; 0 closes the step.
+#![no_std]
+#![no_main]
+#![feature(abi_avr_interrupt, asm_experimental_arch)]
+
+mod hw;
+mod ring;
+
+use core::cell::UnsafeCell;
+use core::ptr::{read_volatile, write_volatile};
+
+use fuzzy_runtime::Controller;
+use fuzzy_runtime::control::{ControlLoop, Event, PathFollower, StepClock};
+use fuzzy_runtime::p2os::link::MIN_OUT_LEN;
+use fuzzy_runtime::p2os::{Link, LinkConfig, P3DX, RobotProfile};
+use fuzzy_runtime::path::{PathSpec, Point};
+
+use hw::{USART0, USART1, mark};
+use ring::Ring;
+
+// Table 1 with its cell (e = Z, e′ = N) corrected: the printed table
+// oscillates around the path (docs/paper.md).
+fuzzy_macros::fuzzy!(
+    file = "../../p3dx-corrected.fz",
+    strategy = table,
+    module = p3dx
+);
+
+/// The path, in the odometry frame: a circle of radius 1500 mm centred at
+/// (0, 1500) mm. The robot starts at odometry (0, 0) heading along +x, on
+/// the circle, moving counter-clockwise along it.
+const PATH: PathSpec<&'static [Point]> = PathSpec::Circle {
+    center: (0.0, 1500.0),
+    radius: 1500.0,
+};
+
+/// The robot: a stock Pioneer 3-DX (DistConvFactor 0.485).
+const PROFILE: RobotProfile = P3DX;
+
+/// The SIP period, ms: one control step per SIP, e′ over this period.
+const SIP_PERIOD_MS: u32 = 100;
+
+/// Bytes from USART0, queued by its receive interrupt.
+static RX: Ring = Ring::new();
+
+/// Milliseconds since the clock started, advanced by Timer0.
+struct Millis(UnsafeCell<u32>);
+
+// SAFETY: written only by the Timer0 interrupt; the main loop reads it with
+// interrupts disabled (`now_ms`), so no read sees a half-written value.
+unsafe impl Sync for Millis {}
+
+static MILLIS: Millis = Millis(UnsafeCell::new(0));
+
+/// USART0 receive complete (ATmega2560 vector 25).
+#[unsafe(export_name = "__vector_25")]
+extern "avr-interrupt" fn usart0_rx() {
+    RX.push(USART0.data());
+}
+
+/// Timer0 compare match A (ATmega2560 vector 21): one millisecond.
+#[unsafe(export_name = "__vector_21")]
+extern "avr-interrupt" fn timer0_compa() {
+    // SAFETY: the interrupt is the only writer (see `Millis`); interrupts
+    // are off inside it.
+    unsafe {
+        let t = read_volatile(MILLIS.0.get());
+        write_volatile(MILLIS.0.get(), t.wrapping_add(1));
+    }
+}
+
+/// The millisecond clock.
+fn now_ms() -> u32 {
+    // SAFETY: read with interrupts off, so the four bytes are one value.
+    hw::without_interrupts(|| unsafe { read_volatile(MILLIS.0.get()) })
+}
+
+/// The controller with markers 2 and 3 around its evaluation.
+struct Marked<C>(C);
+
+impl<C: Controller<2, 2>> Controller<2, 2> for Marked<C> {
+    fn eval(&mut self, inputs: [i32; 2]) -> [i32; 2] {
+        mark(2);
+        let out = self.0.eval(inputs);
+        mark(3);
+        out
+    }
+}
+
+#[unsafe(no_mangle)]
+extern "C" fn main() -> ! {
+    hw::init_millis_timer();
+    USART0.init(true);
+    USART1.init(false);
+    hw::enable_interrupts();
+
+    let follower = PathFollower::new(Marked(p3dx::Fixed), PATH, PROFILE);
+    let mut control = ControlLoop::new(follower, StepClock::Period(SIP_PERIOD_MS));
+    let mut link = Link::new(LinkConfig::default());
+    let mut out = [0u8; MIN_OUT_LEN];
+
+    let now = now_ms();
+    if let Ok(o) = link.start(now, &mut out) {
+        USART0.write_all(&out[..o.len]);
+    }
+    loop {
+        let now = now_ms();
+        if let Ok(o) = link.poll(now, &mut out) {
+            USART0.write_all(&out[..o.len]);
+        }
+        while let Some(b) = RX.pop() {
+            mark(1);
+            let _ = control.feed(&[b], now, |event| {
+                if let Ok(o) = link.on_packet(event.packet(), now, &mut out) {
+                    USART0.write_all(&out[..o.len]);
+                }
+                if let Event::Step {
+                    packet, step, ..
+                } = event
+                {
+                    mark(4);
+                    let sent = link.command(&step.command(), now, &mut out);
+                    mark(5);
+                    if let Ok(n) = sent {
+                        USART0.write_all(&out[..n]);
+                    }
+                    if cfg!(feature = "split") {
+                        mark(6);
+                        let sip = fuzzy_runtime::p2os::Sip::decode(*packet);
+                        mark(7);
+                        let e = control_path_error(step.pose.point());
+                        mark(8);
+                        core::hint::black_box((sip.is_ok(), e));
+                    }
+                    mark(0);
+                    let _ = USART1.try_write(RX.dropped().wrapping_add(step.len as u8));
+                }
+                Ok::<(), ()>(())
+            });
+        }
+    }
+}
+
+/// The path error at `p` on a fresh tracker of [`PATH`], for timing only.
+#[inline(never)]
+fn control_path_error(p: (f32, f32)) -> f32 {
+    let mut t = fuzzy_runtime::path::PathTracker::new(core::hint::black_box(PATH));
+    t.error(core::hint::black_box(p)).e_mm
+}
+
+#[panic_handler]
+fn panic(_: &core::panic::PanicInfo<'_>) -> ! {
+    hw::write(hw::GPIOR2, hw::PANIC_CODE);
+    loop {}
+}
