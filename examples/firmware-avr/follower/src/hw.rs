@@ -10,8 +10,6 @@ pub const F_CPU: u32 = 16_000_000;
 pub const BAUD: u32 = 115_200;
 const UBRR: u16 = (F_CPU / (8 * BAUD) - 1) as u16;
 
-/// GPIOR0: free for the harness (unused).
-pub const GPIOR0: usize = 0x3E;
 /// GPIOR1: step markers, stamped with the cycle count by the harness.
 pub const GPIOR1: usize = 0x4A;
 /// GPIOR2: written once, on a panic, with [`PANIC_CODE`].

@@ -23,12 +23,13 @@ mod ring;
 
 use core::cell::UnsafeCell;
 use core::ptr::{read_volatile, write_volatile};
+use core::sync::atomic::{Ordering, compiler_fence};
 
 use fuzzy_runtime::Controller;
 use fuzzy_runtime::control::{ControlLoop, Event, PathFollower, StepClock};
 use fuzzy_runtime::p2os::link::MIN_OUT_LEN;
-use fuzzy_runtime::p2os::{Link, LinkConfig, P3DX, RobotProfile};
-use fuzzy_runtime::path::{PathSpec, Point};
+use fuzzy_runtime::p2os::{Link, LinkConfig, P3DX, Packet, RobotProfile, Sip};
+use fuzzy_runtime::path::{PathSpec, PathTracker, Point};
 
 use hw::{USART0, USART1, mark};
 use ring::Ring;
@@ -95,8 +96,12 @@ struct Marked<C>(C);
 
 impl<C: Controller<2, 2>> Controller<2, 2> for Marked<C> {
     fn eval(&mut self, inputs: [i32; 2]) -> [i32; 2] {
+        // The fences and black boxes keep the evaluation between the
+        // markers: volatile stores alone do not order other code.
         mark(2);
-        let out = self.0.eval(inputs);
+        compiler_fence(Ordering::SeqCst);
+        let out = core::hint::black_box(self.0.eval(core::hint::black_box(inputs)));
+        compiler_fence(Ordering::SeqCst);
         mark(3);
         out
     }
@@ -140,12 +145,7 @@ extern "C" fn main() -> ! {
                         USART0.write_all(&out[..n]);
                     }
                     if cfg!(feature = "split") {
-                        mark(6);
-                        let sip = fuzzy_runtime::p2os::Sip::decode(*packet);
-                        mark(7);
-                        let e = control_path_error(step.pose.point());
-                        mark(8);
-                        core::hint::black_box((sip.is_ok(), e));
+                        split(packet, step.pose.point());
                     }
                     mark(0);
                     let _ = USART1.try_write(RX.dropped().wrapping_add(step.len as u8));
@@ -156,11 +156,24 @@ extern "C" fn main() -> ! {
     }
 }
 
-/// The path error at `p` on a fresh tracker of [`PATH`], for timing only.
+/// Times, between markers 6, 7 and 8, the SIP's decode and the path error
+/// at the step's point on a fresh tracker of [`PATH`]: the two parts of
+/// the time from the SIP's last byte to the controller that can be run
+/// alone.
 #[inline(never)]
-fn control_path_error(p: (f32, f32)) -> f32 {
-    let mut t = fuzzy_runtime::path::PathTracker::new(core::hint::black_box(PATH));
-    t.error(core::hint::black_box(p)).e_mm
+fn split(packet: &Packet<'_>, p: (f32, f32)) {
+    use core::hint::black_box;
+    mark(6);
+    compiler_fence(Ordering::SeqCst);
+    let sip = black_box(Sip::decode(black_box(*packet)).is_ok());
+    compiler_fence(Ordering::SeqCst);
+    mark(7);
+    compiler_fence(Ordering::SeqCst);
+    let mut t = PathTracker::new(black_box(PATH));
+    let e = black_box(t.error(black_box(p)).e_mm);
+    compiler_fence(Ordering::SeqCst);
+    mark(8);
+    black_box((sip, e));
 }
 
 #[panic_handler]

@@ -1,0 +1,366 @@
+/*
+ * Hardware in the loop on a simulated ATmega2560: loads a firmware ELF into
+ * libsimavr at 16 MHz, bridges the AVR's USART0 to a TCP connection (a robot,
+ * or the virtual Pioneer 3-DX of `fuzzyc robot --tcp HOST:PORT`), and runs
+ * the AVR in real time (simavr's cycle count kept to the wall clock) for the
+ * given number of seconds.
+ *
+ * The MCU and its clock are set here; the ELF needs no `.mmcu` section.
+ * USART0 and USART1 do not echo to stdout. Bytes from the socket enter
+ * USART0's receiver at the baud rate the firmware set (simavr times each
+ * byte), paced by the receiver's XON/XOFF signals.
+ *
+ * What the firmware may write (data-space addresses):
+ *   GPIOR1 (0x4A)  step markers: 1 starts a step (the last 1 before 2
+ *                  counts), 2..15 are stamped with the cycle count, 0 ends
+ *                  the step and prints "step K:CYCLES ..." for each marker
+ *                  K seen, CYCLES counted from the last marker 1, then
+ *                  "0:CYCLES" for the end;
+ *   GPIOR2 (0x4B)  any value stops the run: a panic (exit code 4).
+ *
+ * At the end, on stdout: "cycles", "wall", "lag", "usart0", "usart1",
+ * "stack" lines (see the printf calls below). The stack's high-water mark is
+ * measured by watching SP after every instruction.
+ *
+ * Exit codes: 0 the run lasted its time; 1 the peer closed the connection;
+ * 2 bad usage, ELF or address; 3 the AVR crashed; 4 the firmware panicked.
+ *
+ * usage: hil_harness FIRMWARE.elf HOST:PORT SECONDS
+ */
+#include <errno.h>
+#include <fcntl.h>
+#include <netdb.h>
+#include <netinet/in.h>
+#include <netinet/tcp.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/socket.h>
+#include <sys/types.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <simavr/avr_uart.h>
+#include <simavr/sim_avr.h>
+#include <simavr/sim_elf.h>
+#include <simavr/sim_io.h>
+#include <simavr/sim_irq.h>
+
+#define MCU "atmega2560"
+#define F_CPU 16000000ULL
+#define ADDR_GPIOR1 0x4A
+#define ADDR_GPIOR2 0x4B
+#define ADDR_SPL 0x5D
+#define ADDR_SPH 0x5E
+/* Cycles run between two looks at the socket and the clock: 100 us. */
+#define SLICE (F_CPU / 10000)
+#define QUEUE 4096
+#define MARKERS 16
+
+/* A byte queue (socket -> USART0 input, USART0 output -> socket). */
+struct queue {
+    uint8_t buf[QUEUE];
+    size_t head;
+    size_t len;
+};
+
+static int queue_push(struct queue *q, uint8_t b)
+{
+    if (q->len == QUEUE)
+        return 0;
+    q->buf[(q->head + q->len) % QUEUE] = b;
+    q->len++;
+    return 1;
+}
+
+static uint8_t queue_pop(struct queue *q)
+{
+    uint8_t b = q->buf[q->head];
+    q->head = (q->head + 1) % QUEUE;
+    q->len--;
+    return b;
+}
+
+static struct queue to_avr, from_avr;
+static int xoff = 0;
+static unsigned long long rx_bytes = 0, tx_bytes = 0, tx1_bytes = 0, dropped = 0;
+static avr_irq_t *uart0_input;
+
+static avr_cycle_count_t stamp[MARKERS];
+static unsigned seen = 0;
+static unsigned long long steps = 0;
+static int panicked = -1;
+
+static void on_uart0_out(struct avr_irq_t *irq, uint32_t value, void *param)
+{
+    (void)irq;
+    (void)param;
+    tx_bytes++;
+    if (!queue_push(&from_avr, (uint8_t)value))
+        dropped++;
+}
+
+static void on_uart1_out(struct avr_irq_t *irq, uint32_t value, void *param)
+{
+    (void)irq;
+    (void)value;
+    (void)param;
+    tx1_bytes++;
+}
+
+static void on_xon(struct avr_irq_t *irq, uint32_t value, void *param)
+{
+    (void)irq;
+    (void)value;
+    (void)param;
+    xoff = 0;
+}
+
+static void on_xoff(struct avr_irq_t *irq, uint32_t value, void *param)
+{
+    (void)irq;
+    (void)value;
+    (void)param;
+    xoff = 1;
+}
+
+/* Hands queued socket bytes to USART0 while its receiver takes them. */
+static void feed_uart(avr_t *avr)
+{
+    while (!xoff && to_avr.len > 0) {
+        rx_bytes++;
+        avr_raise_irq(uart0_input, queue_pop(&to_avr));
+    }
+    (void)avr;
+}
+
+static void on_mark(avr_t *avr, avr_io_addr_t addr, uint8_t v, void *param)
+{
+    (void)addr;
+    (void)param;
+    if (v >= MARKERS)
+        return;
+    stamp[v] = avr->cycle;
+    if (v == 1) {
+        seen = 1u << 1;
+        return;
+    }
+    seen |= 1u << v;
+    if (v == 0 && (seen & ~(1u << 1 | 1u << 0))) {
+        steps++;
+        printf("step");
+        for (unsigned k = 2; k < MARKERS; k++)
+            if (seen & (1u << k))
+                printf(" %u:%llu", k, (unsigned long long)(stamp[k] - stamp[1]));
+        printf(" 0:%llu\n", (unsigned long long)(stamp[0] - stamp[1]));
+        seen = 0;
+    }
+}
+
+static void on_panic(avr_t *avr, avr_io_addr_t addr, uint8_t v, void *param)
+{
+    (void)avr;
+    (void)addr;
+    (void)param;
+    panicked = v;
+}
+
+static double wall_seconds(const struct timespec *t0)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)(t.tv_sec - t0->tv_sec) + (double)(t.tv_nsec - t0->tv_nsec) / 1e9;
+}
+
+static int connect_to(const char *hostport)
+{
+    char host[256];
+    const char *colon = strrchr(hostport, ':');
+    if (!colon || colon == hostport || (size_t)(colon - hostport) >= sizeof host) {
+        fprintf(stderr, "hil_harness: `%s` is not HOST:PORT\n", hostport);
+        return -1;
+    }
+    memcpy(host, hostport, (size_t)(colon - hostport));
+    host[colon - hostport] = 0;
+    struct addrinfo hints, *res, *ai;
+    memset(&hints, 0, sizeof hints);
+    hints.ai_family = AF_UNSPEC;
+    hints.ai_socktype = SOCK_STREAM;
+    int err = getaddrinfo(host, colon + 1, &hints, &res);
+    if (err != 0) {
+        fprintf(stderr, "hil_harness: %s: %s\n", hostport, gai_strerror(err));
+        return -1;
+    }
+    int fd = -1;
+    for (ai = res; ai; ai = ai->ai_next) {
+        fd = socket(ai->ai_family, ai->ai_socktype, ai->ai_protocol);
+        if (fd < 0)
+            continue;
+        if (connect(fd, ai->ai_addr, ai->ai_addrlen) == 0)
+            break;
+        close(fd);
+        fd = -1;
+    }
+    freeaddrinfo(res);
+    if (fd < 0) {
+        fprintf(stderr, "hil_harness: cannot connect to %s: %s\n", hostport, strerror(errno));
+        return -1;
+    }
+    int one = 1;
+    setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
+    fcntl(fd, F_SETFL, fcntl(fd, F_GETFL) | O_NONBLOCK);
+    return fd;
+}
+
+/* Moves bytes between the socket and the queues; 0 once the peer closed. */
+static int pump_socket(int fd)
+{
+    uint8_t buf[512];
+    while (to_avr.len + sizeof buf <= QUEUE) {
+        ssize_t n = recv(fd, buf, sizeof buf, 0);
+        if (n == 0)
+            return 0;
+        if (n < 0) {
+            if (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR)
+                break;
+            return 0;
+        }
+        for (ssize_t i = 0; i < n; i++)
+            queue_push(&to_avr, buf[i]);
+    }
+    while (from_avr.len > 0) {
+        size_t run = from_avr.len;
+        if (from_avr.head + run > QUEUE)
+            run = QUEUE - from_avr.head;
+        ssize_t n = send(fd, from_avr.buf + from_avr.head, run, MSG_NOSIGNAL);
+        if (n < 0) {
+            if (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR)
+                break;
+            return 0;
+        }
+        from_avr.head = (from_avr.head + (size_t)n) % QUEUE;
+        from_avr.len -= (size_t)n;
+    }
+    return 1;
+}
+
+static void quiet_uart(avr_t *avr, char name)
+{
+    uint32_t flags = 0;
+    avr_ioctl(avr, AVR_IOCTL_UART_GET_FLAGS(name), &flags);
+    flags &= ~(uint32_t)(AVR_UART_FLAG_STDIO | AVR_UART_FLAG_POLL_SLEEP);
+    avr_ioctl(avr, AVR_IOCTL_UART_SET_FLAGS(name), &flags);
+}
+
+int main(int argc, char **argv)
+{
+    if (argc != 4) {
+        fprintf(stderr, "usage: %s FIRMWARE.elf HOST:PORT SECONDS\n", argv[0]);
+        return 2;
+    }
+    char *end;
+    double seconds = strtod(argv[3], &end);
+    if (*end != 0 || !(seconds > 0.0) || seconds > 86400.0) {
+        fprintf(stderr, "hil_harness: SECONDS must be a number in (0, 86400], got `%s`\n", argv[3]);
+        return 2;
+    }
+    elf_firmware_t fw;
+    memset(&fw, 0, sizeof fw);
+    if (elf_read_firmware(argv[1], &fw) != 0) {
+        fprintf(stderr, "hil_harness: cannot read %s\n", argv[1]);
+        return 2;
+    }
+    avr_t *avr = avr_make_mcu_by_name(MCU);
+    if (!avr) {
+        fprintf(stderr, "hil_harness: simavr has no %s\n", MCU);
+        return 2;
+    }
+    avr_init(avr);
+    avr->log = LOG_ERROR;
+    avr_load_firmware(avr, &fw);
+    avr->frequency = F_CPU;
+
+    int fd = connect_to(argv[2]);
+    if (fd < 0)
+        return 2;
+
+    quiet_uart(avr, '0');
+    quiet_uart(avr, '1');
+    uart0_input = avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_INPUT);
+    avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUTPUT),
+                            on_uart0_out, NULL);
+    avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUT_XON),
+                            on_xon, NULL);
+    avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUT_XOFF),
+                            on_xoff, NULL);
+    avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('1'), UART_IRQ_OUTPUT),
+                            on_uart1_out, NULL);
+    avr_register_io_write(avr, ADDR_GPIOR1, on_mark, NULL);
+    avr_register_io_write(avr, ADDR_GPIOR2, on_panic, NULL);
+
+    const avr_cycle_count_t total = (avr_cycle_count_t)(seconds * (double)F_CPU);
+    const uint16_t ramend = (uint16_t)avr->ramend;
+    uint16_t min_sp = ramend;
+    int sp_live = 0;
+    double max_lag = 0.0;
+    int code = 0;
+    struct timespec t0;
+    clock_gettime(CLOCK_MONOTONIC, &t0);
+    avr_cycle_count_t next_slice = 0;
+    while (avr->cycle < total) {
+        int state = avr_run(avr);
+        if (state == cpu_Done || state == cpu_Crashed) {
+            fprintf(stderr, "hil_harness: the AVR stopped (state %d) at cycle %llu\n", state,
+                    (unsigned long long)avr->cycle);
+            code = 3;
+            break;
+        }
+        uint16_t sp = (uint16_t)(avr->data[ADDR_SPL] | avr->data[ADDR_SPH] << 8);
+        if (sp_live) {
+            if (sp < min_sp)
+                min_sp = sp;
+        } else if (sp == ramend) {
+            sp_live = 1; /* the start-up code has set SP */
+        }
+        if (panicked >= 0) {
+            fprintf(stderr, "hil_harness: the firmware panicked (GPIOR2 = %d) at cycle %llu\n",
+                    panicked, (unsigned long long)avr->cycle);
+            code = 4;
+            break;
+        }
+        if (avr->cycle < next_slice)
+            continue;
+        next_slice = avr->cycle + SLICE;
+        if (!pump_socket(fd)) {
+            fprintf(stderr, "hil_harness: the peer closed the connection at %.3f s\n",
+                    (double)avr->cycle / (double)F_CPU);
+            code = 1;
+            break;
+        }
+        feed_uart(avr);
+        double sim = (double)avr->cycle / (double)F_CPU;
+        double wall = wall_seconds(&t0);
+        if (sim > wall) {
+            double ahead = sim - wall;
+            struct timespec d = {(time_t)ahead, (long)((ahead - (double)(time_t)ahead) * 1e9)};
+            nanosleep(&d, NULL);
+        } else if (wall - sim > max_lag) {
+            max_lag = wall - sim;
+        }
+    }
+    pump_socket(fd);
+    close(fd);
+    double wall = wall_seconds(&t0);
+    printf("cycles %llu simulated %.3f s\n", (unsigned long long)avr->cycle,
+           (double)avr->cycle / (double)F_CPU);
+    printf("wall %.3f s\n", wall);
+    printf("lag max %.3f ms\n", max_lag * 1e3);
+    printf("usart0 rx %llu tx %llu dropped %llu\n", rx_bytes, tx_bytes, dropped);
+    printf("usart1 tx %llu\n", tx1_bytes);
+    printf("stack ramend %u min_sp %u high_water %u\n", ramend, min_sp,
+           (unsigned)(ramend - min_sp));
+    printf("steps %llu\n", steps);
+    fflush(stdout);
+    return code;
+}
