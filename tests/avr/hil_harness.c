@@ -18,8 +18,13 @@
  *                  "0:CYCLES" for the end;
  *   GPIOR2 (0x4B)  any value stops the run: a panic (exit code 4).
  *
+ * USART1 carries status frames A5 BAD DROPPED (the firmware's count of
+ * packets with a bad checksum, and of bytes its receive queue dropped); the
+ * last one is printed.
+ *
  * At the end, on stdout: "cycles", "wall", "lag", "usart0", "usart1",
- * "stack" lines (see the printf calls below). The stack's high-water mark is
+ * "robot" and "avr" (P2OS packets each way, counted by a framer that
+ * watches the line), "stack" and "steps" lines (see the printf calls below). The stack's high-water mark is
  * measured by watching SP after every instruction.
  *
  * Exit codes: 0 the run lasted its time; 1 the peer closed the connection;
@@ -82,6 +87,55 @@ static uint8_t queue_pop(struct queue *q)
     return b;
 }
 
+/*
+ * A P2OS framer watching one direction of the line: FA FB, count, then
+ * count bytes (the last two the checksum); packets counted by type.
+ */
+struct framer {
+    uint8_t buf[256];
+    unsigned len;
+    unsigned long long packets, bad_checksum, by_type[256];
+};
+
+static void framer_push(struct framer *f, uint8_t b)
+{
+    if (f->len == 0 && b != 0xFA)
+        return;
+    if (f->len == 1 && b != 0xFB) {
+        f->len = b == 0xFA ? 1 : 0;
+        return;
+    }
+    f->buf[f->len++] = b;
+    if (f->len == 3 && (b < 3 || b > 197)) {
+        f->len = 0;
+        return;
+    }
+    if (f->len < 3 || f->len < (unsigned)f->buf[2] + 3u)
+        return;
+    unsigned n = f->buf[2] - 2u;
+    const uint8_t *d = f->buf + 3;
+    uint16_t sum = 0;
+    unsigned i = 0;
+    for (; i + 1 < n; i += 2)
+        sum = (uint16_t)(sum + (d[i] << 8 | d[i + 1]));
+    if (i < n)
+        sum ^= d[i];
+    uint16_t got = (uint16_t)(f->buf[3 + n] << 8 | f->buf[4 + n]);
+    if (sum == got) {
+        f->packets++;
+        f->by_type[d[0]]++;
+    } else {
+        f->bad_checksum++;
+    }
+    f->len = 0;
+}
+
+static struct framer robot_to_avr, avr_to_robot;
+/* USART1 status frames A5 BAD DROPPED: the last one seen. */
+static uint8_t status[3];
+static unsigned status_len = 0;
+static int status_bad = -1, status_dropped = -1;
+
 static struct queue to_avr, from_avr;
 static int xoff = 0;
 static unsigned long long rx_bytes = 0, tx_bytes = 0, tx1_bytes = 0, dropped = 0;
@@ -97,6 +151,7 @@ static void on_uart0_out(struct avr_irq_t *irq, uint32_t value, void *param)
     (void)irq;
     (void)param;
     tx_bytes++;
+    framer_push(&avr_to_robot, (uint8_t)value);
     if (!queue_push(&from_avr, (uint8_t)value))
         dropped++;
 }
@@ -104,9 +159,16 @@ static void on_uart0_out(struct avr_irq_t *irq, uint32_t value, void *param)
 static void on_uart1_out(struct avr_irq_t *irq, uint32_t value, void *param)
 {
     (void)irq;
-    (void)value;
     (void)param;
     tx1_bytes++;
+    if (status_len == 0 && value != 0xA5)
+        return;
+    status[status_len++] = (uint8_t)value;
+    if (status_len == 3) {
+        status_bad = status[1];
+        status_dropped = status[2];
+        status_len = 0;
+    }
 }
 
 static void on_xon(struct avr_irq_t *irq, uint32_t value, void *param)
@@ -129,8 +191,10 @@ static void on_xoff(struct avr_irq_t *irq, uint32_t value, void *param)
 static void feed_uart(avr_t *avr)
 {
     while (!xoff && to_avr.len > 0) {
+        uint8_t b = queue_pop(&to_avr);
         rx_bytes++;
-        avr_raise_irq(uart0_input, queue_pop(&to_avr));
+        framer_push(&robot_to_avr, b);
+        avr_raise_irq(uart0_input, b);
     }
     (void)avr;
 }
@@ -357,7 +421,12 @@ int main(int argc, char **argv)
     printf("wall %.3f s\n", wall);
     printf("lag max %.3f ms\n", max_lag * 1e3);
     printf("usart0 rx %llu tx %llu dropped %llu\n", rx_bytes, tx_bytes, dropped);
-    printf("usart1 tx %llu\n", tx1_bytes);
+    printf("usart1 tx %llu status bad_checksum %d dropped %d\n", tx1_bytes, status_bad,
+           status_dropped);
+    printf("robot packets %llu sips %llu bad_checksum %llu\n", robot_to_avr.packets,
+           robot_to_avr.by_type[0x32] + robot_to_avr.by_type[0x33], robot_to_avr.bad_checksum);
+    printf("avr packets %llu vel2 %llu pulse %llu bad_checksum %llu\n", avr_to_robot.packets,
+           avr_to_robot.by_type[32], avr_to_robot.by_type[0], avr_to_robot.bad_checksum);
     printf("stack ramend %u min_sp %u high_water %u\n", ramend, min_sp,
            (unsigned)(ramend - min_sp));
     printf("steps %llu\n", steps);

@@ -88,9 +88,11 @@ impl Usart {
     /// 8N1 at [`BAUD`], transmitter on; the receiver and its interrupt
     /// on if `rx_interrupt`.
     pub fn init(&self, rx_interrupt: bool) {
+        // U2X before the baud register: the hardware does not mind the
+        // order, simavr takes U2X into the byte time when UBRR is written.
+        write(self.ucsra, U2X);
         write(self.ubrrh, (UBRR >> 8) as u8);
         write(self.ubrrl, UBRR as u8);
-        write(self.ucsra, U2X);
         write(self.ucsrc, UCSZ_8BIT);
         let rx = if rx_interrupt { RXCIE | RXEN } else { 0 };
         write(self.ucsrb, rx | TXEN);
@@ -108,15 +110,6 @@ impl Usart {
             while read(self.ucsra) & UDRE == 0 {}
             write(self.udr, b);
         }
-    }
-
-    /// Sends `b` if the data register is free; whether it was sent.
-    pub fn try_write(&self, b: u8) -> bool {
-        if read(self.ucsra) & UDRE == 0 {
-            return false;
-        }
-        write(self.udr, b);
-        true
     }
 }
 

@@ -6,8 +6,9 @@
 //! control loop [`ControlLoop`] (SIP → odometry → path error e, e′ →
 //! fuzzy controller → VEL2), and sends what they write. Timer0 ticks a
 //! millisecond clock for the decoder's inter-byte timeout and the link's
-//! timeouts. USART1, the operator's radio link, is set up and carries one
-//! status byte per step (the step count's low byte).
+//! timeouts. USART1, the operator's radio link, carries a status frame after
+//! each step: `A5`, the decoder's count of bad checksums (saturated at 255),
+//! the count of bytes the receive queue dropped (wrapping).
 //!
 //! Markers written to GPIOR1, which a simulator stamps with the cycle count
 //! (`tests/avr/hil_harness.c`): 1 as each byte is fed, 2 and 3 around the
@@ -55,6 +56,9 @@ const PROFILE: RobotProfile = P3DX;
 
 /// The SIP period, ms: one control step per SIP, e′ over this period.
 const SIP_PERIOD_MS: u32 = 100;
+
+/// The first byte of a status frame on USART1.
+const STATUS: u8 = 0xA5;
 
 /// Bytes from USART0, queued by its receive interrupt.
 static RX: Ring = Ring::new();
@@ -129,6 +133,7 @@ extern "C" fn main() -> ! {
             USART0.write_all(&out[..o.len]);
         }
         while let Some(b) = RX.pop() {
+            let mut status = false;
             mark(1);
             let _ = control.feed(&[b], now, |event| {
                 if let Ok(o) = link.on_packet(event.packet(), now, &mut out) {
@@ -148,10 +153,16 @@ extern "C" fn main() -> ! {
                         split(packet, step.pose.point());
                     }
                     mark(0);
-                    let _ = USART1.try_write(RX.dropped().wrapping_add(step.len as u8));
+                    status = true;
                 }
                 Ok::<(), ()>(())
             });
+            if status {
+                // After a step: the decoder's bad checksums and the bytes the
+                // receive queue dropped, for the operator's link.
+                let bad = control.counters().decoder.bad_checksum.min(255) as u8;
+                USART1.write_all(&[STATUS, bad, RX.dropped()]);
+            }
         }
     }
 }
