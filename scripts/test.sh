@@ -11,6 +11,8 @@ command -v avr-gcc >/dev/null 2>&1 || need_apt+=(gcc-avr avr-libc)
 command -v qemu-system-arm >/dev/null 2>&1 || need_apt+=(qemu-system-arm)
 command -v simavr >/dev/null 2>&1 || need_apt+=(simavr)
 [ -f /usr/include/simavr/sim_avr.h ] || need_apt+=(libsimavr-dev)
+# The ATmega2560's start-up code, which the Rust AVR firmware links with.
+[ -f /usr/lib/avr/lib/avr6/crtatmega2560.o ] || need_apt+=(avr-libc)
 if [ ${#need_apt[@]} -gt 0 ]; then
   echo "==> installing Debian packages: ${need_apt[*]}"
   if [ "$(id -u)" -ne 0 ]; then SUDO=sudo; else SUDO=; fi
@@ -20,6 +22,10 @@ fi
 
 echo "==> rust targets ($SECONDS s)"
 rustup target add thumbv6m-none-eabi thumbv7m-none-eabi thumbv7em-none-eabihf >/dev/null
+# The AVR firmware (examples/firmware-avr, tests/tests/avr_rust.rs): nightly
+# builds `core` from source for avr-none.
+rustup toolchain list | grep -q '^nightly' || rustup toolchain install nightly --profile minimal
+rustup component add rust-src --toolchain nightly >/dev/null
 
 echo "==> the compiler crates depend on no CLI, plotting, terminal, serial or robot crate ($SECONDS s)"
 for p in fuzzy-dsl fuzzy-targets fuzzy-macros; do
@@ -80,6 +86,9 @@ fuzz path_spec -max_total_time=10
 echo "==> no_std builds of the runtime ($SECONDS s)"
 cargo build -q -p fuzzy-runtime --no-default-features --target thumbv6m-none-eabi
 cargo build -q -p fuzzy-runtime --no-default-features --target thumbv7em-none-eabihf
+
+echo "==> the AVR firmware: clippy (nightly, avr-none) ($SECONDS s)"
+(cd examples/firmware-avr && rustup run nightly cargo clippy -q --release -- -D warnings)
 
 echo "==> firmware with the paper's controller links with no panic path (thumbv6m, thumbv7em) ($SECONDS s)"
 # Built in the firmware's target directory, which the emulator tests have

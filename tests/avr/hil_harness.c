@@ -1,11 +1,13 @@
 /*
- * Hardware in the loop on a simulated ATmega2560: loads a firmware ELF into
+ * Hardware in the loop on a simulated AVR with two USARTs (-m MCU, simavr's
+ * name: atmega1284p by default, or atmega2560): loads a firmware ELF into
  * libsimavr at 16 MHz, bridges the AVR's USART0 to a TCP connection (a robot,
  * or the virtual Pioneer 3-DX of `fuzzyc robot --tcp HOST:PORT`), and runs
  * the AVR in real time (simavr's cycle count kept to the wall clock) for the
  * given number of seconds.
  *
  * The MCU and its clock are set here; the ELF needs no `.mmcu` section.
+ * The register addresses below are the same on both MCUs.
  * USART0 and USART1 do not echo to stdout. Bytes from the socket enter
  * USART0's receiver at the baud rate the firmware set (simavr times each
  * byte), paced by the receiver's XON/XOFF signals.
@@ -16,11 +18,15 @@
  *                  the step and prints "step K:CYCLES ..." for each marker
  *                  K seen, CYCLES counted from the last marker 1, then
  *                  "0:CYCLES" for the end;
- *   GPIOR2 (0x4B)  any value stops the run: a panic (exit code 4).
+ *   GPIOR0 (0x3E)  output bytes, printed as "out N" (N unsigned decimal);
+ *   GPIOR2 (0x4B)  stops the run: 0 is the end of a program that needs no
+ *                  robot (exit code 0), any other value a panic (exit 4).
  *
- * USART1 carries status frames A5 BAD DROPPED (the firmware's count of
- * packets with a bad checksum, and of bytes its receive queue dropped); the
- * last one is printed.
+ * HOST:PORT `none` runs without a connection (USART0's output is dropped).
+ *
+ * USART1 carries status frames A5 N and N bytes, the first two the
+ * firmware's count of packets with a bad checksum and of bytes its receive
+ * queue dropped; the last frame's two are printed.
  *
  * At the end, on stdout: "cycles", "wall", "lag", "usart0", "usart1",
  * "robot" and "avr" (P2OS packets each way, counted by a framer that
@@ -30,7 +36,11 @@
  * Exit codes: 0 the run lasted its time; 1 the peer closed the connection;
  * 2 bad usage, ELF or address; 3 the AVR crashed; 4 the firmware panicked.
  *
- * usage: hil_harness FIRMWARE.elf HOST:PORT SECONDS
+ * With -r PREFIX, the bytes each way are also written to PREFIX.rx (robot
+ * to AVR, as they entered USART0) and PREFIX.tx (AVR to robot), and what
+ * USART1 sent to PREFIX.op.
+ *
+ * usage: hil_harness [-m MCU] [-r PREFIX] FIRMWARE.elf HOST:PORT SECONDS
  */
 #include <errno.h>
 #include <fcntl.h>
@@ -52,8 +62,8 @@
 #include <simavr/sim_io.h>
 #include <simavr/sim_irq.h>
 
-#define MCU "atmega2560"
 #define F_CPU 16000000ULL
+#define ADDR_GPIOR0 0x3E
 #define ADDR_GPIOR1 0x4A
 #define ADDR_GPIOR2 0x4B
 #define ADDR_SPL 0x5D
@@ -131,12 +141,15 @@ static void framer_push(struct framer *f, uint8_t b)
 }
 
 static struct framer robot_to_avr, avr_to_robot;
-/* USART1 status frames A5 BAD DROPPED: the last one seen. */
-static uint8_t status[3];
+/* USART1 status frames A5 N BYTE*N, the first two bytes BAD DROPPED: the
+ * last one seen. */
+static uint8_t status[258];
 static unsigned status_len = 0;
 static int status_bad = -1, status_dropped = -1;
+static unsigned long long status_frames = 0;
 
 static struct queue to_avr, from_avr;
+static FILE *record_rx, *record_tx, *record_op;
 static int xoff = 0;
 static unsigned long long rx_bytes = 0, tx_bytes = 0, tx1_bytes = 0, dropped = 0;
 static avr_irq_t *uart0_input;
@@ -152,6 +165,8 @@ static void on_uart0_out(struct avr_irq_t *irq, uint32_t value, void *param)
     (void)param;
     tx_bytes++;
     framer_push(&avr_to_robot, (uint8_t)value);
+    if (record_tx)
+        fputc((int)(value & 0xFF), record_tx);
     if (!queue_push(&from_avr, (uint8_t)value))
         dropped++;
 }
@@ -161,12 +176,17 @@ static void on_uart1_out(struct avr_irq_t *irq, uint32_t value, void *param)
     (void)irq;
     (void)param;
     tx1_bytes++;
+    if (record_op)
+        fputc((int)(value & 0xFF), record_op);
     if (status_len == 0 && value != 0xA5)
         return;
     status[status_len++] = (uint8_t)value;
-    if (status_len == 3) {
-        status_bad = status[1];
-        status_dropped = status[2];
+    if (status_len >= 2 && status_len == 2u + status[1]) {
+        if (status[1] >= 2) {
+            status_bad = status[2];
+            status_dropped = status[3];
+        }
+        status_frames++;
         status_len = 0;
     }
 }
@@ -194,6 +214,8 @@ static void feed_uart(avr_t *avr)
         uint8_t b = queue_pop(&to_avr);
         rx_bytes++;
         framer_push(&robot_to_avr, b);
+        if (record_rx)
+            fputc(b, record_rx);
         avr_raise_irq(uart0_input, b);
     }
     (void)avr;
@@ -220,6 +242,14 @@ static void on_mark(avr_t *avr, avr_io_addr_t addr, uint8_t v, void *param)
         printf(" 0:%llu\n", (unsigned long long)(stamp[0] - stamp[1]));
         seen = 0;
     }
+}
+
+static void on_out(avr_t *avr, avr_io_addr_t addr, uint8_t v, void *param)
+{
+    (void)avr;
+    (void)addr;
+    (void)param;
+    printf("out %u\n", v);
 }
 
 static void on_panic(avr_t *avr, avr_io_addr_t addr, uint8_t v, void *param)
@@ -317,17 +347,50 @@ static void quiet_uart(avr_t *avr, char name)
     avr_ioctl(avr, AVR_IOCTL_UART_SET_FLAGS(name), &flags);
 }
 
+static FILE *open_record(const char *prefix, const char *ext)
+{
+    char name[4096];
+    snprintf(name, sizeof name, "%s.%s", prefix, ext);
+    FILE *f = fopen(name, "wb");
+    if (!f)
+        fprintf(stderr, "hil_harness: cannot write %s: %s\n", name, strerror(errno));
+    return f;
+}
+
+static int usage(const char *argv0)
+{
+    fprintf(stderr, "usage: %s [-m MCU] [-r PREFIX] FIRMWARE.elf HOST:PORT SECONDS\n", argv0);
+    return 2;
+}
+
 int main(int argc, char **argv)
 {
-    if (argc != 4) {
-        fprintf(stderr, "usage: %s FIRMWARE.elf HOST:PORT SECONDS\n", argv[0]);
-        return 2;
+    const char *record = NULL;
+    const char *mcu = "atmega1284p";
+    int opt;
+    while ((opt = getopt(argc, argv, "m:r:")) != -1) {
+        if (opt == 'r')
+            record = optarg;
+        else if (opt == 'm')
+            mcu = optarg;
+        else
+            return usage(argv[0]);
     }
+    if (argc - optind != 3)
+        return usage(argv[0]);
+    argv += optind - 1;
     char *end;
     double seconds = strtod(argv[3], &end);
     if (*end != 0 || !(seconds > 0.0) || seconds > 86400.0) {
         fprintf(stderr, "hil_harness: SECONDS must be a number in (0, 86400], got `%s`\n", argv[3]);
         return 2;
+    }
+    if (record) {
+        record_rx = open_record(record, "rx");
+        record_tx = open_record(record, "tx");
+        record_op = open_record(record, "op");
+        if (!record_rx || !record_tx || !record_op)
+            return 2;
     }
     elf_firmware_t fw;
     memset(&fw, 0, sizeof fw);
@@ -335,9 +398,9 @@ int main(int argc, char **argv)
         fprintf(stderr, "hil_harness: cannot read %s\n", argv[1]);
         return 2;
     }
-    avr_t *avr = avr_make_mcu_by_name(MCU);
+    avr_t *avr = avr_make_mcu_by_name(mcu);
     if (!avr) {
-        fprintf(stderr, "hil_harness: simavr has no %s\n", MCU);
+        fprintf(stderr, "hil_harness: simavr has no %s\n", mcu);
         return 2;
     }
     avr_init(avr);
@@ -345,9 +408,12 @@ int main(int argc, char **argv)
     avr_load_firmware(avr, &fw);
     avr->frequency = F_CPU;
 
-    int fd = connect_to(argv[2]);
-    if (fd < 0)
-        return 2;
+    int fd = -1;
+    if (strcmp(argv[2], "none") != 0) {
+        fd = connect_to(argv[2]);
+        if (fd < 0)
+            return 2;
+    }
 
     quiet_uart(avr, '0');
     quiet_uart(avr, '1');
@@ -360,6 +426,7 @@ int main(int argc, char **argv)
                             on_xoff, NULL);
     avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('1'), UART_IRQ_OUTPUT),
                             on_uart1_out, NULL);
+    avr_register_io_write(avr, ADDR_GPIOR0, on_out, NULL);
     avr_register_io_write(avr, ADDR_GPIOR1, on_mark, NULL);
     avr_register_io_write(avr, ADDR_GPIOR2, on_panic, NULL);
 
@@ -387,7 +454,9 @@ int main(int argc, char **argv)
         } else if (sp == ramend) {
             sp_live = 1; /* the start-up code has set SP */
         }
-        if (panicked >= 0) {
+        if (panicked == 0)
+            break;
+        if (panicked > 0) {
             fprintf(stderr, "hil_harness: the firmware panicked (GPIOR2 = %d) at cycle %llu\n",
                     panicked, (unsigned long long)avr->cycle);
             code = 4;
@@ -396,7 +465,7 @@ int main(int argc, char **argv)
         if (avr->cycle < next_slice)
             continue;
         next_slice = avr->cycle + SLICE;
-        if (!pump_socket(fd)) {
+        if (fd >= 0 && !pump_socket(fd)) {
             fprintf(stderr, "hil_harness: the peer closed the connection at %.3f s\n",
                     (double)avr->cycle / (double)F_CPU);
             code = 1;
@@ -413,16 +482,23 @@ int main(int argc, char **argv)
             max_lag = wall - sim;
         }
     }
-    pump_socket(fd);
-    close(fd);
+    if (fd >= 0) {
+        pump_socket(fd);
+        close(fd);
+    }
+    if (record) {
+        fclose(record_rx);
+        fclose(record_tx);
+        fclose(record_op);
+    }
     double wall = wall_seconds(&t0);
     printf("cycles %llu simulated %.3f s\n", (unsigned long long)avr->cycle,
            (double)avr->cycle / (double)F_CPU);
     printf("wall %.3f s\n", wall);
     printf("lag max %.3f ms\n", max_lag * 1e3);
     printf("usart0 rx %llu tx %llu dropped %llu\n", rx_bytes, tx_bytes, dropped);
-    printf("usart1 tx %llu status bad_checksum %d dropped %d\n", tx1_bytes, status_bad,
-           status_dropped);
+    printf("usart1 tx %llu frames %llu status bad_checksum %d dropped %d\n", tx1_bytes,
+           status_frames, status_bad, status_dropped);
     printf("robot packets %llu sips %llu bad_checksum %llu\n", robot_to_avr.packets,
            robot_to_avr.by_type[0x32] + robot_to_avr.by_type[0x33], robot_to_avr.bad_checksum);
     printf("avr packets %llu vel2 %llu pulse %llu bad_checksum %llu\n", avr_to_robot.packets,

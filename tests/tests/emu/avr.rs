@@ -1,19 +1,34 @@
-//! The ATmega328P under simavr: building the libsimavr harness
-//! `tests/avr/harness.c` with the host `cc`, running an ELF in it, and
-//! measuring an object file with `avr-size`.
+//! The AVR under simavr: building the libsimavr harnesses with the host
+//! `cc` (`tests/avr/harness.c`, an ATmega328P run to its end;
+//! `tests/avr/hil_harness.c`, an AVR with two USARTs bridged to TCP in real
+//! time),
+//! running an ELF in the first, and measuring an object file with
+//! `avr-size`.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
 /// Builds the harness into `dir`.
 pub fn harness(dir: &Path) -> PathBuf {
+    build_c("tests/avr/harness.c", &dir.join("harness"))
+}
+
+/// Builds the hardware-in-the-loop harness `tests/avr/hil_harness.c` (an
+/// ATmega1284P or ATmega2560 whose USART0 is bridged to TCP, run in real
+/// time) into `dir`.
+pub fn hil_harness(dir: &Path) -> PathBuf {
+    build_c("tests/avr/hil_harness.c", &dir.join("hil_harness"))
+}
+
+/// Compiles the libsimavr program `src` (relative to the repository root)
+/// with the host `cc` into `exe`.
+fn build_c(src: &str, exe: &Path) -> PathBuf {
     let cc = super::tool("cc", "gcc");
     assert!(
         Path::new("/usr/include/simavr/sim_avr.h").exists(),
         "the simavr headers are missing: install the Debian package `libsimavr-dev` \
          (scripts/test.sh does: apt-get install libsimavr-dev)"
     );
-    let exe = dir.join("harness");
     let out = Command::new(cc)
         .args([
             "-std=c99",
@@ -24,17 +39,17 @@ pub fn harness(dir: &Path) -> PathBuf {
             "-Werror",
             "-o",
         ])
-        .arg(&exe)
-        .arg(super::root().join("tests/avr/harness.c"))
+        .arg(exe)
+        .arg(super::root().join(src))
         .arg("-lsimavr")
         .output()
         .unwrap();
     assert!(
         out.status.success(),
-        "building the simavr harness failed (libsimavr-dev):\n{}",
+        "building {src} failed (libsimavr-dev):\n{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    exe
+    exe.to_path_buf()
 }
 
 /// Runs `elf` in the harness (at most 120 s): its exit code and stdout.

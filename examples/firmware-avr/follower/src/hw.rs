@@ -1,5 +1,6 @@
-//! The few ATmega2560 registers the follower uses, by their data-space
-//! addresses (datasheet, "Register Summary"), and their set-up.
+//! The few registers the follower uses, by their data-space addresses
+//! (datasheets, "Register Summary": the same on the ATmega1284P and the
+//! ATmega2560), and their set-up.
 
 use core::ptr::{read_volatile, write_volatile};
 

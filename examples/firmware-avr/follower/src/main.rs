@@ -1,4 +1,7 @@
-//! The paper's path follower on an ATmega2560 at 16 MHz.
+//! The paper's path follower on an 8-bit AVR with two USARTs: an
+//! ATmega1284P at 16 MHz (with the `atmega2560` feature and
+//! `-C target-cpu=atmega2560`, the ATmega2560's interrupt vectors; README.md
+//! says why that build computes wrong path errors).
 //!
 //! USART0 is the robot's serial port: its receive interrupt queues bytes
 //! (`ring`), the main loop feeds them one at a time to the runtime's sans-IO
@@ -7,8 +10,10 @@
 //! fuzzy controller → VEL2), and sends what they write. Timer0 ticks a
 //! millisecond clock for the decoder's inter-byte timeout and the link's
 //! timeouts. USART1, the operator's radio link, carries a status frame after
-//! each step: `A5`, the decoder's count of bad checksums (saturated at 255),
-//! the count of bytes the receive queue dropped (wrapping).
+//! each step: `A5`, its length 10, the decoder's count of bad checksums
+//! (saturated at 255), the count of bytes the receive queue dropped
+//! (wrapping), then e, e′ (as given to the controller) and the controller's
+//! v_L, v_R, each an `i16` little-endian.
 //!
 //! Markers written to GPIOR1, which a simulator stamps with the cycle count
 //! (`tests/avr/hil_harness.c`): 1 as each byte is fed, 2 and 3 around the
@@ -29,8 +34,8 @@ use core::sync::atomic::{Ordering, compiler_fence};
 use fuzzy_runtime::Controller;
 use fuzzy_runtime::control::{ControlLoop, Event, PathFollower, StepClock};
 use fuzzy_runtime::p2os::link::MIN_OUT_LEN;
-use fuzzy_runtime::p2os::{Link, LinkConfig, P3DX, Packet, RobotProfile, Sip};
-use fuzzy_runtime::path::{PathSpec, PathTracker, Point};
+use fuzzy_runtime::p2os::{Link, LinkConfig, Packet, Sip};
+use fuzzy_runtime::path::PathTracker;
 
 use hw::{USART0, USART1, mark};
 use ring::Ring;
@@ -43,19 +48,14 @@ fuzzy_macros::fuzzy!(
     module = p3dx
 );
 
-/// The path, in the odometry frame: a circle of radius 1500 mm centred at
-/// (0, 1500) mm. The robot starts at odometry (0, 0) heading along +x, on
-/// the circle, moving counter-clockwise along it.
-const PATH: PathSpec<&'static [Point]> = PathSpec::Circle {
-    center: (0.0, 1500.0),
-    radius: 1500.0,
-};
+// The path (a circle of radius 1500 mm centred at (0, 2000) mm in the
+// odometry frame: the robot starts 500 mm outside it, heading along it
+// counter-clockwise), the robot profile (a stock P3-DX) and the SIP period:
+// the same as the Cortex-M follower's.
+#[path = "../../../firmware/follower/src/params.rs"]
+mod params;
 
-/// The robot: a stock Pioneer 3-DX (DistConvFactor 0.485).
-const PROFILE: RobotProfile = P3DX;
-
-/// The SIP period, ms: one control step per SIP, e′ over this period.
-const SIP_PERIOD_MS: u32 = 100;
+use params::{PATH, PROFILE, SIP_PERIOD_MS};
 
 /// The first byte of a status frame on USART1.
 const STATUS: u8 = 0xA5;
@@ -72,14 +72,18 @@ unsafe impl Sync for Millis {}
 
 static MILLIS: Millis = Millis(UnsafeCell::new(0));
 
-/// USART0 receive complete (ATmega2560 vector 25).
-#[unsafe(export_name = "__vector_25")]
+/// USART0 receive complete (vector 20 on the ATmega1284P, 25 on the
+/// ATmega2560).
+#[cfg_attr(not(feature = "atmega2560"), unsafe(export_name = "__vector_20"))]
+#[cfg_attr(feature = "atmega2560", unsafe(export_name = "__vector_25"))]
 extern "avr-interrupt" fn usart0_rx() {
     RX.push(USART0.data());
 }
 
-/// Timer0 compare match A (ATmega2560 vector 21): one millisecond.
-#[unsafe(export_name = "__vector_21")]
+/// Timer0 compare match A (vector 16 on the ATmega1284P, 21 on the
+/// ATmega2560): one millisecond.
+#[cfg_attr(not(feature = "atmega2560"), unsafe(export_name = "__vector_16"))]
+#[cfg_attr(feature = "atmega2560", unsafe(export_name = "__vector_21"))]
 extern "avr-interrupt" fn timer0_compa() {
     // SAFETY: the interrupt is the only writer (see `Millis`); interrupts
     // are off inside it.
@@ -133,16 +137,13 @@ extern "C" fn main() -> ! {
             USART0.write_all(&out[..o.len]);
         }
         while let Some(b) = RX.pop() {
-            let mut status = false;
+            let mut status = None;
             mark(1);
             let _ = control.feed(&[b], now, |event| {
                 if let Ok(o) = link.on_packet(event.packet(), now, &mut out) {
                     USART0.write_all(&out[..o.len]);
                 }
-                if let Event::Step {
-                    packet, step, ..
-                } = event
-                {
+                if let Event::Step { packet, step, .. } = event {
                     mark(4);
                     let sent = link.command(&step.command(), now, &mut out);
                     mark(5);
@@ -153,15 +154,21 @@ extern "C" fn main() -> ! {
                         split(packet, step.pose.point());
                     }
                     mark(0);
-                    status = true;
+                    status = Some((step.inputs, step.raw_wheels));
                 }
                 Ok::<(), ()>(())
             });
-            if status {
-                // After a step: the decoder's bad checksums and the bytes the
-                // receive queue dropped, for the operator's link.
+            if let Some(([e, de], [vl, vr])) = status {
+                // After a step: the decoder's bad checksums, the bytes the
+                // receive queue dropped, and what the controller was given
+                // and gave, for the operator's link.
                 let bad = control.counters().decoder.bad_checksum.min(255) as u8;
-                USART1.write_all(&[STATUS, bad, RX.dropped()]);
+                let mut frame = [STATUS, 10, bad, RX.dropped(), 0, 0, 0, 0, 0, 0, 0, 0];
+                for (k, v) in [e, de, vl, vr].into_iter().enumerate() {
+                    let v = v.clamp(i16::MIN.into(), i16::MAX.into()) as i16;
+                    frame[4 + 2 * k..6 + 2 * k].copy_from_slice(&v.to_le_bytes());
+                }
+                USART1.write_all(&frame);
             }
         }
     }
