@@ -197,5 +197,7 @@ fn split(packet: &Packet<'_>, p: (f32, f32)) {
 #[panic_handler]
 fn panic(_: &core::panic::PanicInfo<'_>) -> ! {
     hw::write(hw::GPIOR2, hw::PANIC_CODE);
-    loop {}
+    loop {
+        core::hint::spin_loop();
+    }
 }

@@ -39,10 +39,14 @@ extern "C" fn main() -> ! {
     }
     // SAFETY: GPIOR2: the end of the run.
     unsafe { write_volatile(0x4B as *mut u8, 0) };
-    loop {}
+    loop {
+        core::hint::spin_loop();
+    }
 }
 
 #[panic_handler]
 fn panic(_: &core::panic::PanicInfo<'_>) -> ! {
-    loop {}
+    loop {
+        core::hint::spin_loop();
+    }
 }
