@@ -25,7 +25,7 @@ rustup target add thumbv6m-none-eabi thumbv7m-none-eabi thumbv7em-none-eabihf >/
 # The AVR firmware (examples/firmware-avr, tests/tests/avr_rust.rs): nightly
 # builds `core` from source for avr-none.
 rustup toolchain list | grep -q '^nightly' || rustup toolchain install nightly --profile minimal
-rustup component add rust-src --toolchain nightly >/dev/null
+rustup component add rust-src clippy --toolchain nightly >/dev/null
 
 echo "==> the compiler crates depend on no CLI, plotting, terminal, serial or robot crate ($SECONDS s)"
 for p in fuzzy-dsl fuzzy-targets fuzzy-macros; do
