@@ -104,12 +104,14 @@ struct Marked<C>(C);
 
 impl<C: Controller<2, 2>> Controller<2, 2> for Marked<C> {
     fn eval(&mut self, inputs: [i32; 2]) -> [i32; 2] {
-        // The fences and black boxes keep the evaluation between the
-        // markers: volatile stores alone do not order other code.
+        // Volatile stores alone do not order other code: the inputs are
+        // computed before marker 2 (the first black box), the evaluation
+        // starts after it (the second) and ends before marker 3 (the third).
+        use core::hint::black_box;
+        let inputs = black_box(inputs);
         mark(2);
-        compiler_fence(Ordering::SeqCst);
-        let out = core::hint::black_box(self.0.eval(core::hint::black_box(inputs)));
-        compiler_fence(Ordering::SeqCst);
+        let inputs = black_box(inputs);
+        let out = black_box(self.0.eval(inputs));
         mark(3);
         out
     }
