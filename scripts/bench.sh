@@ -139,6 +139,12 @@ echo "==> report" >&2
     echo
     cat "$OUT/macro-cost.md"
   fi
+  # The Rust follower on the AVR, measured by its closed-loop test
+  # (tests/tests/avr_rust.rs), which this script does not rerun.
+  if [ -f docs/avr-rust.md ]; then
+    echo
+    cat docs/avr-rust.md
+  fi
 } >"$OUT/benchmarks.md"
 cp "$OUT/benchmarks.md" docs/benchmarks.md
 cat docs/benchmarks.md
