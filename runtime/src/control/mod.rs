@@ -66,7 +66,12 @@ pub struct PathFollower<'a, C> {
     path: PathTracker<'a>,
     rate: ErrorRate,
     odometry: Odometry,
+    stopped: bool,
+    speed_permille: u16,
 }
+
+/// The speed scale of a follower that was not given one: full speed, ‰.
+pub const FULL_SPEED_PERMILLE: u16 = 1000;
 
 impl<'a, C: Controller<2, 2>> PathFollower<'a, C> {
     /// A follower of `path` for a robot with `profile`, e′ unfiltered.
@@ -76,7 +81,52 @@ impl<'a, C: Controller<2, 2>> PathFollower<'a, C> {
             path: PathTracker::new(path),
             rate: ErrorRate::new(),
             odometry: Odometry::new(profile),
+            stopped: false,
+            speed_permille: FULL_SPEED_PERMILLE,
         }
+    }
+
+    /// The same follower (controller, odometry, hold and speed scale) on
+    /// another path, from its start, with e′'s history forgotten. It may
+    /// borrow its points from elsewhere: the firmware's way to take a path
+    /// an operator uploaded (see `operator::Station`).
+    pub fn with_path<'b>(self, path: PathSpec<&'b [Point]>) -> PathFollower<'b, C> {
+        let mut rate = self.rate;
+        rate.reset();
+        PathFollower {
+            controller: self.controller,
+            path: PathTracker::new(path),
+            rate,
+            odometry: self.odometry,
+            stopped: self.stopped,
+            speed_permille: self.speed_permille,
+        }
+    }
+
+    /// Holds the robot (`true`): every step still measures e and e′ but
+    /// commands VEL2(0, 0) without calling the controller, until released
+    /// (`false`). The operator's STOP is applied by this, so it takes
+    /// effect at the next step, within one control period.
+    pub fn set_stopped(&mut self, stopped: bool) {
+        self.stopped = stopped;
+    }
+
+    /// Whether the robot is held ([`PathFollower::set_stopped`]).
+    pub const fn is_stopped(&self) -> bool {
+        self.stopped
+    }
+
+    /// Scales both wheel speeds by `permille`/1000 (at most 1000: the
+    /// operator may slow the robot, never drive it faster than its
+    /// controller), after the profile's limits; the path's curvature is
+    /// kept, since both wheels scale alike.
+    pub fn set_speed_scale(&mut self, permille: u16) {
+        self.speed_permille = permille.min(FULL_SPEED_PERMILLE);
+    }
+
+    /// The speed scale, ‰ ([`PathFollower::set_speed_scale`]).
+    pub const fn speed_scale(&self) -> u16 {
+        self.speed_permille
     }
 
     /// The same, with e′ low-pass filtered with time constant `tau_s`.
@@ -127,11 +177,13 @@ impl<'a, C: Controller<2, 2>> PathFollower<'a, C> {
     }
 
     /// One step from a pose: e from the path, e′ (8) over `dt_ms`, the
-    /// controller, the profile's limits, and the VEL2 packet into `out`.
-    /// Past the end of an open path both wheels are commanded to 0, and so
-    /// they are when e or e′ is not finite (a path or pose beyond `f32`'s
-    /// range): the controller never sees such an error, and the caller can
-    /// tell from [`Step::error`] and [`Step::error_rate_mm_s`].
+    /// controller, the profile's limits, the speed scale, and the VEL2
+    /// packet into `out`. Past the end of an open path both wheels are
+    /// commanded to 0, and so they are while held
+    /// ([`PathFollower::set_stopped`]) and when e or e′ is not finite (a
+    /// path or pose beyond `f32`'s range): the controller never sees such
+    /// an error, and the caller can tell from [`Step::error`] and
+    /// [`Step::error_rate_mm_s`].
     pub fn step_pose(
         &mut self,
         pose: Pose,
@@ -140,14 +192,22 @@ impl<'a, C: Controller<2, 2>> PathFollower<'a, C> {
     ) -> Result<Step, EncodeError> {
         let error = self.path.error(pose.point());
         let de = self.rate.update(error.e_mm, dt_ms as f32 / 1000.0);
-        let (inputs, raw) = if error.finished || !(error.e_mm.is_finite() && de.is_finite()) {
-            ([0, 0], [0, 0])
-        } else {
-            let inputs = [round_i32(error.e_mm), round_i32(de)];
-            (inputs, self.controller.eval(inputs))
-        };
+        let (inputs, raw) =
+            if self.stopped || error.finished || !(error.e_mm.is_finite() && de.is_finite()) {
+                ([0, 0], [0, 0])
+            } else {
+                let inputs = [round_i32(error.e_mm), round_i32(de)];
+                (inputs, self.controller.eval(inputs))
+            };
         let profile = *self.odometry.profile();
         let wheels = clamp_wheels(&profile, raw[0], raw[1]);
+        let wheels = if self.speed_permille >= FULL_SPEED_PERMILLE {
+            wheels
+        } else {
+            let k = i32::from(self.speed_permille);
+            // Rounded to nearest, away from zero at a half.
+            wheels.map(|w| (w * k + w.signum() * 500) / 1000)
+        };
         let vel2 = Vel2::from_mm_s(wheels[0], wheels[1], profile.vel2_divisor);
         let len = Command::Vel2(vel2).encode(out)?;
         Ok(Step {
@@ -348,6 +408,78 @@ mod tests {
         assert_eq!(f.controller().calls, 1);
         f.reset();
         assert!(!f.path().clone().error((10.0, 0.0)).finished);
+    }
+
+    #[test]
+    fn a_held_follower_commands_zero_and_resumes_where_it_is() {
+        let circle = PathSpec::Circle {
+            center: (0.0, 0.0),
+            radius: 1000.0,
+        };
+        let mut f = PathFollower::new(Proportional::new(200, 1000, 0), circle, MM);
+        let mut out = [0u8; 16];
+        let at = |x| Pose::from_p2os(x, 0.0, 0.0);
+        assert_eq!(
+            f.step_pose(at(1100.0), 100, &mut out).unwrap().wheels,
+            [100, 300]
+        );
+        f.set_stopped(true);
+        assert!(f.is_stopped());
+        let s = f.step_pose(at(1110.0), 100, &mut out).unwrap();
+        // Still measured (e and e′), but VEL2(0, 0) and no controller call.
+        assert_eq!((s.inputs[0], s.error.e_mm), (0, 110.0));
+        assert_eq!((s.wheels, s.vel2), ([0, 0], Vel2::default()));
+        assert_eq!(
+            &out[..s.len],
+            &[0xFA, 0xFB, 0x06, 0x20, 0x3B, 0x00, 0x00, 0x20, 0x3B]
+        );
+        assert_eq!(f.controller().calls, 1);
+        f.set_stopped(false);
+        // e′ kept its history while held: (120 − 110) / 0.1 s.
+        let s = f.step_pose(at(1120.0), 100, &mut out).unwrap();
+        assert_eq!(s.inputs, [120, 100]);
+    }
+
+    #[test]
+    fn the_speed_scale_slows_both_wheels_alike() {
+        let circle = PathSpec::Circle {
+            center: (0.0, 0.0),
+            radius: 1000.0,
+        };
+        let mut f = PathFollower::new(Fixed([200, 301]), circle, MM);
+        let mut out = [0u8; 16];
+        f.set_speed_scale(500);
+        let s = f.step_pose(Pose::default(), 100, &mut out).unwrap();
+        // 150.5 rounds away from zero; VEL2 quantises to 20 mm/s counts.
+        assert_eq!((s.raw_wheels, s.wheels), ([200, 301], [100, 151]));
+        f.set_speed_scale(5000);
+        assert_eq!(f.speed_scale(), FULL_SPEED_PERMILLE, "never faster");
+        f.set_speed_scale(0);
+        let s = f.step_pose(Pose::default(), 100, &mut out).unwrap();
+        assert_eq!(s.wheels, [0, 0]);
+    }
+
+    #[test]
+    fn with_path_keeps_the_follower_and_starts_the_new_path() {
+        let pts = [(0.0, 0.0), (1000.0, 0.0)];
+        let line = PathSpec::Polyline {
+            points: &pts[..],
+            closed: false,
+        };
+        let mut f = PathFollower::new(Proportional::new(300, 1000, 0), line, MM);
+        f.set_stopped(true);
+        f.set_speed_scale(700);
+        // A path whose points live elsewhere, as an operator's upload does.
+        let mut store = [(0.0, 0.0); 4];
+        store[..2].copy_from_slice(&[(0.0, 100.0), (1000.0, 100.0)]);
+        let f = f.with_path(PathSpec::Polyline {
+            points: &store[..2],
+            closed: false,
+        });
+        assert!(f.is_stopped());
+        assert_eq!(f.speed_scale(), 700);
+        assert_eq!(f.controller().calls, 0);
+        assert_eq!(f.path().spec().points(), &store[..2]);
     }
 
     #[test]

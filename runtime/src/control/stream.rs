@@ -18,6 +18,7 @@ use crate::controller::Controller;
 use crate::kinematics::Pose;
 use crate::p2os::sip::is_sip;
 use crate::p2os::{Decoder, DecoderStats, EncodeError, Packet, Sip};
+use crate::path::{PathSpec, Point};
 
 use super::{PathFollower, Step};
 
@@ -118,6 +119,26 @@ impl<'a, C: Controller<2, 2>> ControlLoop<'a, C> {
         &mut self.follower
     }
 
+    /// The same loop (decoder, counters, clock, follower's controller,
+    /// odometry, hold and speed scale) on another path, from its start:
+    /// [`PathFollower::with_path`].
+    pub fn with_path<'b>(self, path: PathSpec<&'b [Point]>) -> ControlLoop<'b, C> {
+        ControlLoop {
+            follower: self.follower.with_path(path),
+            decoder: self.decoder,
+            clock: self.clock,
+            last_step_ms: self.last_step_ms,
+            hold_until_ms: self.hold_until_ms,
+            counters: self.counters,
+        }
+    }
+
+    /// Holds the robot or releases it: [`PathFollower::set_stopped`].
+    /// While held every SIP still gives a step, commanding VEL2(0, 0).
+    pub fn set_stopped(&mut self, stopped: bool) {
+        self.follower.set_stopped(stopped);
+    }
+
     /// The counters.
     pub fn counters(&self) -> Counters {
         Counters {
@@ -207,7 +228,6 @@ impl<'a, C: Controller<2, 2>> ControlLoop<'a, C> {
 mod tests {
     use super::*;
     use crate::p2os::{Command, P3DX};
-    use crate::path::PathSpec;
 
     /// v_L = 100 + e, v_R = 100 − e: whatever it is given shows in VEL2.
     struct Echo;
