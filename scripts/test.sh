@@ -55,6 +55,8 @@ fuzz() {
 # crates they share are built once.
 echo "==> fuzzing the P2OS decoder for 10 s (cargo-fuzz, nightly) ($SECONDS s)"
 fuzz decoder -max_total_time=10
+echo "==> fuzzing the operator link's station and console for 10 s ($SECONDS s)"
+fuzz operator -max_total_time=10
 echo "==> fuzzing the front end and back ends for 15 s, seeded from examples/ and the hostile corpus ($SECONDS s)"
 # cargo test wrote the hostile corpus to target/tmp/hostile/corpus; inputs
 # over the target's 16 KiB are left out (the test covers them).

@@ -29,6 +29,7 @@ use crate::commands;
   fuzzyc report examples/p3dx.fz
   fuzzyc p2os decode capture.txt
   fuzzyc robot --tcp 127.0.0.1:8101
+  fuzzyc operator --serial /dev/ttyUSB1 --key-file robot.key --path circle:0,1500,1500
 
 Exit codes: 0 done; 1 the controller is invalid or cannot be compiled as
 asked; 2 bad usage or a file that cannot be read or written; 3 the robot
@@ -92,6 +93,13 @@ pub enum Command {
     /// The runtime's loop (P2OS driver and path follower) against a real
     /// Pioneer or `fuzzyc robot`: a live status line, a CSV log and a plot.
     Drive(commands::drive::DriveArgs),
+    /// The operator's console for a robot's radio link: STOP, START, paths.
+    ///
+    /// Sends authenticated commands (STOP, START, a path, the speed scale)
+    /// to a robot's operator station over TCP or a serial radio modem,
+    /// shows its telemetry live and logs every frame; keys on a terminal,
+    /// or a script (--script, or standard input) for tests and demos.
+    Operator(commands::operator::OperatorArgs),
     /// Draw membership functions and control surfaces as SVG.
     ///
     /// Each input's terms, and each output's surface from the interpreter
@@ -115,6 +123,7 @@ pub fn main() -> ExitCode {
         Command::Paper(args) => commands::paper::run(&args),
         Command::Drive(args) => commands::drive::run(&args),
         Command::Plot(args) => commands::plot::run(&args),
+        Command::Operator(args) => commands::operator::run(&args),
     };
     match result {
         Ok(code) => code,

@@ -6,6 +6,7 @@ pub mod check;
 pub mod convert;
 pub mod drive;
 pub mod eval;
+pub mod operator;
 pub mod p2os;
 pub mod paper;
 pub mod plot;

@@ -1,0 +1,904 @@
+//! `fuzzyc operator`: the operator's console for a robot's radio link
+//! (`fuzzy_runtime::operator`): STOP, START, a path and parameters out,
+//! telemetry in, every frame logged.
+//!
+//! The session ([`Session`]) and the script ([`Script`]) are sans-IO, so a
+//! test drives them with a simulated robot and clock exactly as [`run`]
+//! drives them with a socket or serial port and the wall clock.
+
+use std::collections::VecDeque;
+use std::fmt::{self, Write as _};
+use std::io::{self, IsTerminal, Read, Write};
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::{self, Receiver, TryRecvError};
+use std::time::{Duration, Instant};
+
+use clap::Args;
+use fuzzy_runtime::host::{HostError, SERIAL_BAUDS, connect_tcp, open_serial};
+use fuzzy_runtime::operator::{
+    Command, Console, Key, MAX_FRAME, MAX_PAYLOAD, Param, Refused, Report, Telemetry, kind_name,
+    message,
+};
+use fuzzy_sim::spec::{self, OwnedPathSpec};
+
+use crate::drive::DriveError;
+use crate::failure::Failure;
+use crate::values;
+
+/// A key given on the command line: its `Debug` shows nothing of it.
+#[derive(Clone)]
+pub struct Secret(String);
+
+impl fmt::Debug for Secret {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str("Secret(..)")
+    }
+}
+
+fn secret(text: &str) -> Result<Secret, String> {
+    // Checked in `run`, where the error can be worded without the text.
+    Ok(Secret(text.to_owned()))
+}
+
+/// `fuzzyc operator`
+#[derive(Debug, Args)]
+#[command(group(clap::ArgGroup::new("link").required(true).args(["tcp", "serial"])))]
+#[command(group(clap::ArgGroup::new("secret").required(true).args(["key", "key_file"])))]
+#[command(
+    after_help = "Every command is a frame with a SipHash-2-4 MAC under the key and a
+sequence number above the last (the first is the Unix time in seconds,
+and the console moves past the last number the robot reports); the robot
+carries out only those, and honours STOP from any well-formed frame. The
+key is 16 bytes as 32 hex digits; it is never sent, printed or logged.
+Prefer --key-file: a --key is visible to other users in the process list.
+
+Keys, on a terminal: space or s STOP, g START, p upload --path, + and -
+the speed scale by 10 %, i PING, q quit. Ctrl-C sends STOP, then quits.
+
+Script (--script, or standard input when it is not a terminal), commands
+separated by `;` or new lines, `#` to the end of a line a comment:
+  start | stop | ping            the command
+  path [SPEC]                    upload SPEC (as --path), or --path
+  speed F                        speed scale, 0 to 1 (0.5: half speed)
+  telemetry MS                   telemetry period, 100 to 500 ms
+  wait S                         wait S seconds (telemetry goes on)
+The script ends after its last command; the exit code is 0, 2 for a bad
+script or key, 3 when the link fails, 130 after Ctrl-C.
+
+The log (--log) has one line per frame sent or received: seconds since the
+start, tx or rx, type, sequence number, what it says, and its bytes.
+
+Examples:
+  fuzzyc operator --serial /dev/ttyUSB1 --baud 9600 --key-file robot.key --path circle:0,1500,1500
+  fuzzyc operator --tcp 127.0.0.1:8102 --key-file robot.key --log op.log \\
+      --script \"start; path circle:0,1500,1500; wait 5; stop; wait 2\"
+  echo \"start; wait 10; stop\" | fuzzyc operator --tcp 127.0.0.1:8102 --key-file robot.key"
+)]
+pub struct OperatorArgs {
+    /// The robot's radio link over TCP, `HOST:PORT`.
+    #[arg(long, value_name = "HOST:PORT")]
+    pub tcp: Option<String>,
+    /// The radio modem on a serial port.
+    #[arg(long, value_name = "DEV")]
+    pub serial: Option<String>,
+    /// Baud rate for `--serial` (50 to 4000000).
+    #[arg(long, default_value_t = SERIAL_BAUDS[0], value_parser = clap::value_parser!(u32).range(50..=4_000_000))]
+    pub baud: u32,
+    /// The pre-shared key, 32 hex digits (visible in the process list: prefer --key-file).
+    #[arg(long, value_name = "HEX", value_parser = secret)]
+    pub key: Option<Secret>,
+    /// A file holding the key as 32 hex digits (whitespace, `:` and `-` ignored).
+    #[arg(long, value_name = "FILE")]
+    pub key_file: Option<PathBuf>,
+    /// The path the `p` key and `path` without SPEC upload: circle:XC,YC,R,
+    /// ellipse:X1,Y1,X2,Y2,K, polyline:FILE.csv or arcs:FILE.csv (mm, the
+    /// robot's odometry frame; at most 16 points).
+    #[arg(long, value_name = "SPEC", allow_hyphen_values = true, value_parser = values::path)]
+    pub path: Option<OwnedPathSpec>,
+    /// Commands to run instead of keys (see below).
+    #[arg(long, value_name = "COMMANDS")]
+    pub script: Option<String>,
+    /// Write every frame sent and received, with its time, to FILE.
+    #[arg(long, value_name = "FILE")]
+    pub log: Option<PathBuf>,
+    /// The first sequence number (default: the Unix time in seconds).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
+    pub seq: Option<u32>,
+}
+
+/// One step of a script or one key.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Action {
+    /// Send STOP.
+    Stop,
+    /// Send START.
+    Start,
+    /// Send PING.
+    Ping,
+    /// Upload this path, or `--path` when `None`.
+    Path(Option<OwnedPathSpec>),
+    /// Set the speed scale, ‰.
+    Speed(u16),
+    /// Set the telemetry period, ms.
+    TelemetryPeriod(u16),
+    /// Wait, ms.
+    Wait(u32),
+    /// End the session.
+    Quit,
+}
+
+/// Parses a script: commands separated by `;` or new lines; `#` starts a
+/// comment. `source` names where it came from in errors (`--script`,
+/// `standard input line 3`).
+pub fn parse_script(text: &str, source: &str) -> Result<Vec<Action>, String> {
+    let mut out = Vec::new();
+    for (line_no, line) in text.lines().enumerate() {
+        let line = line.split('#').next().unwrap_or("");
+        for (i, cmd) in line.split(';').enumerate() {
+            let cmd = cmd.trim();
+            if cmd.is_empty() {
+                continue;
+            }
+            let at = if text.lines().count() > 1 {
+                format!("{source}, line {}, command {}", line_no + 1, i + 1)
+            } else {
+                format!("{source}, command {}", i + 1)
+            };
+            out.push(parse_action(cmd).map_err(|e| format!("{at} `{cmd}`: {e}"))?);
+        }
+    }
+    Ok(out)
+}
+
+const COMMANDS: &str = "start, stop, ping, path [SPEC], speed F, telemetry MS, wait S or quit";
+
+fn parse_action(cmd: &str) -> Result<Action, String> {
+    let (word, arg) = match cmd.split_once(char::is_whitespace) {
+        Some((w, a)) => (w, Some(a.trim())),
+        None => (cmd, None),
+    };
+    let none = |a: Action| match arg {
+        None => Ok(a),
+        Some(_) => Err(format!("`{word}` takes no argument")),
+    };
+    let need = |what: &str| arg.ok_or_else(|| format!("`{word}` needs {what}"));
+    match word.to_ascii_lowercase().as_str() {
+        "start" => none(Action::Start),
+        "stop" => none(Action::Stop),
+        "ping" => none(Action::Ping),
+        "quit" => none(Action::Quit),
+        "path" => match arg {
+            None => Ok(Action::Path(None)),
+            Some(s) => {
+                let p = spec::parse_path(s).map_err(|e| e.to_string())?;
+                sendable(&p)?;
+                Ok(Action::Path(Some(p)))
+            }
+        },
+        "speed" => {
+            let f = values::bounded(need("a scale from 0 to 1")?, 0.0, 1.0, "a speed scale")?;
+            Ok(Action::Speed((f * 1000.0).round() as u16))
+        }
+        "telemetry" => {
+            let ms = values::bounded(
+                need("a period in ms")?,
+                f32::from(message::MIN_TELEMETRY_MS),
+                f32::from(message::MAX_TELEMETRY_MS),
+                "a telemetry period in ms",
+            )?;
+            Ok(Action::TelemetryPeriod(ms.round() as u16))
+        }
+        "wait" => {
+            let s = values::bounded(need("a time in seconds")?, 0.0, 86_400.0, "a wait in s")?;
+            Ok(Action::Wait((s * 1000.0).round() as u32))
+        }
+        _ => Err(format!("unknown command; expected {COMMANDS}")),
+    }
+}
+
+/// Whether the link can carry `path` (at most 16 points, coordinates in
+/// range), said as the encoder says it.
+pub fn sendable(path: &OwnedPathSpec) -> Result<(), String> {
+    let mut payload = [0u8; MAX_PAYLOAD];
+    Command::SetPath(path.as_slice())
+        .write_payload(&mut payload)
+        .map(drop)
+        .map_err(|e| e.to_string())
+}
+
+/// A script being run: its actions, one at a time, waits kept on the
+/// caller's clock.
+#[derive(Debug, Clone, Default)]
+pub struct Script {
+    actions: VecDeque<Action>,
+    wait_until: Option<u32>,
+}
+
+impl Script {
+    /// A script of `actions`.
+    pub fn new(actions: Vec<Action>) -> Self {
+        Self {
+            actions: actions.into(),
+            wait_until: None,
+        }
+    }
+
+    /// Appends actions (read from a pipe as they come).
+    pub fn extend(&mut self, actions: Vec<Action>) {
+        self.actions.extend(actions);
+    }
+
+    /// The next action due at `now_ms` (waits are consumed here); `None`
+    /// while waiting or when the script is done.
+    pub fn poll(&mut self, now_ms: u32) -> Option<Action> {
+        loop {
+            if let Some(t) = self.wait_until {
+                if now_ms.wrapping_sub(t) > u32::MAX / 2 {
+                    return None;
+                }
+                self.wait_until = None;
+            }
+            match self.actions.pop_front()? {
+                Action::Wait(ms) => self.wait_until = Some(now_ms.wrapping_add(ms)),
+                a => return Some(a),
+            }
+        }
+    }
+
+    /// Whether every action was taken and the last wait is over.
+    pub fn is_done(&self) -> bool {
+        self.actions.is_empty() && self.wait_until.is_none()
+    }
+}
+
+/// The console's session, sans-IO: actions become frames, received bytes
+/// become reports, and both become log lines.
+#[derive(Debug)]
+pub struct Session {
+    console: Console,
+    path: Option<OwnedPathSpec>,
+    speed_permille: u16,
+    log: Vec<String>,
+    telemetry: Option<(u32, Telemetry)>,
+    telemetry_times: Vec<u32>,
+    sent: u32,
+    refused: u32,
+    nacks: u32,
+}
+
+impl Session {
+    /// A session with `key`, its first command numbered `first_seq`;
+    /// `path` is what `path` without a SPEC sends.
+    pub fn new(key: Key, first_seq: u32, path: Option<OwnedPathSpec>) -> Self {
+        Self {
+            console: Console::new(key, first_seq),
+            path,
+            speed_permille: 1000,
+            log: Vec::new(),
+            telemetry: None,
+            telemetry_times: Vec::new(),
+            sent: 0,
+            refused: 0,
+            nacks: 0,
+        }
+    }
+
+    /// The frame for `action` at `now_ms` (logged); `Ok(None)` for waits
+    /// and quit; an error (logged too) for a path the link cannot carry.
+    pub fn frame(&mut self, action: &Action, now_ms: u32) -> Result<Option<Vec<u8>>, String> {
+        let owned;
+        let cmd = match action {
+            Action::Stop => Command::Stop,
+            Action::Start => Command::Start,
+            Action::Ping => Command::Ping,
+            Action::Speed(v) => {
+                self.speed_permille = *v;
+                Command::SetParam(Param::SpeedScale(*v))
+            }
+            Action::TelemetryPeriod(ms) => Command::SetParam(Param::TelemetryPeriod(*ms)),
+            Action::Path(p) => {
+                owned = match p.clone().or_else(|| self.path.clone()) {
+                    Some(p) => p,
+                    None => {
+                        let e = "no path to upload: give one (`path SPEC`) or --path".to_owned();
+                        self.line(now_ms, &format!("-- {e}"));
+                        return Err(e);
+                    }
+                };
+                Command::SetPath(owned.as_slice())
+            }
+            Action::Wait(_) | Action::Quit => return Ok(None),
+        };
+        self.frame_of(&cmd, now_ms).map(Some)
+    }
+
+    /// The frame for `cmd` at `now_ms`, logged.
+    pub fn frame_of(&mut self, cmd: &Command<'_>, now_ms: u32) -> Result<Vec<u8>, String> {
+        let mut out = [0u8; MAX_FRAME];
+        match self.console.encode(cmd, &mut out) {
+            Ok((n, seq)) => {
+                self.sent += 1;
+                let what = describe_command(cmd);
+                self.line(
+                    now_ms,
+                    &format!(
+                        "tx {:<9} seq {seq} {what}| {}",
+                        kind_name(cmd.kind()),
+                        hex(&out[..n])
+                    ),
+                );
+                Ok(out[..n].to_vec())
+            }
+            Err(e) => {
+                let e = format!("cannot send {}: {e}", kind_name(cmd.kind()));
+                self.line(now_ms, &format!("-- {e}"));
+                Err(e)
+            }
+        }
+    }
+
+    /// Takes bytes received at `now_ms`: every frame and line error is
+    /// logged, telemetry kept for the status line.
+    pub fn receive(&mut self, bytes: &[u8], now_ms: u32) {
+        let mut rest = bytes;
+        let mut lines = Vec::new();
+        while let Some(r) = self.console.decode(&mut rest, now_ms) {
+            let raw = r.frame.map(|f| hex(f.bytes())).unwrap_or_default();
+            let seq = r.frame.map_or(0, |f| f.seq);
+            match r.report {
+                Ok(report) => {
+                    let (what, telemetry) = describe_report(&report);
+                    lines.push(format!(
+                        "rx {:<9} seq {seq} {what}| {raw}",
+                        kind_name(report.kind())
+                    ));
+                    if let Some(t) = telemetry {
+                        self.telemetry = Some((now_ms, t));
+                        self.telemetry_times.push(now_ms);
+                    }
+                    if matches!(report, Report::Nack { .. }) {
+                        self.nacks += 1;
+                    }
+                }
+                Err(Refused::Line(e)) => lines.push(format!("rx dropped: line error: {e}")),
+                Err(e) => {
+                    self.refused += 1;
+                    let kind = r.frame.map_or("?", |f| kind_name(f.kind));
+                    lines.push(format!("rx dropped: {e}: {kind} seq {seq} | {raw}"));
+                }
+            }
+        }
+        for l in lines {
+            self.line(now_ms, &l);
+        }
+    }
+
+    /// Checks the decoder's timeout on a silent line.
+    pub fn poll(&mut self, now_ms: u32) {
+        let mut lines = Vec::new();
+        while let Some(r) = self.console.poll(now_ms) {
+            if let Err(e) = r.report {
+                lines.push(format!("rx dropped: {e}"));
+            }
+        }
+        for l in lines {
+            self.line(now_ms, &l);
+        }
+    }
+
+    fn line(&mut self, now_ms: u32, text: &str) {
+        self.log
+            .push(format!("{:>9.3} {text}", f64::from(now_ms) / 1000.0));
+    }
+
+    /// The log lines written since the last call.
+    pub fn take_log(&mut self) -> Vec<String> {
+        std::mem::take(&mut self.log)
+    }
+
+    /// The last telemetry and when it came, ms.
+    pub fn telemetry(&self) -> Option<(u32, Telemetry)> {
+        self.telemetry
+    }
+
+    /// When each telemetry frame came, ms.
+    pub fn telemetry_times(&self) -> &[u32] {
+        &self.telemetry_times
+    }
+
+    /// The speed scale last sent, ‰.
+    pub fn speed_scale(&self) -> u16 {
+        self.speed_permille
+    }
+
+    /// The console's counters.
+    pub fn console(&self) -> &Console {
+        &self.console
+    }
+
+    /// One line for a terminal: the robot's last telemetry and the counters.
+    pub fn status(&self, now_ms: u32) -> String {
+        let Some((at, t)) = self.telemetry else {
+            return format!(
+                "{:>7.1} s  no telemetry yet; {} frames sent",
+                f64::from(now_ms) / 1000.0,
+                self.sent
+            );
+        };
+        let age = now_ms.wrapping_sub(at);
+        let stale = if age > 1500 {
+            format!("  (telemetry {:.1} s old)", f64::from(age) / 1000.0)
+        } else {
+            String::new()
+        };
+        format!(
+            "{:>7.1} s  {}{stale}",
+            f64::from(now_ms) / 1000.0,
+            describe_telemetry(&t)
+        )
+    }
+
+    /// A summary for the end of the session.
+    pub fn summary(&self) -> String {
+        let c = self.console.counters();
+        let mut s = format!(
+            "{} frames sent; {} reports received ({} telemetry, {} NACKs), {} refused (bad MAC {}, replayed {}), {} line errors",
+            self.sent,
+            c.reports,
+            self.telemetry_times.len(),
+            self.nacks,
+            self.refused,
+            c.bad_mac,
+            c.replayed,
+            c.decoder.bad_checksum + c.decoder.bad_length + c.decoder.truncated
+        );
+        if let [first, .., last] = self.telemetry_times[..] {
+            let span = f64::from(last.wrapping_sub(first)) / 1000.0;
+            if span > 0.0 {
+                let hz = (self.telemetry_times.len() - 1) as f64 / span;
+                let _ = write!(s, "; telemetry at {hz:.1} Hz");
+            }
+        }
+        s
+    }
+}
+
+fn hex(bytes: &[u8]) -> String {
+    let mut s = String::with_capacity(bytes.len() * 3);
+    for (i, b) in bytes.iter().enumerate() {
+        let _ = write!(s, "{}{b:02X}", if i == 0 { "" } else { " " });
+    }
+    s
+}
+
+fn describe_command(cmd: &Command<'_>) -> String {
+    match cmd {
+        Command::SetPath(p) => format!("{p} "),
+        Command::SetParam(Param::SpeedScale(v)) => format!("speed scale {v} ‰ "),
+        Command::SetParam(Param::TelemetryPeriod(v)) => format!("telemetry every {v} ms "),
+        _ => String::new(),
+    }
+}
+
+fn describe_report(r: &Report) -> (String, Option<Telemetry>) {
+    match r {
+        Report::Telemetry(t) => (format!("{} ", describe_telemetry(t)), Some(*t)),
+        Report::Ack { kind, seq } => (format!("of {} seq {seq} ", kind_name(*kind)), None),
+        Report::Nack { kind, seq, reason } => (
+            format!("of {} seq {seq}: {reason} ", kind_name(*kind)),
+            None,
+        ),
+    }
+}
+
+/// The telemetry in one line.
+pub fn describe_telemetry(t: &Telemetry) -> String {
+    use message::state;
+    let run = if t.stopped() { "STOPPED" } else { "running" };
+    let mut flags = String::new();
+    if t.state & state::UNAUTHENTICATED_STOP != 0 {
+        flags.push_str(" (by an unauthenticated STOP)");
+    }
+    if t.state & state::PATH_DONE != 0 {
+        flags.push_str(" path done");
+    }
+    if t.state & state::HAS_PATH == 0 {
+        flags.push_str(" no path uploaded");
+    }
+    format!(
+        "{run}{flags} t {} ms x {} y {} mm th {:.2} deg e {} mm e' {} mm/s v {}/{} mm/s scale {} permille SIPs lost {} | robot: seq {} bad CRC {} bad MAC {} replayed {} STOPs {}",
+        t.time_ms,
+        t.x_mm,
+        t.y_mm,
+        f64::from(t.heading_cdeg) / 100.0,
+        t.e_mm,
+        t.de_mm_s,
+        t.v_left,
+        t.v_right,
+        t.speed_permille,
+        t.sips_lost,
+        t.last_seq,
+        t.bad_checksum,
+        t.bad_mac,
+        t.replayed,
+        t.stops
+    )
+}
+
+/// Reads the key from `--key` or `--key-file`; errors name the option and
+/// never hold the key's text.
+pub fn load_key(key: Option<&Secret>, key_file: Option<&PathBuf>) -> Result<Key, Failure> {
+    match (key, key_file) {
+        (Some(Secret(text)), _) => {
+            Key::from_hex(text).map_err(|e| Failure::Usage(format!("--key: {e}")))
+        }
+        (None, Some(file)) => {
+            let text = std::fs::read_to_string(file).map_err(|e| Failure::Io(file.clone(), e))?;
+            Key::from_hex(&text)
+                .map_err(|e| Failure::Usage(format!("--key-file {}: {e}", file.display())))
+        }
+        (None, None) => Err(Failure::Usage("give --key HEX or --key-file FILE".into())),
+    }
+}
+
+trait Transport: Read + Write + Send {}
+impl<T: Read + Write + Send> Transport for T {}
+
+enum Input {
+    Script(Script),
+    /// Lines from standard input (not a terminal), parsed as they come.
+    Lines(Script, Receiver<String>, u32, bool),
+    /// Keys from a terminal in raw mode (restored when the guard drops).
+    Keys(
+        Receiver<u8>,
+        #[allow(dead_code, reason = "held for its Drop")] Restore,
+    ),
+}
+
+/// Runs `fuzzyc operator`.
+pub fn run(args: &OperatorArgs) -> Result<ExitCode, Failure> {
+    let key = load_key(args.key.as_ref(), args.key_file.as_ref())?;
+    if let Some(p) = &args.path {
+        sendable(p).map_err(|e| Failure::Usage(format!("--path: {e}")))?;
+    }
+    let mut input = match &args.script {
+        Some(text) => Input::Script(Script::new(
+            parse_script(text, "--script").map_err(Failure::Usage)?,
+        )),
+        None if !io::stdin().is_terminal() => {
+            let (tx, rx) = mpsc::channel();
+            std::thread::spawn(move || {
+                for line in io::stdin().lines() {
+                    let Ok(line) = line else { break };
+                    if tx.send(line).is_err() {
+                        break;
+                    }
+                }
+            });
+            Input::Lines(Script::default(), rx, 0, false)
+        }
+        None => {
+            let (rx, restore) = raw_keys()?;
+            Input::Keys(rx, restore)
+        }
+    };
+    let mut log = match &args.log {
+        Some(p) => Some(std::fs::File::create(p).map_err(|e| Failure::Io(p.clone(), e))?),
+        None => None,
+    };
+    let first_seq = args.seq.unwrap_or_else(|| {
+        std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(1, |d| d.as_secs().clamp(1, u64::from(u32::MAX / 2)) as u32)
+    });
+    let mut link: Box<dyn Transport> = match (&args.tcp, &args.serial) {
+        (Some(addr), _) => Box::new(connect_tcp(addr.as_str()).map_err(|error| {
+            Failure::Robot(DriveError::Open {
+                target: addr.clone(),
+                error,
+                hint: "",
+            })
+        })?),
+        (None, Some(dev)) => Box::new(open_serial(dev, args.baud).map_err(|e| {
+            Failure::Robot(DriveError::Open {
+                target: dev.clone(),
+                error: e.into(),
+                hint: "",
+            })
+        })?),
+        (None, None) => {
+            return Err(Failure::Usage(
+                "give --tcp HOST:PORT or --serial DEV".into(),
+            ));
+        }
+    };
+    let stop = Arc::new(AtomicBool::new(false));
+    {
+        let stop = stop.clone();
+        if let Err(e) = ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst)) {
+            eprintln!("warning: cannot catch Ctrl-C ({e}): it would quit without sending STOP");
+        }
+    }
+    if matches!(input, Input::Keys(..)) {
+        eprintln!("keys: space/s STOP, g START, p path, +/- speed, i ping, q quit");
+    }
+    let mut session = Session::new(key, first_seq, args.path.clone());
+    let live = io::stderr().is_terminal();
+    let start = Instant::now();
+    let mut last_status = Instant::now() - Duration::from_secs(2);
+    let mut buf = [0u8; 512];
+    let result = loop {
+        let now = start.elapsed().as_millis().min(u128::from(u32::MAX)) as u32;
+        if stop.load(Ordering::SeqCst) {
+            let r = send(&mut session, &mut *link, &Action::Stop, now);
+            break r.map(|()| ExitCode::from(130));
+        }
+        let n = match link.read(&mut buf) {
+            Ok(0) => break Err(lost(HostError::Disconnected)),
+            Ok(n) => n,
+            Err(e)
+                if matches!(
+                    e.kind(),
+                    io::ErrorKind::WouldBlock | io::ErrorKind::TimedOut
+                ) =>
+            {
+                0
+            }
+            Err(e) if e.kind() == io::ErrorKind::Interrupted => 0,
+            Err(e) => break Err(lost(HostError::Io(e))),
+        };
+        if n > 0 {
+            session.receive(&buf[..n], now);
+        } else {
+            session.poll(now);
+        }
+        let (actions, done) = next_actions(&mut input, &mut session, now);
+        let mut failed = None;
+        let mut quit = done;
+        for a in actions {
+            if a == Action::Quit {
+                quit = true;
+                break;
+            }
+            if let Err(e) = send(&mut session, &mut *link, &a, now) {
+                failed = Some(e);
+                break;
+            }
+        }
+        write_log(&mut log, &mut session, args)?;
+        if let Some(e) = failed {
+            break Err(e);
+        }
+        if quit {
+            break Ok(ExitCode::SUCCESS);
+        }
+        if last_status.elapsed() >= Duration::from_millis(if live { 100 } else { 1000 }) {
+            last_status = Instant::now();
+            let mut err = io::stderr().lock();
+            let _ = if live {
+                write!(err, "\r{}\x1b[K", session.status(now))
+            } else {
+                writeln!(err, "{}", session.status(now))
+            };
+            let _ = err.flush();
+        }
+        if n == 0 && !matches!(input, Input::Keys(..)) {
+            // The read timeout paces the loop; a serial port without data
+            // may return at once.
+            std::thread::sleep(Duration::from_millis(2));
+        }
+    };
+    write_log(&mut log, &mut session, args)?;
+    if live {
+        eprintln!();
+    }
+    eprintln!("{}", session.summary());
+    result
+}
+
+fn lost(e: HostError) -> Failure {
+    Failure::Robot(DriveError::LinkLost(e))
+}
+
+fn send(
+    session: &mut Session,
+    link: &mut dyn Transport,
+    action: &Action,
+    now: u32,
+) -> Result<(), Failure> {
+    match session.frame(action, now) {
+        Ok(Some(bytes)) => link
+            .write_all(&bytes)
+            .and_then(|()| link.flush())
+            .map_err(|e| lost(HostError::Io(e))),
+        Ok(None) => Ok(()),
+        // A path the link cannot carry is the operator's to fix: said, not fatal.
+        Err(e) => {
+            eprintln!("\n{e}");
+            Ok(())
+        }
+    }
+}
+
+/// The actions due now, and whether the input is finished.
+fn next_actions(input: &mut Input, session: &mut Session, now: u32) -> (Vec<Action>, bool) {
+    let mut out = Vec::new();
+    match input {
+        Input::Script(s) => {
+            while let Some(a) = s.poll(now) {
+                out.push(a);
+            }
+            (out, s.is_done())
+        }
+        Input::Lines(s, rx, line_no, eof) => {
+            loop {
+                match rx.try_recv() {
+                    Ok(line) => {
+                        *line_no += 1;
+                        match parse_script(&line, &format!("standard input line {line_no}")) {
+                            Ok(a) => s.extend(a),
+                            Err(e) => eprintln!("\n{e}"),
+                        }
+                    }
+                    Err(TryRecvError::Empty) => break,
+                    Err(TryRecvError::Disconnected) => {
+                        *eof = true;
+                        break;
+                    }
+                }
+            }
+            while let Some(a) = s.poll(now) {
+                out.push(a);
+            }
+            (out, *eof && s.is_done())
+        }
+        Input::Keys(rx, _) => {
+            while let Ok(k) = rx.try_recv() {
+                let a = match k {
+                    b' ' | b's' | b'S' => Action::Stop,
+                    b'g' | b'G' => Action::Start,
+                    b'p' | b'P' => Action::Path(None),
+                    b'i' | b'I' => Action::Ping,
+                    b'+' | b'=' => Action::Speed((session.speed_scale() + 100).min(1000)),
+                    b'-' | b'_' => Action::Speed(session.speed_scale().saturating_sub(100)),
+                    b'q' | b'Q' => Action::Quit,
+                    _ => continue,
+                };
+                out.push(a);
+            }
+            (out, false)
+        }
+    }
+}
+
+fn write_log(
+    log: &mut Option<std::fs::File>,
+    session: &mut Session,
+    args: &OperatorArgs,
+) -> Result<(), Failure> {
+    let lines = session.take_log();
+    if let (Some(f), Some(p)) = (log.as_mut(), args.log.as_ref()) {
+        for l in &lines {
+            writeln!(f, "{l}").map_err(|e| Failure::Io(p.clone(), e))?;
+        }
+    }
+    Ok(())
+}
+
+/// Puts the terminal in non-canonical mode without echo (Ctrl-C still
+/// signals) until the guard is dropped, and reads keys on a thread.
+fn raw_keys() -> Result<(Receiver<u8>, Restore), Failure> {
+    use nix::sys::termios::{LocalFlags, SetArg, tcgetattr, tcsetattr};
+    let stdin = io::stdin();
+    let saved = tcgetattr(&stdin).map_err(|e| Failure::Usage(format!("standard input: {e}")))?;
+    let mut raw = saved.clone();
+    raw.local_flags
+        .remove(LocalFlags::ICANON | LocalFlags::ECHO);
+    tcsetattr(&stdin, SetArg::TCSANOW, &raw)
+        .map_err(|e| Failure::Usage(format!("standard input: {e}")))?;
+    let (tx, rx) = mpsc::channel();
+    std::thread::spawn(move || {
+        let mut b = [0u8; 1];
+        let mut stdin = io::stdin();
+        while let Ok(1) = stdin.read(&mut b) {
+            if tx.send(b[0]).is_err() {
+                break;
+            }
+        }
+    });
+    Ok((rx, Restore(saved)))
+}
+
+/// The terminal's settings, put back when dropped.
+struct Restore(nix::sys::termios::Termios);
+
+impl Drop for Restore {
+    fn drop(&mut self) {
+        let _ =
+            nix::sys::termios::tcsetattr(io::stdin(), nix::sys::termios::SetArg::TCSANOW, &self.0);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn scripts_parse_and_errors_say_where() {
+        let a = parse_script(
+            "start; path circle:0,1500,1500; wait 5; speed 0.5 # half\nstop; telemetry 200; ping",
+            "--script",
+        )
+        .unwrap();
+        assert_eq!(a.len(), 7);
+        assert_eq!(a[2], Action::Wait(5000));
+        assert_eq!(a[3], Action::Speed(500));
+        assert_eq!(a[5], Action::TelemetryPeriod(200));
+        let e = parse_script("start; go", "--script").unwrap_err();
+        assert!(
+            e.starts_with("--script, command 2 `go`: unknown command"),
+            "{e}"
+        );
+        let e = parse_script("speed 2", "--script").unwrap_err();
+        assert!(e.contains("from 0 to 1"), "{e}");
+        let e = parse_script("start\nwait", "x").unwrap_err();
+        assert_eq!(
+            e,
+            "x, line 2, command 1 `wait`: `wait` needs a time in seconds"
+        );
+        let e = parse_script("stop now", "x").unwrap_err();
+        assert!(e.contains("takes no argument"), "{e}");
+        let e = parse_script("path circle:0,0", "x").unwrap_err();
+        assert!(e.starts_with("x, command 1 `path circle:0,0`: "), "{e}");
+    }
+
+    #[test]
+    fn the_script_keeps_its_waits() {
+        let mut s = Script::new(parse_script("start; wait 1; stop; wait 0.5", "s").unwrap());
+        assert_eq!(s.poll(0), Some(Action::Start));
+        assert_eq!(s.poll(0), None);
+        assert_eq!(s.poll(999), None);
+        assert_eq!(s.poll(1000), Some(Action::Stop));
+        // A wait starts when the script reaches it.
+        assert_eq!(s.poll(1000), None);
+        assert!(!s.is_done());
+        assert_eq!(s.poll(1499), None);
+        assert!(!s.is_done());
+        assert_eq!(s.poll(1500), None);
+        assert!(s.is_done());
+    }
+
+    #[test]
+    fn keys_never_show() {
+        let k = Secret("00112233445566778899aabbccddeeff".into());
+        assert_eq!(format!("{k:?}"), "Secret(..)");
+        let bad = Secret("00112233445566778899aabbccddeeXX".into());
+        let e = load_key(Some(&bad), None).unwrap_err().to_string();
+        assert!(!e.contains("0011"), "{e}");
+        assert!(
+            e.starts_with("--key: a key is 32 hexadecimal digits"),
+            "{e}"
+        );
+        assert!(load_key(Some(&k), None).is_ok());
+    }
+
+    #[test]
+    fn a_session_logs_what_it_sends() {
+        let key = Key::new([7; 16]);
+        let mut s = Session::new(key, 42, None);
+        let f = s.frame(&Action::Start, 1500).unwrap().unwrap();
+        assert_eq!(f.len(), 18);
+        assert!(s.frame(&Action::Path(None), 1600).is_err());
+        let log = s.take_log();
+        assert!(
+            log[0].starts_with("    1.500 tx START     seq 42 | A5 5A 0D 02 2A 00 00 00"),
+            "{log:?}"
+        );
+        assert!(log[1].contains("no path to upload"), "{log:?}");
+        let far = spec::parse_path("circle:0,0,1000").unwrap();
+        assert!(s.frame(&Action::Path(Some(far)), 0).unwrap().is_some());
+    }
+}
