@@ -477,7 +477,7 @@ fn hex(bytes: &[u8]) -> String {
 fn describe_command(cmd: &Command<'_>) -> String {
     match cmd {
         Command::SetPath(p) => format!("{p} "),
-        Command::SetParam(Param::SpeedScale(v)) => format!("speed scale {v} ‰ "),
+        Command::SetParam(Param::SpeedScale(v)) => format!("speed scale {v} permille "),
         Command::SetParam(Param::TelemetryPeriod(v)) => format!("telemetry every {v} ms "),
         _ => String::new(),
     }
