@@ -3,7 +3,7 @@
 
 use super::decoder::{DecodeError, Decoder, DecoderStats};
 use super::frame::{EncodeError, Frame, Key, MAX_PAYLOAD, write_frame};
-use super::message::{Command, Report};
+use super::message::{self, Command, Report};
 
 /// What the console has seen of the robot's frames. Every counter wraps.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -124,7 +124,16 @@ impl Console {
             }
         };
         let c = &mut self.counters;
-        let report = if !frame.authentic(&self.key) {
+        let is_report = matches!(
+            frame.kind,
+            message::TELEMETRY | message::ACK | message::NACK
+        );
+        let report = if !is_report {
+            // An operator's frame heard back (a radio that echoes, a shared
+            // channel): never taken, and it must not move the sequence.
+            c.unknown = c.unknown.wrapping_add(1);
+            Err(Refused::Unknown)
+        } else if !frame.authentic(&self.key) {
             c.bad_mac = c.bad_mac.wrapping_add(1);
             Err(Refused::BadMac)
         } else if frame.seq <= self.last_robot_seq {

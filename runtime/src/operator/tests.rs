@@ -470,6 +470,13 @@ fn telemetry_comes_on_its_period_and_syncs_the_console() {
     }
     assert_eq!(c.next_seq(), 2);
     assert_eq!(c.counters().reports, 6);
+    // The console's own frame heard back is not a report and does not
+    // move its idea of the robot's sequence.
+    let echo = frame(&key(), &Command::Stop, 4_000_000_000);
+    assert_eq!(
+        c.decode(&mut &echo[..], 0).unwrap().report,
+        Err(Refused::Unknown)
+    );
     // Old frames again are refused as replays.
     let mut rest = &sent[2].1[..];
     assert_eq!(
