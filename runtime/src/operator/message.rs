@@ -491,7 +491,8 @@ pub enum NackReason {
     Replayed,
     /// The payload is malformed or out of range.
     BadPayload(BadPayload),
-    /// The type is not a command.
+    /// The type is not a command (reserved: the station drops such frames
+    /// without an answer, since their MAC is not checked).
     UnknownType,
 }
 

@@ -38,7 +38,7 @@
 //! | SET_PARAM | parameter u8, value i32: 1 speed scale ‰ (0 ..= 1000), 2 telemetry period ms (100 ..= 500) |
 //! | TELEMETRY | [`Telemetry`]: time ms u32, x, y mm i32, heading 0.01° i16, e mm i16, e′ mm/s i16, v_L, v_R mm/s i16, SIPs lost u16, state u8, speed ‰ u16, last accepted seq u32, bad CRC, bad MAC, replayed, STOPs u16 (39 bytes) |
 //! | ACK | type u8, seq u32 of the command |
-//! | NACK | type u8, seq u32, reason u8 (1 bad MAC, 2 replayed, 3 bad payload, 4 unknown type) |
+//! | NACK | type u8, seq u32, reason u8 (1 bad MAC, 2 replayed, 3 bad payload; 4, unknown type, is reserved: such frames get no answer) |
 //!
 //! Example vectors, under the key `00 01 02 … 0F` (the test
 //! `operator::tests::vectors` holds them):
