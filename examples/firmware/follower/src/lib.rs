@@ -14,12 +14,18 @@
 //! the stream decoder; packets with a bad checksum are dropped and counted.
 //!
 //! The connection (SYNC0–2, OPEN, ENABLE) is not this loop's concern: it
-//! starts on an open link.
+//! starts on an open link. [`session::Session`] puts the runtime's P2OS link
+//! around it for firmware that connects by itself (the `hil` binary);
+//! [`ring`] is the byte ring between its UART interrupt and its main loop,
+//! and [`config`] the run it reads at boot.
 #![no_std]
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
+pub mod config;
 pub mod params;
+pub mod ring;
+pub mod session;
 
 use embedded_io::{Read, Write};
 use fuzzy_runtime::Controller;
@@ -59,6 +65,24 @@ impl<'a, C: Controller<2, 2>> Firmware<'a, C> {
     /// The counters.
     pub fn summary(&self) -> Counters {
         self.control.counters()
+    }
+
+    /// SIPs arriving before `now_ms` are not stepped on (after SETO, until
+    /// the robot has seen it).
+    pub fn hold_until(&mut self, now_ms: u32) {
+        self.control.hold_until(now_ms);
+    }
+
+    /// Takes bytes from the robot that arrived at `now_ms` and hands `on`
+    /// every packet among them, with the step taken for every SIP
+    /// ([`ControlLoop::feed`]); `on` sends what it wants.
+    pub fn feed_events<E>(
+        &mut self,
+        bytes: &[u8],
+        now_ms: u32,
+        on: impl FnMut(Event<'_, '_>) -> Result<(), E>,
+    ) -> Result<(), E> {
+        self.control.feed(bytes, now_ms, on)
     }
 
     /// Takes bytes from the robot that arrived at `now_ms` (the decoder's

@@ -1,0 +1,212 @@
+//! The paper's embedded controller in a closed loop with a robot over a
+//! real UART, on an emulated LM3S6965 (Cortex-M3, `thumbv7m-none-eabi`)
+//! or the micro:bit's nRF51822 (Cortex-M0, `thumbv6m-none-eabi`); the
+//! target picks the chip.
+//!
+//! Two interrupt tasks, as in the paper: the UART's receive interrupt puts
+//! every byte into a ring ([`fuzzy_follower::ring`]), and SysTick counts
+//! milliseconds. The main loop drains the ring into the session
+//! ([`fuzzy_follower::session::Session`]: the runtime's P2OS link, then one
+//! control step and one VEL2 per SIP), lets the link's time pass (PULSE,
+//! watchdog) and sleeps until the next interrupt.
+//!
+//! At boot it reads its run from `hil.cfg` in the emulator's working
+//! directory over semihosting ([`fuzzy_follower::config`]: the path in the
+//! odometry frame, how many SIPs to answer); after the last, it sends
+//! ENABLE 0 and CLOSE, prints a summary line over semihosting and exits
+//! with code 0 (1 if the configuration is bad or the robot never opened).
+//! `fuzzyc hil` writes the file, serves the robot and runs the emulator.
+#![no_std]
+#![no_main]
+
+use core::convert::Infallible;
+use core::sync::atomic::{AtomicU32, Ordering};
+
+use cortex_m::peripheral::syst::SystClkSource;
+use cortex_m_rt::{entry, exception};
+use cortex_m_semihosting::{debug, hprintln, nr};
+use fuzzy_follower::Firmware;
+use fuzzy_follower::config;
+use fuzzy_follower::ring::Ring;
+use fuzzy_follower::session::Session;
+use fuzzy_runtime::p2os::{LinkConfig, LinkEvent, LinkState};
+use fuzzy_runtime::path::Point;
+use panic_semihosting as _;
+
+#[path = "../host_file.rs"]
+mod host_file;
+mod mmio;
+
+#[cfg(chip = "lm3s6965")]
+#[path = "lm3s6965.rs"]
+mod chip;
+#[cfg(chip = "nrf51822")]
+#[path = "nrf51.rs"]
+mod chip;
+
+// Table 1 with its cell (e = Z, e′ = N) corrected, as the replay follower.
+fuzzy_macros::fuzzy!(
+    file = "../../p3dx-corrected.fz",
+    strategy = table,
+    module = p3dx
+);
+
+/// The configuration file, in the emulator's working directory.
+const CONFIG_FILE: &str = "hil.cfg\0";
+
+/// The most points a polyline may have.
+const MAX_POINTS: usize = 64;
+
+/// Bytes from the UART interrupt to the main loop: ten SIPs' worth.
+static RX: Ring<1024> = Ring::new();
+
+/// Milliseconds since SysTick started; written only by its handler.
+static MILLIS: AtomicU32 = AtomicU32::new(0);
+
+fn now_ms() -> u32 {
+    MILLIS.load(Ordering::Relaxed)
+}
+
+#[exception]
+fn SysTick() {
+    // A load and a store: this handler is the only writer, and the
+    // Cortex-M0 has no atomic read-modify-write.
+    MILLIS.store(now_ms().wrapping_add(1), Ordering::Relaxed);
+}
+
+// Every device interrupt lands here (no device crate fills the vector
+// table); only the UART's is enabled.
+#[exception]
+unsafe fn DefaultHandler(irqn: i16) {
+    // SAFETY (of defining this handler, which also catches NMI): it shares
+    // no data guarded by a critical section; it touches only the UART's
+    // registers and the ring, whose producer side it alone uses.
+    if irqn == chip::UART_IRQ as i16 {
+        chip::on_uart_irq(|b| {
+            RX.push(b);
+        });
+    } else {
+        panic!("unexpected exception {irqn}");
+    }
+}
+
+/// The UART's transmit side, for the session.
+struct Uart;
+
+impl embedded_io::ErrorType for Uart {
+    type Error = Infallible;
+}
+
+impl embedded_io::Write for Uart {
+    fn write(&mut self, buf: &[u8]) -> Result<usize, Infallible> {
+        chip::write(buf);
+        Ok(buf.len())
+    }
+
+    fn flush(&mut self) -> Result<(), Infallible> {
+        chip::flush();
+        Ok(())
+    }
+}
+
+/// Reads the configuration file into `buf`: the bytes read.
+fn read_config(buf: &mut [u8]) -> Result<usize, host_file::HostIoError> {
+    use embedded_io::Read;
+    let mut f = host_file::HostFile::open(CONFIG_FILE, nr::open::R_BINARY)?;
+    let mut n = 0;
+    while n < buf.len() {
+        let got = f.read(&mut buf[n..])?;
+        if got == 0 {
+            break;
+        }
+        n += got;
+    }
+    Ok(n)
+}
+
+fn fail(why: core::fmt::Arguments<'_>) -> ! {
+    hprintln!("hil: {}", why);
+    debug::exit(debug::EXIT_FAILURE);
+    loop {
+        cortex_m::asm::wfi();
+    }
+}
+
+#[entry]
+fn main() -> ! {
+    let mut text = [0u8; 2048];
+    let n = match read_config(&mut text) {
+        Ok(n) => n,
+        Err(_) => fail(format_args!(
+            "cannot read {} in the emulator's working directory",
+            CONFIG_FILE.trim_end_matches('\0')
+        )),
+    };
+    let mut points: [Point; MAX_POINTS] = [(0.0, 0.0); MAX_POINTS];
+    let run = match config::parse(&text[..n], &mut points) {
+        Ok(run) => run,
+        Err(e) => fail(format_args!("{}: {e}", CONFIG_FILE.trim_end_matches('\0'))),
+    };
+    let Some(mut core) = cortex_m::Peripherals::take() else {
+        fail(format_args!("the core peripherals were taken"))
+    };
+    core.SYST.set_clock_source(SystClkSource::Core);
+    core.SYST.set_reload(chip::CORE_HZ / 1000 - 1);
+    core.SYST.clear_current();
+    core.SYST.enable_interrupt();
+    core.SYST.enable_counter();
+    chip::init_uart();
+
+    let mut uart = Uart;
+    let firmware = Firmware::new(p3dx::Fixed, run.path);
+    let mut session = Session::new(firmware, LinkConfig::default());
+    let Ok(()) = session.start(now_ms(), &mut uart);
+    let mut buf = [0u8; 64];
+    loop {
+        let n = RX.drain(&mut buf);
+        let now = now_ms();
+        let Ok(fed) = session.feed(&buf[..n], now, &mut uart);
+        let Ok(polled) = session.poll(now, &mut uart);
+        if fed == Some(LinkEvent::Opened) || polled == Some(LinkEvent::Opened) {
+            hprintln!("hil: {} open at {} ms", chip::NAME, now);
+        }
+        if session.link().state() == LinkState::Failed {
+            fail(format_args!(
+                "{}: the robot did not answer the handshake ({} tries)",
+                chip::NAME,
+                session.link().tries()
+            ));
+        }
+        if run
+            .steps
+            .is_some_and(|want| session.counters().control.steps >= want)
+        {
+            break;
+        }
+        if RX.is_empty() {
+            // An interrupt between the test and the WFI is at most a
+            // SysTick (1 ms) late: WFI wakes on the next one.
+            cortex_m::asm::wfi();
+        }
+    }
+    let Ok(()) = session.leave(now_ms(), &mut uart);
+    let c = session.counters();
+    hprintln!(
+        "hil: {} sips {} vel2 {} refused {} held {} bad sips {} bad checksums {} skipped bytes {} \
+         rx overruns {} at {} ms",
+        chip::NAME,
+        c.control.steps,
+        c.vel2_sent,
+        c.vel2_refused,
+        c.control.held_sips,
+        c.control.bad_sips,
+        c.control.decoder.bad_checksum + c.handshake_bad_checksum,
+        c.control.decoder.skipped_bytes,
+        RX.overruns(),
+        now_ms()
+    );
+    debug::exit(debug::EXIT_SUCCESS);
+    loop {
+        cortex_m::asm::wfi();
+    }
+}
