@@ -92,6 +92,13 @@ pub enum Command {
     /// The runtime's loop (P2OS driver and path follower) against a real
     /// Pioneer or `fuzzyc robot`: a live status line, a CSV log and a plot.
     Drive(commands::drive::DriveArgs),
+    /// Run the firmware on an emulated chip in a closed loop with the virtual robot.
+    ///
+    /// The `hil` firmware of examples/firmware on qemu's LM3S6965 or micro:bit,
+    /// its UART on the virtual Pioneer 3-DX's TCP port: the P2OS connection,
+    /// one VEL2 per SIP, then the metrics of `fuzzyc sim` from the robot's true
+    /// trajectory.
+    Hil(commands::hil::HilArgs),
     /// Draw membership functions and control surfaces as SVG.
     ///
     /// Each input's terms, and each output's surface from the interpreter
@@ -115,6 +122,7 @@ pub fn main() -> ExitCode {
         Command::Paper(args) => commands::paper::run(&args),
         Command::Drive(args) => commands::drive::run(&args),
         Command::Plot(args) => commands::plot::run(&args),
+        Command::Hil(args) => commands::hil::run(&args),
     };
     match result {
         Ok(code) => code,

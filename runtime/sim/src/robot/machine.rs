@@ -33,6 +33,20 @@ pub enum RobotLinkState {
     Open,
 }
 
+/// The robot's true state as it sent one SIP: what a record of a run
+/// ([`VirtualRobot::record_sips`]) holds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SipRecord {
+    /// The robot's clock, ms.
+    pub t_ms: u32,
+    /// The true pose in the room (paper convention).
+    pub world: Pose,
+    /// The wheels' speeds, mm/s.
+    pub wheels: Wheels,
+    /// What the robot was last told to reach (motors on), else standing still.
+    pub setpoint: Setpoint,
+}
+
 /// Substep of the physics integration, ms.
 const SUBSTEP_MS: u32 = 10;
 
@@ -62,6 +76,9 @@ pub struct VirtualRobot {
     pending: Vec<u8>,
     delayed: VecDeque<(u32, u8)>,
     packets_heard: u32,
+    sips_sent: u32,
+    vel2_heard: u32,
+    record: Option<Vec<SipRecord>>,
 }
 
 impl VirtualRobot {
@@ -86,6 +103,9 @@ impl VirtualRobot {
             pending: Vec::new(),
             delayed: VecDeque::new(),
             packets_heard: 0,
+            sips_sent: 0,
+            vel2_heard: 0,
+            record: None,
             config,
         }
     }
@@ -124,6 +144,36 @@ impl VirtualRobot {
     /// Valid packets received so far.
     pub const fn packets_heard(&self) -> u32 {
         self.packets_heard
+    }
+
+    /// SIPs sent so far.
+    pub const fn sips_sent(&self) -> u32 {
+        self.sips_sent
+    }
+
+    /// VEL2 commands received so far (in any state, motors on or not).
+    pub const fn vel2_heard(&self) -> u32 {
+        self.vel2_heard
+    }
+
+    /// The counters of the decoder of the client's bytes (bad checksums,
+    /// bytes skipped).
+    pub fn decoder_stats(&self) -> fuzzy_runtime::p2os::DecoderStats {
+        self.decoder.stats()
+    }
+
+    /// Starts (`true`) or stops recording the true state at every SIP sent
+    /// ([`SipRecord`]); starting discards an earlier record.
+    pub fn record_sips(&mut self, on: bool) {
+        self.record = on.then(Vec::new);
+    }
+
+    /// The record so far, emptied (recording goes on if it was on).
+    pub fn take_record(&mut self) -> Vec<SipRecord> {
+        self.record
+            .as_mut()
+            .map(core::mem::take)
+            .unwrap_or_default()
     }
 
     /// The configuration.
@@ -301,6 +351,9 @@ impl VirtualRobot {
         let Ok(cmd) = Command::decode(packet) else {
             return;
         };
+        if matches!(cmd, Command::Vel2(_)) {
+            self.vel2_heard = self.vel2_heard.wrapping_add(1);
+        }
         use RobotLinkState as S;
         match (self.state, cmd) {
             (S::Closed | S::Synced0 | S::Synced1 | S::Synced2, Command::Pulse) => {
@@ -464,6 +517,21 @@ impl VirtualRobot {
         let mut buf = [0u8; 200];
         if let Ok(n) = sip.encode(&mut buf) {
             out.extend_from_slice(&buf[..n]);
+            self.sips_sent = self.sips_sent.wrapping_add(1);
+            let setpoint = if self.motors {
+                self.setpoint
+            } else {
+                Setpoint::STOP
+            };
+            let (t_ms, world) = (self.now_ms, self.world);
+            if let Some(r) = self.record.as_mut() {
+                r.push(SipRecord {
+                    t_ms,
+                    world,
+                    wheels,
+                    setpoint,
+                });
+            }
         }
     }
 }

@@ -22,7 +22,7 @@ mod tests;
 use std::string::String;
 
 pub use crate::rng::Rng;
-pub use machine::{FIRMWARE_VERSION, RobotLinkState, VirtualRobot, vel2};
+pub use machine::{FIRMWARE_VERSION, RobotLinkState, SipRecord, VirtualRobot, vel2};
 pub use schedule::{NextSip, next_deadline};
 pub use server::{
     BUSY_MESSAGE, DEFAULT_SIM_ADDR, ServeOptions, SimServer, idle_message, serve_tcp,

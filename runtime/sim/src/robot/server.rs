@@ -94,6 +94,12 @@ impl SimServer {
             .world_pose()
     }
 
+    /// Runs `f` on the served robot (its counters, its record of a run:
+    /// [`VirtualRobot::record_sips`]), holding it for as long as `f` runs.
+    pub fn with_robot<R>(&self, f: impl FnOnce(&mut VirtualRobot) -> R) -> R {
+        f(&mut self.robot.lock().unwrap_or_else(PoisonError::into_inner))
+    }
+
     /// Clients served so far (finished or current).
     pub fn clients(&self) -> u32 {
         self.counters.clients.load(Ordering::SeqCst)
