@@ -191,9 +191,10 @@ fn main() -> ! {
     }
     let Ok(()) = session.leave(now_ms(), &mut uart);
     let c = session.counters();
+    // One line of `key=value` words, for the host to read.
     hprintln!(
-        "hil: {} sips {} vel2 {} refused {} held {} bad sips {} bad checksums {} skipped bytes {} \
-         rx overruns {} at {} ms",
+        "hil: {} done: sips={} vel2={} refused={} held={} bad_sips={} bad_checksums={} \
+         skipped_bytes={} rx_overruns={} ms={}",
         chip::NAME,
         c.control.steps,
         c.vel2_sent,
