@@ -60,7 +60,8 @@ pub struct HilArgs {
     pub path: OwnedPathSpec,
     /// Start pose `x,y,heading`: mm, mm, degrees from the x-axis. Default:
     /// as `fuzzyc sim`'s (0.5 m outside a circle or ellipse, a polyline's
-    /// first point), in a room large enough not to matter.
+    /// first point). The room's walls only shape the sonar readings, which
+    /// the firmware does not use.
     #[arg(long, value_name = "X,Y,HEADING", allow_hyphen_values = true, value_parser = values::start)]
     pub start: Option<Pose>,
     /// How the virtual robot's wheels follow VEL2 (`--motion`).

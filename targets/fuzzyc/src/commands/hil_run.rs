@@ -448,10 +448,18 @@ pub fn run(opts: &HilOptions, progress: &mut dyn FnMut(&str)) -> Result<HilRepor
     let limit_s = opts.seconds + SLACK_S;
     let mut records: Vec<SipRecord> = Vec::new();
     let (mut lines_told, mut next_report_s) = (0, 5.0f32);
+    // e for the progress lines, along the records as they come (a
+    // polyline's segment advances with them).
+    let (mut tracker, mut tracked) = (PathTracker::new(opts.path.as_slice()), 0);
+    let mut e_now = f32::NAN;
     let status = loop {
         let exited = emulator.0.try_wait().ok().flatten();
         let (more, state) = server.with_robot(|r| (r.take_record(), r.state()));
         records.extend(more);
+        for r in &records[tracked..] {
+            e_now = tracker.error(r.world.point()).e_mm;
+        }
+        tracked = records.len();
         let out = text_of(&stdout);
         for line in out.lines().skip(lines_told) {
             progress(&format!("firmware: {line}"));
@@ -460,11 +468,8 @@ pub fn run(opts: &HilOptions, progress: &mut dyn FnMut(&str)) -> Result<HilRepor
         if let (Some(first), Some(last)) = (records.first(), records.last()) {
             let t = last.t_ms.wrapping_sub(first.t_ms) as f32 / 1000.0;
             if t + 1e-3 >= next_report_s && state == RobotLinkState::Open {
-                let e = PathTracker::new(opts.path.as_slice())
-                    .error(last.world.point())
-                    .e_mm;
                 progress(&format!(
-                    "t {t:5.1} s of {:.0}: {} SIPs sent, {} VEL2 received, e {e:+.0} mm",
+                    "t {t:5.1} s of {:.0}: {} SIPs sent, {} VEL2 received, e {e_now:+.0} mm",
                     opts.seconds,
                     server.with_robot(|r| r.sips_sent()),
                     server.with_robot(|r| r.vel2_heard()),

@@ -14,7 +14,8 @@
 //! directory over semihosting ([`fuzzy_follower::config`]: the path in the
 //! odometry frame, how many SIPs to answer); after the last, it sends
 //! ENABLE 0 and CLOSE, prints a summary line over semihosting and exits
-//! with code 0 (1 if the configuration is bad or the robot never opened).
+//! with code 0 (1 if the configuration is bad, the robot never opened or
+//! stopped sending SIPs for 5 s).
 //! `fuzzyc hil` writes the file, serves the robot and runs the emulator.
 #![no_std]
 #![no_main]
@@ -56,6 +57,9 @@ const CONFIG_FILE: &str = "hil.cfg\0";
 
 /// The most points a polyline may have.
 const MAX_POINTS: usize = 64;
+
+/// No SIP for this long once open ends the run, ms.
+const LOST_MS: u32 = 5000;
 
 /// Bytes from the UART interrupt to the main loop: ten SIPs' worth.
 static RX: Ring<1024> = Ring::new();
@@ -162,6 +166,9 @@ fn main() -> ! {
     let mut session = Session::new(firmware, LinkConfig::default());
     let Ok(()) = session.start(now_ms(), &mut uart);
     let mut buf = [0u8; 64];
+    // When the robot last gave a step: a robot gone for good (its host
+    // stopped) ends the run rather than leaving the emulator spinning.
+    let (mut steps_seen, mut stepped_ms) = (0, now_ms());
     loop {
         let n = RX.drain(&mut buf);
         let now = now_ms();
@@ -177,10 +184,17 @@ fn main() -> ! {
                 session.link().tries()
             ));
         }
-        if run
-            .steps
-            .is_some_and(|want| session.counters().control.steps >= want)
-        {
+        let steps = session.counters().control.steps;
+        if steps != steps_seen || !session.link().is_open() {
+            (steps_seen, stepped_ms) = (steps, now);
+        } else if now.wrapping_sub(stepped_ms) > LOST_MS {
+            fail(format_args!(
+                "{}: no SIP for {} s after {steps} steps: the robot is gone",
+                chip::NAME,
+                LOST_MS / 1000
+            ));
+        }
+        if run.steps.is_some_and(|want| steps >= want) {
             break;
         }
         if RX.is_empty() {
