@@ -124,6 +124,37 @@ fn handshake_sips_and_vel2_move_the_robot() {
 }
 
 #[test]
+fn the_record_holds_the_true_state_at_every_sip_and_the_counters_count() {
+    let mut b = Bench::new(VirtualRobot::new(SimConfig::default()));
+    b.robot.record_sips(true);
+    b.start();
+    b.run_for(500);
+    let before = b.sips;
+    b.drive = Some(Vel2::from_mm_s(200, 300, 20));
+    b.run_for(2000);
+    let record = b.robot.take_record();
+    assert_eq!(record.len() as u32, b.robot.sips_sent());
+    assert_eq!(b.robot.sips_sent(), b.sips);
+    // One VEL2 for every SIP since driving began.
+    assert_eq!(b.robot.vel2_heard(), b.sips - before);
+    assert_eq!(b.robot.decoder_stats().bad_checksum, 0);
+    // 100 ms apart, the last one where the robot is now (to a substep).
+    assert!(record.windows(2).all(|w| w[1].t_ms - w[0].t_ms == 100));
+    let last = record.last().unwrap();
+    let now = b.robot.world_pose();
+    assert!((last.world.x - now.x).abs() < 40.0 && (last.world.y - now.y).abs() < 40.0);
+    assert_eq!(
+        last.setpoint,
+        crate::motion::Setpoint::Wheels(fuzzy_runtime::kinematics::Wheels::new(200.0, 300.0))
+    );
+    // Taken: the record starts over; stopped: nothing more is kept.
+    assert!(b.robot.take_record().is_empty());
+    b.robot.record_sips(false);
+    b.run_for(300);
+    assert!(b.robot.take_record().is_empty());
+}
+
+#[test]
 fn a_second_client_finds_the_robot_open_closes_it_and_connects() {
     let mut b = Bench::new(VirtualRobot::new(SimConfig::default()));
     b.start();
