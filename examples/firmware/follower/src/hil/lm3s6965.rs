@@ -14,9 +14,9 @@ pub const CORE_HZ: u32 = 12_500_000;
 /// UART0's interrupt number.
 pub const UART_IRQ: u16 = 5;
 
-// SAFETY: 0x4000_C000..0x4000_D000 is UART0's register block (datasheet,
-// table 2-4), 0x4000_4000..0x4000_5000 GPIO port A's, 0x400F_E000..
-// 0x400F_F000 the system control block's.
+// SAFETY: in the LM3S6965's memory map, 0x4000_C000..0x4000_D000 is UART0's
+// register block, 0x4000_4000..0x4000_5000 GPIO port A's (APB aperture),
+// 0x400F_E000..0x400F_F000 the system control block's.
 const UART0: Block = unsafe { Block::at(0x4000_C000, 0x1000) };
 // SAFETY: see above.
 const GPIOA: Block = unsafe { Block::at(0x4000_4000, 0x1000) };

@@ -15,8 +15,8 @@ pub const CORE_HZ: u32 = 16_000_000;
 /// UART0's interrupt number.
 pub const UART_IRQ: u16 = 2;
 
-// SAFETY: 0x4000_2000..0x4000_3000 is UART0's register block (nRF51
-// reference manual, instantiation table).
+// SAFETY: in the nRF51822's memory map, 0x4000_2000..0x4000_3000 is UART0's
+// register block (peripheral ID 2).
 const UART0: Block = unsafe { Block::at(0x4000_2000, 0x1000) };
 
 const TASKS_STARTRX: usize = 0x000;
