@@ -138,8 +138,11 @@ fn the_record_holds_the_true_state_at_every_sip_and_the_counters_count() {
     // One VEL2 for every SIP since driving began.
     assert_eq!(b.robot.vel2_heard(), b.sips - before);
     assert_eq!(b.robot.decoder_stats().bad_checksum, 0);
-    // 100 ms apart, the last one where the robot is now (to a substep).
-    assert!(record.windows(2).all(|w| w[1].t_ms - w[0].t_ms == 100));
+    // On the 100 ms grid (the first SIP leaves at the first tick after
+    // OPEN, the grid's origin), the last one where the robot is now (to a
+    // SIP period of motion).
+    let gaps: Vec<u32> = record.windows(2).map(|w| w[1].t_ms - w[0].t_ms).collect();
+    assert!(gaps[1..].iter().all(|&g| g == 100), "{gaps:?}");
     let last = record.last().unwrap();
     let now = b.robot.world_pose();
     assert!((last.world.x - now.x).abs() < 40.0 && (last.world.y - now.y).abs() < 40.0);
