@@ -33,6 +33,8 @@ on the same --path, --start and --motion.
 
 The path and the start are in the room's frame, as for `fuzzyc sim`; the
 firmware gets the path in its odometry frame (it starts at (0, 0) facing +x).
+Past the end of an open path the firmware commands 0 and answers SIPs to the
+end of --duration; the metrics end there, as `fuzzyc sim`'s run does.
 The emulator is killed after --duration + 25 s of wall time, and on any
 error. Build the firmware first (both chips):
   (cd examples/firmware && cargo build --release --bin hil \\

@@ -292,7 +292,9 @@ pub fn config_text(odometry_path: &OwnedPathSpec, steps: u32) -> Result<String, 
 
 /// The simulator's trace of a robot's record: time from the first record,
 /// e from the true pose on `path` (room frame), e′ (8) over the records'
-/// spacing, the commanded and actual wheel speeds; at most `seconds` long.
+/// spacing, the commanded and actual wheel speeds; at most `seconds` long,
+/// and ending at the first sample past the end of an open path, as a run of
+/// the simulator does.
 pub fn trace_of(records: &[SipRecord], path: &OwnedPathSpec, seconds: f32) -> Trace {
     let mut tracker = PathTracker::new(path.as_slice());
     let mut rate = ErrorRate::new();
@@ -331,6 +333,10 @@ pub fn trace_of(records: &[SipRecord], path: &OwnedPathSpec, seconds: f32) -> Tr
             segment: error.segment,
             finished: error.finished,
         });
+        if error.finished {
+            // As the simulator's run, the trace ends where an open path does.
+            break;
+        }
     }
     Trace {
         path: path.clone(),
