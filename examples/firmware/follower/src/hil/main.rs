@@ -44,6 +44,12 @@ mod chip;
 #[cfg(chip = "nrf51822")]
 #[path = "nrf51.rs"]
 mod chip;
+#[cfg(not(any(chip = "lm3s6965", chip = "nrf51822")))]
+compile_error!(
+    "no chip: memory/build.rs names it from the target (thumbv7m-none-eabi: LM3S6965, \
+     thumbv6m-none-eabi: micro:bit); with one of those, a stale build script output is \
+     left: `cargo clean -p fuzzy-follower`"
+);
 
 // Table 1 with its cell (e = Z, e′ = N) corrected, as the replay follower.
 fuzzy_macros::fuzzy!(
