@@ -4,12 +4,13 @@
  * libsimavr at 16 MHz, bridges the AVR's USART0 to a TCP connection (a robot,
  * or the virtual Pioneer 3-DX of `fuzzyc robot --tcp HOST:PORT`), and runs
  * the AVR in real time (simavr's cycle count kept to the wall clock) for the
- * given number of seconds.
+ * given number of seconds. With -o HOST:PORT, USART1 (the operator's radio
+ * link) is bridged the same way to a second connection.
  *
  * The MCU and its clock are set here; the ELF needs no `.mmcu` section.
  * The register addresses below are the same on both MCUs.
- * USART0 and USART1 do not echo to stdout. Bytes from the socket enter
- * USART0's receiver at the baud rate the firmware set (simavr times each
+ * USART0 and USART1 do not echo to stdout. Bytes from a socket enter its
+ * USART's receiver at the baud rate the firmware set (simavr times each
  * byte), paced by the receiver's XON/XOFF signals.
  *
  * What the firmware may write (data-space addresses):
@@ -24,23 +25,24 @@
  *
  * HOST:PORT `none` runs without a connection (USART0's output is dropped).
  *
- * USART1 carries status frames A5 N and N bytes, the first two the
- * firmware's count of packets with a bad checksum and of bytes its receive
- * queue dropped; the last frame's two are printed.
+ * While running, on stdout: "vel2 CYCLE ARG" when a VEL2 packet (its
+ * checksum right) has left USART0, ARG its signed argument (0 is
+ * VEL2(0, 0)); "op CYCLE TYPE" when the last byte of an operator frame
+ * (A5 5A LEN TYPE ..., LEN + 5 bytes) has been handed to USART1's receiver.
  *
  * At the end, on stdout: "cycles", "wall", "lag", "usart0", "usart1",
  * "robot" and "avr" (P2OS packets each way, counted by a framer that
  * watches the line), "stack" and "steps" lines (see the printf calls below). The stack's high-water mark is
  * measured by watching SP after every instruction.
  *
- * Exit codes: 0 the run lasted its time; 1 the peer closed the connection;
+ * Exit codes: 0 the run lasted its time; 1 a peer closed its connection;
  * 2 bad usage, ELF or address; 3 the AVR crashed; 4 the firmware panicked.
  *
  * With -r PREFIX, the bytes each way are also written to PREFIX.rx (robot
  * to AVR, as they entered USART0) and PREFIX.tx (AVR to robot), and what
- * USART1 sent to PREFIX.op.
+ * USART1 sent to PREFIX.op (and what it received, with -o, to PREFIX.opin).
  *
- * usage: hil_harness [-m MCU] [-r PREFIX] FIRMWARE.elf HOST:PORT SECONDS
+ * usage: hil_harness [-m MCU] [-r PREFIX] [-o HOST:PORT] FIRMWARE.elf HOST:PORT SECONDS
  */
 #include <errno.h>
 #include <fcntl.h>
@@ -73,7 +75,7 @@
 #define QUEUE 4096
 #define MARKERS 16
 
-/* A byte queue (socket -> USART0 input, USART0 output -> socket). */
+/* A byte queue (socket -> USART input, USART output -> socket). */
 struct queue {
     uint8_t buf[QUEUE];
     size_t head;
@@ -105,7 +107,10 @@ struct framer {
     uint8_t buf[256];
     unsigned len;
     unsigned long long packets, bad_checksum, by_type[256];
+    int vel2_lines; /* print a "vel2" line per VEL2 */
 };
+
+static avr_t *the_avr;
 
 static void framer_push(struct framer *f, uint8_t b)
 {
@@ -134,6 +139,11 @@ static void framer_push(struct framer *f, uint8_t b)
     if (sum == got) {
         f->packets++;
         f->by_type[d[0]]++;
+        if (f->vel2_lines && d[0] == 32 && n >= 4) {
+            int arg = d[2] | d[3] << 8;
+            printf("vel2 %llu %d\n", (unsigned long long)the_avr->cycle,
+                   d[1] == 0x1B ? -arg : arg);
+        }
     } else {
         f->bad_checksum++;
     }
@@ -141,34 +151,67 @@ static void framer_push(struct framer *f, uint8_t b)
 }
 
 static struct framer robot_to_avr, avr_to_robot;
-/* USART1 status frames A5 N BYTE*N, the first two bytes BAD DROPPED: the
- * last one seen. */
-static uint8_t status[258];
-static unsigned status_len = 0;
-static int status_bad = -1, status_dropped = -1;
-static unsigned long long status_frames = 0;
 
-static struct queue to_avr, from_avr;
-static FILE *record_rx, *record_tx, *record_op;
-static int xoff = 0;
-static unsigned long long rx_bytes = 0, tx_bytes = 0, tx1_bytes = 0, dropped = 0;
-static avr_irq_t *uart0_input;
+/*
+ * An operator frame going into USART1: A5 5A LEN TYPE ..., LEN + 5 bytes
+ * in all; counted, and printed as it completes.
+ */
+static unsigned op_len = 0, op_need = 0, op_type = 0;
+static unsigned long long op_frames = 0;
+
+static void op_push(uint8_t b)
+{
+    if (op_len == 0 && b != 0xA5)
+        return;
+    if (op_len == 1 && b != 0x5A) {
+        op_len = b == 0xA5 ? 1 : 0;
+        return;
+    }
+    if (op_len == 2)
+        op_need = b + 5u;
+    if (op_len == 3)
+        op_type = b;
+    op_len++;
+    if (op_len > 3 && op_len == op_need) {
+        op_frames++;
+        printf("op %llu %u\n", (unsigned long long)the_avr->cycle, op_type);
+        op_len = 0;
+    }
+}
+
+/* One USART bridged to a socket. */
+struct port {
+    struct queue in, out;
+    int xoff;
+    avr_irq_t *input;
+    FILE *record_in, *record_out;
+    unsigned long long rx_bytes, tx_bytes, dropped;
+};
+
+static struct port port0, port1;
+static FILE *record_op;
+static unsigned long long tx1_bytes = 0;
 
 static avr_cycle_count_t stamp[MARKERS];
 static unsigned seen = 0;
 static unsigned long long steps = 0;
 static int panicked = -1;
 
+static void port_out(struct port *p, uint8_t b)
+{
+    p->tx_bytes++;
+    if (p->record_out)
+        fputc(b, p->record_out);
+    if (!queue_push(&p->out, b))
+        p->dropped++;
+}
+
 static void on_uart0_out(struct avr_irq_t *irq, uint32_t value, void *param)
 {
     (void)irq;
     (void)param;
-    tx_bytes++;
     framer_push(&avr_to_robot, (uint8_t)value);
-    if (record_tx)
-        fputc((int)(value & 0xFF), record_tx);
-    if (!queue_push(&from_avr, (uint8_t)value))
-        dropped++;
+    port_out(&port0, (uint8_t)value);
 }
 
 static void on_uart1_out(struct avr_irq_t *irq, uint32_t value, void *param)
@@ -178,47 +221,37 @@ static void on_uart1_out(struct avr_irq_t *irq, uint32_t value, void *param)
     tx1_bytes++;
     if (record_op)
         fputc((int)(value & 0xFF), record_op);
-    if (status_len == 0 && value != 0xA5)
-        return;
-    status[status_len++] = (uint8_t)value;
-    if (status_len >= 2 && status_len == 2u + status[1]) {
-        if (status[1] >= 2) {
-            status_bad = status[2];
-            status_dropped = status[3];
-        }
-        status_frames++;
-        status_len = 0;
-    }
+    port_out(&port1, (uint8_t)value);
 }
 
 static void on_xon(struct avr_irq_t *irq, uint32_t value, void *param)
 {
     (void)irq;
     (void)value;
-    (void)param;
-    xoff = 0;
+    ((struct port *)param)->xoff = 0;
 }
 
 static void on_xoff(struct avr_irq_t *irq, uint32_t value, void *param)
 {
     (void)irq;
     (void)value;
-    (void)param;
-    xoff = 1;
+    ((struct port *)param)->xoff = 1;
 }
 
-/* Hands queued socket bytes to USART0 while its receiver takes them. */
-static void feed_uart(avr_t *avr)
+/* Hands queued socket bytes to a USART while its receiver takes them. */
+static void feed_uart(struct port *p, struct framer *f)
 {
-    while (!xoff && to_avr.len > 0) {
-        uint8_t b = queue_pop(&to_avr);
-        rx_bytes++;
-        framer_push(&robot_to_avr, b);
-        if (record_rx)
-            fputc(b, record_rx);
-        avr_raise_irq(uart0_input, b);
+    while (!p->xoff && p->in.len > 0) {
+        uint8_t b = queue_pop(&p->in);
+        p->rx_bytes++;
+        if (f)
+            framer_push(f, b);
+        else
+            op_push(b);
+        if (p->record_in)
+            fputc(b, p->record_in);
+        avr_raise_irq(p->input, b);
     }
-    (void)avr;
 }
 
 static void on_mark(avr_t *avr, avr_io_addr_t addr, uint8_t v, void *param)
@@ -308,10 +341,11 @@ static int connect_to(const char *hostport)
 }
 
 /* Moves bytes between the socket and the queues; 0 once the peer closed. */
-static int pump_socket(int fd)
+static int pump_socket(int fd, struct port *p)
 {
+    struct queue *to_avr = &p->in, *from_avr = &p->out;
     uint8_t buf[512];
-    while (to_avr.len + sizeof buf <= QUEUE) {
+    while (to_avr->len + sizeof buf <= QUEUE) {
         ssize_t n = recv(fd, buf, sizeof buf, 0);
         if (n == 0)
             return 0;
@@ -321,20 +355,20 @@ static int pump_socket(int fd)
             return 0;
         }
         for (ssize_t i = 0; i < n; i++)
-            queue_push(&to_avr, buf[i]);
+            queue_push(to_avr, buf[i]);
     }
-    while (from_avr.len > 0) {
-        size_t run = from_avr.len;
-        if (from_avr.head + run > QUEUE)
-            run = QUEUE - from_avr.head;
-        ssize_t n = send(fd, from_avr.buf + from_avr.head, run, MSG_NOSIGNAL);
+    while (from_avr->len > 0) {
+        size_t run = from_avr->len;
+        if (from_avr->head + run > QUEUE)
+            run = QUEUE - from_avr->head;
+        ssize_t n = send(fd, from_avr->buf + from_avr->head, run, MSG_NOSIGNAL);
         if (n < 0) {
             if (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR)
                 break;
             return 0;
         }
-        from_avr.head = (from_avr.head + (size_t)n) % QUEUE;
-        from_avr.len -= (size_t)n;
+        from_avr->head = (from_avr->head + (size_t)n) % QUEUE;
+        from_avr->len -= (size_t)n;
     }
     return 1;
 }
@@ -359,7 +393,8 @@ static FILE *open_record(const char *prefix, const char *ext)
 
 static int usage(const char *argv0)
 {
-    fprintf(stderr, "usage: %s [-m MCU] [-r PREFIX] FIRMWARE.elf HOST:PORT SECONDS\n", argv0);
+    fprintf(stderr, "usage: %s [-m MCU] [-r PREFIX] [-o HOST:PORT] FIRMWARE.elf HOST:PORT SECONDS\n",
+            argv0);
     return 2;
 }
 
@@ -367,10 +402,13 @@ int main(int argc, char **argv)
 {
     const char *record = NULL;
     const char *mcu = "atmega1284p";
+    const char *operator_addr = NULL;
     int opt;
-    while ((opt = getopt(argc, argv, "m:r:")) != -1) {
+    while ((opt = getopt(argc, argv, "m:r:o:")) != -1) {
         if (opt == 'r')
             record = optarg;
+        else if (opt == 'o')
+            operator_addr = optarg;
         else if (opt == 'm')
             mcu = optarg;
         else
@@ -386,11 +424,16 @@ int main(int argc, char **argv)
         return 2;
     }
     if (record) {
-        record_rx = open_record(record, "rx");
-        record_tx = open_record(record, "tx");
+        port0.record_in = open_record(record, "rx");
+        port0.record_out = open_record(record, "tx");
         record_op = open_record(record, "op");
-        if (!record_rx || !record_tx || !record_op)
+        if (!port0.record_in || !port0.record_out || !record_op)
             return 2;
+        if (operator_addr) {
+            port1.record_in = open_record(record, "opin");
+            if (!port1.record_in)
+                return 2;
+        }
     }
     elf_firmware_t fw;
     memset(&fw, 0, sizeof fw);
@@ -404,6 +447,8 @@ int main(int argc, char **argv)
         return 2;
     }
     avr_init(avr);
+    the_avr = avr;
+    avr_to_robot.vel2_lines = 1;
     avr->log = LOG_ERROR;
     avr_load_firmware(avr, &fw);
     avr->frequency = F_CPU;
@@ -414,18 +459,29 @@ int main(int argc, char **argv)
         if (fd < 0)
             return 2;
     }
+    int fd1 = -1;
+    if (operator_addr) {
+        fd1 = connect_to(operator_addr);
+        if (fd1 < 0)
+            return 2;
+    }
 
     quiet_uart(avr, '0');
     quiet_uart(avr, '1');
-    uart0_input = avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_INPUT);
+    port0.input = avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_INPUT);
+    port1.input = avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('1'), UART_IRQ_INPUT);
     avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUTPUT),
                             on_uart0_out, NULL);
     avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUT_XON),
-                            on_xon, NULL);
+                            on_xon, &port0);
     avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUT_XOFF),
-                            on_xoff, NULL);
+                            on_xoff, &port0);
     avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('1'), UART_IRQ_OUTPUT),
                             on_uart1_out, NULL);
+    avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('1'), UART_IRQ_OUT_XON),
+                            on_xon, &port1);
+    avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('1'), UART_IRQ_OUT_XOFF),
+                            on_xoff, &port1);
     avr_register_io_write(avr, ADDR_GPIOR0, on_out, NULL);
     avr_register_io_write(avr, ADDR_GPIOR1, on_mark, NULL);
     avr_register_io_write(avr, ADDR_GPIOR2, on_panic, NULL);
@@ -465,13 +521,21 @@ int main(int argc, char **argv)
         if (avr->cycle < next_slice)
             continue;
         next_slice = avr->cycle + SLICE;
-        if (fd >= 0 && !pump_socket(fd)) {
-            fprintf(stderr, "hil_harness: the peer closed the connection at %.3f s\n",
+        if (fd >= 0 && !pump_socket(fd, &port0)) {
+            fprintf(stderr, "hil_harness: the robot closed the connection at %.3f s\n",
                     (double)avr->cycle / (double)F_CPU);
             code = 1;
             break;
         }
-        feed_uart(avr);
+        if (fd1 >= 0 && !pump_socket(fd1, &port1)) {
+            fprintf(stderr, "hil_harness: the operator closed the connection at %.3f s\n",
+                    (double)avr->cycle / (double)F_CPU);
+            code = 1;
+            break;
+        }
+        feed_uart(&port0, &robot_to_avr);
+        if (fd1 >= 0)
+            feed_uart(&port1, NULL);
         double sim = (double)avr->cycle / (double)F_CPU;
         double wall = wall_seconds(&t0);
         if (sim > wall) {
@@ -483,22 +547,28 @@ int main(int argc, char **argv)
         }
     }
     if (fd >= 0) {
-        pump_socket(fd);
+        pump_socket(fd, &port0);
         close(fd);
     }
+    if (fd1 >= 0) {
+        pump_socket(fd1, &port1);
+        close(fd1);
+    }
     if (record) {
-        fclose(record_rx);
-        fclose(record_tx);
+        fclose(port0.record_in);
+        fclose(port0.record_out);
         fclose(record_op);
+        if (port1.record_in)
+            fclose(port1.record_in);
     }
     double wall = wall_seconds(&t0);
     printf("cycles %llu simulated %.3f s\n", (unsigned long long)avr->cycle,
            (double)avr->cycle / (double)F_CPU);
     printf("wall %.3f s\n", wall);
     printf("lag max %.3f ms\n", max_lag * 1e3);
-    printf("usart0 rx %llu tx %llu dropped %llu\n", rx_bytes, tx_bytes, dropped);
-    printf("usart1 tx %llu frames %llu status bad_checksum %d dropped %d\n", tx1_bytes,
-           status_frames, status_bad, status_dropped);
+    printf("usart0 rx %llu tx %llu dropped %llu\n", port0.rx_bytes, port0.tx_bytes, port0.dropped);
+    printf("usart1 rx %llu tx %llu dropped %llu operator_frames %llu\n", port1.rx_bytes, tx1_bytes,
+           fd1 >= 0 ? port1.dropped : 0ULL, op_frames);
     printf("robot packets %llu sips %llu bad_checksum %llu\n", robot_to_avr.packets,
            robot_to_avr.by_type[0x32] + robot_to_avr.by_type[0x33], robot_to_avr.bad_checksum);
     printf("avr packets %llu vel2 %llu pulse %llu bad_checksum %llu\n", avr_to_robot.packets,

@@ -105,6 +105,17 @@ impl Usart {
         read(self.udr)
     }
 
+    /// Sends `b` if the data register is free, without waiting; whether
+    /// it was sent.
+    #[inline(always)]
+    pub fn try_write(&self, b: u8) -> bool {
+        if read(self.ucsra) & UDRE == 0 {
+            return false;
+        }
+        write(self.udr, b);
+        true
+    }
+
     /// Sends `bytes`, waiting for the data register each time.
     pub fn write_all(&self, bytes: &[u8]) {
         for &b in bytes {

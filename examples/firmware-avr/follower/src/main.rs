@@ -9,11 +9,17 @@
 //! control loop [`ControlLoop`] (SIP → odometry → path error e, e′ →
 //! fuzzy controller → VEL2), and sends what they write. Timer0 ticks a
 //! millisecond clock for the decoder's inter-byte timeout and the link's
-//! timeouts. USART1, the operator's radio link, carries a status frame after
-//! each step: `A5`, its length 10, the decoder's count of bad checksums
-//! (saturated at 255), the count of bytes the receive queue dropped
-//! (wrapping), then e, e′ (as given to the controller) and the controller's
-//! v_L, v_R, each an `i16` little-endian.
+//! timeouts.
+//!
+//! USART1 is the operator's radio link: its receive interrupt queues bytes
+//! in a second ring; the main loop feeds them to the runtime's operator
+//! [`Station`] (framed, CRC-16, SipHash-2-4 MAC under the key built in by
+//! `build.rs` from `FUZZY_OPERATOR_KEY`) and applies its decisions before
+//! the next step: the hold (STOP: the next SIP's step commands
+//! VEL2(0, 0)), the speed scale, a new path. The station starts stopped:
+//! the robot moves only after an authenticated START. Its ACK, NACK and
+//! TELEMETRY frames (every 250 ms) leave a byte at a time as USART1's data
+//! register frees, so a frame never holds up a step.
 //!
 //! Markers written to GPIOR1, which a simulator stamps with the cycle count
 //! (`tests/avr/hil_harness.c`): 1 as each byte is fed, 2 and 3 around the
@@ -33,6 +39,7 @@ use core::sync::atomic::{Ordering, compiler_fence};
 
 use fuzzy_runtime::Controller;
 use fuzzy_runtime::control::{ControlLoop, Event, PathFollower, StepClock};
+use fuzzy_runtime::operator::{FixedPath, Key, REPORT_BUFFER, Station, Telemetry};
 use fuzzy_runtime::p2os::link::MIN_OUT_LEN;
 use fuzzy_runtime::p2os::{Link, LinkConfig, Packet, Sip};
 use fuzzy_runtime::path::PathTracker;
@@ -57,11 +64,17 @@ mod params;
 
 use params::{PATH, PROFILE, SIP_PERIOD_MS};
 
-/// The first byte of a status frame on USART1.
-const STATUS: u8 = 0xA5;
+// `KEY_BYTES`, written by build.rs.
+include!(concat!(env!("OUT_DIR"), "/key.rs"));
 
-/// Bytes from USART0, queued by its receive interrupt.
+/// The operator link's key.
+const KEY: Key = Key::new(KEY_BYTES);
+
+/// Bytes from USART0 (the robot), queued by its receive interrupt.
 static RX: Ring = Ring::new();
+
+/// Bytes from USART1 (the operator's radio), queued by its receive interrupt.
+static RADIO: Ring = Ring::new();
 
 /// Milliseconds since the clock started, advanced by Timer0.
 struct Millis(UnsafeCell<u32>);
@@ -78,6 +91,14 @@ static MILLIS: Millis = Millis(UnsafeCell::new(0));
 #[cfg_attr(feature = "atmega2560", unsafe(export_name = "__vector_25"))]
 extern "avr-interrupt" fn usart0_rx() {
     RX.push(USART0.data());
+}
+
+/// USART1 receive complete (vector 28 on the ATmega1284P, 36 on the
+/// ATmega2560).
+#[cfg_attr(not(feature = "atmega2560"), unsafe(export_name = "__vector_28"))]
+#[cfg_attr(feature = "atmega2560", unsafe(export_name = "__vector_36"))]
+extern "avr-interrupt" fn usart1_rx() {
+    RADIO.push(USART1.data());
 }
 
 /// Timer0 compare match A (vector 16 on the ATmega1284P, 21 on the
@@ -121,13 +142,21 @@ impl<C: Controller<2, 2>> Controller<2, 2> for Marked<C> {
 extern "C" fn main() -> ! {
     hw::init_millis_timer();
     USART0.init(true);
-    USART1.init(false);
+    USART1.init(true);
     hw::enable_interrupts();
 
+    let mut station = Station::new(KEY);
     let follower = PathFollower::new(Marked(p3dx::Fixed), PATH, PROFILE);
     let mut control = ControlLoop::new(follower, StepClock::Period(SIP_PERIOD_MS));
+    // The path the operator uploaded, borrowed by the loop once it has one.
+    let mut uploaded: FixedPath;
     let mut link = Link::new(LinkConfig::default());
     let mut out = [0u8; MIN_OUT_LEN];
+    // The station's frame on its way out of USART1, and the last step's
+    // telemetry.
+    let mut radio_out = [0u8; REPORT_BUFFER];
+    let (mut radio_at, mut radio_len) = (0usize, 0usize);
+    let mut telemetry = Telemetry::default();
 
     let now = now_ms();
     if let Ok(o) = link.start(now, &mut out) {
@@ -138,8 +167,23 @@ extern "C" fn main() -> ! {
         if let Ok(o) = link.poll(now, &mut out) {
             USART0.write_all(&out[..o.len]);
         }
+        // The operator first: a STOP that has arrived holds the next step.
+        let mut heard = false;
+        while let Some(b) = RADIO.pop() {
+            station.feed(&[b], now);
+            heard = true;
+        }
+        if !heard {
+            let _ = station.poll(now);
+        }
+        if let Some(p) = station.take_path() {
+            let detached = control.with_path(PATH); // lets go of `uploaded`
+            uploaded = p;
+            control = detached.with_path(uploaded.as_slice());
+        }
+        station.apply(&mut control);
         while let Some(b) = RX.pop() {
-            let mut status = None;
+            let mut stepped = None;
             mark(1);
             let _ = control.feed(&[b], now, |event| {
                 if let Ok(o) = link.on_packet(event.packet(), now, &mut out) {
@@ -156,22 +200,26 @@ extern "C" fn main() -> ! {
                         split(packet, step.pose.point());
                     }
                     mark(0);
-                    status = Some((step.inputs, step.raw_wheels));
+                    stepped = Some(Telemetry::from_step(step, now));
                 }
                 Ok::<(), ()>(())
             });
-            if let Some(([e, de], [vl, vr])) = status {
-                // After a step: the decoder's bad checksums, the bytes the
-                // receive queue dropped, and what the controller was given
-                // and gave, for the operator's link.
-                let bad = control.counters().decoder.bad_checksum.min(255) as u8;
-                let mut frame = [STATUS, 10, bad, RX.dropped(), 0, 0, 0, 0, 0, 0, 0, 0];
-                for (k, v) in [e, de, vl, vr].into_iter().enumerate() {
-                    let v = v.clamp(i16::MIN.into(), i16::MAX.into()) as i16;
-                    frame[4 + 2 * k..6 + 2 * k].copy_from_slice(&v.to_le_bytes());
-                }
-                USART1.write_all(&frame);
+            if let Some(t) = stepped {
+                telemetry = t;
+                // SIPs lost: those the decoder dropped for a bad checksum.
+                let lost = control.counters().decoder.bad_checksum;
+                telemetry.sips_lost = lost.min(u32::from(u16::MAX)) as u16;
             }
+        }
+        // The station's next frame (ACK and NACK first, telemetry when
+        // due), a byte whenever USART1 can take one.
+        if radio_at == radio_len {
+            if let Ok(Some(n)) = station.transmit(now, &telemetry, &mut radio_out) {
+                (radio_at, radio_len) = (0, n);
+            }
+        }
+        if radio_at < radio_len && USART1.try_write(radio_out[radio_at]) {
+            radio_at += 1;
         }
     }
 }

@@ -1,5 +1,5 @@
-//! A single-producer, single-consumer byte queue between the receive
-//! interrupt (producer) and the main loop (consumer). Indices are bytes,
+//! A single-producer, single-consumer byte queue between a receive
+//! interrupt (producer) and the main loop (consumer): one per USART. Indices are bytes,
 //! so each is read and written in one instruction; each side writes only
 //! its own index.
 
@@ -14,11 +14,9 @@ pub struct Ring {
     buf: UnsafeCell<[u8; LEN]>,
     head: UnsafeCell<u8>,
     tail: UnsafeCell<u8>,
-    dropped: UnsafeCell<u8>,
 }
 
-// SAFETY: one producer (the interrupt) writes `buf[head]`, `head` and
-// `dropped`; one consumer (the main loop) reads `buf[tail]` and writes
+// SAFETY: one producer (the interrupt) writes `buf[head]` and `head`; one consumer (the main loop) reads `buf[tail]` and writes
 // `tail`. Each index is one byte, so its loads and stores are atomic on
 // the AVR, and a slot is published (head advanced) only after it is written.
 unsafe impl Sync for Ring {}
@@ -30,11 +28,12 @@ impl Ring {
             buf: UnsafeCell::new([0; LEN]),
             head: UnsafeCell::new(0),
             tail: UnsafeCell::new(0),
-            dropped: UnsafeCell::new(0),
         }
     }
 
-    /// Producer side: appends `b`, or counts it dropped when full.
+    /// Producer side: appends `b`, or drops it when full (a byte dropped
+    /// from a P2OS packet or an operator frame breaks its checksum, which
+    /// the decoders count).
     #[inline(always)]
     pub fn push(&self, b: u8) {
         // SAFETY: called from the receive interrupt only (one producer);
@@ -44,8 +43,6 @@ impl Ring {
             let tail = read_volatile(self.tail.get());
             let next = head.wrapping_add(1) & (LEN as u8 - 1);
             if next == tail {
-                let d = read_volatile(self.dropped.get());
-                write_volatile(self.dropped.get(), d.wrapping_add(1));
                 return;
             }
             write_volatile((self.buf.get() as *mut u8).add(head as usize), b);
@@ -68,11 +65,5 @@ impl Ring {
             write_volatile(self.tail.get(), tail.wrapping_add(1) & (LEN as u8 - 1));
             Some(b)
         }
-    }
-
-    /// Bytes dropped because the queue was full (wrapping).
-    pub fn dropped(&self) -> u8 {
-        // SAFETY: a one-byte volatile load of a counter only the producer writes.
-        unsafe { read_volatile(self.dropped.get()) }
     }
 }
