@@ -9,8 +9,18 @@
 //! answered by a VEL2, and no packet may have a bad checksum either way.
 //!
 //! Every VEL2 the AVR sends must also be the one the runtime's control
-//! loop computes on the host for the same SIP bytes, and the controller's
-//! inputs and outputs the AVR reports on USART1 the host's.
+//! loop computes on the host for the same SIP bytes (held at VEL2(0, 0)
+//! before the operator's START and after its STOP).
+//!
+//! The same run drives the operator link on USART1, bridged by the
+//! harness to a second TCP connection: `fuzzyc operator`'s session (the
+//! runtime's `Console`) sends a frame hit by line noise and a START forged
+//! without the key while the robot waits stopped, then SET_PATH (the
+//! firmware's circle), START, and STOP after the compared 24 s. The STOP
+//! must give VEL2(0, 0) within one control period of its last byte reaching
+//! USART1, and the robot must stay stopped; the noisy frame must be counted
+//! as a bad CRC, the forgery as a bad MAC and refused; telemetry must come
+//! at 2 Hz at least. The session's log is printed.
 //!
 //! Prints flash, RAM, the stack's high-water mark and the cycles of each
 //! part of a control step (`cargo test -p fuzzy-tests --test avr_rust --
@@ -18,18 +28,21 @@
 
 mod emu;
 
-use std::io::Read;
+use std::io::{ErrorKind, Read, Write};
+use std::net::TcpListener;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
 use fuzzy_runtime::control::{ControlLoop, Event, PathFollower, StepClock};
 use fuzzy_runtime::kinematics::Pose;
+use fuzzy_runtime::operator::{self, Command as OpCommand, Key, Telemetry, write_frame_with};
 use fuzzy_runtime::p2os::{Decoder, P3DX, Packet};
 use fuzzy_runtime::path::{PathSpec, PathTracker};
 use fuzzy_sim::closed_loop::{Sample, SimOptions, Trace, simulate};
 use fuzzy_sim::robot::{ServeOptions, SimConfig, serve_tcp_with};
 use fuzzy_sim::{Metrics, Motion, parse_path};
+use fuzzyc::commands::operator::{Action, Session};
 
 // The firmware's controller: Table 1 with its cell (Z, N) corrected.
 fuzzy_macros::fuzzy!(
@@ -48,9 +61,29 @@ const PATH: &str = "circle:0,1500,1500";
 /// Robot time compared with the simulation, s.
 const SECONDS: f32 = 24.0;
 
-/// How long the harness runs the AVR, s: the handshake and the first SIP
-/// come before the robot moves.
-const RUN_SECONDS: f32 = 27.0;
+/// How long the harness runs the AVR, s: the handshake, the first SIP and
+/// the operator's START come before the robot moves; its STOP after the
+/// compared seconds, and the robot must then stay stopped.
+const RUN_SECONDS: f32 = 29.0;
+
+/// The firmware's operator key when built without `FUZZY_OPERATOR_KEY`:
+/// the test key `00 01 … 0F` (`follower/build.rs`).
+const KEY: Key = Key::new([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15]);
+
+/// The operator's script, ms after the harness connected: the noisy frame,
+/// the forgery, SET_PATH and START while the robot waits, STOP after the
+/// compared seconds.
+const NOISY_MS: u32 = 300;
+const FORGED_MS: u32 = 500;
+const PATH_MS: u32 = 800;
+const START_MS: u32 = 1200;
+const STOP_MS: u32 = 26_500;
+
+/// The SIP period: one control step, and the longest a STOP may take.
+const PERIOD_S: f64 = 0.1;
+
+/// The AVR's clock, Hz.
+const F_CPU: f64 = 16e6;
 
 /// How far the closed loop on the AVR may be from the simulation. The two
 /// differ by what the simulation leaves out: VEL2 reaches the robot some
@@ -166,6 +199,10 @@ struct Report {
     steps: Vec<Vec<(u32, u64)>>,
     /// `name value` pairs of the summary lines, keyed `line.field`.
     fields: Vec<(String, f64)>,
+    /// Each VEL2 the AVR sent: AVR time, s, and its argument (0: stopped).
+    vel2: Vec<(f64, i32)>,
+    /// Each operator frame handed to USART1: AVR time, s, and its type.
+    op: Vec<(f64, u8)>,
 }
 
 impl Report {
@@ -183,6 +220,16 @@ impl Report {
                         })
                         .collect(),
                 );
+                continue;
+            }
+            if head == "vel2" || head == "op" {
+                let v: Vec<i64> = words.map(|w| w.parse().unwrap()).collect();
+                let t = v[0] as f64 / F_CPU;
+                if head == "vel2" {
+                    r.vel2.push((t, v[1] as i32));
+                } else {
+                    r.op.push((t, v[1] as u8));
+                }
                 continue;
             }
             // "usart0 rx 1 tx 2": a name followed by a number is a field.
@@ -225,39 +272,25 @@ impl Report {
     }
 }
 
-/// One step as the host computes it, or as the firmware reports it on
-/// USART1: the controller's inputs `[e, e′]` and outputs `[v_L, v_R]`.
-type Io = ([i32; 2], [i32; 2]);
-
-/// The VEL2 payloads and the controller's inputs and outputs of the host
-/// run of the runtime's control loop, as the firmware runs it, on the
-/// robot's bytes `rx`.
-fn host_steps(rx: &[u8]) -> (Vec<Vec<u8>>, Vec<Io>) {
+/// The VEL2 payloads of the host run of the runtime's control loop, as
+/// the firmware runs it, on the robot's bytes `rx`: held (VEL2(0, 0))
+/// at the steps `held` says, as the operator's station holds the AVR's.
+fn host_steps(rx: &[u8], held: impl Fn(usize) -> bool) -> Vec<Vec<u8>> {
     let follower = PathFollower::new(p3dx::Fixed, params::PATH, params::PROFILE);
     let mut control = ControlLoop::new(follower, StepClock::Period(params::SIP_PERIOD_MS));
-    let (mut vel2s, mut io) = (Vec::new(), Vec::new());
-    control
-        .feed(rx, 0, |event| {
-            if let Event::Step { vel2, step, .. } = event {
-                vel2s.push(Packet::parse(vel2).unwrap().payload().to_vec());
-                io.push((step.inputs, step.raw_wheels));
-            }
-            Ok::<(), ()>(())
-        })
-        .unwrap();
-    (vel2s, io)
-}
-
-/// The firmware's status frames on USART1 (`A5 0A`, bad checksums, dropped
-/// bytes, then e, e′, v_L, v_R as `i16`): each step's inputs and outputs.
-fn reported_steps(op: &[u8]) -> Vec<Io> {
-    op.chunks_exact(12)
-        .map(|f| {
-            assert_eq!(&f[..2], &[0xA5, 10], "a status frame out of step: {f:02X?}");
-            let v = |k: usize| i32::from(i16::from_le_bytes([f[4 + 2 * k], f[5 + 2 * k]]));
-            ([v(0), v(1)], [v(2), v(3)])
-        })
-        .collect()
+    let mut vel2s = Vec::new();
+    for b in rx {
+        control.set_stopped(held(vel2s.len()));
+        control
+            .feed(std::slice::from_ref(b), 0, |event| {
+                if let Event::Step { vel2, .. } = event {
+                    vel2s.push(Packet::parse(vel2).unwrap().payload().to_vec());
+                }
+                Ok::<(), ()>(())
+            })
+            .unwrap();
+    }
+    vel2s
 }
 
 /// The payloads of the VEL2 packets (command 32) among the bytes `tx`.
@@ -272,6 +305,104 @@ fn sent_vel2(tx: &[u8]) -> Vec<Vec<u8>> {
         }
     }
     out
+}
+
+/// What the operator's side saw.
+struct Operated {
+    /// The session's log, with lines for the frames injected beside it.
+    log: Vec<String>,
+    session: Session,
+}
+
+/// The operator's side over the harness's USART1 connection, on the wall
+/// clock from the moment the harness connects: the script of
+/// [`NOISY_MS`] … [`STOP_MS`], then reading until the harness hangs up (or
+/// `limit` passes).
+fn operate(listener: TcpListener, limit: Duration) -> Operated {
+    let begun = Instant::now();
+    listener.set_nonblocking(true).unwrap();
+    let mut sock = loop {
+        match listener.accept() {
+            Ok((s, _)) => break s,
+            Err(e) if e.kind() == ErrorKind::WouldBlock => {
+                assert!(
+                    begun.elapsed() < limit,
+                    "the harness never connected to USART1's port"
+                );
+                std::thread::sleep(Duration::from_millis(5));
+            }
+            Err(e) => panic!("accepting the harness's USART1 connection: {e}"),
+        }
+    };
+    sock.set_nonblocking(false).unwrap();
+    sock.set_nodelay(true).unwrap();
+    sock.set_read_timeout(Some(Duration::from_millis(5)))
+        .unwrap();
+    let t0 = Instant::now();
+    let mut session = Session::new(KEY, 1000, None);
+    let mut log = Vec::new();
+    let circle = parse_path("circle:0,2000,1500").unwrap();
+    let mut next = 0;
+    let mut buf = [0u8; 512];
+    loop {
+        let t = t0.elapsed().as_millis() as u32;
+        let due = [NOISY_MS, FORGED_MS, PATH_MS, START_MS, STOP_MS];
+        while next < due.len() && t >= due[next] {
+            let frame = match next {
+                0 => {
+                    // A START hit by line noise: one bit of its MAC.
+                    let mut f = session.frame_of(&OpCommand::Start, t).unwrap();
+                    f[9] ^= 0x10;
+                    log.extend(session.take_log());
+                    log.push(format!(
+                        "{:>9.3} -- the frame above goes out with bit 4 of byte 9 flipped (line noise)",
+                        f64::from(t) / 1000.0
+                    ));
+                    f
+                }
+                1 => {
+                    // A START from someone without the key.
+                    let mut f = vec![0u8; 32];
+                    let n =
+                        write_frame_with(operator::message::START, u32::MAX, &[], &mut f, |_| {
+                            0x0123_4567_89AB_CDEF
+                        })
+                        .unwrap();
+                    f.truncate(n);
+                    log.extend(session.take_log());
+                    log.push(format!(
+                        "{:>9.3} -- injected: a START forged without the key, seq {} | {:02X?}",
+                        f64::from(t) / 1000.0,
+                        u32::MAX,
+                        f
+                    ));
+                    f
+                }
+                2 => session
+                    .frame(&Action::Path(Some(circle.clone())), t)
+                    .unwrap()
+                    .unwrap(),
+                3 => session.frame(&Action::Start, t).unwrap().unwrap(),
+                _ => session.frame(&Action::Stop, t).unwrap().unwrap(),
+            };
+            sock.write_all(&frame).unwrap();
+            next += 1;
+        }
+        match sock.read(&mut buf) {
+            Ok(0) => break,
+            Ok(n) => session.receive(&buf[..n], t),
+            Err(e) if matches!(e.kind(), ErrorKind::WouldBlock | ErrorKind::TimedOut) => {
+                session.poll(t)
+            }
+            Err(_) => break,
+        }
+        log.extend(session.take_log());
+        if begun.elapsed() > limit {
+            break;
+        }
+    }
+    log.extend(session.take_log());
+    Operated { log, session }
 }
 
 /// The robot's true poses, sampled every 10 ms while the harness runs,
@@ -356,9 +487,13 @@ fn follower_on_an_atmega1284p_in_simavr_follows_the_circle_as_simulated() {
         ..SimConfig::default()
     };
     let server = serve_tcp_with("127.0.0.1:0", config, ServeOptions::default()).unwrap();
+    let radio = TcpListener::bind("127.0.0.1:0").unwrap();
+    let radio_addr = radio.local_addr().unwrap().to_string();
+    let deadline = Duration::from_secs_f32(RUN_SECONDS + 30.0);
+    let operator = std::thread::spawn(move || operate(radio, deadline));
     let mut child = Running(
         Command::new(&harness)
-            .args(["-m", "atmega1284p", "-r"])
+            .args(["-m", "atmega1284p", "-o", &radio_addr, "-r"])
             .arg(dir.join("line"))
             .arg(&elf)
             .arg(server.local_addr().to_string())
@@ -374,7 +509,6 @@ fn follower_on_an_atmega1284p_in_simavr_follows_the_circle_as_simulated() {
         stdout.read_to_string(&mut s).map(|_| s)
     });
     let begun = Instant::now();
-    let deadline = Duration::from_secs_f32(RUN_SECONDS + 30.0);
     let mut poses = Vec::new();
     let status = loop {
         poses.push((begun.elapsed(), server.world_pose()));
@@ -398,6 +532,13 @@ fn follower_on_an_atmega1284p_in_simavr_follows_the_circle_as_simulated() {
         .unwrap();
     let text = reader.join().unwrap().unwrap();
     drop(server);
+    drop(child);
+    let Operated { log, session } = operator.join().expect("the operator's side failed");
+    println!("operator session log ({} lines):", log.len());
+    for l in &log {
+        println!("{l}");
+    }
+    println!("{}", session.summary());
     assert!(
         status.success(),
         "the harness exited with {:?}:\n{stderr}\n{text}",
@@ -418,49 +559,141 @@ fn follower_on_an_atmega1284p_in_simavr_follows_the_circle_as_simulated() {
     for key in [
         "robot.bad_checksum",
         "avr.bad_checksum",
-        "usart1.bad_checksum",
         "usart1.dropped",
         "usart0.dropped",
     ] {
         assert_eq!(report.get(key), 0.0, "{key}:\n{text}");
     }
-    // Every VEL2 the AVR sent is the one the host runs of the control loop
-    // computes for the same SIPs (a SIP that came as the run ended may be
-    // left unanswered).
+    // The operator's link: the noisy frame and the forgery arrived while
+    // the robot waited, the START released it, and the STOP held it again
+    // within one control period, for good.
+    let arrived = |kind: u8| -> Vec<f64> {
+        report
+            .op
+            .iter()
+            .filter(|(_, k)| *k == kind)
+            .map(|(t, _)| *t)
+            .collect()
+    };
+    let starts = arrived(operator::message::START);
+    let stops = arrived(operator::message::STOP);
+    assert_eq!(report.get("usart1.operator_frames"), 5.0, "{:?}", report.op);
+    assert_eq!((starts.len(), stops.len()), (3, 1), "{:?}", report.op);
+    let (start_at, stop_at) = (starts[2], stops[0]);
+    let moving_before = report
+        .vel2
+        .iter()
+        .filter(|(t, v)| *t < start_at && *v != 0)
+        .count();
+    assert_eq!(
+        moving_before, 0,
+        "VEL2 other than (0, 0) before the authenticated START"
+    );
+    let first_moving = report
+        .vel2
+        .iter()
+        .find(|(_, v)| *v != 0)
+        .expect("the robot never moved");
+    let first_zero = report
+        .vel2
+        .iter()
+        .find(|(t, v)| *t >= stop_at && *v == 0)
+        .expect("no VEL2(0, 0) after the STOP");
+    let latency = first_zero.0 - stop_at;
+    let after: Vec<_> = report
+        .vel2
+        .iter()
+        .filter(|(t, _)| *t >= first_zero.0)
+        .collect();
+    assert!(
+        after.iter().all(|(_, v)| *v == 0),
+        "the robot moved again after the STOP"
+    );
+    println!(
+        "START reached USART1 at {start_at:.3} s, first VEL2 moving at {:.3} s; STOP at {stop_at:.3} s, \
+         VEL2(0, 0) {:.1} ms later, then {} VEL2, all (0, 0), to the end at {:.3} s",
+        first_moving.0,
+        latency * 1e3,
+        after.len(),
+        report.vel2.last().unwrap().0
+    );
+    assert!(
+        latency <= PERIOD_S,
+        "VEL2(0, 0) {latency:.3} s after the STOP"
+    );
+    assert!(
+        after.len() >= 20,
+        "only {} VEL2 after the STOP",
+        after.len()
+    );
+    let (t_end, rest) = poses.last().copied().unwrap();
+    let drift = poses
+        .iter()
+        .filter(|(t, _)| *t + Duration::from_secs(1) >= t_end)
+        .map(|(_, p)| (p.x - rest.x).hypot(p.y - rest.y))
+        .fold(0.0f32, f32::max);
+    assert!(drift < 1.0, "the robot moved {drift} mm in its last second");
+    // The station's counters, as its last telemetry reports them.
+    let (_, last) = session.telemetry().expect("no telemetry");
+    let Telemetry {
+        bad_checksum,
+        bad_mac,
+        stops: stops_seen,
+        sips_lost,
+        state,
+        ..
+    } = last;
+    assert_eq!(
+        (bad_checksum, bad_mac, stops_seen, sips_lost),
+        (1, 1, 1, 0),
+        "{last:?}"
+    );
+    assert!(state & operator::message::state::STOPPED != 0, "{last:?}");
+    assert!(state & operator::message::state::HAS_PATH != 0, "{last:?}");
+    assert!(
+        log.iter()
+            .any(|l| l.contains("rx NACK") && l.contains("bad MAC")),
+        "the forged START got no NACK"
+    );
+    assert!(
+        log.iter().filter(|l| l.contains("rx ACK")).count() >= 3,
+        "SET_PATH, START and STOP were not all acknowledged"
+    );
+    let c = session.console().counters();
+    assert_eq!((c.bad_mac, c.decoder.bad_checksum), (0, 0), "{c:?}");
+    let times = session.telemetry_times();
+    let span = f64::from(times[times.len() - 1] - times[0]) / 1000.0;
+    let rate = (times.len() - 1) as f64 / span;
+    let gap = times.windows(2).map(|w| w[1] - w[0]).max().unwrap();
+    println!(
+        "telemetry: {} frames at {rate:.2} Hz, largest gap {gap} ms",
+        times.len()
+    );
+    assert!(
+        rate >= 2.0 && gap <= 500,
+        "telemetry at {rate:.2} Hz, gap {gap} ms"
+    );
+
+    // Every VEL2 the AVR sent is the one the host run of the control loop
+    // computes for the same SIPs, held where the AVR's station held it (a
+    // SIP that came as the run ended may be left unanswered).
     let rx = std::fs::read(dir.join("line.rx")).unwrap();
     let tx = std::fs::read(dir.join("line.tx")).unwrap();
-    let op = std::fs::read(dir.join("line.op")).unwrap();
-    let ((want, host_io), got, avr_io) = (host_steps(&rx), sent_vel2(&tx), reported_steps(&op));
+    let got = sent_vel2(&tx);
+    assert_eq!(got.len(), report.vel2.len());
+    let k_start = report.vel2.iter().position(|(_, v)| *v != 0).unwrap();
+    let k_stop = k_start
+        + report.vel2[k_start..]
+            .iter()
+            .position(|(_, v)| *v == 0)
+            .unwrap();
+    let want = host_steps(&rx, |k| k < k_start || k >= k_stop);
     assert!(
         got.len() <= want.len() && want.len() - got.len() <= 1,
         "{} VEL2 sent, {} computed on the host",
         got.len(),
         want.len()
     );
-    let inputs_differ = (0..avr_io.len().min(host_io.len()))
-        .filter(|&k| avr_io[k].0 != host_io[k].0)
-        .count();
-    let outputs_differ: Vec<usize> = (0..avr_io.len().min(host_io.len()))
-        .filter(|&k| avr_io[k].0 == host_io[k].0 && avr_io[k].1 != host_io[k].1)
-        .collect();
-    println!(
-        "{} steps reported; controller inputs differ from the host's at {inputs_differ}; \
-         outputs differ for equal inputs at {}",
-        avr_io.len(),
-        outputs_differ.len()
-    );
-    for &k in outputs_differ.iter().take(5) {
-        println!(
-            "  step {k}: inputs {:?}, AVR {:?}, host {:?}",
-            avr_io[k].0, avr_io[k].1, host_io[k].1
-        );
-    }
-    if let Some(k) = (0..avr_io.len().min(host_io.len())).find(|&k| avr_io[k] != host_io[k]) {
-        println!(
-            "  first difference, step {k}: AVR {:?}, host {:?}",
-            avr_io[k], host_io[k]
-        );
-    }
     if let Some(k) = (0..got.len()).find(|&k| got[k] != want[k]) {
         panic!(
             "VEL2 #{k} differs: AVR {:02X?}, host {:02X?} ({} of {} differ)",
