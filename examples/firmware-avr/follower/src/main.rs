@@ -213,10 +213,10 @@ extern "C" fn main() -> ! {
         }
         // The station's next frame (ACK and NACK first, telemetry when
         // due), a byte whenever USART1 can take one.
-        if radio_at == radio_len {
-            if let Ok(Some(n)) = station.transmit(now, &telemetry, &mut radio_out) {
-                (radio_at, radio_len) = (0, n);
-            }
+        if radio_at == radio_len
+            && let Ok(Some(n)) = station.transmit(now, &telemetry, &mut radio_out)
+        {
+            (radio_at, radio_len) = (0, n);
         }
         if radio_at < radio_len && USART1.try_write(radio_out[radio_at]) {
             radio_at += 1;

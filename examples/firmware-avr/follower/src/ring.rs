@@ -1,7 +1,7 @@
 //! A single-producer, single-consumer byte queue between a receive
-//! interrupt (producer) and the main loop (consumer): one per USART. Indices are bytes,
-//! so each is read and written in one instruction; each side writes only
-//! its own index.
+//! interrupt (producer) and the main loop (consumer), one per USART.
+//! Indices are bytes, so each is read and written in one instruction; each
+//! side writes only its own index.
 
 use core::cell::UnsafeCell;
 use core::ptr::{read_volatile, write_volatile};
@@ -16,9 +16,10 @@ pub struct Ring {
     tail: UnsafeCell<u8>,
 }
 
-// SAFETY: one producer (the interrupt) writes `buf[head]` and `head`; one consumer (the main loop) reads `buf[tail]` and writes
-// `tail`. Each index is one byte, so its loads and stores are atomic on
-// the AVR, and a slot is published (head advanced) only after it is written.
+// SAFETY: one producer (the interrupt) writes `buf[head]` and `head`; one
+// consumer (the main loop) reads `buf[tail]` and writes `tail`. Each index
+// is one byte, so its loads and stores are atomic on the AVR, and a slot is
+// published (head advanced) only after it is written.
 unsafe impl Sync for Ring {}
 
 impl Ring {
