@@ -14,8 +14,8 @@ pub fn harness(dir: &Path) -> PathBuf {
 }
 
 /// Builds the hardware-in-the-loop harness `tests/avr/hil_harness.c` (an
-/// ATmega1284P or ATmega2560 whose USART0 is bridged to TCP, run in real
-/// time) into `dir`.
+/// ATmega1284P or ATmega2560 whose USART0, and with `-o` its USART1, are
+/// bridged to TCP, run in real time) into `dir`.
 pub fn hil_harness(dir: &Path) -> PathBuf {
     build_c("tests/avr/hil_harness.c", &dir.join("hil_harness"))
 }
