@@ -11,8 +11,8 @@ command -v avr-gcc >/dev/null 2>&1 || need_apt+=(gcc-avr avr-libc)
 command -v qemu-system-arm >/dev/null 2>&1 || need_apt+=(qemu-system-arm)
 command -v simavr >/dev/null 2>&1 || need_apt+=(simavr)
 [ -f /usr/include/simavr/sim_avr.h ] || need_apt+=(libsimavr-dev)
-# The ATmega2560's start-up code, which the Rust AVR firmware links with.
-[ -f /usr/lib/avr/lib/avr6/crtatmega2560.o ] || need_apt+=(avr-libc)
+# The ATmega1284P's start-up code, which the Rust AVR firmware links with.
+[ -f /usr/lib/avr/lib/avr51/crtatmega1284p.o ] || need_apt+=(avr-libc)
 if [ ${#need_apt[@]} -gt 0 ]; then
   echo "==> installing Debian packages: ${need_apt[*]}"
   if [ "$(id -u)" -ne 0 ]; then SUDO=sudo; else SUDO=; fi
