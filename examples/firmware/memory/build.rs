@@ -5,7 +5,8 @@
 
 use std::path::PathBuf;
 
-fn main() {
+/// Writes `memory.x` and names the chip.
+pub fn main() {
     let target = std::env::var("TARGET").unwrap_or_default();
     println!("cargo::rustc-check-cfg=cfg(chip, values(\"lm3s6965\", \"nrf51822\"))");
     let (chip, memory): (&str, &[u8]) = match target.as_str() {

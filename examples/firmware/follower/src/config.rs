@@ -6,6 +6,8 @@
 //! path circle 0 2000 1500
 //! # stop after this many control steps (one per SIP, 100 ms each)
 //! steps 300
+//! # listen to the operator on the second UART (LM3S6965 only)
+//! operator on
 //! ```
 //!
 //! One item a line, numbers separated by spaces, `#` starts a comment:
@@ -15,7 +17,12 @@
 //!   `path arcs open|closed X Y X Y …` (16), as `fuzzyc sim --path` takes
 //!   them (the host has already read any CSV file);
 //! - `steps N`: how many SIPs to answer before leaving (ENABLE 0, CLOSE);
-//!   without it the firmware runs until it is stopped.
+//!   without it the firmware runs until it is stopped;
+//! - `operator on|off`: whether the operator link's station
+//!   ([`fuzzy_runtime::operator::Station`]) on the second UART holds and
+//!   releases the robot. It starts stopped, so with `on` the robot moves
+//!   only after an authenticated START. `off`, the default, runs the path
+//!   at once, without an operator.
 //!
 //! The points go into a buffer the caller gives, so the firmware needs no
 //! allocator.
@@ -31,6 +38,8 @@ pub struct RunConfig<'p> {
     pub path: PathSpec<&'p [Point]>,
     /// SIPs to answer before leaving; `None`: until stopped.
     pub steps: Option<u32>,
+    /// Whether the operator link holds and releases the robot.
+    pub operator: bool,
 }
 
 /// Why the text is not a run.
@@ -62,7 +71,10 @@ impl fmt::Display for ConfigError {
             Self::NotText => f.write_str("the configuration is not UTF-8 text"),
             Self::NoPath => f.write_str("no `path` line"),
             Self::Repeated(l) => write!(f, "line {l}: given twice"),
-            Self::UnknownItem(l) => write!(f, "line {l}: expected `path …` or `steps N`"),
+            Self::UnknownItem(l) => write!(
+                f,
+                "line {l}: expected `path …`, `steps N` or `operator on|off`"
+            ),
             Self::UnknownPath(l) => {
                 write!(f, "line {l}: expected circle, ellipse, polyline or arcs")
             }
@@ -81,6 +93,7 @@ pub fn parse<'p>(text: &[u8], points: &'p mut [Point]) -> Result<RunConfig<'p>, 
     let text = core::str::from_utf8(text).map_err(|_| ConfigError::NotText)?;
     let mut path: Option<(Kind, bool, [f32; 5], usize, usize)> = None;
     let mut steps = None;
+    let mut operator = None;
     for (i, line) in text.lines().enumerate() {
         let n = i + 1;
         let line = line.split('#').next().unwrap_or_default();
@@ -96,6 +109,16 @@ pub fn parse<'p>(text: &[u8], points: &'p mut [Point]) -> Result<RunConfig<'p>, 
                 if words.next().is_some() {
                     return Err(ConfigError::WrongCount(n));
                 }
+            }
+            Some("operator") => {
+                if operator.is_some() {
+                    return Err(ConfigError::Repeated(n));
+                }
+                operator = Some(match (words.next(), words.next()) {
+                    (Some("on"), None) => true,
+                    (Some("off"), None) => false,
+                    _ => return Err(ConfigError::UnknownItem(n)),
+                });
             }
             Some("path") => {
                 if path.is_some() {
@@ -128,7 +151,11 @@ pub fn parse<'p>(text: &[u8], points: &'p mut [Point]) -> Result<RunConfig<'p>, 
         },
         Kind::Polyline | Kind::Arcs => return Err(ConfigError::WrongCount(n)),
     };
-    Ok(RunConfig { path, steps })
+    Ok(RunConfig {
+        path,
+        steps,
+        operator: operator.unwrap_or(false),
+    })
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

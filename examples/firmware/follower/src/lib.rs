@@ -62,6 +62,20 @@ impl<'a, C: Controller<2, 2>> Firmware<'a, C> {
         }
     }
 
+    /// The control loop, for the operator link's station
+    /// ([`fuzzy_runtime::operator::Station::apply`]).
+    pub fn control_mut(&mut self) -> &mut ControlLoop<'a, C> {
+        &mut self.control
+    }
+
+    /// The same loop on another path, from its start
+    /// ([`ControlLoop::with_path`]).
+    pub fn with_path<'b>(self, path: PathSpec<&'b [Point]>) -> Firmware<'b, C> {
+        Firmware {
+            control: self.control.with_path(path),
+        }
+    }
+
     /// The counters.
     pub fn summary(&self) -> Counters {
         self.control.counters()

@@ -13,9 +13,10 @@
 
 use embedded_io::Write;
 use fuzzy_runtime::Controller;
-use fuzzy_runtime::control::{Counters, Event};
+use fuzzy_runtime::control::{ControlLoop, Counters, Event, Step};
 use fuzzy_runtime::p2os::link::MIN_OUT_LEN;
 use fuzzy_runtime::p2os::{Command, Decoder, Link, LinkConfig, LinkEvent, Packet};
+use fuzzy_runtime::path::{PathSpec, Point};
 
 use crate::Firmware;
 
@@ -43,6 +44,7 @@ pub struct Session<'a, C> {
     handshake: Decoder,
     vel2_sent: u32,
     vel2_refused: u32,
+    last_step: Option<Step>,
 }
 
 impl<'a, C: Controller<2, 2>> Session<'a, C> {
@@ -54,7 +56,31 @@ impl<'a, C: Controller<2, 2>> Session<'a, C> {
             handshake: Decoder::new(),
             vel2_sent: 0,
             vel2_refused: 0,
+            last_step: None,
         }
+    }
+
+    /// The control loop, for the operator link's station.
+    pub fn control_mut(&mut self) -> &mut ControlLoop<'a, C> {
+        self.firmware.control_mut()
+    }
+
+    /// The same session on another path, from its start
+    /// ([`Firmware::with_path`]): the link stays as it is.
+    pub fn with_path<'b>(self, path: PathSpec<&'b [Point]>) -> Session<'b, C> {
+        Session {
+            firmware: self.firmware.with_path(path),
+            link: self.link,
+            handshake: self.handshake,
+            vel2_sent: self.vel2_sent,
+            vel2_refused: self.vel2_refused,
+            last_step: self.last_step,
+        }
+    }
+
+    /// The last control step taken, if any (for telemetry).
+    pub fn last_step(&self) -> Option<&Step> {
+        self.last_step.as_ref()
     }
 
     /// The link (its state, its tries).
@@ -104,10 +130,16 @@ impl<'a, C: Controller<2, 2>> Session<'a, C> {
         if !self.link.is_open() || rest.is_empty() {
             return Ok(last);
         }
-        let (link, sent, refused) = (&mut self.link, &mut self.vel2_sent, &mut self.vel2_refused);
+        let (link, sent, refused, last_step) = (
+            &mut self.link,
+            &mut self.vel2_sent,
+            &mut self.vel2_refused,
+            &mut self.last_step,
+        );
         self.firmware.feed_events(rest, now_ms, |event| {
             last = on_packet(link, event.packet(), now_ms, tx)?.or(last);
             if let Event::Step { step, .. } = event {
+                *last_step = Some(*step);
                 let mut out = [0u8; MIN_OUT_LEN];
                 match link.command(&step.command(), now_ms, &mut out) {
                     Ok(n) => {

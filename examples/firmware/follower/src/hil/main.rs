@@ -17,6 +17,15 @@
 //! with code 0 (1 if the configuration is bad, the robot never opened or
 //! stopped sending SIPs for 5 s).
 //! `fuzzyc hil` writes the file, serves the robot and runs the emulator.
+//!
+//! On the LM3S6965, with `operator on` in `hil.cfg`, UART1 is the
+//! operator's radio: its receive interrupt fills a second ring, whose bytes
+//! go to the runtime's [`Station`] on the SysTick clock before each pass
+//! over the robot's bytes; the station holds the robot (VEL2(0, 0) from the
+//! next SIP's step), scales its speed and hands over a new path, and its
+//! ACK, NACK and TELEMETRY frames go out on UART1 after each step. The key
+//! is built in (`build.rs`, `FUZZY_OPERATOR_KEY`). The micro:bit's nRF51
+//! has a single UART, so it runs without an operator.
 #![no_std]
 #![no_main]
 
@@ -30,6 +39,7 @@ use fuzzy_follower::Firmware;
 use fuzzy_follower::config;
 use fuzzy_follower::ring::Ring;
 use fuzzy_follower::session::Session;
+use fuzzy_runtime::operator::{self, Key, REPORT_BUFFER, Station, Telemetry};
 use fuzzy_runtime::p2os::{LinkConfig, LinkEvent, LinkState};
 use fuzzy_runtime::path::Point;
 use panic_semihosting as _;
@@ -70,6 +80,32 @@ const LOST_MS: u32 = 5000;
 /// Bytes from the UART interrupt to the main loop: ten SIPs' worth.
 static RX: Ring<1024> = Ring::new();
 
+/// Bytes from the operator's UART interrupt to the main loop: two of the
+/// longest frames.
+static OP_RX: Ring<320> = Ring::new();
+
+mod key {
+    include!(concat!(env!("OUT_DIR"), "/operator_key.rs"));
+}
+
+/// The operator link's key, set at build time.
+const KEY: Key = Key::new(key::OPERATOR_KEY);
+
+/// What the operator link did, for the summary line.
+#[derive(Default)]
+struct OperatorStats {
+    /// Telemetry frames sent.
+    telemetry: u32,
+    /// ACK and NACK frames sent.
+    replies: u32,
+    /// When the pending STOP reached the station, ms.
+    stop_at: Option<u32>,
+    /// The longest from a STOP reaching the station to a VEL2(0, 0), ms.
+    stop_latency_ms: u32,
+    /// Steps that commanded motion while the station held the robot.
+    moved_while_stopped: u32,
+}
+
 /// Milliseconds since SysTick started; written only by its handler.
 static MILLIS: AtomicU32 = AtomicU32::new(0);
 
@@ -95,9 +131,44 @@ unsafe fn DefaultHandler(irqn: i16) {
         chip::on_uart_irq(|b| {
             RX.push(b);
         });
-    } else {
+    } else if !operator_irq(irqn) {
         panic!("unexpected exception {irqn}");
     }
+}
+
+/// The operator UART's interrupt, if `irqn` is it.
+#[cfg(chip = "lm3s6965")]
+fn operator_irq(irqn: i16) -> bool {
+    if irqn != chip::operator::IRQ as i16 {
+        return false;
+    }
+    chip::operator::on_irq(|b| {
+        OP_RX.push(b);
+    });
+    true
+}
+
+/// The nRF51 has no second UART.
+#[cfg(not(chip = "lm3s6965"))]
+fn operator_irq(_irqn: i16) -> bool {
+    false
+}
+
+/// Starts the operator's UART; `false` if the chip has none.
+fn init_operator() -> bool {
+    #[cfg(chip = "lm3s6965")]
+    {
+        chip::operator::init();
+        true
+    }
+    #[cfg(not(chip = "lm3s6965"))]
+    false
+}
+
+/// Sends a frame to the operator.
+fn write_operator(_bytes: &[u8]) {
+    #[cfg(chip = "lm3s6965")]
+    chip::operator::write(_bytes);
 }
 
 /// The UART's transmit side, for the session.
@@ -166,19 +237,78 @@ fn main() -> ! {
     core.SYST.enable_interrupt();
     core.SYST.enable_counter();
     chip::init_uart();
+    if run.operator && !init_operator() {
+        fail(format_args!(
+            "{}: `operator on`, but the chip has no second UART",
+            chip::NAME
+        ));
+    }
 
     let mut uart = Uart;
     let firmware = Firmware::new(p3dx::Fixed, run.path);
     let mut session = Session::new(firmware, LinkConfig::default());
     let Ok(()) = session.start(now_ms(), &mut uart);
     let mut buf = [0u8; 64];
+    let mut station = Station::new(KEY);
+    let mut op = OperatorStats::default();
+    let mut uploaded;
+    let mut op_buf = [0u8; 64];
+    let mut frame = [0u8; REPORT_BUFFER];
     // When the robot last gave a step: a robot gone for good (its host
     // stopped) ends the run rather than leaving the emulator spinning.
     let (mut steps_seen, mut stepped_ms) = (0, now_ms());
     loop {
+        if run.operator {
+            let n = OP_RX.drain(&mut op_buf);
+            let now = now_ms();
+            let mut rest = &op_buf[..n];
+            while let Some(ev) = station.decode(&mut rest, now) {
+                on_operator_event(&ev, now, &mut op);
+            }
+            if let Some(ev) = station.poll(now) {
+                on_operator_event(&ev, now, &mut op);
+            }
+            if let Some(p) = station.take_path() {
+                let detached = session.with_path(run.path); // lets go of `uploaded`
+                uploaded = p;
+                session = detached.with_path(uploaded.as_slice());
+                hprintln!("hil: operator path at {} ms", now);
+            }
+            station.apply(session.control_mut());
+        }
         let n = RX.drain(&mut buf);
         let now = now_ms();
+        let steps_before = session.counters().control.steps;
         let Ok(fed) = session.feed(&buf[..n], now, &mut uart);
+        if run.operator {
+            if session.counters().control.steps != steps_before
+                && let Some(step) = session.last_step()
+            {
+                let still = step.wheels == [0, 0];
+                if station.stopped() && !still {
+                    op.moved_while_stopped += 1;
+                }
+                if let (Some(t), true) = (op.stop_at, still) {
+                    op.stop_latency_ms = op.stop_latency_ms.max(now.wrapping_sub(t));
+                    op.stop_at = None;
+                }
+            }
+            let base = session
+                .last_step()
+                .map(|s| Telemetry::from_step(s, now))
+                .unwrap_or(Telemetry {
+                    time_ms: now,
+                    ..Telemetry::default()
+                });
+            while let Ok(Some(len)) = station.transmit(now, &base, &mut frame) {
+                write_operator(&frame[..len]);
+                if frame[3] == operator::message::TELEMETRY {
+                    op.telemetry += 1;
+                } else {
+                    op.replies += 1;
+                }
+            }
+        }
         let Ok(polled) = session.poll(now, &mut uart);
         if fed == Some(LinkEvent::Opened) || polled == Some(LinkEvent::Opened) {
             hprintln!("hil: {} open at {} ms", chip::NAME, now);
@@ -203,7 +333,7 @@ fn main() -> ! {
         if run.steps.is_some_and(|want| steps >= want) {
             break;
         }
-        if RX.is_empty() {
+        if RX.is_empty() && OP_RX.is_empty() {
             // An interrupt between the test and the WFI is at most a
             // SysTick (1 ms) late: WFI wakes on the next one.
             cortex_m::asm::wfi();
@@ -226,8 +356,40 @@ fn main() -> ! {
         RX.overruns(),
         now_ms()
     );
+    if run.operator {
+        let s = station.counters();
+        hprintln!(
+            "hil: {} operator: good={} stops={} bad_crc={} bad_mac={} replayed={} \
+             telemetry={} replies={} stop_latency_ms={} moved_while_stopped={} stopped={} \
+             op_overruns={}",
+            chip::NAME,
+            s.good,
+            s.stops,
+            s.bad_checksum,
+            s.bad_mac,
+            s.replayed,
+            op.telemetry,
+            op.replies,
+            op.stop_latency_ms,
+            op.moved_while_stopped,
+            u8::from(station.stopped()),
+            OP_RX.overruns()
+        );
+    }
     debug::exit(debug::EXIT_SUCCESS);
     loop {
         cortex_m::asm::wfi();
     }
+}
+
+/// Notes what one operator frame did: a STOP starts the latency clock
+/// (unless one is already pending); every frame acted on or refused is
+/// one line over semihosting.
+fn on_operator_event(ev: &operator::Event, now: u32, op: &mut OperatorStats) {
+    if let operator::Event::Stop { .. } = ev
+        && op.stop_at.is_none()
+    {
+        op.stop_at = Some(now);
+    }
+    hprintln!("hil: operator {:?} at {} ms", ev, now);
 }
