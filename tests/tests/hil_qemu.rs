@@ -49,6 +49,7 @@ fn options(chip: Chip, firmware: std::path::PathBuf) -> HilOptions {
         start: Pose::from_p2os(0.0, -500.0, 0.0),
         motion: Motion::Simulator,
         seconds: SECONDS,
+        operator: None,
     }
 }
 

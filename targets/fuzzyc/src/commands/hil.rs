@@ -1,6 +1,7 @@
 //! `fuzzyc hil`: the firmware in a closed loop on an emulated chip, against
 //! the virtual robot of `fuzzyc robot`, with the metrics of `fuzzyc sim`.
 
+use std::net::SocketAddr;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -40,13 +41,22 @@ error. Build the firmware first (both chips):
   (cd examples/firmware && cargo build --release --bin hil \\
      --target thumbv7m-none-eabi --target thumbv6m-none-eabi)
 
+With --operator ADDR (LM3S6965 only: the micro:bit's nRF51 has a single
+UART), the chip's second UART (UART1) is the operator's radio: the emulator
+listens on ADDR for `fuzzyc operator --tcp ADDR --key-file ...` and the
+firmware waits, stopped, for an authenticated START (built-in key: the test
+key 000102030405060708090a0b0c0d0e0f unless FUZZY_OPERATOR_KEY was set when
+it was built). STOP, START, a new path and the speed scale then come from
+the operator, and telemetry goes back at 4 Hz.
+
 Exit codes: 0 done; 2 bad usage, a missing emulator or firmware, or an
 emulator run that failed or timed out.
 
 Examples:
   fuzzyc hil --chip lm3s6965 --path circle:0,1500,1500 --start 0,-500,0 --duration 30
   fuzzyc hil --chip microbit --path ellipse:-1000,1500,1000,1500,3000 --out out/hil
-  fuzzyc hil --chip lm3s6965 --path polyline:docs/fig10-path.csv --motion wheels"
+  fuzzyc hil --chip lm3s6965 --path polyline:docs/fig10-path.csv --motion wheels
+  fuzzyc hil --chip lm3s6965 --operator 127.0.0.1:9000 --path circle:0,1500,1500 --duration 30"
 )]
 pub struct HilArgs {
     /// The chip, and so the emulator and the firmware's default path.
@@ -78,6 +88,10 @@ pub struct HilArgs {
         value_parser = values::seconds
     )]
     pub duration: f32,
+    /// Serve the operator link (the chip's second UART) on this TCP
+    /// address for `fuzzyc operator --tcp ADDR`; the robot waits for START.
+    #[arg(long, value_name = "ADDR")]
+    pub operator: Option<SocketAddr>,
     /// Also write `trace.csv`, `trajectory.svg` and `error.svg` here, as `fuzzyc sim` does.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
@@ -100,6 +114,7 @@ pub fn run(args: &HilArgs) -> Result<ExitCode, Failure> {
         start,
         motion: args.motion.model(),
         seconds: args.duration,
+        operator: args.operator,
     };
     eprintln!(
         "running {} on the {} ({}) for {} s of robot time from ({:.0}, {:.0}) mm, heading \
@@ -114,10 +129,17 @@ pub fn run(args: &HilArgs) -> Result<ExitCode, Failure> {
         opts.motion,
         args.duration + SLACK_S
     );
+    if let Some(op) = args.operator {
+        eprintln!(
+            "the operator link listens on {op}: `fuzzyc operator --tcp {op} --key-file KEY \
+             --script \"start; ...\"`; the robot waits for START"
+        );
+    }
     let report = hil_run::run(&opts, &mut |line| eprintln!("  {line}")).map_err(|e| match e {
-        HilError::NoEmulator { .. } | HilError::NoFirmware { .. } | HilError::TooManyPoints(_) => {
-            Failure::Usage(e.to_string())
-        }
+        HilError::NoEmulator { .. }
+        | HilError::NoFirmware { .. }
+        | HilError::TooManyPoints(_)
+        | HilError::NoOperatorUart(_) => Failure::Usage(e.to_string()),
         e => Failure::Serve(e.to_string()),
     })?;
     finish(args, path, &report)

@@ -79,17 +79,42 @@ impl Chip {
 
     /// How to run `elf` with the robot's UART connected to `robot`.
     pub fn launch(self, elf: &Path, robot: SocketAddr) -> Launch {
+        self.launch_with_operator(elf, robot, None)
+    }
+
+    /// Whether the chip has a second UART for the operator's radio (the
+    /// LM3S6965's UART1; the micro:bit's nRF51 has one UART).
+    pub fn has_operator_uart(self) -> bool {
+        self == Chip::Lm3s6965
+    }
+
+    /// As [`Chip::launch`], and with `operator`, the second UART on a TCP
+    /// server socket there (qemu listens and does not wait for a client)
+    /// for `fuzzyc operator --tcp` to connect to.
+    pub fn launch_with_operator(
+        self,
+        elf: &Path,
+        robot: SocketAddr,
+        operator: Option<SocketAddr>,
+    ) -> Launch {
         match self {
-            Chip::Lm3s6965 => qemu_arm("cortex-m3", "lm3s6965evb", elf, robot),
-            Chip::Microbit => qemu_arm("cortex-m0", "microbit", elf, robot),
+            Chip::Lm3s6965 => qemu_arm("cortex-m3", "lm3s6965evb", elf, robot, operator),
+            Chip::Microbit => qemu_arm("cortex-m0", "microbit", elf, robot, operator),
         }
     }
 }
 
 /// qemu-system-arm for a Cortex-M machine: its first UART on a TCP client
 /// socket to the robot, no monitor, semihosting on (with the host's files
-/// and stdout), the ELF as the kernel.
-fn qemu_arm(cpu: &str, machine: &str, elf: &Path, robot: SocketAddr) -> Launch {
+/// and stdout), the ELF as the kernel; with `operator`, its second UART on
+/// a TCP server socket.
+fn qemu_arm(
+    cpu: &str,
+    machine: &str,
+    elf: &Path,
+    robot: SocketAddr,
+    operator: Option<SocketAddr>,
+) -> Launch {
     let mut args: Vec<OsString> = [
         "-cpu",
         cpu,
@@ -104,6 +129,10 @@ fn qemu_arm(cpu: &str, machine: &str, elf: &Path, robot: SocketAddr) -> Launch {
     .map(OsString::from)
     .collect();
     args.push(format!("tcp:{robot},nodelay=on").into());
+    if let Some(op) = operator {
+        args.push("-serial".into());
+        args.push(format!("tcp:{op},server=on,wait=off,nodelay=on").into());
+    }
     args.extend(
         ["-semihosting-config", "enable=on,target=native", "-kernel"]
             .into_iter()
@@ -144,6 +173,16 @@ mod tests {
             assert!(args.contains(&"tcp:127.0.0.1:4242,nodelay=on".to_string()));
             assert_eq!(args.last().unwrap(), "/fw/hil");
             assert!(chip.default_firmware().ends_with("release/hil"));
+            assert_eq!(args.iter().filter(|a| *a == "-serial").count(), 1);
         }
+        let op: SocketAddr = "127.0.0.1:9000".parse().unwrap();
+        let l = Chip::Lm3s6965.launch_with_operator(Path::new("/fw/hil"), robot, Some(op));
+        let args: Vec<String> = l
+            .args
+            .iter()
+            .map(|a| a.to_string_lossy().into_owned())
+            .collect();
+        assert!(args.contains(&"tcp:127.0.0.1:9000,server=on,wait=off,nodelay=on".to_string()));
+        assert!(Chip::Lm3s6965.has_operator_uart() && !Chip::Microbit.has_operator_uart());
     }
 }

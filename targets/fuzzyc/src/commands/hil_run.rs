@@ -8,6 +8,7 @@
 
 use std::fmt;
 use std::io::Read;
+use std::net::SocketAddr;
 use std::path::PathBuf;
 use std::process::{Child, Command, ExitStatus, Stdio};
 use std::sync::atomic::{AtomicU32, Ordering};
@@ -49,6 +50,12 @@ pub struct HilOptions {
     pub motion: Motion,
     /// Robot time to run, s: the firmware answers this many seconds' SIPs.
     pub seconds: f32,
+    /// The operator link on the chip's second UART, served by the emulator
+    /// on this TCP address for `fuzzyc operator --tcp` (or a
+    /// [`fuzzy_runtime::operator::Console`]) to connect to; the robot
+    /// then waits for an authenticated START. `None`: no operator, the
+    /// firmware follows the path at once.
+    pub operator: Option<SocketAddr>,
 }
 
 /// The firmware's summary line (`hil: CHIP done: key=value …`).
@@ -144,6 +151,8 @@ pub enum HilError {
     },
     /// A polyline has more points than the firmware holds.
     TooManyPoints(usize),
+    /// An operator link asked of a chip with a single UART.
+    NoOperatorUart(Chip),
     /// The virtual robot could not listen.
     Serve(std::io::Error),
     /// The run's directory or `hil.cfg` could not be written.
@@ -197,6 +206,11 @@ impl fmt::Display for HilError {
             Self::TooManyPoints(n) => write!(
                 f,
                 "the path has {n} points; the firmware holds at most {MAX_POINTS}"
+            ),
+            Self::NoOperatorUart(chip) => write!(
+                f,
+                "the {} has a single UART (the robot's): no operator link; use --chip lm3s6965",
+                chip.name()
             ),
             Self::Serve(e) => write!(f, "cannot serve the virtual robot on loopback: {e}"),
             Self::Io(p, e) => write!(f, "{}: {e}", p.display()),
@@ -259,8 +273,13 @@ pub fn odometry_path(path: &OwnedPathSpec, start: Pose) -> OwnedPathSpec {
 }
 
 /// The firmware's `hil.cfg` (examples/firmware/follower/src/config.rs):
-/// `path` in the odometry frame, and `steps`.
-pub fn config_text(odometry_path: &OwnedPathSpec, steps: u32) -> Result<String, HilError> {
+/// `path` in the odometry frame, `steps`, and `operator on` with an
+/// operator link.
+pub fn config_text(
+    odometry_path: &OwnedPathSpec,
+    steps: u32,
+    operator: bool,
+) -> Result<String, HilError> {
     let pts = |points: &[Point], closed: bool| {
         let mut s = String::from(if closed { "closed" } else { "open" });
         for (x, y) in points {
@@ -286,7 +305,8 @@ pub fn config_text(odometry_path: &OwnedPathSpec, steps: u32) -> Result<String, 
     };
     Ok(format!(
         "# written by fuzzyc hil: the path in the odometry frame (mm), the SIPs to answer\n\
-         path {path}\nsteps {steps}\n"
+         path {path}\nsteps {steps}\noperator {}\n",
+        if operator { "on" } else { "off" }
     ))
 }
 
@@ -424,7 +444,14 @@ pub fn run(opts: &HilOptions, progress: &mut dyn FnMut(&str)) -> Result<HilRepor
     let steps = (opts.seconds * 1000.0 / SIP_PERIOD_MS as f32)
         .round()
         .max(1.0) as u32;
-    let config = config_text(&odometry_path(&opts.path, opts.start), steps)?;
+    if opts.operator.is_some() && !opts.chip.has_operator_uart() {
+        return Err(HilError::NoOperatorUart(opts.chip));
+    }
+    let config = config_text(
+        &odometry_path(&opts.path, opts.start),
+        steps,
+        opts.operator.is_some(),
+    )?;
     let dir = RunDir::new()?;
     let cfg = dir.0.join("hil.cfg");
     std::fs::write(&cfg, config).map_err(|e| HilError::Io(cfg.clone(), e))?;
@@ -437,7 +464,9 @@ pub fn run(opts: &HilOptions, progress: &mut dyn FnMut(&str)) -> Result<HilRepor
     };
     let server = serve_tcp("127.0.0.1:0", robot).map_err(HilError::Serve)?;
     server.with_robot(|r| r.record_sips(true));
-    let launch = opts.chip.launch(&firmware, server.local_addr());
+    let launch = opts
+        .chip
+        .launch_with_operator(&firmware, server.local_addr(), opts.operator);
     let started = Instant::now();
     let child = Command::new(launch.program)
         .args(&launch.args)
@@ -567,15 +596,17 @@ mod tests {
             points: vec![(0.0, 0.0), (2000.0, -0.5)],
             closed: true,
         };
-        let t = config_text(&p, 300).unwrap();
+        let t = config_text(&p, 300, false).unwrap();
         assert!(t.contains("\npath polyline closed 0 0 2000 -0.5\n"), "{t}");
-        assert!(t.ends_with("steps 300\n"), "{t}");
+        assert!(t.ends_with("steps 300\noperator off\n"), "{t}");
+        let t = config_text(&p, 300, true).unwrap();
+        assert!(t.ends_with("operator on\n"), "{t}");
         let many = PathSpec::Polyline {
             points: vec![(0.0, 0.0); MAX_POINTS + 1],
             closed: false,
         };
         assert!(matches!(
-            config_text(&many, 1),
+            config_text(&many, 1, false),
             Err(HilError::TooManyPoints(65))
         ));
     }
