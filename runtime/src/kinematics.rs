@@ -58,6 +58,54 @@ impl Pose {
     }
 }
 
+/// A rigid motion of the plane, odometry frame → path frame: a rotation
+/// by `dphi` about the origin, then a translation by (`dx`, `dy`). It puts
+/// the robot where an operator says it is on the path (`operator`'s
+/// SET_START), whatever its odometry reads.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Placement {
+    /// Rotation, rad (counter-clockwise).
+    pub dphi: f32,
+    /// Translation after the rotation, mm.
+    pub dx: f32,
+    /// Translation after the rotation, mm.
+    pub dy: f32,
+}
+
+impl Placement {
+    /// No change: the path is in the odometry frame.
+    pub const IDENTITY: Self = Self {
+        dphi: 0.0,
+        dx: 0.0,
+        dy: 0.0,
+    };
+
+    /// The placement that takes `odometry` (the robot's pose as odometry
+    /// reads it now) to `at` (where it is in the path's frame).
+    pub fn taking(odometry: Pose, at: Pose) -> Self {
+        let dphi = at.phi - odometry.phi;
+        let (s, c) = (libm::sinf(dphi), libm::cosf(dphi));
+        Self {
+            dphi,
+            dx: at.x - (c * odometry.x - s * odometry.y),
+            dy: at.y - (s * odometry.x + c * odometry.y),
+        }
+    }
+
+    /// `pose` (odometry frame) in the path's frame.
+    pub fn apply(&self, pose: Pose) -> Pose {
+        if *self == Self::IDENTITY {
+            return pose;
+        }
+        let (s, c) = (libm::sinf(self.dphi), libm::cosf(self.dphi));
+        Pose {
+            x: c * pose.x - s * pose.y + self.dx,
+            y: s * pose.x + c * pose.y + self.dy,
+            phi: pose.phi + self.dphi,
+        }
+    }
+}
+
 /// Wheel speeds, mm/s.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Wheels {
@@ -155,6 +203,36 @@ mod tests {
 
     fn close(a: f32, b: f32, tol: f32) -> bool {
         (a - b).abs() <= tol
+    }
+
+    #[test]
+    fn a_placement_takes_the_odometry_pose_to_the_given_one_and_moves_rigidly() {
+        // Odometry: (1000, 0) facing +x. The operator: the robot is at
+        // (2000, 1500) facing +y, a quarter turn left of what odometry says.
+        let odo = Pose::from_p2os(1000.0, 0.0, 0.0);
+        let at = Pose::from_p2os(2000.0, 1500.0, PI / 2.0);
+        let p = Placement::taking(odo, at);
+        let got = p.apply(odo);
+        assert!(
+            close(got.x, 2000.0, 1e-3) && close(got.y, 1500.0, 1e-3),
+            "{got:?}"
+        );
+        assert!(close(got.theta(), PI / 2.0, 1e-6));
+        // 500 mm further along odometry's +x is 500 mm further along +y.
+        let ahead = p.apply(Pose::from_p2os(1500.0, 0.0, 0.0));
+        assert!(
+            close(ahead.x, 2000.0, 1e-3) && close(ahead.y, 2000.0, 1e-3),
+            "{ahead:?}"
+        );
+        // Distances are kept.
+        let (a, b) = (
+            Pose::from_p2os(-300.0, 700.0, 1.0),
+            Pose::from_p2os(450.0, -20.0, 2.0),
+        );
+        let (pa, pb) = (p.apply(a), p.apply(b));
+        let d = |u: Pose, v: Pose| (u.x - v.x).hypot(u.y - v.y);
+        assert!(close(d(pa, pb), d(a, b), 1e-2));
+        assert_eq!(Placement::IDENTITY.apply(a), a);
     }
 
     #[test]

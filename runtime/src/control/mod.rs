@@ -7,14 +7,15 @@ mod stream;
 pub use stream::{ControlLoop, Counters, Event, StepClock, VEL2_BUFFER};
 
 use crate::controller::Controller;
-use crate::kinematics::Pose;
+use crate::kinematics::{Placement, Pose};
 use crate::p2os::{Command, EncodeError, Odometry, RobotProfile, Sip, Vel2};
 use crate::path::{ErrorRate, PathError, PathSpec, PathTracker, Point};
 
 /// What one step computed.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Step {
-    /// The pose used (paper convention, φ from the y-axis).
+    /// The pose used (paper convention, φ from the y-axis), in the path's
+    /// frame ([`PathFollower::place_at`]).
     pub pose: Pose,
     /// The path error.
     pub error: PathError,
@@ -68,6 +69,8 @@ pub struct PathFollower<'a, C> {
     odometry: Odometry,
     stopped: bool,
     speed_permille: u16,
+    placement: Placement,
+    last_pose: Option<Pose>,
 }
 
 /// The speed scale of a follower that was not given one: full speed, ‰.
@@ -83,6 +86,8 @@ impl<'a, C: Controller<2, 2>> PathFollower<'a, C> {
             odometry: Odometry::new(profile),
             stopped: false,
             speed_permille: FULL_SPEED_PERMILLE,
+            placement: Placement::IDENTITY,
+            last_pose: None,
         }
     }
 
@@ -100,6 +105,8 @@ impl<'a, C: Controller<2, 2>> PathFollower<'a, C> {
             odometry: self.odometry,
             stopped: self.stopped,
             speed_permille: self.speed_permille,
+            placement: self.placement,
+            last_pose: self.last_pose,
         }
     }
 
@@ -122,6 +129,26 @@ impl<'a, C: Controller<2, 2>> PathFollower<'a, C> {
     /// kept, since both wheels scale alike.
     pub fn set_speed_scale(&mut self, permille: u16) {
         self.speed_permille = permille.min(FULL_SPEED_PERMILLE);
+    }
+
+    /// Says where the robot is now in the path's frame (`at`), whatever its
+    /// odometry reads: from the next step on, every pose is taken through
+    /// the [`Placement`] that moves the last pose stepped from (odometry's
+    /// origin, facing +x, before the first step) to `at`. The path is
+    /// followed again from its start, with e′'s history forgotten. The
+    /// operator's SET_START is applied by this.
+    pub fn place_at(&mut self, at: Pose) {
+        let now = self
+            .last_pose
+            .unwrap_or_else(|| Pose::from_p2os(0.0, 0.0, 0.0));
+        self.placement = Placement::taking(now, at);
+        self.path.reset();
+        self.rate.reset();
+    }
+
+    /// The placement in use ([`PathFollower::place_at`]).
+    pub const fn placement(&self) -> Placement {
+        self.placement
     }
 
     /// The speed scale, ‰ ([`PathFollower::set_speed_scale`]).
@@ -155,11 +182,14 @@ impl<'a, C: Controller<2, 2>> PathFollower<'a, C> {
         &self.path
     }
 
-    /// Back to the start of the path; odometry and e′ history forgotten.
+    /// Back to the start of the path; odometry, e′ history and placement
+    /// forgotten.
     pub fn reset(&mut self) {
         self.path.reset();
         self.rate.reset();
         self.odometry.reset();
+        self.placement = Placement::IDENTITY;
+        self.last_pose = None;
     }
 
     /// One step from a SIP received `dt_ms` after the previous one
@@ -176,7 +206,8 @@ impl<'a, C: Controller<2, 2>> PathFollower<'a, C> {
         self.step_pose(pose, dt_ms, out)
     }
 
-    /// One step from a pose: e from the path, e′ (8) over `dt_ms`, the
+    /// One step from a pose (taken into the path's frame by the
+    /// [`PathFollower::place_at`] placement, if any): e from the path, e′ (8) over `dt_ms`, the
     /// controller, the profile's limits, the speed scale, and the VEL2
     /// packet into `out`. Past the end of an open path both wheels are
     /// commanded to 0, and so they are while held
@@ -190,6 +221,8 @@ impl<'a, C: Controller<2, 2>> PathFollower<'a, C> {
         dt_ms: u32,
         out: &mut [u8],
     ) -> Result<Step, EncodeError> {
+        self.last_pose = Some(pose);
+        let pose = self.placement.apply(pose);
         let error = self.path.error(pose.point());
         let de = self.rate.update(error.e_mm, dt_ms as f32 / 1000.0);
         let (inputs, raw) =
@@ -438,6 +471,36 @@ mod tests {
         // e′ kept its history while held: (120 − 110) / 0.1 s.
         let s = f.step_pose(at(1120.0), 100, &mut out).unwrap();
         assert_eq!(s.inputs, [120, 100]);
+    }
+
+    #[test]
+    fn place_at_puts_the_robot_on_the_path_where_the_operator_says() {
+        // Odometry says (500, 0) facing +x after a step; the operator says
+        // the robot is 1100 mm from the circle's centre, on its +y side,
+        // facing −x (travelling counter-clockwise): e = +100 mm from then on.
+        let circle = PathSpec::Circle {
+            center: (0.0, 0.0),
+            radius: 1000.0,
+        };
+        let mut f = PathFollower::new(Proportional::new(200, 1000, 0), circle, MM);
+        let mut out = [0u8; 16];
+        let odo = |x| Pose::from_p2os(x, 0.0, 0.0);
+        let s = f.step_pose(odo(500.0), 100, &mut out).unwrap();
+        assert_eq!(s.inputs[0], -500, "odometry's frame: 500 mm inside");
+        f.place_at(Pose::from_p2os(0.0, 1100.0, core::f32::consts::PI));
+        let s = f.step_pose(odo(500.0), 100, &mut out).unwrap();
+        assert!(
+            (s.pose.x).abs() < 1e-3 && (s.pose.y - 1100.0).abs() < 1e-3,
+            "{:?}",
+            s.pose
+        );
+        // e′'s history was forgotten: no jump from −500 to +100.
+        assert_eq!(s.inputs, [100, 0]);
+        // Driving 100 mm along odometry's +x is driving along −x on the path.
+        let s = f.step_pose(odo(600.0), 100, &mut out).unwrap();
+        assert!((s.pose.x + 100.0).abs() < 1e-2, "{:?}", s.pose);
+        f.reset();
+        assert_eq!(f.placement(), Placement::IDENTITY);
     }
 
     #[test]
