@@ -16,6 +16,8 @@ pub const SET_PATH: u8 = 0x03;
 pub const SET_PARAM: u8 = 0x04;
 /// Operator → robot: answer with an ACK.
 pub const PING: u8 = 0x05;
+/// Operator → robot: where the robot is now, in the path's frame.
+pub const SET_START: u8 = 0x06;
 /// Robot → operator: pose, errors, wheels, state, counters.
 pub const TELEMETRY: u8 = 0x81;
 /// Robot → operator: a command was carried out.
@@ -59,6 +61,32 @@ pub enum Command<'a> {
     SetParam(Param),
     /// Answer with an ACK.
     Ping,
+    /// The robot is here now, in the path's frame: follow the path from
+    /// its start, placed so (`PathFollower::place_at`).
+    SetStart(StartPose),
+}
+
+/// Where SET_START says the robot is: whole mm and hundredths of a degree
+/// (θ from the x-axis, counter-clockwise, as P2OS reports headings).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct StartPose {
+    /// x, mm.
+    pub x_mm: i32,
+    /// y, mm.
+    pub y_mm: i32,
+    /// Heading θ, 0.01° (−36000 ..= 36000).
+    pub heading_centideg: i32,
+}
+
+impl StartPose {
+    /// The pose, paper convention.
+    pub fn pose(&self) -> crate::kinematics::Pose {
+        crate::kinematics::Pose::from_p2os(
+            self.x_mm as f32,
+            self.y_mm as f32,
+            (self.heading_centideg as f32 / 100.0).to_radians(),
+        )
+    }
 }
 
 /// A parameter SET_PARAM sets.
@@ -79,6 +107,7 @@ impl Command<'_> {
             Self::SetPath(_) => SET_PATH,
             Self::SetParam(_) => SET_PARAM,
             Self::Ping => PING,
+            Self::SetStart(_) => SET_START,
         }
     }
 
@@ -87,6 +116,12 @@ impl Command<'_> {
     pub fn write_payload(&self, out: &mut [u8; MAX_PAYLOAD]) -> Result<usize, EncodeError> {
         match self {
             Self::Stop | Self::Start | Self::Ping => Ok(0),
+            Self::SetStart(p) => {
+                for (i, v) in [p.x_mm, p.y_mm, p.heading_centideg].into_iter().enumerate() {
+                    out[4 * i..4 * i + 4].copy_from_slice(&v.to_le_bytes());
+                }
+                Ok(12)
+            }
             Self::SetParam(p) => {
                 let (id, v) = match p {
                     Param::SpeedScale(v) => (PARAM_SPEED_SCALE, *v),
@@ -230,6 +265,7 @@ pub(super) enum Decoded {
     Empty,
     Path(FixedPath),
     Param(Param),
+    Start(StartPose),
 }
 
 fn int_at(p: &[u8], i: usize) -> i32 {
@@ -248,6 +284,22 @@ pub(super) fn decode_command(kind: u8, p: &[u8]) -> Result<Decoded, BadPayload> 
         STOP => Ok(Decoded::Empty),
         START | PING if p.is_empty() => Ok(Decoded::Empty),
         START | PING => Err(BadPayload::Length),
+        SET_START => {
+            if p.len() != 12 {
+                return Err(BadPayload::Length);
+            }
+            let (x, y, h) = (int_at(p, 0), int_at(p, 1), int_at(p, 2));
+            mm(x)?;
+            mm(y)?;
+            if h.unsigned_abs() > 36_000 {
+                return Err(BadPayload::Geometry);
+            }
+            Ok(Decoded::Start(StartPose {
+                x_mm: x,
+                y_mm: y,
+                heading_centideg: h,
+            }))
+        }
         SET_PARAM => {
             let [id, a, b, c, d] = *p else {
                 return Err(BadPayload::Length);
@@ -331,7 +383,7 @@ pub(super) fn decode_command(kind: u8, p: &[u8]) -> Result<Decoded, BadPayload> 
 
 /// Whether `kind` is an operator → robot type.
 pub const fn is_command(kind: u8) -> bool {
-    matches!(kind, STOP | START | SET_PATH | SET_PARAM | PING)
+    matches!(kind, STOP | START | SET_PATH | SET_PARAM | PING | SET_START)
 }
 
 /// The station's state, in TELEMETRY's state byte.
@@ -611,6 +663,7 @@ pub const fn kind_name(kind: u8) -> &'static str {
         SET_PATH => "SET_PATH",
         SET_PARAM => "SET_PARAM",
         PING => "PING",
+        SET_START => "SET_START",
         TELEMETRY => "TELEMETRY",
         ACK => "ACK",
         NACK => "NACK",

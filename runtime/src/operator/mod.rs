@@ -15,7 +15,8 @@
 //! offset  bytes  field
 //!      0      2  sync   A5 5A
 //!      2      1  len    bytes from type through MAC: 13 + payload (13 ..= 143)
-//!      3      1  type   01 STOP, 02 START, 03 SET_PATH, 04 SET_PARAM, 05 PING (operator → robot)
+//!      3      1  type   01 STOP, 02 START, 03 SET_PATH, 04 SET_PARAM, 05 PING,
+//!                       06 SET_START (operator → robot)
 //!                       81 TELEMETRY, 82 ACK, 83 NACK (robot → operator)
 //!      4      4  seq    u32, little-endian, rising per sender
 //!      8      n  payload
@@ -29,13 +30,14 @@
 //! [`MAX_POINTS`] points. Integers are little-endian, as in P2OS.
 //!
 //! Payloads (coordinates and lengths in whole mm, i32, at most
-//! [`MAX_COORD_MM`] in magnitude, in the robot's odometry frame):
+//! [`MAX_COORD_MM`] in magnitude, in the path's frame: the odometry frame, unless a SET_START placed the robot):
 //!
 //! | type | payload |
 //! |---|---|
 //! | STOP, START, PING | none (a STOP's payload is ignored) |
 //! | SET_PATH | shape u8 (0 circle, 1 ellipse, 2 polyline, 3 arcs), closed u8 (0/1), then i32s: circle `xc yc R`; ellipse `x1 y1 x2 y2 K`; polyline/arcs `x y` per point, 2 ..= 16 points |
 //! | SET_PARAM | parameter u8, value i32: 1 speed scale ‰ (0 ..= 1000), 2 telemetry period ms (100 ..= 500) |
+//! | SET_START | x, y mm i32, heading θ 0.01° i32 (−36000 ..= 36000): where the robot is now in the path's frame; the follower is placed so (`PathFollower::place_at`) at the next [`Station::apply`] and follows the path from its start |
 //! | TELEMETRY | [`Telemetry`]: time ms u32, x, y mm i32, heading 0.01° i16, e mm i16, e′ mm/s i16, v_L, v_R mm/s i16, SIPs lost u16, state u8, speed ‰ u16, last accepted seq u32, bad CRC, bad MAC, replayed, STOPs u16 (39 bytes) |
 //! | ACK | type u8, seq u32 of the command |
 //! | NACK | type u8, seq u32, reason u8 (1 bad MAC, 2 replayed, 3 bad payload; 4, unknown type, is reserved: such frames get no answer) |
@@ -58,7 +60,7 @@
 //!   and only then is its MAC looked at, so the counters tell noise on the
 //!   radio from someone without the key.
 //! - **Commands need the key and a fresh sequence number.** START,
-//!   SET_PATH, SET_PARAM and PING are carried out only with a valid MAC and
+//!   SET_PATH, SET_PARAM, SET_START and PING are carried out only with a valid MAC and
 //!   a sequence number above the last one accepted; forgeries (bad MAC) and
 //!   replays (old number) are counted, answered with a NACK and dropped. A
 //!   well-formed frame of an unknown type is counted and dropped.

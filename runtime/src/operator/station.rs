@@ -67,6 +67,8 @@ pub enum Event {
     Param(Param),
     /// PING: an ACK is queued.
     Ping,
+    /// SET_START: where the robot is, [`Station::take_start`].
+    Placed,
     /// Nothing was done.
     Dropped(Dropped),
 }
@@ -131,6 +133,7 @@ pub struct Station {
     speed_permille: u16,
     path: Option<FixedPath>,
     new_path: bool,
+    start: Option<message::StartPose>,
     telemetry_ms: u16,
     next_telemetry_ms: Option<u32>,
     outbox: [Reply; OUTBOX],
@@ -151,6 +154,7 @@ impl Station {
             speed_permille: FULL_SPEED_PERMILLE,
             path: None,
             new_path: false,
+            start: None,
             telemetry_ms: DEFAULT_TELEMETRY_MS,
             next_telemetry_ms: None,
             outbox: [Reply {
@@ -206,6 +210,13 @@ impl Station {
         self.path.as_ref()
     }
 
+    /// Where SET_START last said the robot is, once (`None` until the
+    /// next SET_START): the firmware hands it to
+    /// `PathFollower::place_at`.
+    pub fn take_start(&mut self) -> Option<message::StartPose> {
+        self.start.take()
+    }
+
     /// The path uploaded since the last call, if any (a copy: the station
     /// keeps its own, so a follower may borrow this one while the station
     /// goes on being fed).
@@ -234,12 +245,17 @@ impl Station {
         }
     }
 
-    /// Applies the hold and the speed scale to a control loop: call it
-    /// after feeding the station and before the next step, so a STOP
-    /// takes effect at that step (within one control period).
-    pub fn apply<C: Controller<2, 2>>(&self, lp: &mut ControlLoop<'_, C>) {
+    /// Applies the hold, the speed scale and a SET_START's placement (once,
+    /// [`Station::take_start`]) to a control loop: call it after feeding
+    /// the station (and after swapping in an uploaded path) and before the
+    /// next step, so a STOP takes effect at that step (within one control
+    /// period).
+    pub fn apply<C: Controller<2, 2>>(&mut self, lp: &mut ControlLoop<'_, C>) {
         lp.set_stopped(self.stopped);
         lp.follower_mut().set_speed_scale(self.speed_permille);
+        if let Some(p) = self.take_start() {
+            lp.follower_mut().place_at(p.pose());
+        }
     }
 
     /// Takes bytes that arrived at `now_ms` and discards the events.
@@ -331,6 +347,10 @@ impl Station {
                 self.path = Some(p);
                 self.new_path = true;
                 Event::Path
+            }
+            (_, Decoded::Start(p)) => {
+                self.start = Some(p);
+                Event::Placed
             }
             (_, Decoded::Param(p)) => {
                 match p {

@@ -582,6 +582,79 @@ fn stop_takes_effect_at_the_next_control_step() {
 /// the one in use, the station fed all along (this compiles: the loop
 /// lets go of the old path's buffer before it is overwritten).
 #[test]
+fn set_start_places_the_robot_on_the_path_once_and_only_with_the_key() {
+    struct Cruise;
+    impl crate::Controller<2, 2> for Cruise {
+        fn eval(&mut self, _: [i32; 2]) -> [i32; 2] {
+            [300, 300]
+        }
+    }
+    // The circle of radius 1500 about the origin; odometry reads (0, 0)
+    // facing +x, and the operator says the robot is at (1600, 0) facing
+    // +y: 100 mm outside, travelling counter-clockwise.
+    let circle = PathSpec::Circle {
+        center: (0.0, 0.0),
+        radius: 1500.0,
+    };
+    let mut lp = ControlLoop::new(
+        PathFollower::new(Cruise, circle, P3DX),
+        StepClock::Period(100),
+    );
+    let mut out = [0u8; 16];
+    let odo = Pose::from_p2os(0.0, 0.0, 0.0);
+    let here = message::StartPose {
+        x_mm: 1600,
+        y_mm: 0,
+        heading_centideg: 9000,
+    };
+    let mut st = Station::new(key());
+    // Without the key: refused (NACK, bad MAC), nothing placed.
+    let forged = events(
+        &mut st,
+        &frame(&other_key(), &Command::SetStart(here), 1),
+        0,
+    );
+    assert!(
+        matches!(forged[..], [Event::Dropped(Dropped::BadMac { .. })]),
+        "{forged:?}"
+    );
+    st.apply(&mut lp);
+    let s = lp.step_pose(odo, 100, &mut out).unwrap();
+    assert!(
+        (s.error.e_mm + 1500.0).abs() < 1e-3,
+        "unplaced: at the centre"
+    );
+    // With it: placed at the next apply, once.
+    let ev = events(&mut st, &frame(&key(), &Command::SetStart(here), 2), 0);
+    assert_eq!(ev, [Event::Placed]);
+    st.apply(&mut lp);
+    assert_eq!(st.take_start(), None, "applied once");
+    let s = lp.step_pose(odo, 100, &mut out).unwrap();
+    assert!((s.error.e_mm - 100.0).abs() < 1e-2, "{}", s.error.e_mm);
+    assert!((s.pose.theta() - core::f32::consts::FRAC_PI_2).abs() < 1e-5);
+    // A heading beyond a full turn, or a coordinate beyond the limit, is a
+    // bad payload: NACK, nothing placed.
+    for bad in [
+        message::StartPose {
+            heading_centideg: 36_001,
+            ..here
+        },
+        message::StartPose {
+            x_mm: MAX_COORD_MM as i32 + 1,
+            ..here
+        },
+    ] {
+        let seq = st.last_seq() + 1;
+        let ev = events(&mut st, &frame(&key(), &Command::SetStart(bad), seq), 0);
+        assert!(
+            matches!(ev[..], [Event::Dropped(Dropped::BadPayload { .. })]),
+            "{ev:?}"
+        );
+        assert_eq!(st.take_start(), None);
+    }
+}
+
+#[test]
 fn the_firmware_pattern_swaps_uploaded_paths() {
     struct Cruise;
     impl crate::Controller<2, 2> for Cruise {
@@ -640,7 +713,7 @@ fn the_station_fits_an_8_bit_mcu() {
 
 fn arb_command() -> impl Strategy<Value = (u8, Vec<(f32, f32)>, bool, u16)> {
     (
-        0u8..8,
+        0u8..9,
         prop::collection::vec((-1.0e6f32..1.0e6, -1.0e6f32..1.0e6), 2..=MAX_POINTS),
         any::<bool>(),
         0u16..=1000,
@@ -690,7 +763,12 @@ proptest! {
                 focus2: (v as f32, 0.0),
                 k: v as f32 + r,
             }),
-            _ => Command::SetPath(PathSpec::Arcs { points: &rounded[..], closed }),
+            7 => Command::SetPath(PathSpec::Arcs { points: &rounded[..], closed }),
+            _ => Command::SetStart(message::StartPose {
+                x_mm: a.0 as i32,
+                y_mm: a.1 as i32,
+                heading_centideg: i32::from(v) * 36 - 18_000,
+            }),
         };
         let f = frame(&key(), &cmd, seq);
         let parsed = Frame::parse(&f).unwrap();
@@ -704,10 +782,14 @@ proptest! {
             Command::Ping => Event::Ping,
             Command::SetParam(p) => Event::Param(p),
             Command::SetPath(_) => Event::Path,
+            Command::SetStart(_) => Event::Placed,
         };
         prop_assert_eq!(&ev[..], &[want][..]);
         if let Command::SetPath(p) = cmd {
             prop_assert_eq!(st.path().unwrap().as_slice(), p);
+        }
+        if let Command::SetStart(p) = cmd {
+            prop_assert_eq!(st.take_start(), Some(p));
         }
         let _ = b;
         // Telemetry round-trips too.

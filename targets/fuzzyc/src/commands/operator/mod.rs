@@ -62,6 +62,8 @@ Script (--script, or standard input when it is not a terminal), commands
 separated by `;` or new lines, `#` to the end of a line a comment:
   start | stop | ping            the command
   path [SPEC]                    upload SPEC (as --path), or --path
+  place X,Y,HEADING              the robot is here now in the path's frame
+                                 (mm, mm, degrees from the x-axis): SET_START
   speed F                        speed scale, 0 to 1 (0.5: half speed)
   telemetry MS                   telemetry period, 100 to 500 ms
   wait S                         wait S seconds (telemetry goes on)

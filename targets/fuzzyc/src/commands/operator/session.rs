@@ -27,6 +27,8 @@ pub enum Action {
     Speed(u16),
     /// Set the telemetry period, ms.
     TelemetryPeriod(u16),
+    /// Say where the robot is now in the path's frame (SET_START).
+    Place(message::StartPose),
     /// Wait, ms.
     Wait(u32),
     /// End the session.
@@ -56,7 +58,8 @@ pub fn parse_script(text: &str, source: &str) -> Result<Vec<Action>, String> {
     Ok(out)
 }
 
-const COMMANDS: &str = "start, stop, ping, path [SPEC], speed F, telemetry MS, wait S or quit";
+const COMMANDS: &str =
+    "start, stop, ping, path [SPEC], place X,Y,HEADING, speed F, telemetry MS, wait S or quit";
 
 fn parse_action(cmd: &str) -> Result<Action, String> {
     let (word, arg) = match cmd.split_once(char::is_whitespace) {
@@ -81,6 +84,16 @@ fn parse_action(cmd: &str) -> Result<Action, String> {
                 Ok(Action::Path(Some(p)))
             }
         },
+        "place" => {
+            let p = spec::parse_start(need("a pose X,Y,HEADING (mm, mm, degrees)")?)
+                .map_err(|e| e.to_string())?;
+            let centideg = (p.theta().to_degrees() * 100.0).round();
+            Ok(Action::Place(message::StartPose {
+                x_mm: p.x.round() as i32,
+                y_mm: p.y.round() as i32,
+                heading_centideg: centideg.clamp(-36_000.0, 36_000.0) as i32,
+            }))
+        }
         "speed" => {
             let f = values::bounded(need("a scale from 0 to 1")?, 0.0, 1.0, "a speed scale")?;
             Ok(Action::Speed((f * 1000.0).round() as u16))
@@ -202,6 +215,7 @@ impl Session {
                 Command::SetParam(Param::SpeedScale(*v))
             }
             Action::TelemetryPeriod(ms) => Command::SetParam(Param::TelemetryPeriod(*ms)),
+            Action::Place(p) => Command::SetStart(*p),
             Action::Path(p) => {
                 owned = match p.clone().or_else(|| self.path.clone()) {
                     Some(p) => p,
@@ -463,6 +477,19 @@ mod tests {
         assert!(e.contains("takes no argument"), "{e}");
         let e = parse_script("path circle:0,0", "x").unwrap_err();
         assert!(e.starts_with("x, command 1 `path circle:0,0`: "), "{e}");
+        // SET_START: where the robot is, mm, mm, degrees from the x-axis.
+        let a = parse_script("place 2000,1500,90", "x").unwrap();
+        assert_eq!(
+            a,
+            [Action::Place(message::StartPose {
+                x_mm: 2000,
+                y_mm: 1500,
+                heading_centideg: 9000
+            })]
+        );
+        let e = parse_script("place", "x").unwrap_err();
+        assert!(e.contains("needs a pose X,Y,HEADING"), "{e}");
+        assert!(parse_script("place 1,2", "x").is_err());
     }
 
     #[test]
