@@ -65,11 +65,15 @@ impl Pose {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Placement {
     /// Rotation, rad (counter-clockwise).
-    pub dphi: f32,
+    dphi: f32,
     /// Translation after the rotation, mm.
-    pub dx: f32,
+    dx: f32,
     /// Translation after the rotation, mm.
-    pub dy: f32,
+    dy: f32,
+    /// sin `dphi` and cos `dphi`, computed once rather than at every step:
+    /// `libm`'s sine and cosine work in `f64`, slow on an MCU without an
+    /// FPU.
+    sin_cos: (f32, f32),
 }
 
 impl Placement {
@@ -78,6 +82,7 @@ impl Placement {
         dphi: 0.0,
         dx: 0.0,
         dy: 0.0,
+        sin_cos: (0.0, 1.0),
     };
 
     /// The placement that takes `odometry` (the robot's pose as odometry
@@ -89,7 +94,18 @@ impl Placement {
             dphi,
             dx: at.x - (c * odometry.x - s * odometry.y),
             dy: at.y - (s * odometry.x + c * odometry.y),
+            sin_cos: (s, c),
         }
+    }
+
+    /// The rotation, rad (counter-clockwise).
+    pub const fn rotation(&self) -> f32 {
+        self.dphi
+    }
+
+    /// The translation after the rotation, mm.
+    pub const fn translation(&self) -> (f32, f32) {
+        (self.dx, self.dy)
     }
 
     /// `pose` (odometry frame) in the path's frame.
@@ -97,7 +113,7 @@ impl Placement {
         if *self == Self::IDENTITY {
             return pose;
         }
-        let (s, c) = (libm::sinf(self.dphi), libm::cosf(self.dphi));
+        let (s, c) = self.sin_cos;
         Pose {
             x: c * pose.x - s * pose.y + self.dx,
             y: s * pose.x + c * pose.y + self.dy,

@@ -36,6 +36,7 @@ use std::time::{Duration, Instant};
 
 use fuzzy_runtime::control::{ControlLoop, Event, PathFollower, StepClock};
 use fuzzy_runtime::kinematics::Pose;
+use fuzzy_runtime::operator::message::StartPose;
 use fuzzy_runtime::operator::{self, Command as OpCommand, Key, Telemetry, write_frame_with};
 use fuzzy_runtime::p2os::{Decoder, P3DX, Packet};
 use fuzzy_runtime::path::{PathSpec, PathTracker};
@@ -71,11 +72,15 @@ const RUN_SECONDS: f32 = 29.0;
 const KEY: Key = Key::new([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15]);
 
 /// The operator's script, ms after the harness connected: the noisy frame,
-/// the forgery, SET_PATH and START while the robot waits, STOP after the
-/// compared seconds.
+/// the forgery, SET_PATH (the circle in the room's frame, [`PATH`]),
+/// SET_START (where the robot stands in that frame: the firmware's odometry
+/// reads (0, 0) there) and START while the robot waits, STOP after the
+/// compared seconds. Unplaced, the uploaded circle would be 500 mm off in
+/// the firmware's odometry frame.
 const NOISY_MS: u32 = 300;
 const FORGED_MS: u32 = 500;
 const PATH_MS: u32 = 800;
+const PLACE_MS: u32 = 1000;
 const START_MS: u32 = 1200;
 const STOP_MS: u32 = 26_500;
 
@@ -276,7 +281,10 @@ impl Report {
 /// the firmware runs it, on the robot's bytes `rx`: held (VEL2(0, 0))
 /// at the steps `held` says, as the operator's station holds the AVR's.
 fn host_steps(rx: &[u8], held: impl Fn(usize) -> bool) -> Vec<Vec<u8>> {
-    let follower = PathFollower::new(p3dx::Fixed, params::PATH, params::PROFILE);
+    let room = parse_path(PATH).unwrap();
+    let mut follower = PathFollower::new(p3dx::Fixed, room.as_slice(), params::PROFILE);
+    // The operator's SET_START, while the robot stood at odometry (0, 0).
+    follower.place_at(room.default_start());
     let mut control = ControlLoop::new(follower, StepClock::Period(params::SIP_PERIOD_MS));
     let mut vel2s = Vec::new();
     for b in rx {
@@ -341,12 +349,13 @@ fn operate(listener: TcpListener, limit: Duration) -> Operated {
     let t0 = Instant::now();
     let mut session = Session::new(KEY, 1000, None);
     let mut log = Vec::new();
-    let circle = parse_path("circle:0,2000,1500").unwrap();
+    let circle = parse_path(PATH).unwrap();
+    let start = circle.default_start();
     let mut next = 0;
     let mut buf = [0u8; 512];
     loop {
         let t = t0.elapsed().as_millis() as u32;
-        let due = [NOISY_MS, FORGED_MS, PATH_MS, START_MS, STOP_MS];
+        let due = [NOISY_MS, FORGED_MS, PATH_MS, PLACE_MS, START_MS, STOP_MS];
         while next < due.len() && t >= due[next] {
             let frame = match next {
                 0 => {
@@ -382,7 +391,18 @@ fn operate(listener: TcpListener, limit: Duration) -> Operated {
                     .frame(&Action::Path(Some(circle.clone())), t)
                     .unwrap()
                     .unwrap(),
-                3 => session.frame(&Action::Start, t).unwrap().unwrap(),
+                3 => session
+                    .frame(
+                        &Action::Place(StartPose {
+                            x_mm: start.x.round() as i32,
+                            y_mm: start.y.round() as i32,
+                            heading_centideg: (start.theta().to_degrees() * 100.0).round() as i32,
+                        }),
+                        t,
+                    )
+                    .unwrap()
+                    .unwrap(),
+                4 => session.frame(&Action::Start, t).unwrap().unwrap(),
                 _ => session.frame(&Action::Stop, t).unwrap().unwrap(),
             };
             sock.write_all(&frame).unwrap();
@@ -577,7 +597,7 @@ fn follower_on_an_atmega1284p_in_simavr_follows_the_circle_as_simulated() {
     };
     let starts = arrived(operator::message::START);
     let stops = arrived(operator::message::STOP);
-    assert_eq!(report.get("usart1.operator_frames"), 5.0, "{:?}", report.op);
+    assert_eq!(report.get("usart1.operator_frames"), 6.0, "{:?}", report.op);
     assert_eq!((starts.len(), stops.len()), (3, 1), "{:?}", report.op);
     let (start_at, stop_at) = (starts[2], stops[0]);
     let moving_before = report
@@ -650,14 +670,33 @@ fn follower_on_an_atmega1284p_in_simavr_follows_the_circle_as_simulated() {
     );
     assert!(state & operator::message::state::STOPPED != 0, "{last:?}");
     assert!(state & operator::message::state::HAS_PATH != 0, "{last:?}");
+    // The placement: at rest, the AVR's pose (in the uploaded path's frame)
+    // is where the robot truly is in the room.
+    let off = (last.x_mm as f32 - rest.x).hypot(last.y_mm as f32 - rest.y);
+    let turn = (f32::from(last.heading_cdeg) / 100.0 - rest.theta().to_degrees() + 540.0)
+        .rem_euclid(360.0)
+        - 180.0;
+    println!(
+        "placed: the AVR says ({}, {}) mm at {:.2}°; the robot is at ({:.1}, {:.1}) mm at {:.2}°",
+        last.x_mm,
+        last.y_mm,
+        f32::from(last.heading_cdeg) / 100.0,
+        rest.x,
+        rest.y,
+        rest.theta().to_degrees()
+    );
+    assert!(
+        off < 10.0 && turn.abs() < 1.0,
+        "the placement did not take: {off:.1} mm, {turn:.2}° off"
+    );
     assert!(
         log.iter()
             .any(|l| l.contains("rx NACK") && l.contains("bad MAC")),
         "the forged START got no NACK"
     );
     assert!(
-        log.iter().filter(|l| l.contains("rx ACK")).count() >= 3,
-        "SET_PATH, START and STOP were not all acknowledged"
+        log.iter().filter(|l| l.contains("rx ACK")).count() >= 4,
+        "SET_PATH, SET_START, START and STOP were not all acknowledged"
     );
     let c = session.console().counters();
     assert_eq!((c.bad_mac, c.decoder.bad_checksum), (0, 0), "{c:?}");

@@ -5,8 +5,13 @@
 //! the socket, on the wall clock, as `fuzzyc operator --tcp` drives them.
 //!
 //! 20 s of robot time on the circle of `hil_qemu` (from (0, −500) facing
-//! +x; `circle:0,2000,1500` in the odometry frame). The robot waits,
-//! stopped, for the script: the path, START, 7 s of following, STOP. In
+//! +x). The firmware boots with that circle in its odometry frame
+//! (`circle:0,2000,1500`, from `hil.cfg`) and waits, stopped, for the
+//! script: the circle in the room's frame (`circle:0,1500,1500`), where the
+//! robot stands in that frame (SET_START), START, 7 s of following, STOP.
+//! Followed without the placement, the uploaded circle would be 500 mm off;
+//! placed, the firmware's pose is the room's: its telemetry at rest must
+//! give the robot's true pose, and its e the true e. In
 //! between, a STOP hit by line noise (one bit of its MAC) while running,
 //! which must be counted as a bad CRC and not stop the robot, and a START
 //! forged without the key while stopped, which must be refused (NACK, bad
@@ -39,7 +44,7 @@ const KEY: Key = Key::new([
 const SECONDS: f32 = 20.0;
 
 /// The operator's script, from the first telemetry on.
-const SCRIPT: &str = "path circle:0,2000,1500; start; wait 7; stop; wait 8";
+const SCRIPT: &str = "path circle:0,1500,1500; place 0,-500,0; start; wait 7; stop; wait 8";
 
 /// A loopback port free a moment ago, for qemu to listen on.
 fn free_port() -> SocketAddr {
@@ -216,8 +221,8 @@ fn the_operator_starts_stops_and_is_not_fooled_on_the_lm3s6965() {
     );
     assert_eq!(operator_value(out, "bad_crc"), 1, "the noisy STOP");
     assert_eq!(operator_value(out, "bad_mac"), 1, "the forged START");
-    // SET_PATH, START, STOP.
-    assert_eq!(operator_value(out, "good"), 3);
+    // SET_PATH, SET_START, START, STOP.
+    assert_eq!(operator_value(out, "good"), 4);
 
     // The operator's account: the forged START refused, telemetry ≥ 2 Hz,
     // running after the noisy STOP, stopped at the end.
@@ -241,6 +246,34 @@ fn the_operator_starts_stops_and_is_not_fooled_on_the_lm3s6965() {
     let (_, last) = session.telemetry().unwrap();
     assert_ne!(last.state & operator::message::state::STOPPED, 0);
     assert_eq!((last.v_left, last.v_right), (0, 0));
+
+    // The placement: at rest, the firmware's pose (in the uploaded path's
+    // frame) is where the robot truly is in the room, and its e the e of
+    // the room's circle. Unplaced, both would be some 500 mm off.
+    let truth = report.trace.samples.last().expect("no SIP recorded");
+    let room = fuzzy_sim::parse_path("circle:0,1500,1500").unwrap();
+    let true_e = fuzzy_runtime::path::PathTracker::new(room.as_slice())
+        .error(truth.pose.point())
+        .e_mm;
+    let off = (last.x_mm as f32 - truth.pose.x).hypot(last.y_mm as f32 - truth.pose.y);
+    let turn = (f32::from(last.heading_cdeg) / 100.0 - truth.pose.theta().to_degrees() + 540.0)
+        .rem_euclid(360.0)
+        - 180.0;
+    println!(
+        "placed: the firmware says ({}, {}) mm at {:.2}°, e {} mm; the robot is at ({:.1}, {:.1}) mm at {:.2}°, e {true_e:.1} mm: {off:.1} mm and {turn:.2}° apart",
+        last.x_mm,
+        last.y_mm,
+        f32::from(last.heading_cdeg) / 100.0,
+        last.e_mm,
+        truth.pose.x,
+        truth.pose.y,
+        truth.pose.theta().to_degrees(),
+    );
+    assert!(off < 10.0 && turn.abs() < 1.0, "the placement did not take");
+    assert!(
+        (f32::from(last.e_mm) - true_e).abs() < 10.0,
+        "the firmware's e is not the room's"
+    );
 
     // The robot's account: it moved, then every VEL2 heard is (0, 0).
     let cmds: Vec<[i32; 2]> = report.trace.samples.iter().map(|s| s.cmd).collect();
