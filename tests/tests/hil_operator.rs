@@ -8,7 +8,8 @@
 //! +x). The firmware boots with that circle in its odometry frame
 //! (`circle:0,2000,1500`, from `hil.cfg`) and waits, stopped, for the
 //! script: the circle in the room's frame (`circle:0,1500,1500`), where the
-//! robot stands in that frame (SET_START), START, 7 s of following, STOP.
+//! robot stands in that frame (SET_START), a speed scale of 0.9
+//! (SET_PARAM), START, 7 s of following, STOP.
 //! Followed without the placement, the uploaded circle would be 500 mm off;
 //! placed, the firmware's pose is the room's: its telemetry at rest must
 //! give the robot's true pose, and its e the true e. In
@@ -44,7 +45,8 @@ const KEY: Key = Key::new([
 const SECONDS: f32 = 20.0;
 
 /// The operator's script, from the first telemetry on.
-const SCRIPT: &str = "path circle:0,1500,1500; place 0,-500,0; start; wait 7; stop; wait 8";
+const SCRIPT: &str =
+    "path circle:0,1500,1500; place 0,-500,0; speed 0.9; start; wait 7; stop; wait 8";
 
 /// A loopback port free a moment ago, for qemu to listen on.
 fn free_port() -> SocketAddr {
@@ -221,8 +223,8 @@ fn the_operator_starts_stops_and_is_not_fooled_on_the_lm3s6965() {
     );
     assert_eq!(operator_value(out, "bad_crc"), 1, "the noisy STOP");
     assert_eq!(operator_value(out, "bad_mac"), 1, "the forged START");
-    // SET_PATH, SET_START, START, STOP.
-    assert_eq!(operator_value(out, "good"), 4);
+    // SET_PATH, SET_START, SET_PARAM, START, STOP.
+    assert_eq!(operator_value(out, "good"), 5);
 
     // The operator's account: the forged START refused, telemetry ≥ 2 Hz,
     // running after the noisy STOP, stopped at the end.
@@ -246,6 +248,7 @@ fn the_operator_starts_stops_and_is_not_fooled_on_the_lm3s6965() {
     let (_, last) = session.telemetry().unwrap();
     assert_ne!(last.state & operator::message::state::STOPPED, 0);
     assert_eq!((last.v_left, last.v_right), (0, 0));
+    assert_eq!(last.speed_permille, 900, "the speed scale was not taken");
 
     // The placement: at rest, the firmware's pose (in the uploaded path's
     // frame) is where the robot truly is in the room, and its e the e of
