@@ -11,6 +11,73 @@ use crate::kinematics::{Placement, Pose};
 use crate::p2os::{Command, EncodeError, Odometry, RobotProfile, Sip, Vel2};
 use crate::path::{ErrorRate, PathError, PathSpec, PathTracker, Point};
 
+/// A signal of the path-following step that a controller may take as an
+/// input. A `.fz` input names its signal with `from` (`input k: i16 1/km
+/// in … from curvature`); the generated module's `SIGNALS` lists them in
+/// the inputs' order, for [`PathFollower::with_signals`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Signal {
+    /// The path error e (1), mm: positive to the right of the path.
+    Error,
+    /// e′ (8), mm/s.
+    ErrorRate,
+    /// The path's signed curvature at the robot's projection, 1/km:
+    /// positive where the path turns left (1000/R on a circle of R m
+    /// travelled counter-clockwise). What a curve needs the wheels to do
+    /// before any error appears.
+    Curvature,
+    /// The integral of e over time, mm·s, held within ±[`PathFollower::
+    /// integral_limit`] (anti-windup), not accumulated while the robot is
+    /// held, and reset whenever the path, the placement or the follower
+    /// is (re)started.
+    Integral,
+}
+
+impl Signal {
+    /// The signals in the order of this enum.
+    pub const ALL: [Signal; 4] = [
+        Signal::Error,
+        Signal::ErrorRate,
+        Signal::Curvature,
+        Signal::Integral,
+    ];
+
+    /// The name a `.fz` gives it after `from`.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Signal::Error => "e",
+            Signal::ErrorRate => "de",
+            Signal::Curvature => "curvature",
+            Signal::Integral => "integral",
+        }
+    }
+
+    /// The signal a `.fz` names, if any.
+    pub fn from_name(name: &str) -> Option<Signal> {
+        Signal::ALL.into_iter().find(|s| s.name() == name)
+    }
+
+    /// Its unit, as a `.fz` input should declare it.
+    pub const fn unit(self) -> &'static str {
+        match self {
+            Signal::Error => "mm",
+            Signal::ErrorRate => "mm/s",
+            Signal::Curvature => "1/km",
+            Signal::Integral => "mm*s",
+        }
+    }
+}
+
+/// The signals of the paper's controller: e and e′.
+pub const PAPER_SIGNALS: [Signal; 2] = [Signal::Error, Signal::ErrorRate];
+
+/// The most inputs a follower's controller takes: each signal once.
+pub const MAX_INPUTS: usize = Signal::ALL.len();
+
+/// The integral's bound when none is set, mm·s: 100 mm of error held for
+/// 50 s.
+pub const DEFAULT_INTEGRAL_LIMIT_MM_S: f32 = 5000.0;
+
 /// What one step computed.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Step {
@@ -21,9 +88,16 @@ pub struct Step {
     pub error: PathError,
     /// e′ (8), mm/s.
     pub error_rate_mm_s: f32,
-    /// What the controller was given: `[e mm, e′ mm/s]`, rounded. Zero
-    /// when the path was finished (the controller is not called then).
-    pub inputs: [i32; 2],
+    /// The integral of e, mm·s ([`Signal::Integral`]).
+    pub integral_mm_s: f32,
+    /// What the controller was given, rounded, in its inputs' order (the
+    /// first [`Step::input_count`]; the rest 0): for the paper's controller
+    /// `[e mm, e′ mm/s]`. Zero when the controller was not called (held,
+    /// the path finished, e or e′ not finite). [`Step::given`] is the
+    /// slice.
+    pub inputs: [i32; MAX_INPUTS],
+    /// How many inputs the controller takes.
+    pub input_count: usize,
     /// The controller's raw output `[v_L, v_R]`, mm/s.
     pub raw_wheels: [i32; 2],
     /// The wheel speeds after the profile's limits, mm/s.
@@ -35,6 +109,11 @@ pub struct Step {
 }
 
 impl Step {
+    /// What the controller was given ([`Step::inputs`]).
+    pub fn given(&self) -> &[i32] {
+        &self.inputs[..self.input_count.min(MAX_INPUTS)]
+    }
+
     /// The command sent, for callers that send through a [`crate::p2os::Link`].
     pub const fn command(&self) -> Command<'static> {
         Command::Vel2(self.vel2)
@@ -59,13 +138,18 @@ pub fn clamp_wheels(profile: &RobotProfile, left: i32, right: i32) -> [i32; 2] {
     [libm::roundf(l) as i32, libm::roundf(r) as i32]
 }
 
-/// The path-following loop's state: controller, path, e′ estimator,
-/// odometry.
+/// The path-following loop's state: controller, path, e′ estimator, the
+/// integral of e, odometry. The controller takes `N` inputs, the
+/// [`Signal`]s the follower was made with (e and e′ by
+/// [`PathFollower::new`]).
 #[derive(Debug, Clone)]
-pub struct PathFollower<'a, C> {
+pub struct PathFollower<'a, C, const N: usize = 2> {
     controller: C,
+    signals: [Signal; N],
     path: PathTracker<'a>,
     rate: ErrorRate,
+    integral: f32,
+    integral_limit: f32,
     odometry: Odometry,
     stopped: bool,
     speed_permille: u16,
@@ -76,13 +160,31 @@ pub struct PathFollower<'a, C> {
 /// The speed scale of a follower that was not given one: full speed, ‰.
 pub const FULL_SPEED_PERMILLE: u16 = 1000;
 
-impl<'a, C: Controller<2, 2>> PathFollower<'a, C> {
-    /// A follower of `path` for a robot with `profile`, e′ unfiltered.
+impl<'a, C: Controller<2, 2>> PathFollower<'a, C, 2> {
+    /// A follower of `path` for a robot with `profile` whose controller
+    /// takes e and e′ ([`PAPER_SIGNALS`]), e′ unfiltered.
     pub fn new(controller: C, path: PathSpec<&'a [Point]>, profile: RobotProfile) -> Self {
+        Self::with_signals(controller, PAPER_SIGNALS, path, profile)
+    }
+}
+
+impl<'a, C: Controller<N, 2>, const N: usize> PathFollower<'a, C, N> {
+    /// A follower of `path` for a robot with `profile` whose controller
+    /// takes `signals` as its inputs, in that order (a generated module's
+    /// `SIGNALS`), e′ unfiltered.
+    pub fn with_signals(
+        controller: C,
+        signals: [Signal; N],
+        path: PathSpec<&'a [Point]>,
+        profile: RobotProfile,
+    ) -> Self {
         Self {
             controller,
+            signals,
             path: PathTracker::new(path),
             rate: ErrorRate::new(),
+            integral: 0.0,
+            integral_limit: DEFAULT_INTEGRAL_LIMIT_MM_S,
             odometry: Odometry::new(profile),
             stopped: false,
             speed_permille: FULL_SPEED_PERMILLE,
@@ -95,13 +197,16 @@ impl<'a, C: Controller<2, 2>> PathFollower<'a, C> {
     /// another path, from its start, with e′'s history forgotten. It may
     /// borrow its points from elsewhere: the firmware's way to take a path
     /// an operator uploaded (see `operator::Station`).
-    pub fn with_path<'b>(self, path: PathSpec<&'b [Point]>) -> PathFollower<'b, C> {
+    pub fn with_path<'b>(self, path: PathSpec<&'b [Point]>) -> PathFollower<'b, C, N> {
         let mut rate = self.rate;
         rate.reset();
         PathFollower {
             controller: self.controller,
+            signals: self.signals,
             path: PathTracker::new(path),
             rate,
+            integral: 0.0,
+            integral_limit: self.integral_limit,
             odometry: self.odometry,
             stopped: self.stopped,
             speed_permille: self.speed_permille,
@@ -144,6 +249,29 @@ impl<'a, C: Controller<2, 2>> PathFollower<'a, C> {
         self.placement = Placement::taking(now, at);
         self.path.reset();
         self.rate.reset();
+        self.integral = 0.0;
+    }
+
+    /// The signals the controller takes, in its inputs' order.
+    pub const fn signals(&self) -> &[Signal; N] {
+        &self.signals
+    }
+
+    /// Bounds the integral of e to ±`limit_mm_s` mm·s (anti-windup; the
+    /// default is [`DEFAULT_INTEGRAL_LIMIT_MM_S`]). A negative or NaN limit
+    /// is taken as 0.
+    pub fn with_integral_limit(mut self, limit_mm_s: f32) -> Self {
+        self.integral_limit = if limit_mm_s > 0.0 { limit_mm_s } else { 0.0 };
+        self.integral = self
+            .integral
+            .max(-self.integral_limit)
+            .min(self.integral_limit);
+        self
+    }
+
+    /// The integral's bound, mm·s ([`PathFollower::with_integral_limit`]).
+    pub const fn integral_limit(&self) -> f32 {
+        self.integral_limit
     }
 
     /// The placement in use ([`PathFollower::place_at`]).
@@ -178,7 +306,7 @@ impl<'a, C: Controller<2, 2>> PathFollower<'a, C> {
     }
 
     /// The path and its follower state.
-    pub fn path(&self) -> &PathTracker<'a> {
+    pub const fn path(&self) -> &PathTracker<'a> {
         &self.path
     }
 
@@ -187,6 +315,7 @@ impl<'a, C: Controller<2, 2>> PathFollower<'a, C> {
     pub fn reset(&mut self) {
         self.path.reset();
         self.rate.reset();
+        self.integral = 0.0;
         self.odometry.reset();
         self.placement = Placement::IDENTITY;
         self.last_pose = None;
@@ -224,14 +353,30 @@ impl<'a, C: Controller<2, 2>> PathFollower<'a, C> {
         self.last_pose = Some(pose);
         let pose = self.placement.apply(pose);
         let error = self.path.error(pose.point());
-        let de = self.rate.update(error.e_mm, dt_ms as f32 / 1000.0);
-        let (inputs, raw) =
-            if self.stopped || error.finished || !(error.e_mm.is_finite() && de.is_finite()) {
-                ([0, 0], [0, 0])
-            } else {
-                let inputs = [round_i32(error.e_mm), round_i32(de)];
-                (inputs, self.controller.eval(inputs))
-            };
+        let dt_s = dt_ms as f32 / 1000.0;
+        let de = self.rate.update(error.e_mm, dt_s);
+        let live = !(self.stopped || error.finished || !(error.e_mm.is_finite() && de.is_finite()));
+        if live {
+            // Rectangle rule, bounded: anti-windup. (`max`/`min`, not
+            // `clamp`, which has a panic path.)
+            let limit = self.integral_limit;
+            self.integral = (self.integral + error.e_mm * dt_s).max(-limit).min(limit);
+        }
+        let mut inputs = [0; MAX_INPUTS];
+        let raw = if live {
+            let given: [i32; N] = self.signals.map(|s| {
+                round_i32(match s {
+                    Signal::Error => error.e_mm,
+                    Signal::ErrorRate => de,
+                    Signal::Curvature => error.curvature_per_m * 1000.0,
+                    Signal::Integral => self.integral,
+                })
+            });
+            inputs[..N.min(MAX_INPUTS)].copy_from_slice(&given[..N.min(MAX_INPUTS)]);
+            self.controller.eval(given)
+        } else {
+            [0, 0]
+        };
         let profile = *self.odometry.profile();
         let wheels = clamp_wheels(&profile, raw[0], raw[1]);
         let wheels = if self.speed_permille >= FULL_SPEED_PERMILLE {
@@ -247,7 +392,9 @@ impl<'a, C: Controller<2, 2>> PathFollower<'a, C> {
             pose,
             error,
             error_rate_mm_s: de,
+            integral_mm_s: self.integral,
             inputs,
+            input_count: N.min(MAX_INPUTS),
             raw_wheels: raw,
             wheels,
             vel2,
@@ -328,7 +475,7 @@ mod tests {
         let mut out = [0u8; 16];
         // At (1200, 0): e = 1200 − 1000 = 200; first step, e′ = 0.
         let s = f.step_sip(&sip_at(1200, 0, 1024), 100, &mut out).unwrap();
-        assert_eq!(s.inputs, [200, 0]);
+        assert_eq!(s.given(), [200, 0]);
         // v_L = 200 − 200 = 0, v_R = 400 → counts 0 and 20.
         assert_eq!(s.wheels, [0, 400]);
         assert_eq!(s.vel2, Vel2 { left: 0, right: 20 });
@@ -345,8 +492,74 @@ mod tests {
         assert!(s.pose.phi.abs() < 1e-3);
         // 100 ms later at (1210, 0): e = 210, e′ = 10 mm / 0.1 s = 100 mm/s.
         let s = f.step_sip(&sip_at(1210, 0, 1024), 100, &mut out).unwrap();
-        assert_eq!(s.inputs, [210, 100]);
+        assert_eq!(s.given(), [210, 100]);
         assert_eq!(f.controller().seen, [210, 100]);
+    }
+
+    /// Records what it is given; drives straight.
+    struct Recorder<const N: usize> {
+        seen: [i32; N],
+    }
+
+    impl<const N: usize> Controller<N, 2> for Recorder<N> {
+        fn eval(&mut self, inputs: [i32; N]) -> [i32; 2] {
+            self.seen = inputs;
+            [100, 100]
+        }
+    }
+
+    #[test]
+    fn a_follower_gives_the_signals_it_was_made_with_in_their_order() {
+        let circle = PathSpec::Circle {
+            center: (0.0, 0.0),
+            radius: 1000.0,
+        };
+        let signals = [
+            Signal::Integral,
+            Signal::Curvature,
+            Signal::Error,
+            Signal::ErrorRate,
+        ];
+        let rec = Recorder { seen: [0; 4] };
+        let mut f = PathFollower::with_signals(rec, signals, circle, MM).with_integral_limit(50.0);
+        let mut out = [0u8; 16];
+        // At (1200, 0): e = 200 for 0.1 s: ∫e = 20 mm·s; 1/R = 1/km.
+        let s = f.step_sip(&sip_at(1200, 0, 1024), 100, &mut out).unwrap();
+        assert_eq!(s.given(), [20, 1000, 200, 0]);
+        assert_eq!(f.controller().seen, [20, 1000, 200, 0]);
+        // e = 210 for 0.1 s more: 41 mm·s.
+        let s = f.step_sip(&sip_at(1210, 0, 1024), 100, &mut out).unwrap();
+        assert_eq!(s.given(), [41, 1000, 210, 100]);
+        // Held: e and e′ still measured, the integral not accumulated.
+        f.set_stopped(true);
+        let s = f.step_sip(&sip_at(1210, 0, 1024), 100, &mut out).unwrap();
+        assert_eq!((s.given(), s.integral_mm_s), (&[0, 0, 0, 0][..], 41.0));
+        f.set_stopped(false);
+        // Anti-windup: at most the limit, 50 mm·s.
+        let s = f.step_sip(&sip_at(1210, 0, 1024), 100, &mut out).unwrap();
+        assert_eq!(s.given()[0], 50);
+        let s = f.step_sip(&sip_at(1210, 0, 1024), 100, &mut out).unwrap();
+        assert_eq!(s.given()[0], 50);
+        // Inside the circle, the error unwinds it at once.
+        let s = f.step_sip(&sip_at(800, 0, 1024), 100, &mut out).unwrap();
+        assert_eq!(s.given()[0], 30, "{s:?}");
+        // A new path starts it again from 0; so does a placement.
+        let mut f = f.with_path(circle);
+        let s = f.step_sip(&sip_at(1100, 0, 1024), 100, &mut out).unwrap();
+        assert_eq!(s.given()[0], 10);
+        f.place_at(Pose::from_p2os(1100.0, 0.0, core::f32::consts::FRAC_PI_2));
+        let s = f.step_sip(&sip_at(1100, 0, 1024), 100, &mut out).unwrap();
+        assert_eq!(s.given()[0], 10);
+        f.reset();
+        assert_eq!(f.integral_limit(), 50.0);
+        // The names a .fz uses.
+        assert_eq!(Signal::from_name("curvature"), Some(Signal::Curvature));
+        assert_eq!(Signal::from_name("kappa"), None);
+        assert!(
+            Signal::ALL
+                .iter()
+                .all(|s| Signal::from_name(s.name()) == Some(*s))
+        );
     }
 
     #[test]
@@ -363,7 +576,10 @@ mod tests {
             .step_pose(Pose::from_p2os(-3.0e38, 0.0, 0.0), 100, &mut out)
             .unwrap();
         assert!(s.error.e_mm.is_infinite(), "{:?}", s.error);
-        assert_eq!((s.inputs, s.raw_wheels, s.wheels), ([0, 0], [0, 0], [0, 0]));
+        assert_eq!(
+            (s.given(), s.raw_wheels, s.wheels),
+            (&[0, 0][..], [0, 0], [0, 0])
+        );
         assert_eq!(f.controller().calls, 0);
         // The next step: e′ = inf − inf is NaN; still stopped.
         let s = f
@@ -470,7 +686,7 @@ mod tests {
         f.set_stopped(false);
         // e′ kept its history while held: (120 − 110) / 0.1 s.
         let s = f.step_pose(at(1120.0), 100, &mut out).unwrap();
-        assert_eq!(s.inputs, [120, 100]);
+        assert_eq!(s.given(), [120, 100]);
     }
 
     #[test]
@@ -495,7 +711,7 @@ mod tests {
             s.pose
         );
         // e′'s history was forgotten: no jump from −500 to +100.
-        assert_eq!(s.inputs, [100, 0]);
+        assert_eq!(s.given(), [100, 0]);
         // Driving 100 mm along odometry's +x is driving along −x on the path.
         let s = f.step_pose(odo(600.0), 100, &mut out).unwrap();
         assert!((s.pose.x + 100.0).abs() < 1e-2, "{:?}", s.pose);

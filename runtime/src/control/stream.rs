@@ -87,8 +87,8 @@ impl<'p> Event<'_, 'p> {
 
 /// The control loop: decoder, path follower, counters.
 #[derive(Debug, Clone)]
-pub struct ControlLoop<'a, C> {
-    follower: PathFollower<'a, C>,
+pub struct ControlLoop<'a, C, const N: usize = 2> {
+    follower: PathFollower<'a, C, N>,
     decoder: Decoder,
     clock: StepClock,
     last_step_ms: Option<u32>,
@@ -96,9 +96,9 @@ pub struct ControlLoop<'a, C> {
     counters: Counters,
 }
 
-impl<'a, C: Controller<2, 2>> ControlLoop<'a, C> {
+impl<'a, C: Controller<N, 2>, const N: usize> ControlLoop<'a, C, N> {
     /// A loop around `follower`, taking e′'s time step from `clock`.
-    pub fn new(follower: PathFollower<'a, C>, clock: StepClock) -> Self {
+    pub fn new(follower: PathFollower<'a, C, N>, clock: StepClock) -> Self {
         Self {
             follower,
             decoder: Decoder::new(),
@@ -110,19 +110,19 @@ impl<'a, C: Controller<2, 2>> ControlLoop<'a, C> {
     }
 
     /// The follower (path, controller, profile).
-    pub fn follower(&self) -> &PathFollower<'a, C> {
+    pub fn follower(&self) -> &PathFollower<'a, C, N> {
         &self.follower
     }
 
     /// The follower, mutably.
-    pub fn follower_mut(&mut self) -> &mut PathFollower<'a, C> {
+    pub fn follower_mut(&mut self) -> &mut PathFollower<'a, C, N> {
         &mut self.follower
     }
 
     /// The same loop (decoder, counters, clock, follower's controller,
     /// odometry, hold and speed scale) on another path, from its start:
     /// [`PathFollower::with_path`].
-    pub fn with_path<'b>(self, path: PathSpec<&'b [Point]>) -> ControlLoop<'b, C> {
+    pub fn with_path<'b>(self, path: PathSpec<&'b [Point]>) -> ControlLoop<'b, C, N> {
         ControlLoop {
             follower: self.follower.with_path(path),
             decoder: self.decoder,

@@ -250,7 +250,7 @@ impl Station {
     /// the station (and after swapping in an uploaded path) and before the
     /// next step, so a STOP takes effect at that step (within one control
     /// period).
-    pub fn apply<C: Controller<2, 2>>(&mut self, lp: &mut ControlLoop<'_, C>) {
+    pub fn apply<C: Controller<N, 2>, const N: usize>(&mut self, lp: &mut ControlLoop<'_, C, N>) {
         lp.set_stopped(self.stopped);
         lp.follower_mut().set_speed_scale(self.speed_permille);
         if let Some(p) = self.take_start() {
