@@ -245,11 +245,25 @@ pub struct Input {
     pub lo: f64,
     /// Upper end of its range: larger values are clamped to it.
     pub hi: f64,
+    /// The path follower's signal that feeds it (`from curvature`): one
+    /// of [`SIGNALS`], checked.
+    pub signal: Option<String>,
     /// Its terms.
     pub terms: Vec<Term>,
     /// Where it was declared.
     pub span: Span,
 }
+
+/// The signals a path follower offers its controller, as a `.fz` names
+/// them after `from`, with their units: the path error e, e′, the path's
+/// signed curvature at the robot (mrad/m, i.e. 1/km) and the integral of
+/// e. The runtime's `control::Signal` is the same list.
+pub const SIGNALS: [(&str, &str); 4] = [
+    ("e", "mm"),
+    ("de", "mm/s"),
+    ("curvature", "mrad/m"),
+    ("integral", "mm*s"),
+];
 
 impl Input {
     /// Clamps `x` to the range.

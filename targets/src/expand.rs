@@ -581,7 +581,8 @@ fn class_module(input: &Input, c: &Controller) -> syn::Result<TokenStream> {
         bound_doc(&plan, &source, input.file.as_ref()),
         impls_doc(runtime.is_some(), ni, no, true),
     );
-    let impls = runtime.map(|rt| controller_impls(&plan, &rt, true));
+    let impls = runtime.as_ref().map(|rt| controller_impls(&plan, rt, true));
+    let signals = runtime.and_then(|rt| signals_const(c, &rt));
     Ok(quote! {
         #[doc = #doc]
         #[allow(clippy::all)]
@@ -595,6 +596,8 @@ fn class_module(input: &Input, c: &Controller) -> syn::Result<TokenStream> {
             }
 
             #impls
+
+            #signals
         }
     })
 }
@@ -658,6 +661,40 @@ fn engine_module(
 
             #impls
         }
+    })
+}
+
+/// `SIGNALS`, when every input names the follower's signal that feeds it
+/// (`from curvature`).
+fn signals_const(c: &Controller, rt: &TokenStream) -> Option<TokenStream> {
+    let names: Vec<&str> = c
+        .inputs
+        .iter()
+        .map(|i| i.signal.as_deref())
+        .collect::<Option<_>>()?;
+    let variants: Vec<_> = names
+        .iter()
+        .map(|n| match *n {
+            "e" => quote!(Error),
+            "de" => quote!(ErrorRate),
+            "curvature" => quote!(Curvature),
+            _ => quote!(Integral),
+        })
+        .collect();
+    let n = names.len();
+    let doc = format!(
+        " The path follower's signals for the inputs, in their order ({}): \
+         `PathFollower::with_signals(Fixed, SIGNALS, path, profile)`.",
+        c.inputs
+            .iter()
+            .zip(&names)
+            .map(|(i, s)| format!("`{}` from `{s}`", i.name))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    Some(quote! {
+        #[doc = #doc]
+        pub const SIGNALS: [#rt::control::Signal; #n] = [ #( #rt::control::Signal::#variants ),* ];
     })
 }
 

@@ -64,6 +64,7 @@ pub(crate) fn collect(
             _ => {}
         }
     }
+    signals_complete(cx, def);
     if inputs.is_empty() {
         cx.error(Diagnostic::error(def.name.span, "the controller has no input", "this controller").with_note(
             "declare one: `input e: i16 mm in -1000.0 ..= 1000.0 { N = ramp(0.0, -150.0) ... }`",
@@ -80,6 +81,98 @@ pub(crate) fn collect(
         );
     }
     (inputs, outputs)
+}
+
+/// The signal an input names after `from`, if it is one of
+/// [`ir::SIGNALS`]; a unit other than the signal's is warned about.
+fn signal(cx: &mut Cx, id: &ast::Ident) -> Option<String> {
+    if ir::SIGNALS.iter().any(|(s, _)| *s == id.name) {
+        Some(id.name.clone())
+    } else {
+        cx.error(super::unknown(
+            id,
+            "signal",
+            ir::SIGNALS.iter().map(|(s, _)| *s),
+        ));
+        None
+    }
+}
+
+/// A controller that names one input's signal names every input's, each
+/// signal once: the follower feeds all its inputs or none of them.
+fn signals_complete(cx: &mut Cx, def: &ast::ControllerDef) {
+    let ins: Vec<&ast::InputDef> = def
+        .items
+        .iter()
+        .filter_map(|it| match it {
+            Item::Input(i) => Some(i),
+            _ => None,
+        })
+        .collect();
+    let Some(named) = ins.iter().find_map(|i| i.signal.as_ref()) else {
+        return;
+    };
+    let mut seen: HashMap<&str, Span> = HashMap::new();
+    for i in &ins {
+        match &i.signal {
+            None => cx.error(
+                Diagnostic::error(
+                    i.name.span,
+                    format!("input `{}` names no signal", i.name.name),
+                    "no `from` here",
+                )
+                .with_label(named.span, "another input names its signal here")
+                .with_note(format!(
+                    "a controller that names one input's signal names them all: add `from` and \
+                     one of {} after the range",
+                    signal_list()
+                )),
+            ),
+            Some(s) => {
+                if let Some(first) = seen.get(s.name.as_str()) {
+                    cx.error(
+                        Diagnostic::error(
+                            s.span,
+                            format!("signal `{}` feeds two inputs", s.name),
+                            "named again here",
+                        )
+                        .with_label(*first, "first named here")
+                        .with_note("each signal feeds one input"),
+                    );
+                } else {
+                    seen.insert(&s.name, s.span);
+                }
+                let want = ir::SIGNALS
+                    .iter()
+                    .find(|(n, _)| *n == s.name)
+                    .map(|(_, u)| *u);
+                if let (Some(want), Some(unit)) = (want, &i.unit)
+                    && unit.text != want
+                {
+                    cx.warn(
+                        Diagnostic::warning(
+                            unit.span,
+                            format!(
+                                "signal `{}` is in {want}, the input in {}",
+                                s.name, unit.text
+                            ),
+                            "this unit",
+                        )
+                        .with_label(s.span, format!("gives {want}"))
+                        .with_note(format!("the follower feeds `{}` in {want}", s.name)),
+                    );
+                }
+            }
+        }
+    }
+}
+
+fn signal_list() -> String {
+    ir::SIGNALS
+        .iter()
+        .map(|(s, u)| format!("`{s}` ({u})"))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 pub(crate) fn carrier(cx: &mut Cx, id: &ast::Ident) -> Option<Carrier> {
@@ -324,6 +417,7 @@ fn input(cx: &mut Cx, i: &ast::InputDef, scope: &Scope<'_>) -> ir::Input {
         unit: i.unit.as_ref().map(|u| u.text.clone()),
         lo,
         hi,
+        signal: i.signal.as_ref().and_then(|s| signal(cx, s)),
         terms,
         span: i.span,
     };

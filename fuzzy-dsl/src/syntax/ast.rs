@@ -152,6 +152,9 @@ pub struct InputDef {
     pub range: Range,
     /// The integer codes carrying the range (`as 0 ..= 255`), if declared.
     pub codes: Option<Range>,
+    /// The path follower's signal that feeds it (`from curvature`), if
+    /// named.
+    pub signal: Option<Ident>,
     /// Its terms.
     pub terms: Vec<TermDef>,
     /// The whole declaration.

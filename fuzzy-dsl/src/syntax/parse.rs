@@ -185,6 +185,7 @@ fn rule_name(rule: &Rule) -> String {
         // usual mistake is a missing `;`, and `tune` would only crowd it.
         Rule::kw_tune | Rule::tune_range => "",
         Rule::codes => "codes `as lo ..= hi`",
+        Rule::kw_from | Rule::signal => "a signal `from e`",
         Rule::call => "a call `name(...)`",
         Rule::height => "a height `* h`",
         Rule::formula_call => "a formula `function(...)`",
@@ -313,6 +314,7 @@ fn is_keyword(r: Rule) -> bool {
             | Rule::kw_function
             | Rule::kw_as
             | Rule::kw_tune
+            | Rule::kw_from
     )
 }
 
@@ -343,6 +345,9 @@ fn item(p: Pair<'_, Rule>) -> Item {
             let unit = it.next_if(|p| p.as_rule() == Rule::unit).map(unit);
             let range = range(it.next().expect("input range"));
             let codes = it.next_if(|p| p.as_rule() == Rule::codes).map(codes);
+            let signal = it
+                .next_if(|p| p.as_rule() == Rule::signal)
+                .map(|p| ident(parts(p).next().expect("grammar: signal name")));
             let terms = it.map(term_def).collect();
             Item::Input(InputDef {
                 name,
@@ -350,6 +355,7 @@ fn item(p: Pair<'_, Rule>) -> Item {
                 unit,
                 range,
                 codes,
+                signal,
                 terms,
                 span,
             })

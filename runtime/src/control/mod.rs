@@ -12,18 +12,18 @@ use crate::p2os::{Command, EncodeError, Odometry, RobotProfile, Sip, Vel2};
 use crate::path::{ErrorRate, PathError, PathSpec, PathTracker, Point};
 
 /// A signal of the path-following step that a controller may take as an
-/// input. A `.fz` input names its signal with `from` (`input k: i16 1/km
-/// in … from curvature`); the generated module's `SIGNALS` lists them in
-/// the inputs' order, for [`PathFollower::with_signals`].
+/// input. A `.fz` input names its signal with `from` (`input k: i16
+/// mrad/m in … from curvature`); the generated module's `SIGNALS` lists
+/// them in the inputs' order, for [`PathFollower::with_signals`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Signal {
     /// The path error e (1), mm: positive to the right of the path.
     Error,
     /// e′ (8), mm/s.
     ErrorRate,
-    /// The path's signed curvature at the robot's projection, 1/km:
-    /// positive where the path turns left (1000/R on a circle of R m
-    /// travelled counter-clockwise). What a curve needs the wheels to do
+    /// The path's signed curvature at the robot's projection, in mrad/m
+    /// (1/km): positive where the path turns left (1000/R on a circle of
+    /// R m travelled counter-clockwise). What a curve needs the wheels to do
     /// before any error appears.
     Curvature,
     /// The integral of e over time, mm·s, held within ±[`PathFollower::
@@ -62,7 +62,7 @@ impl Signal {
         match self {
             Signal::Error => "mm",
             Signal::ErrorRate => "mm/s",
-            Signal::Curvature => "1/km",
+            Signal::Curvature => "mrad/m",
             Signal::Integral => "mm*s",
         }
     }
