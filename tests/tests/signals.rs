@@ -11,6 +11,7 @@ use fuzzy_runtime::path::PathSpec;
 
 fuzzy_macros::fuzzy! {
     controller curving {
+        strategy = inline;
         input e: i16 mm in -1000.0 ..= 1000.0 from e {
             N = ramp(0.0, -150.0) Z = tri(-150.0, 0.0, 150.0) P = ramp(0.0, 150.0)
         }
@@ -38,14 +39,13 @@ fuzzy_macros::fuzzy! {
     }
 }
 
+// Two inputs, e and the curvature (no e′), with the table strategy: the
+// table takes at most two inputs (`the_table_strategy_refuses_three`).
 fuzzy_macros::fuzzy! {
-    controller curving_inline {
-        strategy = inline;
+    controller bend {
+        strategy = table;
         input e: i16 mm in -1000.0 ..= 1000.0 from e {
             N = ramp(0.0, -150.0) Z = tri(-150.0, 0.0, 150.0) P = ramp(0.0, 150.0)
-        }
-        input de: i16 mm/s in -500.0 ..= 500.0 from de {
-            N = ramp(0.0, -100.0) Z = tri(-100.0, 0.0, 100.0) P = ramp(0.0, 100.0)
         }
         input k: i16 mrad/m in -2000.0 ..= 2000.0 from curvature {
             R = ramp(0.0, -1000.0) S = tri(-1000.0, 0.0, 1000.0) L = ramp(0.0, 1000.0)
@@ -55,14 +55,12 @@ fuzzy_macros::fuzzy! {
         default (v_l, v_r) = (0.0, 0.0);
         and = min;
         tolerance = 6.0;
-        rules (v_l, v_r) by de, e {
+        rules (v_l, v_r) by k, e {
                  N    Z    P
-            N:   HL   HM   LM
-            Z:   HL   MM   MH
-            P:   ML   MH   LH
+            R:   HL   HL   MM
+            S:   HL   MM   LH
+            L:   MM   LH   LH
         }
-        if k is L then v_l is L, v_r is H;
-        if k is R then v_l is H, v_r is L;
     }
 }
 
@@ -72,7 +70,7 @@ fn the_generated_module_lists_its_inputs_signals_in_order() {
         curving::SIGNALS,
         [Signal::Error, Signal::ErrorRate, Signal::Curvature]
     );
-    assert_eq!(curving_inline::SIGNALS, curving::SIGNALS);
+    assert_eq!(bend::SIGNALS, [Signal::Error, Signal::Curvature]);
 }
 
 #[test]
@@ -81,34 +79,49 @@ fn the_follower_feeds_the_curvature_to_both_strategies() {
         center: (0.0, 1500.0),
         radius: 1500.0,
     };
+    // On the circle, travelling counter-clockwise: e = 0, e′ = 0,
+    // curvature 1000/1.5 = 667 mrad/m.
     let at = Pose::from_p2os(0.0, 0.0, 0.0);
     let mut out = [0u8; 16];
-    for (name, wheels) in [
-        ("table", {
-            let mut f = PathFollower::with_signals(curving::Fixed, curving::SIGNALS, circle, P3DX);
-            let s = f.step_pose(at, 100, &mut out).unwrap();
-            // On the circle, travelling counter-clockwise: e = 0, e′ = 0,
-            // curvature 1000/1.5 = 667 mrad/m.
-            assert_eq!(s.given(), [0, 0, 667], "table");
-            (s.raw_wheels, curving::Fixed.eval([0, 0, 667]))
-        }),
-        ("inline", {
-            let mut f = PathFollower::with_signals(
-                curving_inline::Fixed,
-                curving_inline::SIGNALS,
-                circle,
-                P3DX,
-            );
-            let s = f.step_pose(at, 100, &mut out).unwrap();
-            assert_eq!(s.given(), [0, 0, 667], "inline");
-            (s.raw_wheels, curving_inline::Fixed.eval([0, 0, 667]))
-        }),
-    ] {
-        let (got, want) = wheels;
-        assert_eq!(got, want, "{name}");
-        // The curvature turns it left on the path: v_R > v_L.
-        assert!(got[1] > got[0], "{name}: {got:?}");
-    }
+    let mut f = PathFollower::with_signals(curving::Fixed, curving::SIGNALS, circle, P3DX);
+    let s = f.step_pose(at, 100, &mut out).unwrap();
+    assert_eq!(s.given(), [0, 0, 667], "inline");
+    assert_eq!(s.raw_wheels, curving::Fixed.eval([0, 0, 667]));
+    // The curvature turns it left on the path: v_R > v_L.
+    assert!(s.raw_wheels[1] > s.raw_wheels[0], "{:?}", s.raw_wheels);
+
+    let mut f = PathFollower::with_signals(bend::Fixed, bend::SIGNALS, circle, P3DX);
+    let s = f.step_pose(at, 100, &mut out).unwrap();
+    assert_eq!(s.given(), [0, 667], "table");
+    assert_eq!(s.raw_wheels, bend::Fixed.eval([0, 667]));
+    assert!(s.raw_wheels[1] > s.raw_wheels[0], "{:?}", s.raw_wheels);
+}
+
+#[test]
+fn the_table_strategy_refuses_three_inputs_and_says_so() {
+    let src = include_str!("signals.rs");
+    let a = src.find("controller curving {").unwrap();
+    let b = a + src[a..].find("\n}\n").unwrap();
+    let text = src[a..b].replace("strategy = inline;", "strategy = table;");
+    let c = fuzzy_dsl::compile(&text)
+        .controller
+        .expect("curving checks");
+    let opts = fuzzy_targets::lower::LowerOptions {
+        strategy: Some(fuzzy_targets::lower::Strategy::Table),
+        ..Default::default()
+    };
+    let e = fuzzy_targets::lower::lower(&c, &opts)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("the table strategy takes 1 or 2 inputs, not 3"),
+        "{e}"
+    );
+    let opts = fuzzy_targets::lower::LowerOptions {
+        strategy: Some(fuzzy_targets::lower::Strategy::Inline),
+        ..Default::default()
+    };
+    assert!(fuzzy_targets::lower::lower(&c, &opts).is_ok());
 }
 
 #[test]

@@ -16,7 +16,9 @@ use crate::motion::{Drive, Limits, Motion, Setpoint};
 use crate::rng::Rng;
 use crate::spec::OwnedPathSpec;
 use fuzzy_runtime::Controller;
-use fuzzy_runtime::control::{ControlLoop, PathFollower, StepClock, VEL2_BUFFER};
+use fuzzy_runtime::control::{
+    ControlLoop, PAPER_SIGNALS, PathFollower, Signal, StepClock, VEL2_BUFFER,
+};
 use fuzzy_runtime::kinematics::{Pose, Wheels, step_exact};
 use fuzzy_runtime::p2os::{P3DX, RobotProfile};
 
@@ -199,8 +201,19 @@ pub fn simulate<C: Controller<2, 2>>(
     path: &OwnedPathSpec,
     opts: &SimOptions,
 ) -> Trace {
+    simulate_with(controller, PAPER_SIGNALS, path, opts)
+}
+
+/// [`simulate`] for a controller whose inputs are `signals`, in that
+/// order (a generated module's `SIGNALS`; [`PathFollower::with_signals`]).
+pub fn simulate_with<C: Controller<N, 2>, const N: usize>(
+    controller: C,
+    signals: [Signal; N],
+    path: &OwnedPathSpec,
+    opts: &SimOptions,
+) -> Trace {
     let profile = opts.profile;
-    let mut follower = PathFollower::new(controller, path.as_slice(), profile);
+    let mut follower = PathFollower::with_signals(controller, signals, path.as_slice(), profile);
     if opts.rate_tau_s > 0.0 {
         follower = follower.with_rate_filter(opts.rate_tau_s);
     }

@@ -22,7 +22,7 @@ pub mod rng;
 pub mod robot;
 pub mod spec;
 
-pub use closed_loop::{Sample, SensorNoise, SimOptions, Trace, simulate};
+pub use closed_loop::{Sample, SensorNoise, SimOptions, Trace, simulate, simulate_with};
 pub use metrics::Metrics;
 pub use motion::{Drive, Limits, Motion, Setpoint};
 pub use rng::Rng;

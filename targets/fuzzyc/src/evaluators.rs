@@ -14,6 +14,8 @@ use std::fmt;
 
 use fuzzy_dsl::ir::Controller as Ir;
 use fuzzy_runtime::Controller;
+use fuzzy_runtime::control::{MAX_INPUTS, PAPER_SIGNALS, Signal};
+use fuzzy_sim::{OwnedPathSpec, SimOptions, Trace, simulate_with};
 
 use fuzzy_targets::float::FloatProgram;
 use fuzzy_targets::lower::{self, LowerError, Plan, Strategy};
@@ -50,8 +52,8 @@ impl fmt::Display for Backend {
     }
 }
 
-/// A controller with two inputs `(e, e′)` and two outputs `(v_L, v_R)`,
-/// evaluated by one [`Backend`].
+/// A path-following controller, two outputs `(v_L, v_R)` and inputs fed
+/// by the follower's signals ([`signals`]), evaluated by one [`Backend`].
 #[derive(Debug, Clone)]
 pub enum Evaluator {
     /// The interpreter.
@@ -65,7 +67,9 @@ pub enum Evaluator {
 /// Why a controller cannot be used in the closed loop.
 #[derive(Debug)]
 pub enum EvaluatorError {
-    /// It does not have exactly two inputs and two outputs.
+    /// It does not have two outputs, or its inputs are not fed by the
+    /// follower's signals (two inputs taken as e, e′, or each input's
+    /// `from`).
     Shape {
         /// Its inputs.
         inputs: usize,
@@ -81,8 +85,10 @@ impl fmt::Display for EvaluatorError {
         match self {
             Self::Shape { inputs, outputs } => write!(
                 f,
-                "a path follower needs 2 inputs (e, e′) and 2 outputs (v_L, v_R); \
-                 this controller has {inputs} input(s) and {outputs} output(s)"
+                "a path follower needs 2 outputs (v_L, v_R) and inputs the follower feeds: \
+                 2 inputs taken as (e, e′), or up to {MAX_INPUTS} each naming its signal \
+                 (`from e`, `from de`, `from curvature`, `from integral`); this controller \
+                 has {inputs} input(s) and {outputs} output(s)"
             ),
             Self::Lower(e) => write!(f, "cannot lower to fixed point: {e}"),
         }
@@ -91,16 +97,52 @@ impl fmt::Display for EvaluatorError {
 
 impl std::error::Error for EvaluatorError {}
 
+/// The signals that feed `c`'s inputs, in their order: each input's
+/// `from`, or `(e, e′)` for two inputs that name none.
+pub fn signals(c: &Ir) -> Result<Vec<Signal>, EvaluatorError> {
+    let shape = || EvaluatorError::Shape {
+        inputs: c.inputs.len(),
+        outputs: c.outputs.len(),
+    };
+    if c.outputs.len() != 2 {
+        return Err(shape());
+    }
+    let named: Option<Vec<Signal>> = c
+        .inputs
+        .iter()
+        .map(|i| i.signal.as_deref().and_then(Signal::from_name))
+        .collect();
+    match named {
+        Some(s) if !s.is_empty() && s.len() <= MAX_INPUTS => Ok(s),
+        None if c.inputs.len() == 2 => Ok(PAPER_SIGNALS.to_vec()),
+        _ => Err(shape()),
+    }
+}
+
+/// The closed loop of `ev` (a controller of `c`, [`Evaluator::new`]) fed
+/// by `signals` ([`signals`]): [`simulate_with`] at the signals' count.
+pub fn simulate(
+    ev: Evaluator,
+    signals: &[Signal],
+    path: &OwnedPathSpec,
+    opts: &SimOptions,
+) -> Trace {
+    match *signals {
+        [a] => simulate_with(ev, [a], path, opts),
+        [a, b] => simulate_with(ev, [a, b], path, opts),
+        [a, b, c] => simulate_with(ev, [a, b, c], path, opts),
+        [a, b, c, d] => simulate_with(ev, [a, b, c, d], path, opts),
+        // `signals` gives 1 to MAX_INPUTS.
+        _ => simulate_with(ev, PAPER_SIGNALS, path, opts),
+    }
+}
+
 impl Evaluator {
     /// An evaluator of `c` with `backend`. The controller's inputs are
-    /// taken as `(e, e′)` and its outputs as `(v_L, v_R)`, in declaration order.
+    /// fed by [`signals`] and its outputs taken as `(v_L, v_R)`, in
+    /// declaration order.
     pub fn new(c: &Ir, backend: Backend) -> Result<Self, EvaluatorError> {
-        if c.inputs.len() != 2 || c.outputs.len() != 2 {
-            return Err(EvaluatorError::Shape {
-                inputs: c.inputs.len(),
-                outputs: c.outputs.len(),
-            });
-        }
+        signals(c)?;
         Ok(match backend {
             Backend::Interp => Evaluator::Interp(c.clone()),
             Backend::Float => Evaluator::Float(FloatEval::new(c)),
@@ -121,19 +163,19 @@ pub fn round_i32(x: f64) -> i32 {
     r as i32
 }
 
-impl Controller<2, 2> for Evaluator {
-    fn eval(&mut self, inputs: [i32; 2]) -> [i32; 2] {
+impl<const N: usize> Controller<N, 2> for Evaluator {
+    fn eval(&mut self, inputs: [i32; N]) -> [i32; 2] {
         match self {
             Evaluator::Interp(c) => {
-                let o = c.eval(&[f64::from(inputs[0]), f64::from(inputs[1])]);
+                let o = c.eval(&inputs.map(f64::from));
                 [round_i32(o[0]), round_i32(o[1])]
             }
             Evaluator::Float(f) => {
-                let o = f.eval([inputs[0] as f32, inputs[1] as f32]);
+                let o = f.eval(&inputs.map(|v| v as f32));
                 [round_f32(o[0]), round_f32(o[1])]
             }
             Evaluator::Fixed(p) => {
-                let o = p.eval(&[i64::from(inputs[0]), i64::from(inputs[1])]);
+                let o = p.eval(&inputs.map(i64::from));
                 let sat = |v: i64| v.clamp(i64::from(i32::MIN), i64::from(i32::MAX)) as i32;
                 [sat(o[0]), sat(o[1])]
             }
@@ -159,7 +201,7 @@ impl FloatEval {
     }
 
     /// The outputs at `x`, in `f32`.
-    pub fn eval(&mut self, x: [f32; 2]) -> [f32; 2] {
+    pub fn eval(&mut self, x: &[f32]) -> [f32; 2] {
         let mut out = [0.0f32; 2];
         self.program.eval_into(&x, &mut self.vars, &mut out);
         out
@@ -217,7 +259,7 @@ mod tests {
         let mut f = FloatEval::new(&c);
         for &(e, de) in &[(0.0, 0.0), (75.0, -50.0), (-149.0, 99.0), (3000.0, -3000.0)] {
             let want = c.eval(&[e, de]);
-            let got = f.eval([e as f32, de as f32]);
+            let got = f.eval(&[e as f32, de as f32]);
             for k in 0..2 {
                 assert!(
                     (f64::from(got[k]) - want[k]).abs() < 1e-3,

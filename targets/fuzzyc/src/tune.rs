@@ -28,10 +28,11 @@ use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use fuzzy_dsl::tune::{Tunable, with_values};
+use fuzzy_runtime::control::Signal;
 use fuzzy_runtime::kinematics::Pose;
-use fuzzy_sim::{Metrics, Motion, OwnedPathSpec, Rng, SensorNoise, SimOptions, simulate};
+use fuzzy_sim::{Metrics, Motion, OwnedPathSpec, Rng, SensorNoise, SimOptions};
 
-use crate::evaluators::{Backend, Evaluator};
+use crate::evaluators::{self, Backend, Evaluator};
 use crate::paper::{FIG10_POINTS, figures};
 
 /// One closed-loop run the controller is judged on.
@@ -141,7 +142,7 @@ pub struct Judged {
 }
 
 /// Why the values given do not make a controller.
-fn controller_of(source: &str) -> Result<Evaluator, String> {
+fn controller_of(source: &str) -> Result<(Evaluator, Vec<Signal>), String> {
     let checked = fuzzy_dsl::compile(source);
     let Some(c) = checked.controller else {
         let first = checked
@@ -155,7 +156,9 @@ fn controller_of(source: &str) -> Result<Evaluator, String> {
             );
         return Err(first);
     };
-    Evaluator::new(&c, Backend::Interp).map_err(|e| e.to_string())
+    let signals = evaluators::signals(&c).map_err(|e| e.to_string())?;
+    let ev = Evaluator::new(&c, Backend::Interp).map_err(|e| e.to_string())?;
+    Ok((ev, signals))
 }
 
 /// `source` with `values` for `tunables`, run on every scenario, on up to
@@ -201,9 +204,9 @@ fn run_jobs(
         loop {
             let i = next.fetch_add(1, Ordering::Relaxed);
             let Some(&(t, s)) = jobs.get(i) else { break };
-            let result = controller_of(&texts[t]).ok().map(|ev| {
+            let result = controller_of(&texts[t]).ok().map(|(ev, signals)| {
                 let sc = &scenarios[s];
-                let m = Metrics::of(&simulate(ev, &sc.path, &sc.opts));
+                let m = Metrics::of(&evaluators::simulate(ev, &signals, &sc.path, &sc.opts));
                 let c = run_cost(&m, sc);
                 (m, c)
             });

@@ -7,10 +7,10 @@ use crate::plot::{self, Run};
 use clap::{Args, ValueEnum};
 use fuzzy_runtime::kinematics::Pose;
 use fuzzy_sim::spec::{OwnedPathSpec, outline};
-use fuzzy_sim::{Metrics, SensorNoise, SimOptions, simulate};
+use fuzzy_sim::{Metrics, SensorNoise, SimOptions};
 use fuzzy_targets::lower::Strategy;
 
-use crate::evaluators::{Backend, Evaluator};
+use crate::evaluators::{self, Backend, Evaluator};
 
 use crate::failure::{self, Failure};
 use crate::values::{self, StrategyArg};
@@ -125,6 +125,8 @@ pub fn run(args: &SimArgs) -> Result<ExitCode, Failure> {
     }
     let ev =
         Evaluator::new(&c, b).map_err(|e| Failure::Evaluator(args.file.clone(), Box::new(e)))?;
+    let signals =
+        evaluators::signals(&c).map_err(|e| Failure::Evaluator(args.file.clone(), Box::new(e)))?;
     let opts = SimOptions {
         start,
         seconds,
@@ -147,7 +149,7 @@ pub fn run(args: &SimArgs) -> Result<ExitCode, Failure> {
         start.y,
         start.theta().to_degrees()
     );
-    let trace = simulate(ev, path, &opts);
+    let trace = evaluators::simulate(ev, &signals, path, &opts);
     if let Some(s) = trace.first_non_finite() {
         return Err(Failure::Usage(format!(
             "the run stopped at t = {} s: the path error is not finite there (e = {} mm, \
