@@ -203,7 +203,7 @@ impl FloatEval {
     /// The outputs at `x`, in `f32`.
     pub fn eval(&mut self, x: &[f32]) -> [f32; 2] {
         let mut out = [0.0f32; 2];
-        self.program.eval_into(&x, &mut self.vars, &mut out);
+        self.program.eval_into(x, &mut self.vars, &mut out);
         out
     }
 }
