@@ -252,7 +252,7 @@ fn the_simulators_float_evaluator_is_the_generated_code() {
         assert!(pts.len() >= 10_000, "{file}: {} points", pts.len());
         for x in &pts {
             let want = generated(x);
-            let got = sim.eval([x[0], x[1]]);
+            let got = sim.eval(&[x[0], x[1]]);
             for k in 0..2 {
                 assert_eq!(
                     got[k].to_bits(),
