@@ -58,6 +58,11 @@ fuzzy_macros::fuzzy!(
     strategy = table,
     module = fixed_table
 );
+fuzzy_macros::fuzzy!(
+    file = "../examples/p3dx-curving.fz",
+    strategy = inline,
+    module = curving_inline
+);
 
 // Inputs named like the float code's own bindings and parameter: each
 // must read its own value (`d0_0` shadowed a degree and returned 0).
@@ -112,10 +117,11 @@ fn inputs_named_like_generated_bindings_read_their_own_values() {
 }
 
 /// The examples this file covers; a new `.fz` under `examples/` must be added.
-const COVERED: [&str; 5] = [
+const COVERED: [&str; 6] = [
     "avoid.fz",
     "p3dx-5x5.fz",
     "p3dx-corrected.fz",
+    "p3dx-curving.fz",
     "p3dx-tuned.fz",
     "p3dx.fz",
 ];
@@ -229,6 +235,83 @@ fn p3dx_corrected_table() {
     check("p3dx-corrected.fz", Strategy::Table, |x| {
         fixed_table::Fixed.eval(x)
     });
+}
+
+/// Three inputs are too many points to visit every one (2001 × 1001 ×
+/// 4001): the generated code is held to the plan bit for bit, and to the
+/// interpreter within the tolerance, on every combination of each input's
+/// breakpoints (±1) and range ends, and on 200,000 points drawn uniformly
+/// (a fixed xorshift seed).
+#[test]
+fn p3dx_curving_inline_sampled() {
+    let c = controller("p3dx-curving.fz");
+    let plan = lower::lower(
+        &c,
+        &LowerOptions {
+            strategy: Some(Strategy::Inline),
+            ..LowerOptions::default()
+        },
+    )
+    .unwrap();
+    let axis = |k: usize| {
+        let i = &c.inputs[k];
+        let mut v: Vec<i32> = i
+            .breakpoints()
+            .iter()
+            .flat_map(|b| [b.floor() as i32 - 1, b.round() as i32, b.ceil() as i32 + 1])
+            .filter(|x| f64::from(*x) >= i.lo && f64::from(*x) <= i.hi)
+            .collect();
+        v.sort_unstable();
+        v.dedup();
+        v
+    };
+    let (a0, a1, a2) = (axis(0), axis(1), axis(2));
+    let mut points: Vec<[i32; 3]> = Vec::new();
+    for &x in &a0 {
+        for &y in &a1 {
+            for &z in &a2 {
+                points.push([x, y, z]);
+            }
+        }
+    }
+    let mut state = 0x5eed_1234_u64;
+    let mut next = |lo: f64, hi: f64| {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        let span = (hi - lo) as u64 + 1;
+        (lo as i64 + (state % span) as i64) as i32
+    };
+    for _ in 0..200_000 {
+        let p = [0, 1, 2].map(|k| next(c.inputs[k].lo, c.inputs[k].hi));
+        points.push(p);
+    }
+    let (mut worst, mut want, mut plan_out, mut scratch) =
+        (vec![0.0f64; 2], vec![0.0; 2], vec![0i64; 2], Vec::new());
+    for p in &points {
+        let got = curving_inline::Fixed.eval(*p);
+        plan.eval_into(&p.map(i64::from), &mut scratch, &mut plan_out);
+        assert_eq!(
+            got.map(i64::from).to_vec(),
+            plan_out,
+            "p3dx-curving.fz at {p:?}: code differs from plan"
+        );
+        c.eval_into(&p.map(f64::from), &mut want);
+        for k in 0..2 {
+            worst[k] = worst[k].max((f64::from(got[k]) - want[k]).abs());
+        }
+    }
+    println!(
+        "{} points: worst error {:.3}, {:.3} mm/s (tolerance {})",
+        points.len(),
+        worst[0],
+        worst[1],
+        c.outputs[0].tolerance
+    );
+    for (k, w) in worst.iter().enumerate() {
+        assert!(*w <= c.outputs[k].tolerance, "output {k}: {w}");
+    }
+    assert_eq!(curving_inline::SIGNALS.len(), 3);
 }
 
 #[test]
