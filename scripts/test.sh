@@ -40,11 +40,9 @@ echo "==> cargo nextest run ($SECONDS s)"
 # nextest runs the tests of every binary side by side (cargo test runs the
 # binaries one after another, and many of them wait on an emulator's real
 # time); .config/nextest.toml says which tests must not compete for the
-# cores and which start first. One test process more than cores, for the
-# real-time one that mostly waits.
+# cores and which start first.
 command -v cargo-nextest >/dev/null 2>&1 || cargo install cargo-nextest --locked
-NEXTEST_TEST_THREADS=$(($(nproc) + 1)) \
-  cargo nextest run --workspace --all-features --profile ci 2>&1 | tee /tmp/fuzzy-test.log
+cargo nextest run --workspace --all-features --profile ci 2>&1 | tee /tmp/fuzzy-test.log
 echo "==> doctests (nextest does not run them) ($SECONDS s)"
 cargo test --doc --workspace --all-features 2>&1 | tee -a /tmp/fuzzy-test.log
 rustup toolchain list | grep -q '^nightly' || rustup toolchain install nightly --profile minimal
