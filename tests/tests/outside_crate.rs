@@ -3,7 +3,8 @@
 //! `Controller` impls), and one that also depends on `fuzzy-runtime` under
 //! another name (`Fixed` and `Float` implement its `Controller`). Both are
 //! built with `-D warnings` and run. (trybuild cannot test the first: its
-//! cases see every dev-dependency of `fuzzy-macros`.)
+//! cases see every dev-dependency of `fuzzy-macros-ui`, the runtime among
+//! them.)
 
 use std::path::{Path, PathBuf};
 use std::process::Command;

@@ -1,5 +1,5 @@
 // The paper's controller from its file, through the runtime trait.
-// trybuild builds this in target/tests/trybuild/fuzzy-macros, so the path climbs
+// trybuild builds this in target/tests/trybuild/fuzzy-macros-ui, so the path climbs
 // back to the workspace.
 fuzzy_macros::fuzzy!(file = "../../../../examples/p3dx.fz", strategy = table);
 
