@@ -111,6 +111,7 @@ pub fn emit(plan: &Plan, source_file: &str) -> CFiles {
         upper: &upper,
         fields: &fields,
         divisions: vec![],
+        restoring: 0,
         masks: HashMap::new(),
         out: String::new(),
         reads_input: false,
@@ -121,7 +122,12 @@ pub fn emit(plan: &Plan, source_file: &str) -> CFiles {
         .iter()
         .flat_map(|&w| print::division_routines(Target::C, w))
         .collect();
-    let timing = print::timing(print::Target::C, &routines, c.divisions.len());
+    let timing = print::timing(
+        print::Target::C,
+        &routines,
+        c.divisions.len(),
+        c.restoring,
+    );
 
     // ---- header
     let mut h = String::new();
@@ -310,6 +316,8 @@ struct C<'a> {
     fields: &'a [String],
     /// The type of each division, in order.
     divisions: Vec<Ty>,
+    /// How many divisions are steps of restoring division.
+    restoring: usize,
     /// The value whose helper holds the mask (or difference) of `a` and
     /// `b`, per `(a, b)`: `min`, `max` and `>=` of one pair share it.
     masks: HashMap<(usize, usize), usize>,
@@ -486,6 +494,18 @@ impl Syntax for C<'_> {
         } else {
             None
         };
+        // Both non-negative 16-bit values into 32 bits: an unsigned 16×16
+        // multiply (avr-gcc's `__umulhisi3`, the same time for every
+        // operand), where a signed operand would call the sign-dependent
+        // `__usmulhisi3`.
+        let unsigned16 = |r: (i64, i64)| r.0 >= 0 && r.1 <= u16::MAX as i64;
+        if wide32 && unsigned16(ra) && unsigned16(rb) && rk.0 >= 0 {
+            let u = |x: usize| match w.konst(x) {
+                Some(c) => format!("{c}u"),
+                None => format!("(uint32_t)(uint16_t){}", v(x)),
+            };
+            return format!("({})({} * {})", cty(w.ty(k)), u(a), u(b));
+        }
         if let (true, Some((sv, uv))) = (wide32, pair) {
             let ct = cty(w.ty(k));
             let bias = -(i16::MIN as i64);
@@ -530,6 +550,73 @@ impl Syntax for C<'_> {
             Self::as_(w, a, t),
             Self::as_(w, b, t)
         )
+    }
+
+    fn div_steps(&mut self, w: &Walk, k: usize, n: usize, d: usize, nbits: u32) -> String {
+        // Long division over the low `nbits` bits of n: the remainder
+        // starts as n >> nbits (below d, as n < d·2^nbits), and each step
+        // brings down the next bit, u = 2r + bit, subtracts d where u >= d
+        // (t = u − d, m its sign mask, r = t + (d & m)) and sets the
+        // quotient bit 1 + m. The remainder stays below d, so each step is
+        // in a type holding 2·d: 16 bits for the paper's controller.
+        self.restoring += 1;
+        let d_hi = w.range(d).1;
+        let qt = store((0, (1i64 << nbits) - 1));
+        let (qn, ct) = (cty(qt), cty(w.ty(k)));
+        let tt = wide(-d_hi, 2 * d_hi);
+        let (tn, sh) = (cty(tt), bits(tt) - 1);
+        let rn = cty(store((0, d_hi - 1)));
+        let nn = if w.range(n).1 <= u32::MAX as i64 {
+            "uint32_t"
+        } else {
+            "uint64_t"
+        };
+        let (en, ed) = (Self::val(w, n), Self::val(w, d));
+        let s = &mut self.out;
+        let _ = writeln!(
+            s,
+            "    /* v{k} = v{n} / v{d}: v{n} < v{d} * 2^{nbits} is proven, so the {nbits} bits of \
+             the quotient by long division over the low {nbits} bits of v{n}, by sign masks. */"
+        );
+        // The first step's 2r + bit is n >> (nbits − 1), shifted out in
+        // one: avr-gcc adds a top bit by a skip, whose time depends on it.
+        if nbits > 1 {
+            let _ = writeln!(s, "    const {qn} l{k} = ({qn}){en};");
+        }
+        for i in (0..nbits).rev() {
+            let u = if i + 1 == nbits && i < 8 && (w.range(n).1 << (8 - i)) <= u32::MAX as i64 {
+                // As (n << (8 − i)) >> 8: a shift by whole bytes is register
+                // moves on 8-bit MCUs, where a shift by i loops.
+                format!("({tn})((uint32_t)((uint32_t){en} << {}) >> 8)", 8 - i)
+            } else if i + 1 == nbits {
+                format!("({tn})(({nn}){en} >> {i})")
+            } else {
+                format!(
+                    "({tn})r{k}_{} + ({tn})r{k}_{} + ({tn})((l{k} >> {i}) & 1u)",
+                    i + 1,
+                    i + 1
+                )
+            };
+            let _ = writeln!(s, "    const {tn} t{k}_{i} = ({tn})({u} - ({tn}){ed});");
+            let _ = writeln!(s, "    const {tn} m{k}_{i} = ({tn})(t{k}_{i} >> {sh});");
+            if i > 0 {
+                let _ = writeln!(
+                    s,
+                    "    const {rn} r{k}_{i} = ({rn})(t{k}_{i} + (({tn}){ed} & m{k}_{i}));"
+                );
+            }
+            let bit = format!("({qn})(1 + m{k}_{i})");
+            if i + 1 == nbits {
+                let _ = writeln!(s, "    const {qn} q{k}_{i} = {bit};");
+            } else {
+                let _ = writeln!(
+                    s,
+                    "    const {qn} q{k}_{i} = ({qn})(({qn})(q{k}_{} << 1) | {bit});",
+                    i + 1
+                );
+            }
+        }
+        format!("({ct})q{k}_0")
     }
 
     fn shr(&mut self, w: &Walk, k: usize, a: usize, sh: u32) -> String {

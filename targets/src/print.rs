@@ -114,6 +114,9 @@ pub(crate) trait Syntax {
     fn and_const(&mut self, w: &Walk, k: V, a: V, m: i64) -> Self::Expr;
     /// `a / b`, `a >= 0` and `b > 0` proven.
     fn div(&mut self, w: &Walk, k: V, a: V, b: V) -> Self::Expr;
+    /// [`Op::DivSteps`]: `n / d` by `bits` steps of restoring division,
+    /// `0 <= n < d·2^bits` and `d >= 1` proven.
+    fn div_steps(&mut self, w: &Walk, k: V, n: V, d: V, bits: u32) -> Self::Expr;
     /// `min(a, b)`
     fn min(&mut self, w: &Walk, k: V, a: V, b: V) -> Self::Expr;
     /// `max(a, b)`
@@ -148,6 +151,7 @@ pub(crate) fn body<S: Syntax>(w: &Walk, s: &mut S) {
             Op::ShrV(a, b) => s.shr_var(w, k, a, b),
             Op::AndC(a, m) => s.and_const(w, k, a, m),
             Op::Div(a, b) => s.div(w, k, a, b),
+            Op::DivSteps(a, b, bits) => s.div_steps(w, k, a, b, bits),
             Op::Min(a, b) => s.min(w, k, a, b),
             Op::Max(a, b) => s.max(w, k, a, b),
             Op::Clamp(a, lo, hi) => s.clamp(w, k, a, lo, hi),
@@ -193,31 +197,42 @@ pub(crate) fn division_routines(target: Target, width: Ty) -> Vec<(&'static str,
     }
 }
 
-/// What holds of the timing of code with divisions whose library routines
-/// (see [`division_routines`]) are `routines`: constant time only without
-/// any.
+/// What holds of the timing of code with `divisions` divisions whose
+/// library routines (see [`division_routines`]) are `routines`, and
+/// `restoring` divisions by steps of restoring division ([`Op::DivSteps`]):
+/// constant time only without a library division.
 pub(crate) fn timing(
     target: Target,
     routines: &[(&'static str, &'static str)],
     divisions: usize,
+    restoring: usize,
 ) -> Timing {
     if divisions == 0 {
+        let what = if restoring == 0 {
+            "No branch on data and no division in this source.".to_string()
+        } else {
+            let (s, are) = if restoring == 1 { ("", "is") } else { ("s", "are") };
+            format!(
+                "No branch on data and no library call: its {restoring} division{s} {are} a \
+                 fixed number of steps of restoring division (the quotient's range is proven \
+                 from the weights), the same operations for every input."
+            )
+        };
         let text = match target {
-            Target::C => {
-                "No branch on data and no division in this source. Compiled by avr-gcc -Os for \
-                 the ATmega328P it runs in constant time (the same cycle count for every input, \
-                 checked in simavr)."
-            }
-            Target::Rust => {
-                "No branch on data and no division in this source. On Cortex-M3 (thumbv7m) it \
-                 runs in constant time (the same instruction count for every input, checked \
-                 under qemu); on Cortex-M0 (thumbv6m) the compiler turns some min/max into \
-                 branches, so its count varies by a few instructions: not constant time there."
-            }
+            Target::C => format!(
+                "{what} Compiled by avr-gcc -Os for the ATmega328P it runs in constant time (the \
+                 same cycle count for every input, checked in simavr)."
+            ),
+            Target::Rust => format!(
+                "{what} On Cortex-M3 (thumbv7m) it runs in constant time (the same instruction \
+                 count for every input, checked under qemu); on Cortex-M0 (thumbv6m) the \
+                 compiler turns some min/max into branches, so its count varies by a few \
+                 instructions: not constant time there."
+            ),
         };
         return Timing {
             constant: true,
-            text: text.into(),
+            text,
         };
     }
     let mut names: Vec<String> = vec![];
@@ -238,6 +253,34 @@ pub(crate) fn timing(
             names.join("; ")
         ),
     }
+}
+
+/// One step of an [`Op::DivSteps`], for choosing its types.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct DivStep {
+    /// The divisor is shifted left by this much: the step finds quotient
+    /// bit `shift`.
+    pub shift: u32,
+    /// The largest remainder before the step: below `d·2^(shift + 1)`,
+    /// and at most the dividend.
+    pub rem: i64,
+    /// The largest shifted divisor, `d·2^shift`.
+    pub div: i64,
+}
+
+/// The steps of [`Op::DivSteps`] `(n, d, bits)`, from the quotient's top
+/// bit down: at step `i` the remainder `r < d·2^(i + 1)` is compared with
+/// `d·2^i`, and where it is not less, `d·2^i` is subtracted and bit `i` set.
+pub(crate) fn div_steps(w: &Walk, n: V, d: V, bits: u32) -> Vec<DivStep> {
+    let (n_hi, d_hi) = (w.range(n).1, w.range(d).1);
+    (0..bits)
+        .rev()
+        .map(|i| DivStep {
+            shift: i,
+            rem: n_hi.min((d_hi << (i + 1)) - 1),
+            div: d_hi << i,
+        })
+        .collect()
 }
 
 /// What the generated code says of its time.

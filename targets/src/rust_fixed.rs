@@ -168,6 +168,8 @@ struct Rust<'a> {
     fields: &'a [Ident],
     /// The type of each division, in order.
     divisions: Vec<Ty>,
+    /// How many divisions are steps of restoring division.
+    restoring: usize,
     /// The statements so far.
     body: TokenStream,
     /// Whether they read an input (none does when no rule can fire).
@@ -319,6 +321,58 @@ impl Syntax for Rust<'_> {
         }
     }
 
+    fn div_steps(&mut self, w: &Walk, k: usize, n: usize, d: usize, bits: u32) -> TokenStream {
+        // Long division over the low `bits` bits of n: r starts as
+        // n >> bits (below d, as n < d·2^bits); each step brings down the
+        // next bit, u = 2r + bit, and with t = u − d and m its sign mask
+        // (−1 where u < d) keeps r = t + (d & m) and sets quotient bit
+        // 1 + m. In one word holding n and 2·d.
+        self.restoring += 1;
+        let (n_hi, d_hi) = (w.range(n).1, w.range(d).1);
+        let c = Ty::common(&[
+            w.ty(n),
+            w.ty(d),
+            Ty::arith_for(0, n_hi.max(2 * d_hi)).unwrap_or(Ty::I64),
+        ]);
+        let (en, ed) = (Self::operand(w, n, c), Self::operand(w, d, c));
+        let sign = Literal::u32_unsuffixed(c.bytes() as u32 * 8 - 1);
+        let top = Literal::u32_unsuffixed(bits);
+        let mut steps = quote!(let r = n >> #top;);
+        for i in (0..bits).rev() {
+            let sh = Literal::u32_unsuffixed(i);
+            let bit = if i == 0 {
+                quote!((n & 1))
+            } else {
+                quote!(((n >> #sh) & 1))
+            };
+            steps.extend(quote! {
+                let t = r + r + #bit - d;
+                let m = t >> #sign;
+            });
+            if i > 0 {
+                steps.extend(quote!(let r = t + (d & m);));
+            }
+            let q = if i + 1 == bits {
+                quote!(m + 1)
+            } else {
+                quote!(q + q + m + 1)
+            };
+            if i == 0 {
+                steps.extend(q);
+            } else {
+                steps.extend(quote!(let q = #q;));
+            }
+        }
+        Self::cast(
+            quote!({
+                let (n, d) = (#en, #ed);
+                #steps
+            }),
+            c,
+            w.ty(k),
+        )
+    }
+
     fn min(&mut self, w: &Walk, k: usize, a: usize, b: usize) -> TokenStream {
         let c = Self::common(w, &[a, b], w.ty(k));
         Self::method(w, k, a, c, "min", &[Self::arg(w, b, c)])
@@ -429,6 +483,7 @@ pub fn emit_tokens(plan: &Plan, opts: &RustOptions) -> Result<TokenStream, EmitE
     let mut r = Rust {
         fields: &fields,
         divisions: vec![],
+        restoring: 0,
         body: TokenStream::new(),
         reads_input: false,
     };
@@ -438,7 +493,12 @@ pub fn emit_tokens(plan: &Plan, opts: &RustOptions) -> Result<TokenStream, EmitE
         .iter()
         .flat_map(|&u| print::division_routines(Target::Rust, u))
         .collect();
-    let timing = print::timing(print::Target::Rust, &routines, r.divisions.len());
+    let timing = print::timing(
+        print::Target::Rust,
+        &routines,
+        r.divisions.len(),
+        r.restoring,
+    );
     let facts = print::facts(plan, &timing).join("\n\n");
 
     let name = &plan.name;

@@ -10,7 +10,7 @@
 
 use fuzzy_dsl::ir::{And, Controller, Shape};
 
-use super::ops::{Builder, Failed, Program, Ty, Unprovable, V};
+use super::ops::{Builder, Failed, Op, Program, Ty, Unprovable, V};
 use super::{LowerError, full_grid, strong_partition};
 
 /// Largest exact degree scale.
@@ -368,17 +368,18 @@ fn build(
         } else {
             8
         };
-        let mut num = b.c(0);
-        let mut den = b.c(0);
-        for &(k, s) in &rules {
-            let q = ((s - base) * (1u64 << fbits) as f64).round() as i64;
-            let t = b.mulc(zs[k], q);
-            num = b.add(num, t);
-            den = b.add(den, zs[k]);
-        }
+        let terms: Vec<(V, i64)> = rules
+            .iter()
+            .map(|&(k, s)| (zs[k], ((s - base) * (1u64 << fbits) as f64).round() as i64))
+            .collect();
         let base = base as i64;
         let grid = full_grid(c, o, true);
         let y = if c.and == And::Product && strong && grid {
+            let mut num = b.c(0);
+            for &(z, q) in &terms {
+                let t = b.mulc(z, q);
+                num = b.add(num, t);
+            }
             // Σ z = ONE^n everywhere: round(num / d) by shift or multiply-shift.
             let d = z_one << fbits;
             notes.push(format!("{}: Σz = {z_one} constant, no division", out.name));
@@ -386,19 +387,16 @@ fn build(
             let q = div_const(&mut b, n, d);
             b.addc(q, base)
         } else {
-            let dd = b.mulc(den, 1 << fbits);
-            let one_v = b.c(1);
-            let dd = b.max(dd, one_v);
-            let n2 = b.add(num, num);
-            let n2 = b.add(n2, dd);
-            let d2 = b.add(dd, dd);
-            let q = b.div(n2, d2);
+            // The quotient is the weighted average of the singletons'
+            // offsets: in their range, so a few steps of restoring division.
+            let (q, den) = b.weighted_average(&terms, 1 << fbits);
+            let how = division_words(&b, q);
             let y = b.addc(q, base);
             if strong && full_grid(c, o, false) {
-                notes.push(format!("{}: Σz > 0 everywhere, one division", out.name));
+                notes.push(format!("{}: Σz > 0 everywhere, {how}", out.name));
                 y
             } else {
-                notes.push(format!("{}: one division, default where Σz = 0", out.name));
+                notes.push(format!("{}: {how}, default where Σz = 0", out.name));
                 let zero = b.c(0);
                 let is_zero = b.ge(zero, den);
                 let dv = b.c(def);
@@ -423,6 +421,17 @@ fn build(
         And::Product => "product AND",
     };
     Ok((p, format!("inline: {mode}, {and}; {}", notes.join("; "))))
+}
+
+/// How the weighted average's quotient `q` is computed, in words.
+fn division_words(b: &Builder, q: V) -> String {
+    match b.op(q) {
+        Op::DivSteps(_, _, bits) => {
+            format!("one division by {bits} steps of restoring division (quotient in 0..2^{bits})")
+        }
+        Op::Div(..) => "one division".into(),
+        _ => "no division (the quotient is constant)".into(),
+    }
 }
 
 /// A shape as written: `tri(0, 10, 20)`.

@@ -128,6 +128,11 @@ pub enum Op {
     AndC(V, i64),
     /// `a / b` rounded toward zero; `b` is proven positive.
     Div(V, V),
+    /// `n / d` rounded down, for `0 <= n < d·2^bits` and `d >= 1` proven
+    /// ([`Builder::weighted_average`]): `bits` steps of restoring division,
+    /// each a subtraction and a sign mask, no branch and no library call.
+    /// The quotient lies in `0..2^bits`.
+    DivSteps(V, V, u32),
     /// `min(a, b)`
     Min(V, V),
     /// `max(a, b)`
@@ -160,8 +165,11 @@ pub struct OpCounts {
     pub muls: usize,
     /// Shifts.
     pub shifts: usize,
-    /// Divisions (by a value known only at run time).
+    /// Divisions (by a value known only at run time) left to the target's
+    /// division: a library call on MCUs without a divider.
     pub divs: usize,
+    /// Divisions by [`Op::DivSteps`], and their steps in all.
+    pub div_steps: (usize, u32),
     /// Minimum, maximum, clamp, comparison and mask selection.
     pub compares: usize,
     /// Table reads.
@@ -172,8 +180,21 @@ impl fmt::Display for OpCounts {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(
             f,
-            "{} add/sub, {} mul, {} shift, {} div, {} min/max/compare/select, {} table reads",
-            self.adds, self.muls, self.shifts, self.divs, self.compares, self.reads
+            "{} add/sub, {} mul, {} shift, {} div",
+            self.adds, self.muls, self.shifts, self.divs
+        )?;
+        if self.div_steps.0 > 0 {
+            let (n, steps) = self.div_steps;
+            let s = if n == 1 { "" } else { "s" };
+            write!(
+                f,
+                " ({n} division{s} by {steps} steps of restoring division in all, no library call)"
+            )?;
+        }
+        write!(
+            f,
+            ", {} min/max/compare/select, {} table reads",
+            self.compares, self.reads
         )
     }
 }
@@ -316,7 +337,7 @@ fn op_words(op: &Op) -> &'static str {
         Op::Sub(..) => "a difference",
         Op::Mul(..) => "a product",
         Op::Shr(..) | Op::ShrV(..) => "a shift",
-        Op::Div(..) => "a quotient",
+        Op::Div(..) | Op::DivSteps(..) => "a quotient",
         Op::Tri(..) => "an interpolation",
         _ => "an intermediate value",
     }
@@ -394,6 +415,10 @@ pub struct Builder {
     err_context: Option<String>,
 }
 
+fn gcd(a: i64, b: i64) -> i64 {
+    if b == 0 { a.abs() } else { gcd(b, a % b) }
+}
+
 fn div_range(a: (i64, i64), b: (i64, i64)) -> (i64, i64) {
     let c = [a.0 / b.0, a.0 / b.1, a.1 / b.0, a.1 / b.1];
     (*c.iter().min().unwrap(), *c.iter().max().unwrap())
@@ -462,6 +487,11 @@ impl Builder {
         let during = self.err_context.take();
         self.finish(outputs)
             .map_err(|why| Box::new(Failed { why, during }))
+    }
+
+    /// The operation that computes `v`.
+    pub fn op(&self, v: V) -> &Op {
+        &self.p.ops[v]
     }
 
     /// The interval of `v`.
@@ -607,6 +637,67 @@ impl Builder {
         }
         let (lo, hi) = div_range(ra, rb);
         self.push(Op::Div(a, b), lo as i128, hi as i128, None)
+    }
+
+    /// `round(Σ z_k·q_k / (scale·Σ z_k))` over `terms` `(z_k, q_k)`, and
+    /// `Σ z_k`: the weighted average of (10), the weights `z_k` values and
+    /// the `q_k` constants, computed as `(2·num + dd) / (2·dd)` with
+    /// `num = Σ z_k·q_k` and `dd = max(scale·Σ z_k, 1)`.
+    ///
+    /// Where every weight is proven non-negative and every `q_k` is, the
+    /// quotient is proven small: `num <= q_max·Σ z_k <= q_max·dd / scale`,
+    /// so `(2·num + dd) / (2·dd) <= (2·q_max + scale) / (2·scale) = top`,
+    /// and the division is `bits` steps of restoring division
+    /// ([`Op::DivSteps`]), `top < 2^bits` (where `Σ z_k = 0`, every
+    /// `z_k` is 0 and the quotient `1 / 2` is 0). Otherwise it is an
+    /// [`Op::Div`].
+    pub fn weighted_average(&mut self, terms: &[(V, i64)], scale: i64) -> (V, V) {
+        // num = g·Σ z_k·(q_k / g) for the greatest common divisor g of the
+        // q_k: smaller products and sums, one multiply by g.
+        let g = terms.iter().fold(0i64, |g, t| gcd(g, t.1)).max(1);
+        let mut num = self.c(0);
+        let mut den = self.c(0);
+        for &(z, q) in terms {
+            let t = self.mulc(z, q / g);
+            num = self.add(num, t);
+            den = self.add(den, z);
+        }
+        let dd = self.mulc(den, scale);
+        let one = self.c(1);
+        let dd = self.max(dd, one);
+        let n2 = self.mulc(num, 2 * g);
+        let n2 = self.add(n2, dd);
+        let d2 = self.add(dd, dd);
+        let proven = scale >= 1
+            && terms
+                .iter()
+                .all(|&(z, q)| q >= 0 && self.range(z).0 >= 0);
+        if !proven {
+            return (self.div(n2, d2), den);
+        }
+        let q_max = terms.iter().map(|t| t.1).max().unwrap_or(0) as i128;
+        let top = (2 * q_max + scale as i128) / (2 * scale as i128);
+        if top == 0 {
+            return (self.c(0), den);
+        }
+        let bits = 128 - top.leading_zeros();
+        self.div_steps(n2, d2, bits, top as i64)
+            .map_or_else(|| (self.div(n2, d2), den), |q| (q, den))
+    }
+
+    /// [`Op::DivSteps`] of `n` by `d` in `bits` steps, its quotient proven
+    /// at most `top < 2^bits` by the caller; `None` where a step's values
+    /// (up to `d·2^bits`) would leave 62 bits.
+    fn div_steps(&mut self, n: V, d: V, bits: u32, top: i64) -> Option<V> {
+        let (rn, rd) = (self.range(n), self.range(d));
+        if rn.0 < 0 || rd.0 < 1 || bits > 32 {
+            return None;
+        }
+        if (rd.1 as i128) << bits >= 1i128 << 62 {
+            return None;
+        }
+        let hi = top.min(div_range(rn, rd).1);
+        Some(self.push(Op::DivSteps(n, d, bits), 0, hi as i128, None))
     }
 
     /// `min(a, b)`
@@ -825,6 +916,7 @@ impl Op {
             | Op::Sub(a, b)
             | Op::Mul(a, b)
             | Op::Div(a, b)
+            | Op::DivSteps(a, b, _)
             | Op::Min(a, b)
             | Op::Max(a, b)
             | Op::Ge(a, b) => vec![a, b],
@@ -845,6 +937,7 @@ impl Op {
             Op::ShrV(a, b) => Op::ShrV(m[a], m[b]),
             Op::AndC(a, c) => Op::AndC(m[a], c),
             Op::Div(a, b) => Op::Div(m[a], m[b]),
+            Op::DivSteps(a, b, s) => Op::DivSteps(m[a], m[b], s),
             Op::Min(a, b) => Op::Min(m[a], m[b]),
             Op::Max(a, b) => Op::Max(m[a], m[b]),
             Op::Clamp(a, lo, hi) => Op::Clamp(m[a], lo, hi),
@@ -872,7 +965,7 @@ impl Program {
                 Op::Shr(a, s) => vals[a] >> s,
                 Op::ShrV(a, b) => vals[a] >> vals[b],
                 Op::AndC(a, m) => vals[a] & m,
-                Op::Div(a, b) => vals[a] / vals[b],
+                Op::Div(a, b) | Op::DivSteps(a, b, _) => vals[a] / vals[b],
                 Op::Min(a, b) => vals[a].min(vals[b]),
                 Op::Max(a, b) => vals[a].max(vals[b]),
                 Op::Clamp(a, lo, hi) => vals[a].clamp(lo, hi),
@@ -906,6 +999,10 @@ impl Program {
                 Op::Shr(..) | Op::ShrV(..) => c.shifts += 1,
                 Op::AndC(..) => c.adds += 1,
                 Op::Div(..) => c.divs += 1,
+                Op::DivSteps(_, _, s) => {
+                    c.div_steps.0 += 1;
+                    c.div_steps.1 += s;
+                }
                 Op::Min(..) | Op::Max(..) | Op::Clamp(..) | Op::Ge(..) | Op::Select(..) => {
                     c.compares += 1
                 }
@@ -968,6 +1065,9 @@ impl Program {
                         650
                     }
                 }
+                // Per step: a subtraction, a sign mask, a masked add back
+                // and a shift, at the dividend's width.
+                Op::DivSteps(a, b, s) => u64::from(*s) * (4 * wide(&[a, b]) + 2),
                 Op::Shr(a, _) => w(a) + 1,
                 Op::ShrV(a, b) => wide(&[a, b]) + 9,
                 Op::Load(_, i) => 4 + w(i),

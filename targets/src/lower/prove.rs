@@ -100,6 +100,14 @@ impl Program {
                     let c = [x.0 / y0, x.0 / y1, x.1 / y0, x.1 / y1].map(|v| v as i128);
                     (min4(c), max4(c))
                 }
+                Op::DivSteps(x, y, _) => {
+                    // As a division, within the quotient's proven interval.
+                    let (x, y) = (vals[x], vals[y]);
+                    let (y0, y1) = (y.0.max(1), y.1.max(1));
+                    let c = [x.0 / y0, x.0 / y1, x.1 / y0, x.1 / y1].map(|v| v as i128);
+                    let whole = (self.ranges[k].0 as i128, self.ranges[k].1 as i128);
+                    (min4(c).max(whole.0), max4(c).min(whole.1))
+                }
                 Op::Min(x, y) => {
                     let (x, y) = (r(x), r(y));
                     (x.0.min(y.0), x.1.min(y.1))
