@@ -559,14 +559,26 @@ impl Syntax for C<'_> {
         // (t = u − d, m its sign mask, r = t + (d & m)) and sets the
         // quotient bit 1 + m. The remainder stays below d, so each step is
         // in a type holding 2·d: 16 bits for the paper's controller.
+        //
+        // The bits still to bring down and the quotient bits share one
+        // word `L`, shifted left once a step: the next bit is read at bit
+        // `nbits` (a whole byte for 8 quotient bits) and the quotient bit
+        // enters at bit 0, so each step needs the last one's `L` and
+        // avr-gcc keeps no mask for later. The first step's 2r + bit is
+        // n >> (nbits − 1), taken from n at once.
         self.restoring += 1;
         let d_hi = w.range(d).1;
-        let qt = store((0, (1i64 << nbits) - 1));
-        let (qn, ct) = (cty(qt), cty(w.ty(k)));
+        let n_hi = w.range(n).1;
+        let ct = cty(w.ty(k));
         let tt = wide(-d_hi, 2 * d_hi);
         let (tn, sh) = (cty(tt), bits(tt) - 1);
         let rn = cty(store((0, d_hi - 1)));
-        let nn = if w.range(n).1 <= u32::MAX as i64 {
+        let ln = match nbits {
+            0..16 => "uint16_t",
+            16..32 => "uint32_t",
+            _ => "uint64_t",
+        };
+        let nn = if n_hi <= u32::MAX as i64 {
             "uint32_t"
         } else {
             "uint64_t"
@@ -578,13 +590,16 @@ impl Syntax for C<'_> {
             "    /* v{k} = v{n} / v{d}: v{n} < v{d} * 2^{nbits} is proven, so the {nbits} bits of \
              the quotient by long division over the low {nbits} bits of v{n}, by sign masks. */"
         );
-        // The first step's 2r + bit is n >> (nbits − 1), shifted out in
-        // one: avr-gcc adds a top bit by a skip, whose time depends on it.
         if nbits > 1 {
-            let _ = writeln!(s, "    const {qn} l{k} = ({qn}){en};");
+            // n's bits nbits − 2 ..= 0, the next at bit nbits.
+            let low = (1u64 << (nbits - 1)) - 1;
+            let _ = writeln!(
+                s,
+                "    const {ln} L{k}_{nbits} = ({ln})((({ln}){en} & {low}u) << 2);"
+            );
         }
         for i in (0..nbits).rev() {
-            let u = if i + 1 == nbits && i < 8 && (w.range(n).1 << (8 - i)) <= u32::MAX as i64 {
+            let u = if i + 1 == nbits && i < 8 && (n_hi << (8 - i)) <= u32::MAX as i64 {
                 // As (n << (8 − i)) >> 8: a shift by whole bytes is register
                 // moves on 8-bit MCUs, where a shift by i loops.
                 format!("({tn})((uint32_t)((uint32_t){en} << {}) >> 8)", 8 - i)
@@ -592,7 +607,8 @@ impl Syntax for C<'_> {
                 format!("({tn})(({nn}){en} >> {i})")
             } else {
                 format!(
-                    "({tn})r{k}_{} + ({tn})r{k}_{} + ({tn})((l{k} >> {i}) & 1u)",
+                    "({tn})r{k}_{} + ({tn})r{k}_{} + ({tn})((L{k}_{} >> {nbits}) & 1u)",
+                    i + 1,
                     i + 1,
                     i + 1
                 )
@@ -605,18 +621,23 @@ impl Syntax for C<'_> {
                     "    const {rn} r{k}_{i} = ({rn})(t{k}_{i} + (({tn}){ed} & m{k}_{i}));"
                 );
             }
-            let bit = format!("({qn})(1 + m{k}_{i})");
-            if i + 1 == nbits {
-                let _ = writeln!(s, "    const {qn} q{k}_{i} = {bit};");
-            } else {
-                let _ = writeln!(
-                    s,
-                    "    const {qn} q{k}_{i} = ({qn})(({qn})(q{k}_{} << 1) | {bit});",
-                    i + 1
-                );
+            let bit = format!("(uint8_t)(1 + m{k}_{i})");
+            if nbits == 1 {
+                return format!("({ct}){bit}");
             }
+            let _ = if i + 1 == nbits {
+                writeln!(s, "    const {ln} L{k}_{i} = ({ln})(L{k}_{} | {bit});", i + 1)
+            } else {
+                writeln!(
+                    s,
+                    "    const {ln} L{k}_{i} = ({ln})(({ln})(L{k}_{} << 1) | {bit});",
+                    i + 1
+                )
+            };
         }
-        format!("({ct})q{k}_0")
+        // The quotient: the low nbits bits of L.
+        let q = (1u64 << nbits) - 1;
+        format!("({ct})(L{k}_0 & {q}u)")
     }
 
     fn shr(&mut self, w: &Walk, k: usize, a: usize, sh: u32) -> String {

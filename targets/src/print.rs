@@ -214,8 +214,9 @@ pub(crate) fn timing(
             let (s, are) = if restoring == 1 { ("", "is") } else { ("s", "are") };
             format!(
                 "No branch on data and no library call: its {restoring} division{s} {are} a \
-                 fixed number of steps of restoring division (the quotient's range is proven \
-                 from the weights), the same operations for every input."
+                 fixed number of steps of restoring division (a weighted average lies within \
+                 its singletons, which bounds the quotient's bits), the same operations for \
+                 every input."
             )
         };
         let text = match target {
@@ -253,34 +254,6 @@ pub(crate) fn timing(
             names.join("; ")
         ),
     }
-}
-
-/// One step of an [`Op::DivSteps`], for choosing its types.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) struct DivStep {
-    /// The divisor is shifted left by this much: the step finds quotient
-    /// bit `shift`.
-    pub shift: u32,
-    /// The largest remainder before the step: below `d·2^(shift + 1)`,
-    /// and at most the dividend.
-    pub rem: i64,
-    /// The largest shifted divisor, `d·2^shift`.
-    pub div: i64,
-}
-
-/// The steps of [`Op::DivSteps`] `(n, d, bits)`, from the quotient's top
-/// bit down: at step `i` the remainder `r < d·2^(i + 1)` is compared with
-/// `d·2^i`, and where it is not less, `d·2^i` is subtracted and bit `i` set.
-pub(crate) fn div_steps(w: &Walk, n: V, d: V, bits: u32) -> Vec<DivStep> {
-    let (n_hi, d_hi) = (w.range(n).1, w.range(d).1);
-    (0..bits)
-        .rev()
-        .map(|i| DivStep {
-            shift: i,
-            rem: n_hi.min((d_hi << (i + 1)) - 1),
-            div: d_hi << i,
-        })
-        .collect()
 }
 
 /// What the generated code says of its time.

@@ -866,7 +866,7 @@ mod tests {
     }
 
     #[test]
-    fn the_docs_name_the_division_call_thumbv6m_makes() {
+    fn thumbv6m_makes_the_division_calls_the_docs_say() {
         for (strategy, tolerance) in [(Strategy::Inline, None), (Strategy::Table, Some(6.0))] {
             let opts = LowerOptions {
                 strategy: Some(strategy),
@@ -883,11 +883,13 @@ mod tests {
                 .contains("constant time");
             match strategy {
                 Strategy::Inline => {
-                    assert!(code.contains("thumbv6m: `__aeabi_uidiv`"), "{code}");
-                    assert!(!constant, "{code}");
-                    assert!(!code.contains("no branch on data"), "{code}");
-                    assert!(!divisions.is_empty(), "{calls:?}");
-                    assert!(divisions.iter().all(|c| *c == "__aeabi_uidiv"), "{calls:?}");
+                    // The divisions are steps of restoring division: no
+                    // `__aeabi_uidiv` (which branches on data) on thumbv6m.
+                    assert!(code.contains("no library call"), "{code}");
+                    assert!(!code.contains("__aeabi_uidiv"), "{code}");
+                    assert!(constant, "{code}");
+                    assert!(code.contains("no branch on data"), "{code}");
+                    assert!(divisions.is_empty(), "{calls:?}");
                 }
                 Strategy::Table => {
                     assert!(constant, "{code}");

@@ -6,9 +6,11 @@
 //! and stay within the stated bound of the interpreter; the harness's exit
 //! code must be the program's.
 //!
-//! Cycles: the table strategy must take the same number of cycles on every
-//! input of the list, and no more than [`AVR_TABLE_CYCLES`]; the inline
-//! strategy's range is printed, not asserted. A deliberately data-dependent
+//! Cycles: each strategy must take the same number of cycles on every
+//! input of the list (the inline strategy's divisions are steps of
+//! restoring division, no library call), and no more than its recorded
+//! figure, [`AVR_TABLE_CYCLES`] and [`AVR_INLINE_CYCLES`]: a regression
+//! check, exact as simavr is deterministic. A deliberately data-dependent
 //! evaluator (`tests/avr/data_dependent.c`) under the same harness shows the
 //! constancy check fails when it must. `cargo test -p fuzzy-tests --test
 //! avr_simavr -- --nocapture` prints the counts.
@@ -27,6 +29,11 @@ use fuzzy_targets::lower::{Plan, Strategy};
 /// regression guard, exact because the emulation is deterministic. Lower it
 /// when the code gets faster; raising it is a decision, not a fix.
 pub const AVR_TABLE_CYCLES: u64 = 249;
+
+/// The inline strategy's cycles per evaluation on the ATmega328P, as
+/// [`AVR_TABLE_CYCLES`]: 1,851–1,875 (not constant) with libgcc's
+/// `__udivmodsi4`, before the divisions became steps of restoring division.
+pub const AVR_INLINE_CYCLES: u64 = 918;
 
 /// `golden_inputs.h`: the input list as a PROGMEM array.
 pub fn inputs_header() -> String {
@@ -165,19 +172,20 @@ fn atmega328p_golden_run_in_simavr() {
             inputs::COUNT,
             plan.bound.max(),
         );
-        if strategy == Strategy::Table {
-            let n = spread.assert_constant(&format!("ATmega328P {strategy:?} cycles"));
-            assert!(
-                n <= AVR_TABLE_CYCLES,
-                "ATmega328P {strategy:?}: {n} cycles per evaluation, above the recorded \
-                 {AVR_TABLE_CYCLES} (AVR_TABLE_CYCLES in tests/tests/avr_simavr.rs)"
+        let (recorded, name) = match strategy {
+            Strategy::Table => (AVR_TABLE_CYCLES, "AVR_TABLE_CYCLES"),
+            _ => (AVR_INLINE_CYCLES, "AVR_INLINE_CYCLES"),
+        };
+        let n = spread.assert_constant(&format!("ATmega328P {strategy:?} cycles"));
+        assert!(
+            n <= recorded,
+            "ATmega328P {strategy:?}: {n} cycles per evaluation, above the recorded \
+             {recorded} ({name} in tests/tests/avr_simavr.rs)"
+        );
+        if n < recorded {
+            println!(
+                "ATmega328P {strategy:?}: {n} cycles, below the recorded {recorded}: lower {name}"
             );
-            if n < AVR_TABLE_CYCLES {
-                println!(
-                    "ATmega328P {strategy:?}: {n} cycles, below the recorded {AVR_TABLE_CYCLES}: \
-                     lower AVR_TABLE_CYCLES"
-                );
-            }
         }
     }
     let _ = std::fs::remove_dir_all(&dir);

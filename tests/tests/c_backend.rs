@@ -345,13 +345,15 @@ fn headers_claim_what_holds_per_strategy() {
         let divisions: Vec<&String> = calls.iter().filter(|s| s.contains("div")).collect();
         match strategy {
             Strategy::Inline => {
-                assert!(plan.ops().divs > 0);
-                assert!(!says_constant_time(h), "{h}");
-                assert!(!h.contains("No branch on data"), "{h}");
-                assert!(h.contains("Not constant time"), "{h}");
-                // The library call the header names is the one avr-gcc makes.
-                assert!(h.contains("avr-gcc: `__udivmodsi4`"), "{h}");
-                assert_eq!(divisions, ["__udivmodsi4"], "{calls:?}");
+                // Both divisions by steps of restoring division: no
+                // library division, and the header says constant time
+                // (tests/tests/avr_simavr.rs holds it on the ATmega328P).
+                assert_eq!(plan.ops().divs, 0);
+                assert_eq!(plan.ops().div_steps, (2, 16));
+                assert!(says_constant_time(h), "{h}");
+                assert!(h.contains("No branch on data and no library call"), "{h}");
+                assert!(!h.contains("Not constant time"), "{h}");
+                assert!(divisions.is_empty(), "{calls:?}");
             }
             Strategy::Table => {
                 assert_eq!(plan.ops().divs, 0);

@@ -33,7 +33,10 @@ fn inline_p3dx_exhaustive_within_half_unit() {
         plan.ops()
     );
     assert!(plan.bound.max() <= 0.5 + TOLERANCE_SLACK);
-    assert_eq!(plan.ops().divs, 2);
+    // Both weighted averages by 8 steps of restoring division: the
+    // quotient, an offset in 0..=200 of the singletons, has 8 bits.
+    assert_eq!(plan.ops().divs, 0);
+    assert_eq!(plan.ops().div_steps, (2, 16));
     assert_eq!(plan.table_bytes(), 0);
 }
 
@@ -150,7 +153,8 @@ fn default_where_no_rule_fires() {
     assert_eq!(plan.eval(&[-60]), vec![20]);
     assert_eq!(plan.eval(&[60]), vec![181]);
     assert!(plan.bound.max() <= 0.6, "{:?} {}", plan.bound, plan.summary);
-    assert_eq!(plan.ops().divs, 1);
+    assert_eq!(plan.ops().divs, 0);
+    assert_eq!(plan.ops().div_steps, (1, 8));
 }
 
 #[test]
@@ -824,4 +828,35 @@ fn a_tiny_tolerance_prints_in_scientific_notation() {
     let msg = lower(&c, &opts).unwrap_err().to_string();
     assert!(msg.contains("above its tolerance 1e-300 ("), "{msg}");
     assert!(msg.len() < 300, "{msg}");
+}
+
+#[test]
+fn a_weighted_average_divides_in_steps_only_where_its_range_is_proven() {
+    use super::ops::{Builder, Op, Ty};
+    // Non-negative weights and offsets: the quotient lies in 0..=200, so
+    // 8 steps; it equals the rounded average wherever some weight is not 0.
+    let mut b = Builder::new();
+    let x = b.input(0, Ty::U8);
+    let y = b.input(1, Ty::U8);
+    let (q, _) = b.weighted_average(&[(x, 0), (y, 200)], 1);
+    assert!(matches!(b.op(q), Op::DivSteps(_, _, 8)), "{:?}", b.op(q));
+    assert_eq!(b.range(q), (0, 200));
+    let p = b.finish(vec![(q, Ty::I16)]).unwrap();
+    for (x, y) in [(0, 0), (1, 0), (0, 1), (3, 1), (255, 255), (1, 254), (7, 9)] {
+        let want = if x + y == 0 {
+            0
+        } else {
+            ((200.0 * y as f64) / (x + y) as f64 + 0.5).floor() as i64
+        };
+        let mut vals = vec![];
+        let mut out = [0];
+        p.eval_into(&[x, y], &mut vals, &mut out);
+        assert_eq!(out[0], want, "at {x}, {y}");
+    }
+    // A weight that may be negative: no proof, a library division.
+    let mut b = Builder::new();
+    let x = b.input(0, Ty::I8);
+    let y = b.input(1, Ty::U8);
+    let (q, _) = b.weighted_average(&[(x, 0), (y, 200)], 1);
+    assert!(!matches!(b.op(q), Op::DivSteps(..)), "{:?}", b.op(q));
 }
