@@ -203,6 +203,7 @@ tgt = [
     ("ATmega328P table constant time", "min %d, max %d" % (tb["min"], tb["max"]), tb["min"] == tb["max"]),
     ("ATmega328P table ≤ 1 KiB flash (code + tables)", "%d bytes" % tb["flash"], tb["flash"] <= 1024),
     ("ATmega328P inline ≤ 1,000 cycles", "%d–%d cycles" % (avr["inline"]["min"], avr["inline"]["max"]), avr["inline"]["max"] <= 1000),
+    ("ATmega328P inline constant time", "min %d, max %d" % (avr["inline"]["min"], avr["inline"]["max"]), avr["inline"]["min"] == avr["inline"]["max"]),
     ("Cortex-M0 table ≤ 60 instructions", "%d–%d instructions" % cm["cortex-m0"]["table"][:2], cm["cortex-m0"]["table"][1] <= 60),
     ("host `rust_fixed` table ≥ 100× faster than fuzzylite", "%.0f×" % (fl / host["rust_fixed_table"]), fl / host["rust_fixed_table"] >= 100),
     ("host `rust_float` ≤ hand-written float C", "%.2f ns vs %.2f ns" % (host["rust_float"], host["c_float_by_hand"]), host["rust_float"] <= host["c_float_by_hand"]),

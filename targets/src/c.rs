@@ -122,12 +122,7 @@ pub fn emit(plan: &Plan, source_file: &str) -> CFiles {
         .iter()
         .flat_map(|&w| print::division_routines(Target::C, w))
         .collect();
-    let timing = print::timing(
-        print::Target::C,
-        &routines,
-        c.divisions.len(),
-        c.restoring,
-    );
+    let timing = print::timing(print::Target::C, &routines, c.divisions.len(), c.restoring);
 
     // ---- header
     let mut h = String::new();
@@ -626,7 +621,11 @@ impl Syntax for C<'_> {
                 return format!("({ct}){bit}");
             }
             let _ = if i + 1 == nbits {
-                writeln!(s, "    const {ln} L{k}_{i} = ({ln})(L{k}_{} | {bit});", i + 1)
+                writeln!(
+                    s,
+                    "    const {ln} L{k}_{i} = ({ln})(L{k}_{} | {bit});",
+                    i + 1
+                )
             } else {
                 writeln!(
                     s,

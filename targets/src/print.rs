@@ -211,7 +211,11 @@ pub(crate) fn timing(
         let what = if restoring == 0 {
             "No branch on data and no division in this source.".to_string()
         } else {
-            let (s, are) = if restoring == 1 { ("", "is") } else { ("s", "are") };
+            let (s, are) = if restoring == 1 {
+                ("", "is")
+            } else {
+                ("s", "are")
+            };
             format!(
                 "No branch on data and no library call: its {restoring} division{s} {are} a \
                  fixed number of steps of restoring division (a weighted average lies within \

@@ -668,10 +668,7 @@ impl Builder {
         let n2 = self.mulc(num, 2 * g);
         let n2 = self.add(n2, dd);
         let d2 = self.add(dd, dd);
-        let proven = scale >= 1
-            && terms
-                .iter()
-                .all(|&(z, q)| q >= 0 && self.range(z).0 >= 0);
+        let proven = scale >= 1 && terms.iter().all(|&(z, q)| q >= 0 && self.range(z).0 >= 0);
         if !proven {
             return (self.div(n2, d2), den);
         }
