@@ -9,8 +9,8 @@
 //! with two marker functions, and the TCG plugin of
 //! `scripts/bench/insn_count.c` (built here) counts the instructions between
 //! them. The table strategy must execute the same number of instructions on
-//! every input of the list, on both cores; the inline strategy's range is
-//! printed, not asserted; a deliberately data-dependent function in the
+//! every input of the list, on both cores, and so must the inline strategy
+//! on Cortex-M3; a deliberately data-dependent function in the
 //! same binary must be seen as not constant. `cargo test -p fuzzy-tests
 //! --test firmware_qemu -- --nocapture` prints the counts.
 
@@ -137,6 +137,9 @@ fn table_is_constant(machine: Machine) {
     println!("{machine:?} inline: instructions per evaluation {inline}");
     println!("{machine:?} table: instructions per evaluation {table}");
     table.assert_constant(&format!("{machine:?} table instruction counts"));
+    // The inline strategy's divisions are steps of long division, no
+    // library call: its generated docs say constant time on Cortex-M3.
+    inline.assert_constant(&format!("{machine:?} inline instruction counts"));
 }
 
 #[test]
