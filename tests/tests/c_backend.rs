@@ -27,6 +27,16 @@ fn examples() -> Vec<(String, fuzzy_dsl::ir::Controller)> {
 
 /// Grid points over each input's range and a little beyond, with every
 /// breakpoint ±1.
+/// The strategies that take `c`: the table strategy takes one or two
+/// inputs (`tests/tests/signals.rs` holds its refusal of three).
+fn strategies(c: &fuzzy_dsl::ir::Controller) -> Vec<Strategy> {
+    if c.inputs.len() <= 2 {
+        vec![Strategy::Inline, Strategy::Table]
+    } else {
+        vec![Strategy::Inline]
+    }
+}
+
 fn grid(c: &fuzzy_dsl::ir::Controller, n: usize) -> Vec<Vec<i64>> {
     let axes: Vec<Vec<i64>> = c
         .inputs
@@ -169,16 +179,15 @@ fn run_c(name: &str, plan: &Plan, points: &[Vec<i64>]) -> Vec<Vec<i64>> {
         .stdout(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    {
+    // Written from a thread while the output is read: with many points
+    // both pipes fill, and writing everything first would deadlock.
+    let mut stdin = child.stdin.take().unwrap();
+    let writer = std::thread::spawn(move || {
         use std::io::Write;
-        child
-            .stdin
-            .take()
-            .unwrap()
-            .write_all(input.as_bytes())
-            .unwrap();
-    }
+        stdin.write_all(input.as_bytes())
+    });
     let out = child.wait_with_output().unwrap();
+    writer.join().unwrap().unwrap();
     assert!(out.status.success());
     let text = String::from_utf8(out.stdout).unwrap();
     let _ = std::fs::remove_dir_all(&dir);
@@ -190,7 +199,7 @@ fn run_c(name: &str, plan: &Plan, points: &[Vec<i64>]) -> Vec<Vec<i64>> {
 #[test]
 fn c_equals_the_plan_and_the_plan_keeps_its_bound() {
     for (name, c) in examples() {
-        for strategy in [Strategy::Inline, Strategy::Table] {
+        for strategy in strategies(&c) {
             let plan = lower::lower(
                 &c,
                 &LowerOptions {
@@ -199,7 +208,8 @@ fn c_equals_the_plan_and_the_plan_keeps_its_bound() {
                 },
             )
             .unwrap_or_else(|e| panic!("{name} {strategy:?}: {e}"));
-            let points = grid(&c, 41);
+            // Three inputs: fewer grid nodes per axis.
+            let points = grid(&c, if c.inputs.len() > 2 { 9 } else { 41 });
             let got = run_c(&name, &plan, &points);
             assert_eq!(got.len(), points.len());
             let mut worst = 0.0f64;
@@ -210,13 +220,23 @@ fn c_equals_the_plan_and_the_plan_keeps_its_bound() {
                     "{name} {strategy:?} at {p:?}: C differs from the plan"
                 );
                 let x: Vec<f64> = p.iter().map(|&v| v as f64).collect();
-                for ((gv, want), e) in g.iter().zip(c.eval(&x)).zip(&plan.bound.errors) {
+                for (k, ((gv, want), e)) in
+                    g.iter().zip(c.eval(&x)).zip(&plan.bound.errors).enumerate()
+                {
                     let err = (*gv as f64 - want).abs();
                     worst = worst.max(err);
-                    assert!(
-                        err <= e.max + 1e-9,
-                        "{name} {strategy:?} at {p:?}: error {err} above the stated {}",
+                    // A sampled bound is the largest error its points found,
+                    // a lower bound on the true maximum: other points are
+                    // held to the tolerance instead.
+                    let limit = if plan.bound.method.is_proof() {
                         e.max
+                    } else {
+                        c.outputs[k].tolerance
+                    };
+                    assert!(
+                        err <= limit + 1e-9,
+                        "{name} {strategy:?} at {p:?}: error {err} above {limit} ({})",
+                        plan.bound.method.name()
                     );
                 }
             }
@@ -233,7 +253,7 @@ fn c_equals_the_plan_and_the_plan_keeps_its_bound() {
 fn c_builds_clean_for_the_atmega328p() {
     let avr = tool("avr-gcc");
     for (name, c) in examples() {
-        for strategy in [Strategy::Inline, Strategy::Table] {
+        for strategy in strategies(&c) {
             let plan = lower::lower(
                 &c,
                 &LowerOptions {
