@@ -322,7 +322,13 @@ fn canonical(op: &Op) -> Op {
 #[test]
 fn no_value_is_computed_twice() {
     for (name, c) in examples() {
-        for strategy in [Strategy::Inline, Strategy::Table] {
+        // The table strategy takes one or two inputs.
+        let strategies: &[Strategy] = if c.inputs.len() <= 2 {
+            &[Strategy::Inline, Strategy::Table]
+        } else {
+            &[Strategy::Inline]
+        };
+        for &strategy in strategies {
             let opts = LowerOptions {
                 strategy: Some(strategy),
                 // Only the program matters here, not its bound.
