@@ -44,14 +44,14 @@ fuzzy_macros::fuzzy!(
     module = fixed_inline
 );
 fuzzy_macros::fuzzy!(
-    file = "../examples/p3dx-tuned.fz",
+    file = "../examples/p3dx-bias.fz",
     strategy = inline,
-    module = tuned_inline
+    module = bias_inline
 );
 fuzzy_macros::fuzzy!(
-    file = "../examples/p3dx-tuned.fz",
+    file = "../examples/p3dx-bias.fz",
     strategy = table,
-    module = tuned_table
+    module = bias_table
 );
 fuzzy_macros::fuzzy!(
     file = "../examples/p3dx-corrected.fz",
@@ -59,9 +59,14 @@ fuzzy_macros::fuzzy!(
     module = fixed_table
 );
 fuzzy_macros::fuzzy!(
-    file = "../examples/p3dx-curving.fz",
+    file = "../examples/p3dx-tuned.fz",
     strategy = inline,
-    module = curving_inline
+    module = tuned_inline
+);
+fuzzy_macros::fuzzy!(
+    file = "../examples/p3dx-integral.fz",
+    strategy = inline,
+    module = integral_inline
 );
 
 // Inputs named like the float code's own bindings and parameter: each
@@ -117,11 +122,12 @@ fn inputs_named_like_generated_bindings_read_their_own_values() {
 }
 
 /// The examples this file covers; a new `.fz` under `examples/` must be added.
-const COVERED: [&str; 6] = [
+const COVERED: [&str; 7] = [
     "avoid.fz",
     "p3dx-5x5.fz",
+    "p3dx-bias.fz",
     "p3dx-corrected.fz",
-    "p3dx-curving.fz",
+    "p3dx-integral.fz",
     "p3dx-tuned.fz",
     "p3dx.fz",
 ];
@@ -238,13 +244,24 @@ fn p3dx_corrected_table() {
 }
 
 /// Three inputs are too many points to visit every one (2001 × 1001 ×
-/// 4001): the generated code is held to the plan bit for bit, and to the
+/// 12001 for p3dx-tuned.fz): the generated code is held to the plan bit for bit, and to the
 /// interpreter within the tolerance, on every combination of each input's
 /// breakpoints (±1) and range ends, and on 200,000 points drawn uniformly
 /// (a fixed xorshift seed).
 #[test]
-fn p3dx_curving_inline_sampled() {
-    let c = controller("p3dx-curving.fz");
+fn p3dx_tuned_inline_sampled() {
+    sampled("p3dx-tuned.fz", |x| tuned_inline::Fixed.eval(x));
+    assert_eq!(tuned_inline::SIGNALS.len(), 3);
+}
+
+#[test]
+fn p3dx_integral_inline_sampled() {
+    sampled("p3dx-integral.fz", |x| integral_inline::Fixed.eval(x));
+    assert_eq!(integral_inline::SIGNALS.len(), 3);
+}
+
+fn sampled(file: &str, eval: impl Fn([i32; 3]) -> [i32; 2]) {
+    let c = controller(file);
     let plan = lower::lower(
         &c,
         &LowerOptions {
@@ -289,12 +306,12 @@ fn p3dx_curving_inline_sampled() {
     let (mut worst, mut want, mut plan_out, mut scratch) =
         (vec![0.0f64; 2], vec![0.0; 2], vec![0i64; 2], Vec::new());
     for p in &points {
-        let got = curving_inline::Fixed.eval(*p);
+        let got = eval(*p);
         plan.eval_into(&p.map(i64::from), &mut scratch, &mut plan_out);
         assert_eq!(
             got.map(i64::from).to_vec(),
             plan_out,
-            "p3dx-curving.fz at {p:?}: code differs from plan"
+            "{file} at {p:?}: code differs from plan"
         );
         c.eval_into(&p.map(f64::from), &mut want);
         for k in 0..2 {
@@ -302,29 +319,28 @@ fn p3dx_curving_inline_sampled() {
         }
     }
     println!(
-        "{} points: worst error {:.3}, {:.3} mm/s (tolerance {})",
+        "{file}: {} points: worst error {:.3}, {:.3} mm/s (tolerance {})",
         points.len(),
         worst[0],
         worst[1],
         c.outputs[0].tolerance
     );
     for (k, w) in worst.iter().enumerate() {
-        assert!(*w <= c.outputs[k].tolerance, "output {k}: {w}");
+        assert!(*w <= c.outputs[k].tolerance, "{file}, output {k}: {w}");
     }
-    assert_eq!(curving_inline::SIGNALS.len(), 3);
 }
 
 #[test]
-fn p3dx_tuned_inline() {
-    check("p3dx-tuned.fz", Strategy::Inline, |x| {
-        tuned_inline::Fixed.eval(x)
+fn p3dx_bias_inline() {
+    check("p3dx-bias.fz", Strategy::Inline, |x| {
+        bias_inline::Fixed.eval(x)
     });
 }
 
 #[test]
-fn p3dx_tuned_table() {
-    check("p3dx-tuned.fz", Strategy::Table, |x| {
-        tuned_table::Fixed.eval(x)
+fn p3dx_bias_table() {
+    check("p3dx-bias.fz", Strategy::Table, |x| {
+        bias_table::Fixed.eval(x)
     });
 }
 

@@ -21,6 +21,7 @@ use fuzzy_runtime::control::{
 };
 use fuzzy_runtime::kinematics::{Pose, Wheels, step_exact};
 use fuzzy_runtime::p2os::{P3DX, RobotProfile};
+use fuzzy_runtime::path::PathTracker;
 
 /// Seeded Gaussian noise on the pose the controller sees.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -61,6 +62,13 @@ pub struct SimOptions {
     /// effect, ms (0: at once). A robot reports its pose in a SIP and acts
     /// on a command at its own next cycle: the loop sees the world late.
     pub latency_ms: u32,
+    /// The fraction of each wheel's speed lost to slip, `[left, right]`,
+    /// each in 0..1 (0: none). The robot moves on the wheels' speeds times
+    /// `1 − slip`; the controller sees where it went (the closed loop's
+    /// pose is the true one, as from a position fix), so a slipping wheel
+    /// is a steady disturbance the controller must correct, the harder the
+    /// more the two wheels differ.
+    pub slip: [f32; 2],
 }
 
 impl Default for SimOptions {
@@ -77,6 +85,7 @@ impl Default for SimOptions {
             rate_tau_s: 0.0,
             motion: Motion::Wheels,
             latency_ms: 0,
+            slip: [0.0, 0.0],
         }
     }
 }
@@ -88,9 +97,11 @@ pub struct Sample {
     pub t_s: f32,
     /// The true pose at this step (paper convention).
     pub pose: Pose,
-    /// e, mm (from the pose the controller saw).
+    /// e, mm: the true pose's error to the path. With sensor noise the
+    /// controller saw another (the noisy pose's); a run is judged by where
+    /// the robot was.
     pub e_mm: f32,
-    /// e′, mm/s.
+    /// e′, mm/s, as the controller saw it.
     pub de_mm_s: f32,
     /// The controller's output `[v_L, v_R]`, mm/s.
     pub raw: [i32; 2],
@@ -230,6 +241,7 @@ pub fn simulate_with<C: Controller<N, 2>, const N: usize>(
         Motion::Simulator => Motion::SIMULATOR_MAX_VEL_MM_S,
     };
     let limits = Limits::new(opts.motion, &profile, max_vel);
+    let kept = opts.slip.map(|s| 1.0 - s.clamp(0.0, 1.0));
     let mut drive = Drive::new(opts.motion, limits, b, opts.start_wheels);
     let mut pose = opts.start;
     let mut samples = Vec::with_capacity(steps as usize + 1);
@@ -238,6 +250,9 @@ pub fn simulate_with<C: Controller<N, 2>, const N: usize>(
     // effect (the wheels' speeds at the start until the first is due).
     let mut pending: VecDeque<(u64, Setpoint)> = VecDeque::new();
     let mut target = Setpoint::Wheels(opts.start_wheels);
+    // The true pose's error, for runs where the controller sees another:
+    // a tracker of its own, moved along the path by the true pose.
+    let mut truth = opts.noise.map(|_| PathTracker::new(path.as_slice()));
     for k in 0..=steps {
         let seen = match (opts.noise, rng.as_mut()) {
             (Some(n), Some(r)) => Pose {
@@ -255,7 +270,9 @@ pub fn simulate_with<C: Controller<N, 2>, const N: usize>(
         samples.push(Sample {
             t_s: (k * u64::from(period)) as f32 / 1000.0,
             pose,
-            e_mm: step.error.e_mm,
+            e_mm: truth
+                .as_mut()
+                .map_or(step.error.e_mm, |t| t.error(pose.point()).e_mm),
             de_mm_s: step.error_rate_mm_s,
             raw: step.raw_wheels,
             cmd: [l, r],
@@ -289,7 +306,8 @@ pub fn simulate_with<C: Controller<N, 2>, const N: usize>(
             t_ms += dt_ms;
             let dt = dt_ms as f32 / 1000.0;
             let wheels = drive.step(target, dt);
-            pose = step_exact(pose, wheels, b, dt);
+            let moved = Wheels::new(wheels.left * kept[0], wheels.right * kept[1]);
+            pose = step_exact(pose, moved, b, dt);
         }
     }
     Trace {
@@ -344,6 +362,65 @@ mod tests {
             assert!((d - 357.14).abs() < 0.5, "{s:?}");
         }
         assert_eq!(t.samples[5].cmd, [100, 300]);
+    }
+
+    #[test]
+    fn with_noise_a_run_is_judged_by_the_true_pose() {
+        let path: OwnedPathSpec = PathSpec::Circle {
+            center: (0.0, 0.0),
+            radius: 1000.0,
+        };
+        let opts = SimOptions {
+            start: Pose::from_p2os(1200.0, 0.0, core::f32::consts::FRAC_PI_2),
+            start_wheels: Wheels::new(200.0, 200.0),
+            seconds: 5.0,
+            noise: Some(SensorNoise {
+                seed: 3,
+                position_mm: 50.0,
+                heading_rad: 0.0,
+            }),
+            ..SimOptions::default()
+        };
+        let t = simulate(Constant([200, 200]), &path, &opts);
+        for s in &t.samples {
+            let truth = s.pose.x.hypot(s.pose.y) - 1000.0;
+            assert!((s.e_mm - truth).abs() < 1e-3, "{s:?}");
+        }
+    }
+
+    #[test]
+    fn slip_moves_the_robot_on_what_the_wheels_keep() {
+        // Straight ahead at 200 mm/s with the right wheel slipping 10 %:
+        // the robot moves on (200, 180), v = 190, ω = −20 / 357.14 rad/s, a
+        // circle of radius 190 / 0.056 = 3392.8 mm turning right.
+        let path: OwnedPathSpec = PathSpec::Circle {
+            center: (0.0, 0.0),
+            radius: 1000.0,
+        };
+        let opts = SimOptions {
+            start_wheels: Wheels::new(200.0, 200.0),
+            seconds: 20.0,
+            slip: [0.0, 0.1],
+            ..SimOptions::default()
+        };
+        let t = simulate(Constant([200, 200]), &path, &opts);
+        let r = 190.0 * 357.14 / 20.0;
+        for s in &t.samples {
+            let d = (s.pose.x - r).hypot(s.pose.y);
+            assert!((d - r).abs() < 1.0, "{s:?}");
+        }
+        // The wheels themselves still turn as commanded.
+        assert_eq!(t.samples[100].wheels, Wheels::new(200.0, 200.0));
+        // Without slip, the same run goes straight.
+        let straight = simulate(
+            Constant([200, 200]),
+            &path,
+            &SimOptions {
+                slip: [0.0, 0.0],
+                ..opts
+            },
+        );
+        assert!(straight.samples.iter().all(|s| s.pose.x.abs() < 1e-3));
     }
 
     #[test]
@@ -482,6 +559,9 @@ mod tests {
         let b = simulate(Constant([200, 200]), &path, &noisy(7));
         let c = simulate(Constant([200, 200]), &path, &noisy(8));
         assert_eq!(a, b);
-        assert_ne!(a.samples[3].e_mm, c.samples[3].e_mm);
+        // Another seed, other noise: the controller's e′ differs (the true
+        // e does not: the wheels are the same).
+        assert_ne!(a.samples[3].de_mm_s, c.samples[3].de_mm_s);
+        assert_eq!(a.samples[3].e_mm, c.samples[3].e_mm);
     }
 }

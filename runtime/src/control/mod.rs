@@ -155,6 +155,8 @@ pub struct PathFollower<'a, C, const N: usize = 2> {
     speed_permille: u16,
     placement: Placement,
     last_pose: Option<Pose>,
+    /// The last point measured (in the path's frame) and its segment.
+    last_point: Option<(Point, usize)>,
 }
 
 /// The speed scale of a follower that was not given one: full speed, ‰.
@@ -190,6 +192,7 @@ impl<'a, C: Controller<N, 2>, const N: usize> PathFollower<'a, C, N> {
             speed_permille: FULL_SPEED_PERMILLE,
             placement: Placement::IDENTITY,
             last_pose: None,
+            last_point: None,
         }
     }
 
@@ -212,6 +215,7 @@ impl<'a, C: Controller<N, 2>, const N: usize> PathFollower<'a, C, N> {
             speed_permille: self.speed_permille,
             placement: self.placement,
             last_pose: self.last_pose,
+            last_point: None,
         }
     }
 
@@ -250,6 +254,7 @@ impl<'a, C: Controller<N, 2>, const N: usize> PathFollower<'a, C, N> {
         self.path.reset();
         self.rate.reset();
         self.integral = 0.0;
+        self.last_point = None;
     }
 
     /// The signals the controller takes, in its inputs' order.
@@ -319,6 +324,7 @@ impl<'a, C: Controller<N, 2>, const N: usize> PathFollower<'a, C, N> {
         self.odometry.reset();
         self.placement = Placement::IDENTITY;
         self.last_pose = None;
+        self.last_point = None;
     }
 
     /// One step from a SIP received `dt_ms` after the previous one
@@ -336,7 +342,9 @@ impl<'a, C: Controller<N, 2>, const N: usize> PathFollower<'a, C, N> {
     }
 
     /// One step from a pose (taken into the path's frame by the
-    /// [`PathFollower::place_at`] placement, if any): e from the path, e′ (8) over `dt_ms`, the
+    /// [`PathFollower::place_at`] placement, if any): e from the path, e′ (8) over `dt_ms`
+    /// (on a polyline's next segment, from the last point's error to that
+    /// segment), the
     /// controller, the profile's limits, the speed scale, and the VEL2
     /// packet into `out`. Past the end of an open path both wheels are
     /// commanded to 0, and so they are while held
@@ -352,7 +360,18 @@ impl<'a, C: Controller<N, 2>, const N: usize> PathFollower<'a, C, N> {
     ) -> Result<Step, EncodeError> {
         self.last_pose = Some(pose);
         let pose = self.placement.apply(pose);
-        let error = self.path.error(pose.point());
+        let point = pose.point();
+        let error = self.path.error(point);
+        // On a polyline's next segment, e′ is the change of the error to
+        // that segment: the last point measured against it, not the jump
+        // from the old segment's error to the new one's.
+        if let Some((before, segment)) = self.last_point
+            && segment != error.segment
+            && let Some(e) = self.path.error_now(before)
+        {
+            self.rate.rebase(e);
+        }
+        self.last_point = Some((point, error.segment));
         let dt_s = dt_ms as f32 / 1000.0;
         let de = self.rate.update(error.e_mm, dt_s);
         let live = !(self.stopped || error.finished || !(error.e_mm.is_finite() && de.is_finite()));
@@ -506,6 +525,37 @@ mod tests {
             self.seen = inputs;
             [100, 100]
         }
+    }
+
+    #[test]
+    fn e_rate_across_a_corner_is_measured_against_the_new_segment() {
+        // The L (0, 0) → (1000, 0) → (1000, 1000). At (990, −20) e = +20
+        // (right of +x travel); at (1010, −20) the follower is on segment 1
+        // (+y travel, right is +x): e = +10. Against segment 1 the last
+        // point was at −10, so e′ = (10 − (−10)) / 0.1 = +200 mm/s, not the
+        // jump (10 − 20) / 0.1 = −100 from one segment's error to the next.
+        let pts = [(0.0, 0.0), (1000.0, 0.0), (1000.0, 1000.0)];
+        let path = PathSpec::Polyline {
+            points: &pts[..],
+            closed: false,
+        };
+        let mut f = PathFollower::new(Fixed([100, 100]), path, MM);
+        let mut out = [0u8; 16];
+        let at = |x, y| Pose::from_p2os(x, y, 0.0);
+        f.step_pose(at(980.0, -20.0), 100, &mut out).unwrap();
+        let s = f.step_pose(at(990.0, -20.0), 100, &mut out).unwrap();
+        assert_eq!((s.error.segment, s.error.e_mm), (0, 20.0));
+        let s = f.step_pose(at(1010.0, -20.0), 100, &mut out).unwrap();
+        assert_eq!(s.error.segment, 1);
+        assert!((s.error.e_mm - 10.0).abs() < 1e-3);
+        assert!(
+            (s.error_rate_mm_s - 200.0).abs() < 1e-2,
+            "{}",
+            s.error_rate_mm_s
+        );
+        // Then on as before: (1010, 0) is still 10 mm right, e′ = 0.
+        let s = f.step_pose(at(1010.0, 0.0), 100, &mut out).unwrap();
+        assert!(s.error_rate_mm_s.abs() < 1e-2, "{}", s.error_rate_mm_s);
     }
 
     #[test]

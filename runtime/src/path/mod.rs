@@ -4,7 +4,8 @@
 //!
 //! - [`geometry`]: circle (7), ellipse (9), segment (12)–(15) in `f32`.
 //! - [`int`]: the same in `i32` mm with an integer square root.
-//! - [`Polyline`]: segment by segment, with the switch to the next segment.
+//! - [`Polyline`]: segment by segment, with the switch to the next segment
+//!   and the curvature of its corners averaged over a window.
 //! - [`ArcFollower`]: arcs through the current point and the next two path
 //!   points (16).
 //! - [`ErrorRate`]: e′ (8).
@@ -21,7 +22,7 @@ mod rate;
 
 pub use arc::{Arc, ArcFollower, segment_error};
 pub use geometry::{Point, circle_error, ellipse_error, signed_line_error};
-pub use polyline::Polyline;
+pub use polyline::{CORNER_WINDOW_MM, Polyline};
 pub use rate::ErrorRate;
 
 use crate::kinematics::Pose;
@@ -32,9 +33,11 @@ pub struct PathError {
     /// Signed error, mm: positive outside / right of the direction of travel.
     pub e_mm: f32,
     /// The path's signed curvature near the robot's projection, 1/m:
-    /// positive where the path turns left (counter-clockwise), 0 on a
-    /// straight segment or past the end. A circle's is 1/R; an ellipse's
-    /// [`geometry::ellipse_curvature`]; an arc's ±1/R by its sense.
+    /// positive where the path turns left (counter-clockwise), 0 past the
+    /// end. A circle's is 1/R; an ellipse's [`geometry::ellipse_curvature`];
+    /// an arc's ±1/R by its sense; a polyline's is its corners' turn
+    /// averaged over a window ([`Polyline::curvature_per_m`]), 0 on a
+    /// segment away from its corners.
     pub curvature_per_m: f32,
     /// Current segment for polylines (0 for closed curves).
     pub segment: usize,
@@ -212,6 +215,16 @@ impl<'a> PathTracker<'a> {
     /// Back to the start.
     pub fn reset(&mut self) {
         *self = Self::new(self.spec);
+    }
+
+    /// The error of `p` to a polyline's current segment without advancing
+    /// ([`Polyline::error_at`]); `None` for other paths, whose error does
+    /// not jump from one piece to the next.
+    pub fn error_now(&self, p: Point) -> Option<f32> {
+        match &self.follower {
+            Follower::Polyline(f) => Some(f.error_at(p)),
+            _ => None,
+        }
     }
 
     /// The error at `p` (mm), advancing along polylines.

@@ -45,6 +45,16 @@ impl ErrorRate {
         self.value = 0.0;
     }
 
+    /// Takes `e_before` (mm) as the last error instead of the one given,
+    /// when there is one: the error the last point has against the
+    /// segment a polyline follower has just moved on to, so that e′ is not
+    /// the jump from one segment's error to the next one's.
+    pub fn rebase(&mut self, e_before: f32) {
+        if self.last.is_some() {
+            self.last = Some(e_before);
+        }
+    }
+
     /// Takes a new error `e` (mm) measured `dt_s` seconds after the last;
     /// returns e′ in mm/s. A non-positive `dt_s` leaves the estimate as is.
     pub fn update(&mut self, e: f32, dt_s: f32) -> f32 {
@@ -77,6 +87,16 @@ mod tests {
         assert!((r.update(30.0, 0.1) - 200.0).abs() < 1e-3);
         // (25 − 30) / 0.05 = −100.
         assert!((r.update(25.0, 0.05) + 100.0).abs() < 1e-3);
+        // Rebased, the next difference starts from the value given.
+        let mut q = ErrorRate::new();
+        q.rebase(5.0);
+        assert_eq!(
+            q.update(10.0, 0.1),
+            0.0,
+            "no history: still the first sample"
+        );
+        q.rebase(-10.0);
+        assert!((q.update(0.0, 0.1) - 100.0).abs() < 1e-3);
         // dt = 0 keeps the estimate.
         assert!((r.update(99.0, 0.0) + 100.0).abs() < 1e-3);
         r.reset();

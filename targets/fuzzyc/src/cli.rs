@@ -97,6 +97,13 @@ pub enum Command {
     /// Runs Table 1 as printed and the corrected table on the four paths,
     /// the circles with every backend, and writes SVGs and `paper.md`.
     Paper(commands::paper::PaperArgs),
+    /// Compare path followers on training and held-out runs.
+    ///
+    /// Each controller on the tuner's scenarios and on held-out ones (other
+    /// radii, sharper bends, more noise, another slip), the last also in
+    /// fixed point and on the per-wheel model; writes `control.md` and its
+    /// trajectories on the paper's figures.
+    Compare(commands::compare::CompareArgs),
     /// Follow a path with a robot over TCP or a serial port.
     ///
     /// The runtime's loop (P2OS driver and path follower) against a real
@@ -138,6 +145,7 @@ pub fn main() -> ExitCode {
         Command::Sim(args) => commands::sim::run(&args),
         Command::Tune(args) => commands::tune::run(&args),
         Command::Paper(args) => commands::paper::run(&args),
+        Command::Compare(args) => commands::compare::run(&args),
         Command::Drive(args) => commands::drive::run(&args),
         Command::Plot(args) => commands::plot::run(&args),
         Command::Hil(args) => commands::hil::run(&args),

@@ -18,7 +18,9 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use fuzzy_runtime::Controller;
-use fuzzy_runtime::control::{ControlLoop, Event, PathFollower, StepClock};
+use fuzzy_runtime::control::{ControlLoop, Event, PAPER_SIGNALS, PathFollower, Signal, StepClock};
+
+use crate::evaluators::Evaluator;
 use fuzzy_runtime::host::{Driver, HostError};
 use fuzzy_runtime::kinematics::Wheels;
 use fuzzy_runtime::p2os::sip::is_sip;
@@ -185,6 +187,41 @@ pub fn drive<T: Read + Write, C: Controller<2, 2>>(
     path: &OwnedPathSpec,
     opts: &DriveOptions,
     stop: &AtomicBool,
+    status: impl FnMut(&Status),
+) -> DriveReport {
+    drive_with(driver, controller, PAPER_SIGNALS, path, opts, stop, status)
+}
+
+/// [`drive`] with the compiler's evaluator of a controller whose inputs
+/// are `signals` ([`crate::evaluators::signals`]: one to four).
+pub fn drive_evaluator<T: Read + Write>(
+    driver: &mut Driver<T>,
+    ev: Evaluator,
+    signals: &[Signal],
+    path: &OwnedPathSpec,
+    opts: &DriveOptions,
+    stop: &AtomicBool,
+    status: impl FnMut(&Status),
+) -> DriveReport {
+    match *signals {
+        [a] => drive_with(driver, ev, [a], path, opts, stop, status),
+        [a, b] => drive_with(driver, ev, [a, b], path, opts, stop, status),
+        [a, b, c] => drive_with(driver, ev, [a, b, c], path, opts, stop, status),
+        [a, b, c, d] => drive_with(driver, ev, [a, b, c, d], path, opts, stop, status),
+        // `signals` gives 1 to MAX_INPUTS.
+        _ => drive_with(driver, ev, PAPER_SIGNALS, path, opts, stop, status),
+    }
+}
+
+/// [`drive`] for a controller whose inputs are `signals`, in that order
+/// ([`PathFollower::with_signals`]).
+pub fn drive_with<T: Read + Write, C: Controller<N, 2>, const N: usize>(
+    driver: &mut Driver<T>,
+    controller: C,
+    signals: [Signal; N],
+    path: &OwnedPathSpec,
+    opts: &DriveOptions,
+    stop: &AtomicBool,
     mut status: impl FnMut(&Status),
 ) -> DriveReport {
     let mut trace = Trace {
@@ -216,7 +253,8 @@ pub fn drive<T: Read + Write, C: Controller<2, 2>>(
             };
         }
     }
-    let mut follower = PathFollower::new(controller, path.as_slice(), opts.profile);
+    let mut follower =
+        PathFollower::with_signals(controller, signals, path.as_slice(), opts.profile);
     if opts.rate_tau_s > 0.0 {
         follower = follower.with_rate_filter(opts.rate_tau_s);
     }

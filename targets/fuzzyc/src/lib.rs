@@ -7,13 +7,15 @@
 //! - [`evaluators`]: the compiler's evaluators (interpreter, float, fixed
 //!   point) as runtime [`fuzzy_runtime::Controller`]s, which is how the
 //!   simulator and `drive` reach the compiler.
-//! - [`paper`]: the paper's Figs. 7–10; [`plot`]: the SVG figures;
+//! - [`paper`]: the paper's Figs. 7–10; [`compare`]: path followers side
+//!   by side on training and held-out runs; [`plot`]: the SVG figures;
 //!   [`drive`]: the runtime's loop against a robot over P2OS.
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
 pub mod cli;
 pub mod commands;
+pub mod compare;
 pub mod drive;
 pub mod evaluators;
 pub mod failure;

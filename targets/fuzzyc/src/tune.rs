@@ -6,10 +6,11 @@
 //!   ([`Scenario`]); [`training_scenarios`] is the default set: the paper's
 //!   circle of 1.5 m from outside and inside (Figs. 7, 8), a 1 m circle
 //!   from both sides, the Fig. 9 ellipse, the Fig. 10 polyline and the
-//!   1.5 m circle again with seeded pose noise.
+//!   1.5 m circle again with seeded pose noise and with wheel slip.
 //! - The **cost** of a run ([`run_cost`]) is RMS |e| after settling plus
-//!   penalties: a quarter of max |e| after settling, overshoot beyond
-//!   150 mm, 2 mm per second of settling time, and 500 mm for a run that
+//!   penalties: 4 mm per mm of RMS beyond 10 mm and per mm of overshoot
+//!   beyond 150 mm (the goal), a quarter of max |e| after settling, 2 mm
+//!   per second of settling time, and 500 mm for a run that
 //!   never settles (or an open path whose end is not reached). A
 //!   controller's cost is the mean over the scenarios.
 //! - The **algorithm** ([`tune`]) is a real-coded genetic algorithm over
@@ -46,27 +47,47 @@ pub struct Scenario {
     pub opts: SimOptions,
 }
 
-/// The default training set on `motion`, each run `seconds` long: the
-/// paper's 1.5 m circle from 1 m outside and 0.5 m inside (Figs. 7, 8),
-/// a 1 m circle from 0.5 m outside and inside, the Fig. 9 ellipse and the
-/// Fig. 10 polyline from their figures' starts, and the 1.5 m circle from
-/// outside with the pose noise of `--noise-seed 1` (5 mm, 0.5°).
-pub fn training_scenarios(motion: Motion, seconds: f32) -> Vec<Scenario> {
-    let figs = figures();
-    let fig = |id: &str| figs.iter().find(|f| f.id == id).cloned();
-    let mut out = Vec::new();
-    let mut push = |name: &str, path: OwnedPathSpec, start: (f32, f32, f32), noise| {
-        out.push(Scenario {
+impl Scenario {
+    /// A run called `name` on `path` from `start` (x, y mm and the heading
+    /// in degrees from the x-axis), `seconds` long on `motion`, with the
+    /// rest of `more` (noise, slip).
+    pub fn new(
+        name: &str,
+        path: OwnedPathSpec,
+        start: (f32, f32, f32),
+        seconds: f32,
+        motion: Motion,
+        more: SimOptions,
+    ) -> Self {
+        Scenario {
             name: name.to_string(),
             path,
             opts: SimOptions {
                 start: Pose::from_p2os(start.0, start.1, start.2.to_radians()),
                 seconds,
                 motion,
-                noise,
-                ..SimOptions::default()
+                ..more
             },
-        });
+        }
+    }
+}
+
+/// The default training set on `motion`, each run `seconds` long: the
+/// paper's 1.5 m circle from 1 m outside and 0.5 m inside (Figs. 7, 8),
+/// a 1 m circle from 0.5 m outside and inside, the Fig. 9 ellipse and the
+/// Fig. 10 polyline from their figures' starts, and the 1.5 m circle from
+/// outside twice more: with the pose noise of `--noise-seed 1` (5 mm,
+/// 0.5°), and with the right wheel slipping ([`TRAINING_SLIP`]).
+pub fn training_scenarios(motion: Motion, seconds: f32) -> Vec<Scenario> {
+    let figs = figures();
+    let fig = |id: &str| figs.iter().find(|f| f.id == id).cloned();
+    let mut out = Vec::new();
+    let mut push = |name: &str, path: OwnedPathSpec, start: (f32, f32, f32), noise| {
+        let more = SimOptions {
+            noise,
+            ..SimOptions::default()
+        };
+        out.push(Scenario::new(name, path, start, seconds, motion, more));
     };
     for (id, name) in [
         ("fig7-circle-outside", "circle 1.5 m, 1 m outside"),
@@ -105,14 +126,43 @@ pub fn training_scenarios(motion: Motion, seconds: f32) -> Vec<Scenario> {
             position_mm: 5.0,
             heading_rad: 0.5f32.to_radians(),
         });
-        push("circle 1.5 m, outside, noise", f.path, f.start, noise);
+        push(
+            "circle 1.5 m, outside, noise",
+            f.path.clone(),
+            f.start,
+            noise,
+        );
+        let slip = SimOptions {
+            slip: TRAINING_SLIP,
+            ..SimOptions::default()
+        };
+        out.push(Scenario::new(
+            "circle 1.5 m, outside, slip",
+            f.path,
+            f.start,
+            seconds,
+            motion,
+            slip,
+        ));
     }
     out
 }
 
+/// The wheel slip of the training set's slipping run, `[left, right]`: the
+/// right wheel, the outer one on a counter-clockwise circle, loses 5 %.
+pub const TRAINING_SLIP: [f32; 2] = [0.0, 0.05];
+
 /// The penalty for a run that never settles (or an open path whose end is
 /// not reached), mm.
 pub const UNSETTLED_MM: f64 = 500.0;
+
+/// The RMS |e| after settling allowed without its extra penalty, mm: the
+/// goal a tuned follower is held to.
+pub const RMS_FREE_MM: f64 = 10.0;
+
+/// The extra cost per mm of RMS beyond [`RMS_FREE_MM`] and per mm of
+/// overshoot beyond [`OVERSHOOT_FREE_MM`].
+pub const GOAL_PENALTY: f64 = 20.0;
 
 /// The overshoot allowed without penalty, mm.
 pub const OVERSHOOT_FREE_MM: f64 = 150.0;
@@ -123,8 +173,9 @@ pub fn run_cost(m: &Metrics, scenario: &Scenario) -> f64 {
     let settled = m.settling_s.is_some() && (!open || m.finished);
     let settling = f64::from(m.settling_s.unwrap_or(scenario.opts.seconds));
     let cost = f64::from(m.rms_mm)
+        + GOAL_PENALTY * (f64::from(m.rms_mm) - RMS_FREE_MM).max(0.0)
         + 0.25 * f64::from(m.max_mm)
-        + (f64::from(m.overshoot_mm) - OVERSHOOT_FREE_MM).max(0.0)
+        + GOAL_PENALTY * (f64::from(m.overshoot_mm) - OVERSHOOT_FREE_MM).max(0.0)
         + 2.0 * settling
         + if settled { 0.0 } else { UNSETTLED_MM };
     if cost.is_finite() { cost } else { f64::MAX }
@@ -444,9 +495,12 @@ mod tests {
     #[test]
     fn the_default_scenarios_are_the_papers_and_more() {
         let s = training_scenarios(Motion::Simulator, 90.0);
-        assert_eq!(s.len(), 7);
+        assert_eq!(s.len(), 8);
         assert!(s.iter().all(|s| s.opts.seconds == 90.0));
         assert_eq!(s.iter().filter(|s| s.opts.noise.is_some()).count(), 1);
+        let slipping: Vec<_> = s.iter().filter(|s| s.opts.slip != [0.0, 0.0]).collect();
+        assert_eq!(slipping.len(), 1);
+        assert_eq!(slipping[0].opts.slip, TRAINING_SLIP);
         assert_eq!(s.iter().filter(|s| s.path.is_open()).count(), 1);
     }
 

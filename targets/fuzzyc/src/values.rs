@@ -230,6 +230,19 @@ pub fn noise_mm_s(text: &str) -> Result<f32, String> {
     bounded(text, 0.0, 3000.0, "a standard deviation in mm/s")
 }
 
+/// Wheel slip `LEFT,RIGHT`: the fraction of each wheel's speed lost, each
+/// from 0 to 0.5 (beyond half, the wheel hardly drives).
+pub fn slip(text: &str) -> Result<[f32; 2], String> {
+    let v = spec::numbers(text, 2, "LEFT,RIGHT (fractions)").map_err(|e| e.to_string())?;
+    if v.iter().any(|v| !(0.0..=0.5).contains(v)) {
+        return Err(format!(
+            "each wheel's slip is a fraction from 0 to 0.5, got {}",
+            text.trim()
+        ));
+    }
+    Ok([v[0], v[1]])
+}
+
 /// DistConvFactor, mm per position unit: above 0 and at most 10 (Pioneers
 /// use 0.485 to 1.0).
 pub fn dist_conv(text: &str) -> Result<f32, String> {

@@ -880,7 +880,7 @@ fn tune_writes_the_tuned_file_its_plot_and_a_table_and_refuses_files_without_tun
     let out = std::env::temp_dir().join(format!("fuzzy-tune-{}", std::process::id()));
     let o = fuzzyc(&[
         "tune",
-        "examples/p3dx-tuned.fz",
+        "examples/p3dx-bias.fz",
         "--generations",
         "1",
         "--population",
@@ -891,7 +891,7 @@ fn tune_writes_the_tuned_file_its_plot_and_a_table_and_refuses_files_without_tun
         out.to_str().unwrap(),
     ]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-    let tuned = std::fs::read_to_string(out.join("p3dx-tuned-tuned.fz")).unwrap();
+    let tuned = std::fs::read_to_string(out.join("p3dx-bias-tuned.fz")).unwrap();
     // The file's own values are the first individual: one generation of
     // four cannot do worse, and the result is a valid controller.
     let t = fuzzy_dsl::tune::tunables(&tuned).unwrap();

@@ -377,3 +377,38 @@ fn a_signal_during_the_handshake_stops_at_once() {
     );
     let _ = std::fs::remove_dir_all(&out);
 }
+
+/// The tuned follower, three inputs (e, e′ and the path's curvature), over
+/// TCP against `fuzzyc robot` on its default (the simulator's) motion
+/// model: 0.5 m outside the 1.5 m circle, it settles and stays within
+/// 10 mm RMS, as in `fuzzyc sim`.
+#[test]
+fn the_tuned_follower_stays_on_the_circle_over_tcp() {
+    let robot = Robot::start();
+    let out = std::env::temp_dir().join(format!("fuzzy-drive-tuned-{}", std::process::id()));
+    let mut child = Command::new(env!("CARGO_BIN_EXE_fuzzyc"))
+        .args(["drive", "examples/p3dx-tuned.fz", "--tcp", &robot.addr])
+        .args(["--path", "circle:0,2000,1500", "--seconds", "40", "--out"])
+        .arg(&out)
+        .current_dir(root())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("start fuzzyc drive");
+    let status = wait(&mut child, Duration::from_secs(80));
+    let o = child.wait_with_output().unwrap();
+    let (stdout, stderr) = (
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr),
+    );
+    assert!(status.success(), "{stderr}");
+    let _ = std::fs::remove_dir_all(&out);
+    println!("{stdout}");
+    let settling = stdout
+        .lines()
+        .find(|l| l.starts_with("settling time"))
+        .unwrap_or_else(|| panic!("no settling line in {stdout}"));
+    assert!(!settling.contains("not settled"), "{stdout}");
+    let rms = rms_from(&stdout);
+    assert!(rms <= 10.0, "RMS {rms} mm over TCP: {stdout}");
+}

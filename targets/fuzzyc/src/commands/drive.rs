@@ -13,8 +13,8 @@ use fuzzy_runtime::p2os::{LinkConfig, P3DX};
 use fuzzy_sim::Metrics;
 use fuzzy_sim::spec::{OwnedPathSpec, outline};
 
-use crate::drive::{DriveEnd, DriveError, DriveOptions, DriveReport, Status, drive};
-use crate::evaluators::Evaluator;
+use crate::drive::{DriveEnd, DriveError, DriveOptions, DriveReport, Status, drive_evaluator};
+use crate::evaluators::{self, Evaluator};
 use crate::plot::{self, Run};
 
 use crate::commands::sim::{BackendArg, backend};
@@ -43,7 +43,7 @@ Examples:
   fuzzyc drive examples/p3dx.fz --serial /dev/ttyUSB0 --baud 9600 --path polyline:route.csv"
 )]
 pub struct DriveArgs {
-    /// The controller (`.fz`, `.fll` or `.fis`): inputs (e mm, e′ mm/s), outputs (v_L, v_R mm/s).
+    /// The controller (`.fz`, `.fll` or `.fis`): inputs fed by the signals it names (e mm, e′ mm/s by default), outputs (v_L, v_R mm/s).
     pub file: PathBuf,
     /// A robot or simulator over TCP, `HOST:PORT` (simulators use port 8101).
     #[arg(long, value_name = "HOST:PORT")]
@@ -92,6 +92,8 @@ pub fn run(args: &DriveArgs) -> Result<ExitCode, Failure> {
     let b = backend(args.backend, args.strategy, c.strategy);
     let ev =
         Evaluator::new(&c, b).map_err(|e| Failure::Evaluator(args.file.clone(), Box::new(e)))?;
+    let signals =
+        evaluators::signals(&c).map_err(|e| Failure::Evaluator(args.file.clone(), Box::new(e)))?;
     let stop = Arc::new(AtomicBool::new(false));
     {
         let stop = stop.clone();
@@ -134,7 +136,7 @@ pub fn run(args: &DriveArgs) -> Result<ExitCode, Failure> {
                 })
             })?;
             let mut d = Driver::new(stream, LinkConfig::default());
-            drive(&mut d, ev, path, &opts, &stop, &mut status)
+            drive_evaluator(&mut d, ev, &signals, path, &opts, &stop, &mut status)
         }
         (None, Some(dev)) => {
             eprintln!("opening {dev} at {} baud ...", args.baud);
@@ -146,7 +148,7 @@ pub fn run(args: &DriveArgs) -> Result<ExitCode, Failure> {
                 })
             })?;
             let mut d = Driver::new(port, LinkConfig::default());
-            drive(&mut d, ev, path, &opts, &stop, &mut status)
+            drive_evaluator(&mut d, ev, &signals, path, &opts, &stop, &mut status)
         }
         (None, None) => {
             return Err(Failure::Usage(

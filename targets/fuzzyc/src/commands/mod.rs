@@ -3,6 +3,7 @@
 
 pub mod build;
 pub mod check;
+pub mod compare;
 pub mod convert;
 pub mod drive;
 pub mod eval;

@@ -32,7 +32,8 @@ Examples:
   fuzzyc sim examples/p3dx.fz --path circle:0,0,1500 --start 2500,0,90
   fuzzyc sim examples/p3dx-corrected.fz --path circle:0,0,1500 --backend fixed --strategy table
   fuzzyc sim examples/p3dx.fz --path polyline:docs/fig10-path.csv --start -500,-400,0 --noise-seed 1
-  fuzzyc sim examples/p3dx.fz --path circle:0,1500,1500 --start 0,0,0 --motion wheels"
+  fuzzyc sim examples/p3dx.fz --path circle:0,1500,1500 --start 0,0,0 --motion wheels
+  fuzzyc sim examples/p3dx-tuned.fz --path circle:0,0,1000 --start 1500,0,90 --slip 0,0.05"
 )]
 pub struct SimArgs {
     /// The controller (`.fz`, `.fll` or `.fis`): inputs (e mm, e′ mm/s), outputs (v_L, v_R mm/s).
@@ -82,6 +83,12 @@ pub struct SimArgs {
     /// a command at its own next cycle, so a real loop runs late.
     #[arg(long, default_value_t = 0, value_name = "MS", value_parser = values::latency_ms)]
     pub latency: u32,
+    /// Wheel slip `LEFT,RIGHT`: the fraction of each wheel's speed lost to
+    /// the floor, 0 to 0.5 each (none by default). The robot moves on what
+    /// the wheels keep and the controller sees where it went, so unequal
+    /// slip is a steady pull to one side.
+    #[arg(long, value_name = "LEFT,RIGHT", value_parser = values::slip)]
+    pub slip: Option<[f32; 2]>,
     /// Directory for `trace.csv`, `trajectory.svg` and `error.svg`.
     #[arg(long, default_value = "out/sim", value_name = "DIR")]
     pub out: PathBuf,
@@ -138,6 +145,7 @@ pub fn run(args: &SimArgs) -> Result<ExitCode, Failure> {
         rate_tau_s: args.rate_tau,
         motion: args.motion.model(),
         latency_ms: args.latency,
+        slip: args.slip.unwrap_or_default(),
         ..SimOptions::default()
     };
     eprintln!(

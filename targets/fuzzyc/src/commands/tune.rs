@@ -26,8 +26,8 @@ start on the training cost.
 The training scenarios: the 1.5 m circle from 1 m outside and 0.5 m
 inside (Figs. 7, 8), a 1 m circle from 0.5 m outside and inside, the
 Fig. 9 ellipse, the Fig. 10 polyline, and the 1.5 m circle from outside
-with seeded pose noise (5 mm, 0.5°). A run's cost, mm: RMS |e| after
-settling + max |e|/4 + the overshoot beyond 150 mm + 2 per second of
+with seeded pose noise (5 mm, 0.5°) and with 5 % slip on the right wheel. A run's cost, mm: RMS |e| after
+settling + 4 per mm of it beyond 10 mm + max |e|/4 + 4 per mm of overshoot beyond 150 mm + 2 per second of
 settling + 500 if it never settles (or an open path's end is not reached).
 
 Writes the tuned file (comments and layout kept, the new values in place),
