@@ -170,6 +170,8 @@ pub(crate) fn body<S: Syntax>(w: &Walk, s: &mut S) {
 pub(crate) enum Target {
     /// `rust_fixed`: 32-bit MCUs and hosts.
     Rust,
+    /// `rust_fixed` on 16-bit targets (AVR): narrowest locals, sign masks.
+    Rust16,
     /// `c`: 8-bit MCUs first.
     C,
 }
@@ -181,6 +183,14 @@ pub(crate) fn division_routines(target: Target, width: Ty) -> Vec<(&'static str,
     match target {
         Target::Rust if wide => vec![("thumbv6m", "__aeabi_uldivmod")],
         Target::Rust => vec![("thumbv6m", "__aeabi_uidiv")],
+        Target::Rust16 => vec![(
+            "avr",
+            match width {
+                Ty::U8 | Ty::I8 | Ty::U16 | Ty::I16 => "__udivmodhi4",
+                Ty::U32 | Ty::I32 => "__udivmodsi4",
+                Ty::I64 => "__udivmoddi4",
+            },
+        )],
         Target::C => {
             let avr = match width {
                 Ty::U8 | Ty::I8 | Ty::U16 | Ty::I16 => "__udivmodhi4",
@@ -227,6 +237,12 @@ pub(crate) fn timing(
             Target::C => format!(
                 "{what} Compiled by avr-gcc -Os for the ATmega328P it runs in constant time (the \
                  same cycle count for every input, checked in simavr)."
+            ),
+            Target::Rust16 => format!(
+                "{what} Its locals take the narrowest types that hold their ranges and \
+                 min, max, clamp and >= are sign masks: built for the ATmega328P (avr-none) it \
+                 runs in constant time (the same cycle count for every input, checked in \
+                 simavr)."
             ),
             Target::Rust => format!(
                 "{what} On Cortex-M3 (thumbv7m) it runs in constant time (the same instruction \

@@ -4,11 +4,15 @@
 //! carrier types) and a `pub fn eval(inputs: Inputs) -> Outputs` that
 //! computes exactly [`Plan::eval`]: one `let` per value of the plan's
 //! program, in the 32-bit word where it fits (the walk and the types are
-//! `print`'s, shared with the C back end), no `if` or `match`, no
-//! float, no allocation, `core` only. Overflow is impossible because every
-//! type holds its value's proven interval; table indices are clamped to the
-//! table's length so the compiler removes the bounds check; divisions go
-//! through `NonZero`, so there is no division-by-zero path either.
+//! `print`'s, shared with the C back end); on 16-bit targets (AVR), chosen
+//! by `cfg(target_pointer_width)`, in the narrowest type its interval
+//! allows, with min, max and `>=` as sign masks ([`Widths`]). No `if` or
+//! `match`, no float, no allocation, `core` only. Overflow is impossible
+//! because every type holds its value's proven interval; table indices are
+//! clamped to the table's length (on 16-bit targets read by `get`, whose
+//! test the interval always passes) so there is no bounds-check panic;
+//! divisions go through `NonZero`, so there is no division-by-zero path
+//! either.
 
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::quote;
@@ -16,17 +20,37 @@ use quote::quote;
 use crate::lower::{Plan, Table, Ty};
 use crate::print::{self, Locals, Syntax, Target, Walk};
 
+/// The integer types the evaluation computes in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Widths {
+    /// Two evaluations, one chosen by `cfg(target_pointer_width)`:
+    /// [`Widths::Narrowest`] on 16-bit targets (AVR), [`Widths::Word`]
+    /// elsewhere. The same values either way.
+    ByTarget,
+    /// Locals in the 32-bit word where a value fits it, min and max by
+    /// comparison: no extensions on 32-bit MCUs and hosts.
+    Word,
+    /// Locals in the narrowest type their proven interval allows, min, max,
+    /// clamp and `>=` by sign masks: what an 8-bit MCU computes fastest, and
+    /// with no comparison to become a branch where there is no conditional
+    /// move.
+    Narrowest,
+}
+
 /// How to print.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct RustOptions {
     /// The name of the evaluation function.
     pub fn_name: String,
+    /// The types of its locals.
+    pub widths: Widths,
 }
 
 impl Default for RustOptions {
     fn default() -> Self {
         RustOptions {
             fn_name: "eval".into(),
+            widths: Widths::ByTarget,
         }
     }
 }
@@ -162,6 +186,31 @@ fn unsigned(t: Ty) -> (&'static str, Ty) {
     }
 }
 
+/// `min(x, c)` (`is_min`) or `max(x, c)` of an `i16` expression `x` and a
+/// constant `c` by a sign mask, in 16 bits though `x − c` may not fit them:
+/// `x < c` is read from the signs of `x` and of the wrapped `d = x − c` (for
+/// `c >= 0`, `x < c` iff either is negative; for `c < 0`, iff both are), as
+/// the C back end does; then min is `c + (d & n)` and max `c + (d & !n)`,
+/// wrapping. The mask passes through `black_box` (see `Rust::by_mask`).
+fn min_max_i16(x: TokenStream, c: i64, is_min: bool) -> TokenStream {
+    let keep = if is_min { quote!() } else { quote!(!) };
+    if c == 0 {
+        return quote!({
+            let x: i16 = #x;
+            x & #keep ::core::hint::black_box(x >> 15)
+        });
+    }
+    let join = if c > 0 { quote!(|) } else { quote!(&) };
+    let (arg, lit) = (int(c), Literal::i16_suffixed(c as i16));
+    let recv = if c < 0 { quote!((#lit)) } else { quote!(#lit) };
+    quote!({
+        let x: i16 = #x;
+        let d = x.wrapping_sub(#arg);
+        let n = ::core::hint::black_box((x #join d) >> 15);
+        #recv.wrapping_add(d & #keep n)
+    })
+}
+
 /// The syntax of each operation in Rust.
 struct Rust<'a> {
     /// The input fields.
@@ -174,6 +223,13 @@ struct Rust<'a> {
     body: TokenStream,
     /// Whether they read an input (none does when no rule can fire).
     reads_input: bool,
+    /// Whether min, max, clamp and `>=` are sign masks ([`Self::by_mask`])
+    /// rather than comparisons, and products of bytes 16-bit: for the
+    /// narrow locals of 16-bit targets, where a comparison becomes a branch.
+    masks: bool,
+    /// The pairs `(a, b)` compared so far and the value whose mask local
+    /// (`m` and its number) they share.
+    shared: Vec<(usize, usize, usize)>,
 }
 
 impl Rust<'_> {
@@ -243,6 +299,113 @@ impl Rust<'_> {
         Self::cast(quote!(#ea #op #eb), c, t)
     }
 
+    /// `min(a, b)` (`Some(true)`), `max(a, b)` (`Some(false)`) or `a >= b`
+    /// as 0 or 1 (`None`) by a sign mask `m`, all ones where `a < b`, kept
+    /// in a local of its own that min, max and `>=` of one pair share.
+    ///
+    /// Two bytes: `m` is the high byte of the wrapped 16-bit `a − b`; min is
+    /// `b ^ ((a ^ b) & m)`, max `a ^ ((a ^ b) & m)`, `>=` `1 + m`. Else, in
+    /// a signed type holding `a`, `b` and `d = a − b`, `m = d >> (bits − 1)`
+    /// and min is `b + (d & m)`, max `a − (d & m)`. The mask passes through
+    /// `black_box`: LLVM otherwise turns `x & m` back into a select, which
+    /// is a branch where there is no conditional move (AVR).
+    fn by_mask(
+        &mut self,
+        w: &Walk,
+        k: usize,
+        a: usize,
+        b: usize,
+        is_min: Option<bool>,
+    ) -> TokenStream {
+        let (ra, rb) = (w.range(a), w.range(b));
+        let (j, new) = match self.shared.iter().find(|s| (s.0, s.1) == (a, b)) {
+            Some(&(_, _, j)) => (j, false),
+            None => {
+                self.shared.push((a, b, k));
+                (k, true)
+            }
+        };
+        let m = Ident::new(&format!("m{j}"), Span::call_site());
+        if print::within(ra, Ty::U8) && print::within(rb, Ty::U8) {
+            let (ea, eb) = (Self::operand(w, a, Ty::U8), Self::operand(w, b, Ty::U8));
+            if new {
+                self.body.extend(quote! {
+                    let #m: u8 = ::core::hint::black_box(
+                        ((#ea as u16).wrapping_sub(#eb as u16) >> 8) as u8
+                    );
+                });
+            }
+            let e = match is_min {
+                Some(true) => quote!(#eb ^ ((#ea ^ #eb) & #m)),
+                Some(false) => quote!(#ea ^ ((#ea ^ #eb) & #m)),
+                None => quote!(#m.wrapping_add(1)),
+            };
+            return Self::cast(e, Ty::U8, w.ty(k));
+        }
+        let d = Ty::arith_for(ra.0 - rb.1, ra.1 - rb.0).unwrap_or(Ty::I64);
+        if let (Some(c), Some(is_min)) = (w.konst(b), is_min)
+            && d != Ty::I16
+            && print::within(ra, Ty::I16)
+            && print::within((c, c), Ty::I16)
+        {
+            let e = min_max_i16(Self::operand(w, a, Ty::I16), c, is_min);
+            return Self::cast(e, Ty::I16, w.ty(k));
+        }
+        let c = Self::common(w, &[a, b], d);
+        let (ea, eb, t) = (Self::operand(w, a, c), Self::operand(w, b, c), ty(c));
+        let sh = Literal::u32_unsuffixed(c.bytes() as u32 * 8 - 1);
+        // `x - 0` and `0 + x` are left out (clippy's `identity_op`).
+        let zero = w.konst(b) == Some(0);
+        let d = if zero {
+            ea.clone()
+        } else {
+            quote!((#ea - #eb))
+        };
+        if new {
+            self.body.extend(quote! {
+                let #m: #t = ::core::hint::black_box(#d >> #sh);
+            });
+        }
+        let e = match is_min {
+            Some(true) if zero => quote!(#d & #m),
+            Some(true) => quote!(#eb + (#d & #m)),
+            Some(false) => quote!(#ea - (#d & #m)),
+            None => quote!(#m + 1),
+        };
+        Self::cast(e, c, w.ty(k))
+    }
+
+    /// `a op b` (`m`: `wrapping_add`, `wrapping_sub` or `wrapping_mul`) in
+    /// wrapping `u16` arithmetic where the operands and the result all lie
+    /// in `-32768..=65535` but no 16-bit type holds all three: exact modulo
+    /// 2^16, so exact, as the result's type holds it. `None` elsewhere.
+    fn wrapping16(w: &Walk, k: usize, a: usize, b: usize, m: &str) -> Option<TokenStream> {
+        let sixteen = |r: (i64, i64)| r.0 >= i16::MIN as i64 && r.1 <= u16::MAX as i64;
+        let (ra, rb, rk) = (w.range(a), w.range(b), w.range(k));
+        if Self::common(w, &[a, b], w.ty(k)) == Ty::I16
+            || !(sixteen(ra) && sixteen(rb) && sixteen(rk))
+            || !(print::within(rk, Ty::I16) || print::within(rk, Ty::U16))
+        {
+            return None;
+        }
+        let u = |v: usize| match w.konst(v) {
+            Some(c) => {
+                let lit = Literal::u16_unsuffixed(c.rem_euclid(1 << 16) as u16);
+                quote!(#lit)
+            }
+            None if w.ty(v) == Ty::U16 => {
+                let l = local(v);
+                quote!(#l)
+            }
+            None => {
+                let l = local(v);
+                quote!((#l as u16))
+            }
+        };
+        let (ea, eb, m) = (u(a), u(b), Ident::new(m, Span::call_site()));
+        Some(Self::cast(quote!(#ea.#m(#eb)), Ty::U16, w.ty(k)))
+    }
+
     fn method(w: &Walk, k: usize, a: usize, c: Ty, m: &str, args: &[TokenStream]) -> TokenStream {
         let ea = Self::operand(w, a, c);
         let m = Ident::new(m, Span::call_site());
@@ -260,14 +423,35 @@ impl Syntax for Rust<'_> {
     }
 
     fn add(&mut self, w: &Walk, k: usize, a: usize, b: usize) -> TokenStream {
+        if let Some(e) = self
+            .masks
+            .then(|| Self::wrapping16(w, k, a, b, "wrapping_add"))
+            .flatten()
+        {
+            return e;
+        }
         Self::binary(w, k, a, b, quote!(+))
     }
 
     fn sub(&mut self, w: &Walk, k: usize, a: usize, b: usize) -> TokenStream {
+        if let Some(e) = self
+            .masks
+            .then(|| Self::wrapping16(w, k, a, b, "wrapping_sub"))
+            .flatten()
+        {
+            return e;
+        }
         Self::binary(w, k, a, b, quote!(-))
     }
 
     fn mul(&mut self, w: &Walk, k: usize, a: usize, b: usize) -> TokenStream {
+        if let Some(e) = self
+            .masks
+            .then(|| Self::wrapping16(w, k, a, b, "wrapping_mul"))
+            .flatten()
+        {
+            return e;
+        }
         Self::binary(w, k, a, b, quote!(*))
     }
 
@@ -288,7 +472,11 @@ impl Syntax for Rust<'_> {
     }
 
     fn and_const(&mut self, w: &Walk, k: usize, a: usize, m: i64) -> TokenStream {
-        let c = w.ty(a);
+        // A narrow local may be narrower than the mask's literal.
+        let c = match w.ty(a) {
+            t if print::within((m, m), t) => t,
+            t => Ty::common(&[t, Ty::arith_for(m, m).unwrap_or(Ty::I64)]),
+        };
         let (ea, m) = (Self::operand(w, a, c), int(m));
         Self::cast(quote!(#ea & #m), c, w.ty(k))
     }
@@ -374,20 +562,76 @@ impl Syntax for Rust<'_> {
     }
 
     fn min(&mut self, w: &Walk, k: usize, a: usize, b: usize) -> TokenStream {
+        if self.masks {
+            return self.by_mask(w, k, a, b, Some(true));
+        }
         let c = Self::common(w, &[a, b], w.ty(k));
         Self::method(w, k, a, c, "min", &[Self::arg(w, b, c)])
     }
 
     fn max(&mut self, w: &Walk, k: usize, a: usize, b: usize) -> TokenStream {
+        if self.masks {
+            return self.by_mask(w, k, a, b, Some(false));
+        }
         let c = Self::common(w, &[a, b], w.ty(k));
         Self::method(w, k, a, c, "max", &[Self::arg(w, b, c)])
     }
 
     fn clamp(&mut self, w: &Walk, k: usize, a: usize, lo: i64, hi: i64) -> TokenStream {
+        if self.masks {
+            // min(a, hi), then max(·, lo), each by a sign mask as in
+            // `by_mask`, in one signed type that holds a, both differences
+            // and both bounds.
+            let ra = w.range(a);
+            let h = (ra.0.min(hi), ra.1.min(hi));
+            let (l, u) = (
+                ra.0.min(ra.0 - hi).min(h.0 - lo).min(lo),
+                ra.1.max(ra.1 - hi).max(h.1 - lo).max(hi),
+            );
+            let c = Ty::common(&[w.ty(a), Ty::arith_for(l, u).unwrap_or(Ty::I64)]);
+            let paren = |v: i64| {
+                let e = int(v);
+                if v < 0 { quote!((#e)) } else { e }
+            };
+            let i16s = |r: (i64, i64)| print::within(r, Ty::I16);
+            if c != Ty::I16 && i16s(ra) && i16s((lo, hi)) {
+                // In 16 bits though a − hi may not fit them.
+                let h = min_max_i16(Self::operand(w, a, Ty::I16), hi, true);
+                return Self::cast(min_max_i16(h, lo, false), Ty::I16, w.ty(k));
+            }
+            let ea = Self::operand(w, a, c);
+            let sh = Literal::u32_unsuffixed(c.bytes() as u32 * 8 - 1);
+            // `x - 0` and `0 + x` are left out (clippy's `identity_op`).
+            let (d1, h) = if hi == 0 {
+                (ea, quote!(d & ::core::hint::black_box(d >> #sh)))
+            } else {
+                let hi = paren(hi);
+                (
+                    quote!(#ea - #hi),
+                    quote!(#hi + (d & ::core::hint::black_box(d >> #sh))),
+                )
+            };
+            let d2 = if lo == 0 {
+                quote!(h)
+            } else {
+                let lo = paren(lo);
+                quote!(h - #lo)
+            };
+            let e = quote!({
+                let d = #d1;
+                let h = #h;
+                let d = #d2;
+                h - (d & ::core::hint::black_box(d >> #sh))
+            });
+            return Self::cast(e, c, w.ty(k));
+        }
         Self::method(w, k, a, w.ty(a), "clamp", &[int(lo), int(hi)])
     }
 
     fn ge(&mut self, w: &Walk, k: usize, a: usize, b: usize) -> TokenStream {
+        if self.masks {
+            return self.by_mask(w, k, a, b, None);
+        }
         let c = Self::common(w, &[a, b], Ty::I16);
         let (ea, eb, t) = (Self::operand(w, a, c), Self::operand(w, b, c), ty(w.ty(k)));
         quote!((#ea >= #eb) as #t)
@@ -412,6 +656,14 @@ impl Syntax for Rust<'_> {
                 let c = Literal::usize_unsuffixed(c as usize);
                 quote!(#name[#c])
             }
+            // A narrow local's range is hidden from LLVM behind the masks'
+            // `black_box`: a clamp to the last entry would branch one way
+            // at that entry and the other below it, so the read is `get`,
+            // whose test the proven interval always passes.
+            None if self.masks => {
+                let l = local(i);
+                quote!(#name.get(#l as usize).copied().unwrap_or(0))
+            }
             None => {
                 let l = local(i);
                 quote!(#name[(#l as usize).min(#last)])
@@ -429,6 +681,39 @@ impl Syntax for Rust<'_> {
         lo: usize,
         one: i64,
     ) -> TokenStream {
+        let bytes = [n[0], n[1], n[2], hi, lo]
+            .iter()
+            .all(|&x| print::within(w.range(x), Ty::U8))
+            && one <= 256
+            && one.count_ones() == 1;
+        if self.masks && bytes {
+            // n0·(one − 1 − hi) + n1·(hi − lo) + n2·lo + n0, each weight a
+            // byte: three 8×8-bit products, in wrapping 16-bit arithmetic,
+            // exact as the result is in 0..=65535 (the C back end's form).
+            let u = |x: usize| {
+                let e = Self::operand(w, x, Ty::U8);
+                quote!(#e as u16)
+            };
+            let (h, l) = (Self::operand(w, hi, Ty::U8), Self::operand(w, lo, Ty::U8));
+            let top = Literal::u8_suffixed((one - 1) as u8);
+            let (n0, n1, n2, last) = (u(n[0]), u(n[1]), u(n[2]), u(n[0]));
+            let (n0, n1, n2) = (quote!((#n0)), quote!((#n1)), quote!((#n2)));
+            let e = if n[1] == n[2] {
+                quote! {
+                    #n0.wrapping_mul(#top.wrapping_sub(#h) as u16)
+                        .wrapping_add(#n1.wrapping_mul(#h as u16))
+                        .wrapping_add(#last)
+                }
+            } else {
+                quote! {
+                    #n0.wrapping_mul(#top.wrapping_sub(#h) as u16)
+                        .wrapping_add(#n1.wrapping_mul(#h.wrapping_sub(#l) as u16))
+                        .wrapping_add(#n2.wrapping_mul(#l as u16))
+                        .wrapping_add(#last)
+                }
+            };
+            return Self::cast(e, Ty::U16, w.ty(k));
+        }
         // Exact in a type that holds every partial sum.
         let bound = w.p.tri_term_bound(n, hi, lo, one);
         let c = Ty::arith_for(-bound, bound).unwrap_or(Ty::I64);
@@ -479,28 +764,6 @@ pub fn emit_tokens(plan: &Plan, opts: &RustOptions) -> Result<TokenStream, EmitE
             }
         }
     }
-    let walk = Walk::new(p, Locals::Word);
-    let mut r = Rust {
-        fields: &fields,
-        divisions: vec![],
-        restoring: 0,
-        body: TokenStream::new(),
-        reads_input: false,
-    };
-    print::body(&walk, &mut r);
-    let routines: Vec<_> = r
-        .divisions
-        .iter()
-        .flat_map(|&u| print::division_routines(Target::Rust, u))
-        .collect();
-    let timing = print::timing(
-        print::Target::Rust,
-        &routines,
-        r.divisions.len(),
-        r.restoring,
-    );
-    let facts = print::facts(plan, &timing).join("\n\n");
-
     let name = &plan.name;
     let units = if crate::print::identity_codes(plan) {
         "in declared units"
@@ -549,6 +812,73 @@ pub fn emit_tokens(plan: &Plan, opts: &RustOptions) -> Result<TokenStream, EmitE
             static #name: [#et; #n] = [#(#data),*];
         }
     });
+    let eval = |locals| evaluator(plan, locals, &fields, &outs, &out_tys, &fn_name);
+    let evals = match opts.widths {
+        Widths::Word => eval(Locals::Word),
+        Widths::Narrowest => eval(Locals::Narrowest),
+        Widths::ByTarget => {
+            let (word, narrow) = (eval(Locals::Word), eval(Locals::Narrowest));
+            quote! {
+                #[cfg(not(target_pointer_width = "16"))]
+                #word
+                #[cfg(target_pointer_width = "16")]
+                #narrow
+            }
+        }
+    };
+    Ok(quote! {
+        #inputs_doc
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+        pub struct Inputs {
+            #( #in_docs pub #fields: #in_tys, )*
+        }
+        #outputs_doc
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+        pub struct Outputs {
+            #( #out_docs pub #outs: #out_tys, )*
+        }
+        #millis_doc
+        pub const ERROR_BOUND_MILLIS: [u32; #n_millis] = [#(#millis),*];
+        #(#tables)*
+        #evals
+    })
+}
+
+/// The evaluation function, its docs included, with locals stored as
+/// `locals` says: the 32-bit word with comparisons for min and max
+/// ([`Locals::Word`]), or the narrowest types with sign masks
+/// ([`Locals::Narrowest`], for 16-bit targets).
+fn evaluator(
+    plan: &Plan,
+    locals: Locals,
+    fields: &[Ident],
+    outs: &[Ident],
+    out_tys: &[Ident],
+    fn_name: &Ident,
+) -> TokenStream {
+    let (p, name) = (&plan.program, &plan.name);
+    let walk = Walk::new(p, locals);
+    let mut r = Rust {
+        fields,
+        divisions: vec![],
+        restoring: 0,
+        body: TokenStream::new(),
+        reads_input: false,
+        masks: locals == Locals::Narrowest,
+        shared: vec![],
+    };
+    print::body(&walk, &mut r);
+    let target = match locals {
+        Locals::Word => Target::Rust,
+        Locals::Narrowest => Target::Rust16,
+    };
+    let routines: Vec<_> = r
+        .divisions
+        .iter()
+        .flat_map(|&u| print::division_routines(target, u))
+        .collect();
+    let timing = print::timing(target, &routines, r.divisions.len(), r.restoring);
+    let facts = print::facts(plan, &timing).join("\n\n");
     let claim = if timing.constant {
         "no branch on data, no panic, no float"
     } else {
@@ -560,7 +890,7 @@ pub fn emit_tokens(plan: &Plan, opts: &RustOptions) -> Result<TokenStream, EmitE
     let results = outs
         .iter()
         .zip(&p.outputs)
-        .zip(&out_tys)
+        .zip(out_tys)
         .map(|((f, &v), t)| {
             let e = match walk.konst(v) {
                 Some(c) => int(c),
@@ -583,27 +913,14 @@ pub fn emit_tokens(plan: &Plan, opts: &RustOptions) -> Result<TokenStream, EmitE
     } else {
         quote!(_inputs)
     };
-    Ok(quote! {
-        #inputs_doc
-        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
-        pub struct Inputs {
-            #( #in_docs pub #fields: #in_tys, )*
-        }
-        #outputs_doc
-        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
-        pub struct Outputs {
-            #( #out_docs pub #outs: #out_tys, )*
-        }
-        #millis_doc
-        pub const ERROR_BOUND_MILLIS: [u32; #n_millis] = [#(#millis),*];
-        #(#tables)*
+    quote! {
         #eval_doc
         #[must_use]
         pub fn #fn_name(#param: Inputs) -> Outputs {
             #body
             Outputs { #(#results)* }
         }
-    })
+    }
 }
 
 /// The generated module body, formatted.
@@ -765,7 +1082,7 @@ mod tests {
         let _ = std::fs::remove_dir_all(&dir);
     }
 
-    fn check(strategy: Strategy, tolerance: Option<f64>, tag: &str) {
+    fn check(strategy: Strategy, tolerance: Option<f64>, widths: Widths, tag: &str) {
         let c = p3dx();
         let opts = LowerOptions {
             strategy: Some(strategy),
@@ -773,7 +1090,11 @@ mod tests {
             ..Default::default()
         };
         let plan = lower(&c, &opts).unwrap();
-        let code = emit(&plan, &RustOptions::default()).unwrap();
+        let ropts = RustOptions {
+            widths,
+            ..RustOptions::default()
+        };
+        let code = emit(&plan, &ropts).unwrap();
         for banned in [
             "if ", "match ", "f32", "f64", "unsafe", "std::", "loop", "while",
         ] {
@@ -784,18 +1105,35 @@ mod tests {
         }
         assert!(code.contains("pub struct Inputs"));
         assert!(code.contains("pub e: i16"));
-        assert!(emit_tokens(&plan, &RustOptions::default()).is_ok());
+        assert!(emit_tokens(&plan, &ropts).is_ok());
         compile_and_compare(&plan, &code, tag);
     }
 
     #[test]
     fn inline_code_compiles_and_equals_the_plan() {
-        check(Strategy::Inline, None, "inline");
+        check(Strategy::Inline, None, Widths::ByTarget, "inline");
     }
 
     #[test]
     fn table_code_compiles_and_equals_the_plan() {
-        check(Strategy::Table, Some(6.0), "table");
+        check(Strategy::Table, Some(6.0), Widths::ByTarget, "table");
+    }
+
+    // The 16-bit targets' evaluation, compiled for the host: the same
+    // values as the plan (and so as the word-sized one).
+    #[test]
+    fn narrowest_inline_code_compiles_and_equals_the_plan() {
+        check(Strategy::Inline, None, Widths::Narrowest, "inline-narrow");
+    }
+
+    #[test]
+    fn narrowest_table_code_compiles_and_equals_the_plan() {
+        check(
+            Strategy::Table,
+            Some(6.0),
+            Widths::Narrowest,
+            "table-narrow",
+        );
     }
 
     #[test]
@@ -935,6 +1273,7 @@ mod tests {
         let plan = lower(&p3dx(), &LowerOptions::default()).unwrap();
         let opts = RustOptions {
             fn_name: String::new(),
+            ..RustOptions::default()
         };
         let e = emit_tokens(&plan, &opts).unwrap_err();
         assert_eq!(
