@@ -11,8 +11,10 @@ command -v avr-gcc >/dev/null 2>&1 || need_apt+=(gcc-avr avr-libc)
 command -v qemu-system-arm >/dev/null 2>&1 || need_apt+=(qemu-system-arm)
 command -v simavr >/dev/null 2>&1 || need_apt+=(simavr)
 [ -f /usr/include/simavr/sim_avr.h ] || need_apt+=(libsimavr-dev)
-# The ATmega1284P's start-up code, which the Rust AVR firmware links with.
+# The ATmega1284P's and ATmega328P's start-up code, which the Rust AVR
+# firmware and golden run link with.
 [ -f /usr/lib/avr/lib/avr51/crtatmega1284p.o ] || need_apt+=(avr-libc)
+[ -f /usr/lib/avr/lib/avr5/crtatmega328p.o ] || need_apt+=(avr-libc)
 if [ ${#need_apt[@]} -gt 0 ]; then
   echo "==> installing Debian packages: ${need_apt[*]}"
   if [ "$(id -u)" -ne 0 ]; then SUDO=sudo; else SUDO=; fi
@@ -98,6 +100,8 @@ cargo build -q -p fuzzy-runtime --no-default-features --target thumbv7em-none-ea
 
 echo "==> the AVR firmware: clippy (nightly, avr-none) ($SECONDS s)"
 (cd examples/firmware-avr && rustup run nightly cargo clippy -q --release -- -D warnings)
+(cd examples/firmware-avr && rustup run nightly cargo clippy -q --release -p fuzzy-golden-avr \
+  --config 'build.rustflags=["-C","target-cpu=atmega328p"]' -- -D warnings)
 
 echo "==> firmware with the paper's controller links with no panic path (thumbv6m, thumbv7em) ($SECONDS s)"
 # Built in the firmware's target directory, which the emulator tests have

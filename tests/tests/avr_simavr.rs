@@ -14,6 +14,14 @@
 //! evaluator (`tests/avr/data_dependent.c`) under the same harness shows the
 //! constancy check fails when it must. `cargo test -p fuzzy-tests --test
 //! avr_simavr -- --nocapture` prints the counts.
+//!
+//! The generated Rust on the same footing: `examples/firmware-avr/golden`,
+//! the paper's controller through `fuzzy!` for both strategies, built by
+//! nightly Rust for `avr-none` with `-C target-cpu=atmega328p`, speaks the
+//! protocol of `tests/avr/golden.c` to the same harness. Its outputs must
+//! equal the C's bit for bit, its counts be constant and at most
+//! [`AVR_RUST_TABLE_CYCLES`] and [`AVR_RUST_INLINE_CYCLES`], its evaluator's
+//! flash at most [`AVR_RUST_TABLE_FLASH`] and [`AVR_RUST_INLINE_FLASH`].
 
 mod emu;
 
@@ -34,6 +42,23 @@ pub const AVR_TABLE_CYCLES: u64 = 249;
 /// [`AVR_TABLE_CYCLES`]: 1,851–1,875 (not constant) with libgcc's
 /// `__udivmodsi4`, before the divisions became steps of restoring division.
 pub const AVR_INLINE_CYCLES: u64 = 918;
+
+/// The generated Rust's cycles per evaluation on the ATmega328P, table
+/// strategy, as [`AVR_TABLE_CYCLES`] (the call of `p3dx_eval` included,
+/// the empty interval subtracted). 885–888 (not constant) with the `i32`
+/// locals of 32-bit targets, before the narrow evaluation for 16-bit ones.
+pub const AVR_RUST_TABLE_CYCLES: u64 = 438;
+
+/// The same for the inline strategy: 1,778–1,790 (not constant) before.
+pub const AVR_RUST_INLINE_CYCLES: u64 = 1703;
+
+/// The generated Rust's evaluator on the ATmega328P, table strategy:
+/// `p3dx_eval`'s code and the tables' bytes (which also take RAM: Rust
+/// statics are in `.data`), as last measured.
+pub const AVR_RUST_TABLE_FLASH: u64 = 1232;
+
+/// The same for the inline strategy (no tables).
+pub const AVR_RUST_INLINE_FLASH: u64 = 2640;
 
 /// `golden_inputs.h`: the input list as a PROGMEM array.
 pub fn inputs_header() -> String {
@@ -252,6 +277,207 @@ fn the_harness_returns_the_programs_exit_code_and_fails_a_hang() {
             .output()
             .unwrap();
         assert_eq!(out.status.code(), Some(want), "{name}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Fails naming how to install `what` unless `ok`.
+fn require(ok: bool, what: &str, install: &str) {
+    assert!(
+        ok,
+        "{what} is missing: {install} (scripts/test.sh does this before the tests)"
+    );
+}
+
+/// Builds `examples/firmware-avr/golden` for the ATmega328P with the
+/// nightly toolchain; the directory of its two ELFs.
+fn build_rust_golden() -> PathBuf {
+    let toolchains = Command::new("rustup").args(["toolchain", "list"]).output();
+    require(
+        toolchains.as_ref().is_ok_and(|o| {
+            String::from_utf8_lossy(&o.stdout)
+                .lines()
+                .any(|l| l.starts_with("nightly"))
+        }),
+        "the nightly Rust toolchain",
+        "rustup toolchain install nightly --component rust-src",
+    );
+    let components = Command::new("rustup")
+        .args(["component", "list", "--toolchain", "nightly", "--installed"])
+        .output()
+        .unwrap();
+    require(
+        String::from_utf8_lossy(&components.stdout)
+            .lines()
+            .any(|l| l.trim() == "rust-src"),
+        "nightly's rust-src component (core is built from source for avr-none)",
+        "rustup component add rust-src --toolchain nightly",
+    );
+    emu::tool("avr-gcc", "gcc-avr");
+    require(
+        Path::new("/usr/lib/avr/lib/avr5/crtatmega328p.o").exists(),
+        "avr-libc's start-up code for the ATmega328P",
+        "apt-get install avr-libc",
+    );
+    let dir = emu::root().join("examples/firmware-avr");
+    let mut cmd = Command::new("timeout");
+    cmd.args([
+        "1200",
+        "rustup",
+        "run",
+        "nightly",
+        "cargo",
+        "build",
+        "--release",
+        "-p",
+        "fuzzy-golden-avr",
+        // After the workspace's ATmega1284P: the last -C target-cpu wins.
+        "--config",
+        r#"build.rustflags=["-C","target-cpu=atmega328p"]"#,
+    ])
+    .current_dir(&dir);
+    // The outer build's settings are not the firmware's.
+    for v in [
+        "CARGO",
+        "CARGO_TARGET_DIR",
+        "CARGO_BUILD_TARGET",
+        "RUSTC",
+        "RUSTDOC",
+        "RUSTC_WRAPPER",
+        "RUSTFLAGS",
+        "CARGO_ENCODED_RUSTFLAGS",
+        "CARGO_BUILD_RUSTFLAGS",
+        "RUSTUP_TOOLCHAIN",
+    ] {
+        cmd.env_remove(v);
+    }
+    let out = cmd.output().unwrap();
+    assert!(
+        out.status.success(),
+        "building examples/firmware-avr/golden failed (exit {:?}; 124 is the 20 min timeout):\n{}",
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    dir.join("target/avr-none/release")
+}
+
+/// The evaluator's bytes in a Rust golden ELF, by `avr-nm -S`: the code
+/// of `p3dx_eval` (the generated `eval` inlined into it) and the tables
+/// (the statics of module `p3dx`, all in `.data`: flash for their initial
+/// values and RAM; binutils-avr does not demangle v0 names, whose path
+/// holds `4p3dx`).
+fn rust_evaluator_bytes(elf: &Path) -> (u64, u64) {
+    let nm = emu::tool("avr-nm", "binutils-avr");
+    let out = Command::new(nm).arg("-S").arg(elf).output().unwrap();
+    assert!(out.status.success());
+    let (mut code, mut tables) = (None, 0);
+    for l in String::from_utf8(out.stdout).unwrap().lines() {
+        let f: Vec<&str> = l.split_whitespace().collect();
+        let [_, size, kind, name] = f[..] else {
+            continue;
+        };
+        let size = u64::from_str_radix(size, 16).unwrap();
+        if name == "p3dx_eval" {
+            code = Some(size);
+        } else if (name.contains("::p3dx::") || name.contains("4p3dx"))
+            && matches!(kind, "d" | "D" | "r" | "R" | "b" | "B")
+        {
+            tables += size;
+        }
+    }
+    (code.expect("no p3dx_eval in the ELF"), tables)
+}
+
+/// The library routines `p3dx_eval` calls, by `avr-objdump -d`.
+fn rust_evaluator_calls(elf: &Path) -> Vec<String> {
+    let objdump = emu::tool("avr-objdump", "binutils-avr");
+    let out = Command::new(objdump).arg("-d").arg(elf).output().unwrap();
+    let text = String::from_utf8(out.stdout).unwrap();
+    let body = text
+        .split("<p3dx_eval>:\n")
+        .nth(1)
+        .expect("no p3dx_eval in the disassembly");
+    let body = body.split("\n\n").next().unwrap();
+    let mut calls: Vec<String> = body
+        .lines()
+        .filter(|l| l.contains("call"))
+        .filter_map(|l| Some(l.rsplit_once('<')?.1.trim_end_matches('>').to_string()))
+        .collect();
+    calls.sort();
+    calls
+}
+
+#[test]
+fn generated_rust_on_the_atmega328p_equals_the_c() {
+    let dir = std::env::temp_dir().join(format!("fuzzy-simavr-rust-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let harness = harness(&dir);
+    let elfs = build_rust_golden();
+    for strategy in [Strategy::Inline, Strategy::Table] {
+        let plan = emu::plan(strategy);
+        let sub = dir.join(format!("{strategy:?}"));
+        std::fs::create_dir_all(&sub).unwrap();
+        let c_elf = build_avr(&plan, &sub, None);
+        let c = run_golden(&harness, &c_elf, &format!("C {strategy:?}"));
+        let name = format!("golden-{}.elf", format!("{strategy:?}").to_lowercase());
+        let rust_elf = elfs.join(&name);
+        let r = run_golden(&harness, &rust_elf, &format!("Rust {strategy:?}"));
+        for ((e, de), (got, want)) in inputs::Golden::new().zip(r.evals.iter().zip(&c.evals)) {
+            assert_eq!(
+                got.0, want.0,
+                "{strategy:?} at e={e}, de={de}: the Rust on the AVR differs from the C"
+            );
+            assert_eq!(
+                got.0.as_slice(),
+                plan.eval(&[e as i64, de as i64]).as_slice(),
+                "{strategy:?} at e={e}, de={de}: the Rust on the AVR differs from the plan"
+            );
+        }
+        let (rs, cs) = (Spread::of(&cycles(&r)), Spread::of(&cycles(&c)));
+        let (code, tables) = rust_evaluator_bytes(&rust_elf);
+        // The C's evaluator alone, as the benchmarks measure it.
+        let obj = sub.join("p3dx.o");
+        let out = Command::new(emu::tool("avr-gcc", "gcc-avr"))
+            .args(["-mmcu=atmega328p", "-Os", "-std=c99", "-c", "-o"])
+            .arg(&obj)
+            .arg(sub.join("p3dx.c"))
+            .output()
+            .unwrap();
+        assert!(out.status.success());
+        let c_size = emu::avr::size(&obj);
+        let n = rs.assert_constant(&format!("ATmega328P Rust {strategy:?} cycles"));
+        let m = cs.assert_constant(&format!("ATmega328P C {strategy:?} cycles"));
+        println!(
+            "ATmega328P {strategy:?}: Rust {n} cycles, C {m} ({:.2}×); evaluator flash Rust {} B \
+             (code {code} + tables {tables}), C {} B; RAM Rust {tables} B (the tables), C {} B; \
+             Rust calls {:?}",
+            n as f64 / m as f64,
+            code + tables,
+            c_size.flash(),
+            c_size.ram(),
+            rust_evaluator_calls(&rust_elf),
+        );
+        let (recorded, flash, names) = match strategy {
+            Strategy::Table => (
+                AVR_RUST_TABLE_CYCLES,
+                AVR_RUST_TABLE_FLASH,
+                "AVR_RUST_TABLE_CYCLES, AVR_RUST_TABLE_FLASH",
+            ),
+            _ => (
+                AVR_RUST_INLINE_CYCLES,
+                AVR_RUST_INLINE_FLASH,
+                "AVR_RUST_INLINE_CYCLES, AVR_RUST_INLINE_FLASH",
+            ),
+        };
+        assert!(
+            n <= recorded && code + tables <= flash,
+            "ATmega328P Rust {strategy:?}: {n} cycles, {} B, above the recorded {recorded} \
+             cycles, {flash} B ({names} in tests/tests/avr_simavr.rs)",
+            code + tables
+        );
+        if n < recorded || code + tables < flash {
+            println!("ATmega328P Rust {strategy:?}: below the recorded figures: lower {names}");
+        }
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
