@@ -7,7 +7,8 @@
 #            workspace), the generated C, the hand-written float C and
 #            fuzzylite 6's process() (C and C++ harnesses built here);
 #   AVR      ATmega328P in simavr: cycles per evaluation (min/max over the
-#            input list), flash and RAM (avr-size), per strategy, for C;
+#            input list), flash and RAM (avr-size), per strategy, for C and
+#            for the generated Rust (examples/firmware-avr/golden, nightly);
 #            and three fuzzylite engines by the table strategy
 #            (tests/tests/avr_engines.rs);
 #   Cortex-M M3 and M0 under qemu: instructions per evaluation (a TCG plugin
@@ -89,6 +90,24 @@ for s in inline table float_by_hand; do
   timeout 600 "$A/harness" "$d/golden.elf" >"$d/run.txt" 2>"$d/run.err"
 done
 
+echo "==> the generated Rust on the ATmega328P (examples/firmware-avr/golden, nightly)" >&2
+# The same inputs (the golden list, compiled in), harness and marker
+# protocol as the C; built for the ATmega328P after the workspace's
+# ATmega1284P (the last -C target-cpu wins), in the firmware's own target
+# directory.
+(cd examples/firmware-avr && env -u CARGO_TARGET_DIR -u RUSTFLAGS -u CARGO_ENCODED_RUSTFLAGS \
+  rustup run nightly cargo build -q --release -p fuzzy-golden-avr \
+  --config 'build.rustflags=["-C","target-cpu=atmega328p"]')
+for s in inline table; do
+  d=$A/rust-$s && mkdir -p "$d"
+  elf=examples/firmware-avr/target/avr-none/release/golden-$s.elf
+  # The evaluator's symbols (report.py sums p3dx_eval and module p3dx's
+  # statics).
+  avr-nm -S "$elf" >"$d/nm.txt"
+  avr-size "$elf" >"$d/size-elf.txt"
+  timeout 600 "$A/harness" "$elf" >"$d/run.txt" 2>"$d/run.err"
+done
+
 echo "==> fuzzylite engines on the ATmega328P (tests/tests/avr_engines.rs)" >&2
 FUZZY_BENCH_OUT=$OUT cargo test -q -p fuzzy-tests --test avr_engines -- --exact \
   fuzzylite_engines_on_the_atmega328p_equal_the_plan >"$OUT/avr-engines.log" 2>&1 \
@@ -125,6 +144,7 @@ echo "==> report" >&2
   echo "rustc=$(rustc --version)"
   echo "cc=$(cc --version | head -1)"
   echo "avr_gcc=$(avr-gcc --version | head -1)"
+  echo "rustc_nightly=$(rustup run nightly rustc --version)"
   echo "simavr=$(dpkg-query -W -f='${Version}' simavr 2>/dev/null || echo '?')"
   echo "qemu=$(qemu-system-arm --version | head -1)"
   echo "fuzzylite=$(dpkg-query -W -f='${Version}' libfuzzylite-dev 2>/dev/null || echo '?')"

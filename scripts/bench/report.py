@@ -106,6 +106,32 @@ for s in ["inline", "table", "float_by_hand"]:
     et, ed, eb = avr_size(read("avr", s, "size-elf.txt"))
     avr[s] = dict(min=min(per), max=max(per), err=err(outs), flash=t + d, ram=d + b, elf_flash=et + ed)
 
+# The generated Rust (examples/firmware-avr/golden): the evaluator is
+# p3dx_eval (the generated eval inlined into it) and the tables, module
+# p3dx's statics, in .data (flash for their initial values, and RAM);
+# binutils-avr leaves v0 names mangled, their path holding "4p3dx".
+def rust_evaluator(text):
+    code, tables = None, 0
+    for l in text.splitlines():
+        f = l.split()
+        if len(f) != 4:
+            continue
+        size, kind, name = int(f[1], 16), f[2], f[3]
+        if name == "p3dx_eval":
+            code = size
+        elif ("4p3dx" in name or "::p3dx::" in name) and kind in "dDbBrR":
+            tables += size
+    assert code is not None, "no p3dx_eval"
+    return code, tables
+
+
+for s in ["inline", "table"]:
+    per, outs = avr_run(read("avr", "rust-" + s, "run.txt"))
+    code, tables = rust_evaluator(read("avr", "rust-" + s, "nm.txt"))
+    et, ed, eb = avr_size(read("avr", "rust-" + s, "size-elf.txt"))
+    avr["rust_" + s] = dict(min=min(per), max=max(per), err=err(outs), flash=code + tables,
+                            ram=tables, elf_flash=et + ed, same=outs == avr_run(read("avr", s, "run.txt"))[1])
+
 # ---- Cortex-M
 cm = {}
 for cpu in ["cortex-m3", "cortex-m0"]:
@@ -159,14 +185,19 @@ w("## ATmega328P (simavr, 16 MHz): cycles per evaluation, flash and RAM")
 w("")
 w("| code | cycles min | cycles max | constant time | flash: code + tables (bytes) | RAM: data + bss (bytes) | whole test program flash | error (mm/s) |")
 w("|---|---:|---:|---|---:|---:|---:|---|")
-names = {"inline": "generated C, inline", "table": "generated C, table", "float_by_hand": "hand-written float C"}
-stated_avr = {"inline": b_inline, "table": b_table}
-for s in ["inline", "table", "float_by_hand"]:
+names = {"inline": "generated C, inline", "table": "generated C, table", "float_by_hand": "hand-written float C",
+         "rust_inline": "generated Rust (`fuzzy!`), inline", "rust_table": "generated Rust (`fuzzy!`), table"}
+stated_avr = {"inline": b_inline, "table": b_table, "rust_inline": b_inline, "rust_table": b_table}
+for s in ["inline", "table", "rust_inline", "rust_table", "float_by_hand"]:
     a = avr[s]
     e = "%.3f" % a["err"] + (" (stated %.3f)" % stated_avr[s] if s in stated_avr else "")
     w("| %s | %d | %d | %s | %d | %d | %d | %s |" % (names[s], a["min"], a["max"], "yes" if a["min"] == a["max"] else "no", a["flash"], a["ram"], a["elf_flash"], e))
 w("")
 w("`avr-gcc -Os -mmcu=atmega328p`; the controller's object file measured by `avr-size` (text + data for flash, data + bss for RAM; tables live in flash via PROGMEM). Cycles: simavr's cycle counter between two marker writes around the call (`tests/avr/golden.c`, `tests/avr/harness.c`), minus an interval with the same data movement and no call; the call and return are included.")
+w("")
+w("The generated Rust: `examples/firmware-avr/golden`, `fuzzy!(file = \"examples/p3dx.fz\", strategy = …)` built by %s for `avr-none` with `-C target-cpu=atmega328p`, `opt-level = \"s\"`, LTO, under the same harness with the same marker protocol around a call of `p3dx_eval` (the generated `eval` inlined into it). Flash: that function's code and the tables' symbols (`avr-nm -S`); RAM: the tables, which Rust places in `.data` (no flash reads without assembly). Library routines it calls are not counted, as for the C. Its outputs equal the C's on every input: %s." % (
+    versions.get("rustc_nightly", "nightly rustc"),
+    "yes" if avr["rust_inline"]["same"] and avr["rust_table"]["same"] else "**no**"))
 w("")
 # The section tests/tests/avr_engines.rs writes (bench.sh runs it).
 if os.path.exists(os.path.join(OUT, "avr-engines.md")):
@@ -204,6 +235,15 @@ tgt = [
     ("ATmega328P table ≤ 1 KiB flash (code + tables)", "%d bytes" % tb["flash"], tb["flash"] <= 1024),
     ("ATmega328P inline ≤ 1,000 cycles", "%d–%d cycles" % (avr["inline"]["min"], avr["inline"]["max"]), avr["inline"]["max"] <= 1000),
     ("ATmega328P inline constant time", "min %d, max %d" % (avr["inline"]["min"], avr["inline"]["max"]), avr["inline"]["min"] == avr["inline"]["max"]),
+    ("generated Rust within 1.3× of C on the ATmega328P (cycles, both strategies)",
+     "table %.2f× (%d vs %d), inline %.2f× (%d vs %d)" % (
+         avr["rust_table"]["max"] / tb["max"], avr["rust_table"]["max"], tb["max"],
+         avr["rust_inline"]["max"] / avr["inline"]["max"], avr["rust_inline"]["max"], avr["inline"]["max"]),
+     avr["rust_table"]["max"] <= 1.3 * tb["max"] and avr["rust_inline"]["max"] <= 1.3 * avr["inline"]["max"]),
+    ("generated Rust on the ATmega328P constant time",
+     "table %d–%d, inline %d–%d" % (avr["rust_table"]["min"], avr["rust_table"]["max"],
+                                    avr["rust_inline"]["min"], avr["rust_inline"]["max"]),
+     avr["rust_table"]["min"] == avr["rust_table"]["max"] and avr["rust_inline"]["min"] == avr["rust_inline"]["max"]),
     ("Cortex-M0 table ≤ 60 instructions", "%d–%d instructions" % cm["cortex-m0"]["table"][:2], cm["cortex-m0"]["table"][1] <= 60),
     ("host `rust_fixed` table ≥ 100× faster than fuzzylite", "%.0f×" % (fl / host["rust_fixed_table"]), fl / host["rust_fixed_table"] >= 100),
     ("host `rust_float` ≤ hand-written float C", "%.2f ns vs %.2f ns" % (host["rust_float"], host["c_float_by_hand"]), host["rust_float"] <= host["c_float_by_hand"]),
