@@ -100,7 +100,7 @@ cargo build -q -p fuzzy-runtime --no-default-features --target thumbv7em-none-ea
 
 echo "==> the AVR firmware: clippy (nightly, avr-none) ($SECONDS s)"
 (cd examples/firmware-avr && rustup run nightly cargo clippy -q --release -- -D warnings)
-(cd examples/firmware-avr && rustup run nightly cargo clippy -q --release -p fuzzy-golden-avr \
+(cd examples/firmware-avr && rustup run nightly cargo clippy -q --release -p fuzzy-golden-avr --all-features \
   --config 'build.rustflags=["-C","target-cpu=atmega328p"]' -- -D warnings)
 
 echo "==> firmware with the paper's controller links with no panic path (thumbv6m, thumbv7em) ($SECONDS s)"
