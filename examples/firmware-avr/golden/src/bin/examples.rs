@@ -4,7 +4,8 @@
 //! ["examples"]`; `scripts/test.sh` runs clippy on it): together they do
 //! not fit the part (their tables alone, in `.data`, overflow its 2 KiB of
 //! RAM). Each is evaluated on the golden list's inputs (`avoid.fz`'s
-//! `front` as their bits, the third input of `p3dx-curving.fz` their xor),
+//! `front` as their bits, the third input of `p3dx-tuned.fz` and
+//! `p3dx-integral.fz` their xor),
 //! the xor of the outputs sent as `golden.rs` sends them.
 #![no_std]
 #![no_main]
@@ -45,19 +46,24 @@ fuzzy_macros::fuzzy!(
     module = fixed_table
 );
 fuzzy_macros::fuzzy!(
+    file = "../../p3dx-bias.fz",
+    strategy = inline,
+    module = bias_inline
+);
+fuzzy_macros::fuzzy!(
+    file = "../../p3dx-bias.fz",
+    strategy = table,
+    module = bias_table
+);
+fuzzy_macros::fuzzy!(
     file = "../../p3dx-tuned.fz",
     strategy = inline,
     module = tuned_inline
 );
 fuzzy_macros::fuzzy!(
-    file = "../../p3dx-tuned.fz",
-    strategy = table,
-    module = tuned_table
-);
-fuzzy_macros::fuzzy!(
-    file = "../../p3dx-curving.fz",
+    file = "../../p3dx-integral.fz",
     strategy = inline,
-    module = curving_inline
+    module = integral_inline
 );
 fuzzy_macros::fuzzy!(
     file = "../../p3dx-export.fll",
@@ -80,8 +86,8 @@ fn each(e: i16, de: i16) -> (i16, i16) {
         fine_table,
         fixed_inline,
         fixed_table,
-        tuned_inline,
-        tuned_table,
+        bias_inline,
+        bias_table,
         from_fll
     );
     let y = avoid_inline::eval(black_box(avoid_inline::Inputs {
@@ -95,7 +101,9 @@ fn each(e: i16, de: i16) -> (i16, i16) {
     }));
     add(y.speed, y.turn);
     let k = e ^ de;
-    let y = curving_inline::eval(black_box(curving_inline::Inputs { e, de, k }));
+    let y = tuned_inline::eval(black_box(tuned_inline::Inputs { e, de, k }));
+    add(y.v_l, y.v_r);
+    let y = integral_inline::eval(black_box(integral_inline::Inputs { e, de, i: k }));
     add(y.v_l, y.v_r);
     acc
 }
