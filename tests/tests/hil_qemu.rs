@@ -5,21 +5,21 @@
 //! once, 30 s of robot time each on the circle `circle:0,1500,1500` from
 //! (0, −500) facing +x (the start of the firmware's recorded run: 500 mm
 //! outside, the circle centred (0, 2000) mm in the odometry frame), the
-//! simulator's motion model; and `fuzzy_sim::simulate` of the same
-//! controller (Table 1 corrected, table strategy, the firmware's own code
-//! through `fuzzy!`), path, start and motion.
+//! simulator's motion model; and `fuzzy_sim::simulate_with` of the same
+//! controller (`examples/p3dx-tuned.fz`: e, e′ and the path's curvature,
+//! inline strategy, the firmware's own code through `fuzzy!`), path, start
+//! and motion.
 //!
-//! Measured over two runs per chip (settling / RMS settled / standing
-//! error / overshoot / progress): simulator 20.0 s / 70.5 / +73.1 /
-//! 177.6 mm / 5.58 m; Cortex-M3 20.1 s / 71.8–72.2 / +74.3–+74.7 /
-//! 178.3–179.8 mm / 5.47–5.48 m; Cortex-M0 20.1–20.2 s / 71.0–71.4 /
-//! +73.6–+73.7 / 178.5–179.9 mm / 5.48 m; 300 of 300 SIPs answered on each
+//! Measured in one run (settling / RMS settled / standing error /
+//! overshoot / progress): simulator 7.9 s / 6.5 / −4.2 / 31.0 mm /
+//! 4.35 m; Cortex-M3 8.3 s / 5.1 / −1.2 / 30.6 mm / 4.30 m; Cortex-M0
+//! 8.3 s / 5.3 / −1.6 / 30.0 mm / 4.29 m; 300 of 300 SIPs answered on each
 //! chip, no bad checksum on either side, 30.4 s of wall time for both
-//! chips at once. The firmware holds the three SIPs after SETO, so it
-//! starts 0.3 s after the simulator, which shows in the progress and in the
-//! distance between the trajectories (80–97 mm at most, 16–27 mm once
-//! shifted by those three SIPs). The tolerances below are
-//! a few times those differences.
+//! chips at once, each trajectory within 67 mm of the simulator's. The
+//! firmware holds the three SIPs after SETO, so it starts 0.3 s after the
+//! simulator, which shows in the progress and in the distance between the
+//! trajectories. The tolerances below are a few times those differences
+//! (they were set on Table 1 corrected, whose runs differed as much).
 
 mod emu;
 
@@ -27,14 +27,15 @@ use std::thread;
 
 use emu::Machine;
 use fuzzy_runtime::kinematics::Pose;
-use fuzzy_sim::{Metrics, Motion, SimOptions, simulate};
+use fuzzy_sim::{Metrics, Motion, SimOptions, simulate_with};
 use fuzzyc::commands::hil_chip::Chip;
 use fuzzyc::commands::hil_run::{self, HilError, HilOptions, HilReport};
 
-// The firmware's controller: Table 1 with its cell (Z, N) corrected.
+// The firmware's controller: the tuned follower, e, e′ and the path's
+// curvature (three inputs, the inline strategy).
 fuzzy_macros::fuzzy!(
-    file = "../examples/p3dx-corrected.fz",
-    strategy = table,
+    file = "../examples/p3dx-tuned.fz",
+    strategy = inline,
     module = p3dx
 );
 
@@ -80,7 +81,7 @@ fn the_firmware_follows_the_circle_on_both_chips_as_the_simulator_does() {
         motion: Motion::Simulator,
         ..SimOptions::default()
     };
-    let sim = simulate(p3dx::Fixed, &runs[0].1.path, &sim_opts);
+    let sim = simulate_with(p3dx::Fixed, p3dx::SIGNALS, &runs[0].1.path, &sim_opts);
     let want = Metrics::of(&sim);
     eprintln!("simulator:\n{}", want.summary());
     let handles: Vec<_> = runs
@@ -134,6 +135,8 @@ fn the_firmware_follows_the_circle_on_both_chips_as_the_simulator_does() {
             20.0,
         );
         close("progress, m", chip, m.progress_m, want.progress_m, 0.3);
+        // And on the chip, as in the simulator, within 10 mm of the line.
+        assert!(m.rms_mm <= 10.0, "{chip:?}: RMS {} mm", m.rms_mm);
         let d = report.trace.max_distance(&sim);
         assert!(
             d < 200.0,

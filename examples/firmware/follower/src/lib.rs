@@ -29,7 +29,7 @@ pub mod session;
 
 use embedded_io::{Read, Write};
 use fuzzy_runtime::Controller;
-use fuzzy_runtime::control::{ControlLoop, Counters, Event, PathFollower, StepClock};
+use fuzzy_runtime::control::{ControlLoop, Counters, Event, PathFollower, Signal, StepClock};
 use fuzzy_runtime::path::{PathSpec, Point};
 
 use params::SIP_PERIOD_MS;
@@ -46,17 +46,31 @@ pub enum Error<R, W> {
     Write(W),
 }
 
-/// The control loop: the runtime's [`ControlLoop`] over a UART.
+/// The control loop: the runtime's [`ControlLoop`] over a UART, for a
+/// controller of `N` inputs (e and e′ unless made
+/// [`Firmware::with_signals`]).
 #[derive(Debug, Clone)]
-pub struct Firmware<'a, C> {
-    control: ControlLoop<'a, C>,
+pub struct Firmware<'a, C, const N: usize = 2> {
+    control: ControlLoop<'a, C, N>,
 }
 
-impl<'a, C: Controller<2, 2>> Firmware<'a, C> {
-    /// A loop that follows `path` with `controller` for the robot of
-    /// [`params::PROFILE`], e′ taken over the SIP period.
+impl<'a, C: Controller<2, 2>> Firmware<'a, C, 2> {
+    /// A loop that follows `path` with `controller`, which takes e and e′,
+    /// for the robot of [`params::PROFILE`], e′ taken over the SIP period.
     pub fn new(controller: C, path: PathSpec<&'a [Point]>) -> Self {
         let follower = PathFollower::new(controller, path, params::PROFILE);
+        Self {
+            control: ControlLoop::new(follower, StepClock::Period(SIP_PERIOD_MS)),
+        }
+    }
+}
+
+impl<'a, C: Controller<N, 2>, const N: usize> Firmware<'a, C, N> {
+    /// A loop that follows `path` with `controller`, whose inputs are
+    /// `signals` in that order (a generated module's `SIGNALS`), for the
+    /// robot of [`params::PROFILE`], e′ taken over the SIP period.
+    pub fn with_signals(controller: C, signals: [Signal; N], path: PathSpec<&'a [Point]>) -> Self {
+        let follower = PathFollower::with_signals(controller, signals, path, params::PROFILE);
         Self {
             control: ControlLoop::new(follower, StepClock::Period(SIP_PERIOD_MS)),
         }
@@ -64,13 +78,13 @@ impl<'a, C: Controller<2, 2>> Firmware<'a, C> {
 
     /// The control loop, for the operator link's station
     /// ([`fuzzy_runtime::operator::Station::apply`]).
-    pub fn control_mut(&mut self) -> &mut ControlLoop<'a, C> {
+    pub fn control_mut(&mut self) -> &mut ControlLoop<'a, C, N> {
         &mut self.control
     }
 
     /// The same loop on another path, from its start
     /// ([`ControlLoop::with_path`]).
-    pub fn with_path<'b>(self, path: PathSpec<&'b [Point]>) -> Firmware<'b, C> {
+    pub fn with_path<'b>(self, path: PathSpec<&'b [Point]>) -> Firmware<'b, C, N> {
         Firmware {
             control: self.control.with_path(path),
         }

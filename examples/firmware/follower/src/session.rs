@@ -38,8 +38,8 @@ pub struct SessionCounters {
 
 /// A [`Firmware`] behind a P2OS [`Link`].
 #[derive(Debug, Clone)]
-pub struct Session<'a, C> {
-    firmware: Firmware<'a, C>,
+pub struct Session<'a, C, const N: usize = 2> {
+    firmware: Firmware<'a, C, N>,
     link: Link,
     handshake: Decoder,
     vel2_sent: u32,
@@ -47,9 +47,9 @@ pub struct Session<'a, C> {
     last_step: Option<Step>,
 }
 
-impl<'a, C: Controller<2, 2>> Session<'a, C> {
+impl<'a, C: Controller<N, 2>, const N: usize> Session<'a, C, N> {
     /// A session that has not started.
-    pub fn new(firmware: Firmware<'a, C>, config: LinkConfig) -> Self {
+    pub fn new(firmware: Firmware<'a, C, N>, config: LinkConfig) -> Self {
         Self {
             firmware,
             link: Link::new(config),
@@ -61,13 +61,13 @@ impl<'a, C: Controller<2, 2>> Session<'a, C> {
     }
 
     /// The control loop, for the operator link's station.
-    pub fn control_mut(&mut self) -> &mut ControlLoop<'a, C> {
+    pub fn control_mut(&mut self) -> &mut ControlLoop<'a, C, N> {
         self.firmware.control_mut()
     }
 
     /// The same session on another path, from its start
     /// ([`Firmware::with_path`]): the link stays as it is.
-    pub fn with_path<'b>(self, path: PathSpec<&'b [Point]>) -> Session<'b, C> {
+    pub fn with_path<'b>(self, path: PathSpec<&'b [Point]>) -> Session<'b, C, N> {
         Session {
             firmware: self.firmware.with_path(path),
             link: self.link,

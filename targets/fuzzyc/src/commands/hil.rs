@@ -23,13 +23,14 @@ use super::hil_run::{self, HilError, HilOptions, HilReport, SLACK_S};
     after_help = "What happens: the virtual Pioneer 3-DX of `fuzzyc robot` listens on a free
 loopback port, at --start in its room; the chip's emulator starts with the
 chip's UART connected to it and semihosting on. The firmware
-(examples/firmware/follower, binary `hil`: the paper's controller through
-fuzzy!, table strategy, on examples/p3dx-corrected.fz) reads the path from
+(examples/firmware/follower, binary `hil`: the tuned follower
+examples/p3dx-tuned.fz through fuzzy!, inline strategy, fed e, e′ and the
+path's curvature) reads the path from
 hil.cfg, connects (SYNC0, SYNC1, SYNC2, OPEN, ENABLE 1, SETO), answers each
 SIP with one VEL2 for --duration seconds of robot time, leaves (ENABLE 0,
 CLOSE) and prints its counters. The metrics are those of `fuzzyc sim`,
 computed from the robot's true trajectory; compare them with
-`fuzzyc sim examples/p3dx-corrected.fz --backend fixed --strategy table`
+`fuzzyc sim examples/p3dx-tuned.fz --backend fixed`
 on the same --path, --start and --motion.
 
 The path and the start are in the room's frame, as for `fuzzyc sim`; the

@@ -61,10 +61,11 @@ compile_error!(
      left: `cargo clean -p fuzzy-follower`"
 );
 
-// Table 1 with its cell (e = Z, e′ = N) corrected, as the replay follower.
+// The tuned follower: e, e′ and the path's curvature (three inputs, so
+// the inline strategy).
 fuzzy_macros::fuzzy!(
-    file = "../../p3dx-corrected.fz",
-    strategy = table,
+    file = "../../p3dx-tuned.fz",
+    strategy = inline,
     module = p3dx
 );
 
@@ -245,7 +246,7 @@ fn main() -> ! {
     }
 
     let mut uart = Uart;
-    let firmware = Firmware::new(p3dx::Fixed, run.path);
+    let firmware = Firmware::with_signals(p3dx::Fixed, p3dx::SIGNALS, run.path);
     let mut session = Session::new(firmware, LinkConfig::default());
     let Ok(()) = session.start(now_ms(), &mut uart);
     let mut buf = [0u8; 64];
