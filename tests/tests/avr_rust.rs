@@ -40,15 +40,15 @@ use fuzzy_runtime::operator::message::StartPose;
 use fuzzy_runtime::operator::{self, Command as OpCommand, Key, Telemetry, write_frame_with};
 use fuzzy_runtime::p2os::{Decoder, P3DX, Packet};
 use fuzzy_runtime::path::{PathSpec, PathTracker};
-use fuzzy_sim::closed_loop::{Sample, SimOptions, Trace, simulate};
+use fuzzy_sim::closed_loop::{Sample, SimOptions, Trace, simulate_with};
 use fuzzy_sim::robot::{ServeOptions, SimConfig, serve_tcp_with};
 use fuzzy_sim::{Metrics, Motion, parse_path};
 use fuzzyc::commands::operator::{Action, Session};
 
-// The firmware's controller: Table 1 with its cell (Z, N) corrected.
+// The firmware's controller: the tuned follower (e, e′, curvature; inline).
 fuzzy_macros::fuzzy!(
-    file = "../examples/p3dx-corrected.fz",
-    strategy = table,
+    file = "../examples/p3dx-tuned.fz",
+    strategy = inline,
     module = p3dx
 );
 
@@ -282,7 +282,8 @@ impl Report {
 /// at the steps `held` says, as the operator's station holds the AVR's.
 fn host_steps(rx: &[u8], held: impl Fn(usize) -> bool) -> Vec<Vec<u8>> {
     let room = parse_path(PATH).unwrap();
-    let mut follower = PathFollower::new(p3dx::Fixed, room.as_slice(), params::PROFILE);
+    let mut follower =
+        PathFollower::with_signals(p3dx::Fixed, p3dx::SIGNALS, room.as_slice(), params::PROFILE);
     // The operator's SET_START, while the robot stood at odometry (0, 0).
     follower.place_at(room.default_start());
     let mut control = ControlLoop::new(follower, StepClock::Period(params::SIP_PERIOD_MS));
@@ -789,8 +790,9 @@ fn follower_on_an_atmega1284p_in_simavr_follows_the_circle_as_simulated() {
 
     // The closed loop against the simulation.
     let hil = trace_of(&poses, start, &path);
-    let sim = simulate(
+    let sim = simulate_with(
         p3dx::Fixed,
+        p3dx::SIGNALS,
         &path,
         &SimOptions {
             start,

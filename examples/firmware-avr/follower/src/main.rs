@@ -47,11 +47,11 @@ use fuzzy_runtime::path::PathTracker;
 use hw::{USART0, USART1, mark};
 use ring::Ring;
 
-// Table 1 with its cell (e = Z, e′ = N) corrected: the printed table
-// oscillates around the path (docs/paper.md).
+// The tuned follower: e, e′ and the path's curvature (three inputs, the
+// inline strategy; no table, so nothing of it in RAM).
 fuzzy_macros::fuzzy!(
-    file = "../../p3dx-corrected.fz",
-    strategy = table,
+    file = "../../p3dx-tuned.fz",
+    strategy = inline,
     module = p3dx
 );
 
@@ -123,8 +123,8 @@ fn now_ms() -> u32 {
 /// The controller with markers 2 and 3 around its evaluation.
 struct Marked<C>(C);
 
-impl<C: Controller<2, 2>> Controller<2, 2> for Marked<C> {
-    fn eval(&mut self, inputs: [i32; 2]) -> [i32; 2] {
+impl<C: Controller<N, 2>, const N: usize> Controller<N, 2> for Marked<C> {
+    fn eval(&mut self, inputs: [i32; N]) -> [i32; 2] {
         // Volatile stores alone do not order other code: the inputs are
         // computed before marker 2 (the first black box), the evaluation
         // starts after it (the second) and ends before marker 3 (the third).
@@ -146,7 +146,7 @@ extern "C" fn main() -> ! {
     hw::enable_interrupts();
 
     let mut station = Station::new(KEY);
-    let follower = PathFollower::new(Marked(p3dx::Fixed), PATH, PROFILE);
+    let follower = PathFollower::with_signals(Marked(p3dx::Fixed), p3dx::SIGNALS, PATH, PROFILE);
     let mut control = ControlLoop::new(follower, StepClock::Period(SIP_PERIOD_MS));
     // The path the operator uploaded, borrowed by the loop once it has one.
     let mut uploaded: FixedPath;
