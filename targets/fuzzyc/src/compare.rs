@@ -1,8 +1,9 @@
 //! Path followers side by side (`fuzzyc compare`, `docs/control.md`): each
 //! controller on the tuner's training scenarios and on held-out ones it was
-//! never tuned on, and the last controller every way it runs (fixed point,
-//! the per-wheel motion model), with its trajectories on the paper's four
-//! figures.
+//! never tuned on, every tuned controller (one with tunable constants)
+//! every way it runs (fixed point with each strategy it takes, the
+//! per-wheel motion model), and the last controller's trajectories on the
+//! paper's four figures.
 //!
 //! Every run is [`crate::evaluators::simulate`], the closed loop `fuzzyc
 //! sim` runs, so any row can be rerun by hand with the options the
@@ -223,13 +224,15 @@ pub struct Report {
     pub scenarios: Vec<Judged>,
     /// `main[c][s]`: controller `c` on scenario `s`, [`Variant::MAIN`].
     pub main: Vec<Vec<Metrics>>,
-    /// The last controller's other variants: each with one run per scenario.
-    pub variants: Vec<(Variant, Vec<Metrics>)>,
+    /// The tuned controllers' other variants (those with tunable
+    /// constants, by their index in `files`): each with one run per
+    /// scenario.
+    pub variants: Vec<(usize, Vec<(Variant, Vec<Metrics>)>)>,
     /// Files written.
     pub written: Vec<PathBuf>,
 }
 
-/// The variants the last controller is also run with: fixed point with
+/// The variants a tuned controller is also run with: fixed point with
 /// each strategy it takes, and the per-wheel model.
 fn variants_of(c: &Ir) -> Vec<Variant> {
     let mut v = vec![Variant {
@@ -278,17 +281,24 @@ pub fn write_control(
         evs.push((ev, signals));
     }
     let mut variants = Vec::new();
-    let mut written = Vec::new();
-    if let (Some(last), Some((_, signals))) = (entries.last(), evs.last()) {
-        for v in variants_of(&last.controller) {
-            progress(&format!("running {} with {}", last.file, v.label()));
-            let vev = evaluator(last, v.backend)?;
+    for (i, (e, (_, signals))) in entries.iter().zip(&evs).enumerate() {
+        if fuzzy_dsl::tune::tunables(&e.source).map_or(true, |t| t.is_empty()) {
+            continue;
+        }
+        let mut runs_of = Vec::new();
+        for v in variants_of(&e.controller) {
+            progress(&format!("running {} with {}", e.file, v.label()));
+            let vev = evaluator(e, v.backend)?;
             let runs = scenarios
                 .iter()
                 .map(|j| run(&vev, signals, &j.scenario, v.motion))
                 .collect();
-            variants.push((v, runs));
+            runs_of.push((v, runs));
         }
+        variants.push((i, runs_of));
+    }
+    let mut written = Vec::new();
+    if let Some(last) = entries.last() {
         progress(&format!("drawing {} on Figs. 7-10", last.file));
         for fig in figures() {
             let opts = SimOptions {
@@ -486,10 +496,11 @@ pub fn markdown(r: &Report) -> String {
         }
         s.push('\n');
     }
-    if !r.variants.is_empty() {
+    for (i, runs_of) in &r.variants {
+        let file = r.files[*i].0.as_str();
         let _ = writeln!(
             s,
-            "\n## `{last}`, every way it runs\n\n\
+            "\n## `{file}`, every way it runs\n\n\
              fixed-inline and fixed-table are the fixed-point plans, bit-exact with \
              the generated C and Rust (the table strategy takes one or two inputs, \
              so it is shown only for a controller of two). `wheels motion` ramps \
@@ -497,11 +508,10 @@ pub fn markdown(r: &Report) -> String {
              docs/paper.md. Each cell as above.\n"
         );
         let _ = write!(s, "| # | scenario | {} |", Variant::MAIN.label());
-        for (v, _) in &r.variants {
+        for (v, _) in runs_of {
             let _ = write!(s, " {} |", v.label());
         }
-        let _ = writeln!(s, "\n|---|---|---|{}", "---|".repeat(r.variants.len()));
-        let main = r.main.last().map_or(&[][..], |m| m.as_slice());
+        let _ = writeln!(s, "\n|---|---|---|{}", "---|".repeat(runs_of.len()));
         for (k, j) in r.scenarios.iter().enumerate() {
             let _ = write!(
                 s,
@@ -509,13 +519,15 @@ pub fn markdown(r: &Report) -> String {
                 k + 1,
                 j.scenario.name,
                 j.set,
-                main.get(k).map_or_else(String::new, cell)
+                cell(&r.main[*i][k])
             );
-            for (_, runs) in &r.variants {
+            for (_, runs) in runs_of {
                 let _ = write!(s, " {} |", cell(&runs[k]));
             }
             s.push('\n');
         }
+    }
+    if !r.files.is_empty() {
         let _ = writeln!(
             s,
             "\n## `{last}` on the paper's figures\n\n\

@@ -27,8 +27,9 @@ pub const DEFAULT_FILES: [&str; 5] = [
 eight held-out ones the tuner never saw (other radii, a start at the
 centre, a tighter ellipse, polylines with 60° and 90° bends, more noise,
 another wheel slip), 90 s each, with `fuzzyc sim`'s closed loop on the
-simulator's motion model. The last controller also runs with the fixed-point
-plans (from its .plan file when there is one) and the per-wheel model.
+simulator's motion model. Each tuned controller (one with tunable
+constants) also runs with the fixed-point plans of each strategy it takes
+(from its .plan file when there is one) and the per-wheel model.
 
 Writes into DIR: control.md (the controllers, the scenarios, how many runs
 meet the goal of RMS |e| <= 10 mm after settling, overshoot <= 150 mm and
@@ -42,7 +43,7 @@ Examples:
 )]
 pub struct CompareArgs {
     /// The controllers (`.fz`, `.fll` or `.fis`), in the order of the
-    /// tables; the last is the one run every way and drawn. Default: the
+    /// tables; the last is the one drawn. Default: the
     /// printed, corrected, bias-tuned, integral and tuned examples.
     pub files: Vec<PathBuf>,
     /// Directory to write into (created if missing).
