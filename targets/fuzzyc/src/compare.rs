@@ -215,6 +215,9 @@ fn run(ev: &Evaluator, signals: &[Signal], s: &Scenario, motion: Motion) -> Metr
     Metrics::of(&evaluators::simulate(ev.clone(), signals, &s.path, &opts))
 }
 
+/// One variant's runs, one per scenario.
+pub type VariantRuns = (Variant, Vec<Metrics>);
+
 /// What was measured.
 #[derive(Debug, Clone)]
 pub struct Report {
@@ -227,7 +230,7 @@ pub struct Report {
     /// The tuned controllers' other variants (those with tunable
     /// constants, by their index in `files`): each with one run per
     /// scenario.
-    pub variants: Vec<(usize, Vec<(Variant, Vec<Metrics>)>)>,
+    pub variants: Vec<(usize, Vec<VariantRuns>)>,
     /// Files written.
     pub written: Vec<PathBuf>,
 }
