@@ -8,9 +8,17 @@
 //!
 //! The value is the one the controller has; the range is where a tuner
 //! (`fuzzyc tune`) may move it. Every breakpoint, singleton or other
-//! constant written with `ME` moves with it. [`tunables`] lists them;
-//! [`with_values`] writes the same source with new values in place of the
-//! old ones, every other byte (comments, layout, the ranges) kept.
+//! constant written with `ME` moves with it.
+//!
+//! A rule table is tunable when `tune` follows its inputs
+//! (`rules (v_l, v_r) by de, e tune { … }`): each of its cells that is not
+//! `_` may become any combination of the outputs' terms, one a
+//! [`Tunable`] whose value is the index of its combination in
+//! [`Tunable::choices`].
+//!
+//! [`tunables`] lists them; [`with_values`] writes the same source with
+//! new values in place of the old ones, every other byte (comments,
+//! layout, the ranges) kept.
 //!
 //! ```
 //! let src = "controller c {
@@ -30,21 +38,34 @@ use std::collections::HashMap;
 
 use crate::check::{Cx, consts};
 use crate::diag::{Diagnostics, Span};
-use crate::syntax::ast::Item;
+use crate::syntax::ast::{Item, Table};
 
-/// One tunable constant.
+/// One tunable constant, or one tunable cell of a rule table.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Tunable {
-    /// Its name.
+    /// Its name: the constant's, or `cell ROW/COLUMN` (the row's and the
+    /// column's terms; `cell ROW` in a table of one input).
     pub name: String,
-    /// Its value in the source.
+    /// Its value in the source: a constant's value, a cell's index in
+    /// [`Tunable::choices`].
     pub value: f64,
-    /// The lower end of its range.
+    /// The lower end of its range (0 for a cell).
     pub lo: f64,
-    /// The upper end of its range.
+    /// The upper end of its range (a cell's last index).
     pub hi: f64,
-    /// Where its value is written (the expression after `=`).
+    /// Where its value is written (the expression after `=`, or the cell).
     pub value_span: Span,
+    /// A cell's texts, one per combination of the outputs' terms, in the
+    /// outputs' and their terms' order; empty for a constant.
+    pub choices: Vec<String>,
+}
+
+impl Tunable {
+    /// Whether it is a table's cell (its values are the indices of
+    /// [`Tunable::choices`]).
+    pub fn is_cell(&self) -> bool {
+        !self.choices.is_empty()
+    }
 }
 
 /// The tunable constants of `source`, in source order; the diagnostics if
@@ -86,9 +107,90 @@ pub fn tunables(source: &str) -> Result<Vec<Tunable>, Diagnostics> {
             lo,
             hi,
             value_span: value.span(),
+            choices: Vec::new(),
         });
     }
+    for item in &def.items {
+        if let Item::Table(t) = item
+            && t.tune.is_some()
+        {
+            out.extend(cells(&def.items, t));
+        }
+    }
     Ok(out)
+}
+
+/// The cells of the tunable table `t`, each with every combination of its
+/// outputs' terms. A cell whose terms are not the outputs' is left out
+/// (the checker reports it).
+fn cells(items: &[Item], t: &Table) -> Vec<Tunable> {
+    let terms: Vec<Vec<String>> = t
+        .outputs
+        .iter()
+        .map(|o| {
+            items
+                .iter()
+                .find_map(|i| match i {
+                    Item::Output(d) if d.name.name == o.name => {
+                        Some(d.terms.iter().map(|t| t.name.name.clone()).collect())
+                    }
+                    _ => None,
+                })
+                .unwrap_or_default()
+        })
+        .collect();
+    if terms.iter().any(Vec::is_empty) {
+        return Vec::new();
+    }
+    // Names of one letter each run together (`HL`), as the tables of the
+    // examples write them; others are separated by `/`.
+    let short = terms.iter().flatten().all(|n| n.chars().count() == 1);
+    let mut combos: Vec<Vec<&str>> = vec![Vec::new()];
+    for names in &terms {
+        combos = combos
+            .iter()
+            .flat_map(|c| {
+                names.iter().map(move |n| {
+                    let mut c = c.clone();
+                    c.push(n.as_str());
+                    c
+                })
+            })
+            .collect();
+    }
+    let choices: Vec<String> = combos
+        .iter()
+        .map(|c| c.join(if short { "" } else { "/" }))
+        .collect();
+    let mut out = Vec::new();
+    for row in &t.rows {
+        for (j, cell) in row.cells.iter().enumerate() {
+            let written: Vec<String> = match cell.parts.as_slice() {
+                [one] if one.name == "_" => continue,
+                [one] if short && terms.len() > 1 => one.name.chars().map(String::from).collect(),
+                parts => parts.iter().map(|p| p.name.clone()).collect(),
+            };
+            let Some(index) = combos
+                .iter()
+                .position(|c| c.iter().copied().eq(written.iter().map(String::as_str)))
+            else {
+                continue;
+            };
+            let name = match t.header.get(j) {
+                Some(col) => format!("cell {}/{}", row.label.name, col.name),
+                None => format!("cell {}", row.label.name),
+            };
+            out.push(Tunable {
+                name,
+                value: index as f64,
+                lo: 0.0,
+                hi: (choices.len() - 1) as f64,
+                value_span: cell.span,
+                choices: choices.clone(),
+            });
+        }
+    }
+    out
 }
 
 /// `source` with each tunable's value replaced by the matching entry of
@@ -98,7 +200,20 @@ pub fn with_values(source: &str, tunables: &[Tunable], values: &[f64]) -> String
     let mut edits: Vec<(Span, String)> = tunables
         .iter()
         .zip(values)
-        .map(|(t, v)| (t.value_span, number(*v)))
+        .map(|(t, v)| {
+            let text = if t.is_cell() {
+                let last = t.choices.len() - 1;
+                let i = if v.is_finite() {
+                    v.round().clamp(0.0, last as f64) as usize
+                } else {
+                    0
+                };
+                t.choices[i].clone()
+            } else {
+                number(*v)
+            };
+            (t.value_span, text)
+        })
         .collect();
     edits.sort_by_key(|(s, _)| s.start);
     let mut out = String::with_capacity(source.len() + 16 * edits.len());
@@ -157,6 +272,46 @@ mod tests {
         let again = tunables(&out).unwrap();
         assert_eq!((again[0].value, again[1].value), (12.25, -0.1));
         assert!(!crate::compile(&out).diagnostics.has_errors());
+    }
+
+    #[test]
+    fn the_cells_of_a_table_marked_tune_are_tunable() {
+        let src = "controller c {
+    input a in -1.0 ..= 1.0 { N = ramp(0.0, -1.0) P = ramp(0.0, 1.0) }
+    input b in -1.0 ..= 1.0 { N = ramp(0.0, -1.0) P = ramp(0.0, 1.0) }
+    output x in 0.0 ..= 2.0 { L = 0.0 H = 2.0 }
+    output y in 0.0 ..= 2.0 { L = 0.0 M = 1.0 H = 2.0 }
+    default (x, y) = (0.0, 0.0);
+    rules (x, y) by a, b tune {
+           N    P
+        N: LH   _
+        P: H/M  HL
+    }
+}";
+        let t = tunables(src).unwrap();
+        // Three cells (the `_` is left alone), each one of 2 × 3 pairs.
+        let names: Vec<&str> = t.iter().map(|t| t.name.as_str()).collect();
+        assert_eq!(names, ["cell N/N", "cell P/N", "cell P/P"]);
+        let want = ["LL", "LM", "LH", "HL", "HM", "HH"];
+        assert!(
+            t.iter()
+                .all(|t| t.choices == want && t.lo == 0.0 && t.hi == 5.0)
+        );
+        assert_eq!(
+            t.iter().map(|t| t.value).collect::<Vec<_>>(),
+            [2.0, 4.0, 3.0]
+        );
+        // Rewritten in place, run together as single letters are.
+        let out = with_values(src, &t, &[0.0, 5.0, 4.4]);
+        assert!(out.contains("N: LL   _\n        P: HH  HM\n"), "{out}");
+        assert!(!crate::compile(&out).diagnostics.has_errors(), "{out}");
+        let again = tunables(&out).unwrap();
+        assert_eq!(
+            again.iter().map(|t| t.value).collect::<Vec<_>>(),
+            [0.0, 5.0, 4.0]
+        );
+        // Without `tune`, no cell is.
+        assert!(tunables(&src.replace(" tune {", " {")).unwrap().is_empty());
     }
 
     #[test]

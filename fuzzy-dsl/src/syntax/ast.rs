@@ -216,6 +216,8 @@ pub struct Table {
     pub header_span: Span,
     /// The rows.
     pub rows: Vec<TableRow>,
+    /// `tune` after the inputs: `fuzzyc tune` may change its cells.
+    pub tune: Option<Span>,
     /// The whole table.
     pub span: Span,
 }

@@ -217,6 +217,7 @@ fn rule_name(rule: &Rule) -> String {
         Rule::table_header => "column labels",
         Rule::table_row => "a row `TERM: cells`",
         Rule::cell => "a cell",
+        Rule::table_tune => "`tune`",
         Rule::condition => "a condition `input is TERM`",
         Rule::conclusion => "a conclusion `output is TERM`",
         Rule::file | Rule::controller => "a controller",
@@ -471,9 +472,11 @@ fn table(p: Pair<'_, Rule>) -> Table {
     let mut header = Vec::new();
     let mut header_span = Span::default();
     let mut rows = Vec::new();
+    let mut tune = None;
     for q in it {
         match q.as_rule() {
             Rule::ident => by.push(ident(q)),
+            Rule::table_tune => tune = Some(span_of(&q)),
             Rule::table_header => {
                 header_span = span_of(&q);
                 header = q.into_inner().map(ident).collect();
@@ -500,6 +503,7 @@ fn table(p: Pair<'_, Rule>) -> Table {
         header,
         header_span,
         rows,
+        tune,
         span,
     }
 }

@@ -330,6 +330,11 @@ fn decode(tunables: &[Tunable], genes: &[f64]) -> Vec<f64> {
         .iter()
         .zip(genes)
         .map(|(t, &g)| {
+            if t.is_cell() {
+                // One of the cell's choices, each an equal share of [0, 1].
+                let n = t.choices.len();
+                return ((g.clamp(0.0, 1.0) * n as f64).floor() as usize).min(n - 1) as f64;
+            }
             let g = (g.clamp(0.0, 1.0) * STEPS).round() / STEPS;
             let v = t.lo + g * (t.hi - t.lo);
             // Rounded to the grid's own decimals, so the file reads well.
@@ -342,6 +347,10 @@ fn decode(tunables: &[Tunable], genes: &[f64]) -> Vec<f64> {
 }
 
 fn encode(t: &Tunable) -> f64 {
+    if t.is_cell() {
+        // The middle of the choice's share.
+        return ((t.value + 0.5) / t.choices.len() as f64).clamp(0.0, 1.0);
+    }
     ((t.value - t.lo) / (t.hi - t.lo)).clamp(0.0, 1.0)
 }
 
@@ -492,6 +501,57 @@ mod tests {
             .collect()
     }
 
+    /// Table 1 as printed, every cell tunable: the tuner's table settles
+    /// on both circles, where the printed one never does.
+    #[test]
+    fn tuning_the_printed_tables_cells_makes_it_settle() {
+        let src = std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../examples/p3dx.fz"
+        ))
+        .unwrap()
+        .replace(
+            "rules (v_l, v_r) by de, e {",
+            "rules (v_l, v_r) by de, e tune {",
+        );
+        let t = fuzzy_dsl::tune::tunables(&src).unwrap();
+        assert_eq!(t.len(), 9);
+        assert!(t.iter().all(|t| t.choices.len() == 9));
+        let scenarios = two_circles();
+        let opts = GaOptions {
+            population: 16,
+            generations: 12,
+            seed: 1,
+            threads: 2,
+        };
+        let start = judge(
+            &src,
+            &t,
+            &t.iter().map(|t| t.value).collect::<Vec<_>>(),
+            &scenarios,
+            2,
+        )
+        .unwrap();
+        assert!(start.runs.iter().all(|(m, _)| m.settling_s.is_none()));
+        let r = tune(&src, &t, &scenarios, &opts, |_| {}).unwrap();
+        let tuned = with_values(&src, &t, &r.values);
+        // The file written reads back as the cells measured.
+        let back: Vec<f64> = fuzzy_dsl::tune::tunables(&tuned)
+            .unwrap()
+            .iter()
+            .map(|t| t.value)
+            .collect();
+        assert_eq!(back, r.values, "{tuned}");
+        let again = judge(&src, &t, &r.values, &scenarios, 2).unwrap();
+        assert_eq!(again.cost, r.cost);
+        assert!(
+            again.runs.iter().all(|(m, _)| m.settling_s.is_some()),
+            "{tuned}\n{:?}",
+            again.runs
+        );
+        assert!(r.cost < start.cost / 10.0, "{} vs {}", r.cost, start.cost);
+    }
+
     #[test]
     fn the_default_scenarios_are_the_papers_and_more() {
         let s = training_scenarios(Motion::Simulator, 90.0);
@@ -564,10 +624,26 @@ mod tests {
             lo: 20.0,
             hi: 400.0,
             value_span: fuzzy_dsl::Span::new(0, 0),
+            choices: Vec::new(),
         };
         assert_eq!(decode(std::slice::from_ref(&t), &[0.5]), vec![210.0]);
         assert_eq!(decode(std::slice::from_ref(&t), &[0.12345]), vec![66.74]);
         assert_eq!(decode(std::slice::from_ref(&t), &[2.0]), vec![400.0]);
+        // A cell of four choices: a quarter of [0, 1] each, and back to the
+        // middle of its quarter.
+        let cell = Tunable {
+            name: "cell N/Z".into(),
+            value: 2.0,
+            lo: 0.0,
+            hi: 3.0,
+            value_span: fuzzy_dsl::Span::new(0, 0),
+            choices: ["A", "B", "C", "D"].map(String::from).to_vec(),
+        };
+        let one = std::slice::from_ref(&cell);
+        assert_eq!(decode(one, &[0.0]), vec![0.0]);
+        assert_eq!(decode(one, &[0.26]), vec![1.0]);
+        assert_eq!(decode(one, &[1.0]), vec![3.0]);
+        assert_eq!(decode(one, &[encode(&cell)]), vec![2.0]);
         assert_eq!(reflect(1.25), 0.75);
         assert_eq!(reflect(-0.25), 0.25);
     }

@@ -19,8 +19,11 @@ use crate::values;
 #[derive(Debug, Args)]
 #[command(after_help = "What is tuned: every constant declared with a range,
   const ME = 150.0 tune 20.0 ..= 400.0;   // M of e, mm
-and every breakpoint, singleton or constant written with it. The file's
-own values are the first individual, so the result is never worse than the
+and every breakpoint, singleton or constant written with it; and every cell
+(but `_`) of a rule table marked `tune`, which may take any of its outputs'
+terms:
+  rules (v_l, v_r) by de, e tune { ... }
+The file's own values are the first individual, so the result is never worse than the
 start on the training cost.
 
 The training scenarios: the 1.5 m circle from 1 m outside and 0.5 m
@@ -84,8 +87,9 @@ pub fn run(args: &TuneArgs) -> Result<ExitCode, Failure> {
     })?;
     if tunables.is_empty() {
         return Err(Failure::Usage(format!(
-            "{}: no tunable constant: declare one with a range, e.g. \
-             `const ME = 150.0 tune 20.0 ..= 400.0;`",
+            "{}: no tunable constant or table: declare a constant with a range, \
+             e.g. `const ME = 150.0 tune 20.0 ..= 400.0;`, or mark a rule table \
+             `rules (v_l, v_r) by de, e tune {{ ... }}`",
             args.file.display()
         )));
     }
@@ -246,11 +250,23 @@ fn report(
 ) -> String {
     let mut s = String::from("| constant | before | after | range |\n|---|---:|---:|---|\n");
     for (t, v) in tunables.iter().zip(values) {
-        let _ = writeln!(
-            s,
-            "| {} | {} | {v} | {} ..= {} |",
-            t.name, t.value, t.lo, t.hi
-        );
+        if t.is_cell() {
+            let text = |i: f64| t.choices[(i.max(0.0) as usize).min(t.choices.len() - 1)].clone();
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {} choices |",
+                t.name,
+                text(t.value),
+                text(*v),
+                t.choices.len()
+            );
+        } else {
+            let _ = writeln!(
+                s,
+                "| {} | {} | {v} | {} ..= {} |",
+                t.name, t.value, t.lo, t.hi
+            );
+        }
     }
     s.push_str(
         "\n| scenario | settling s | RMS mm | max mm | overshoot mm | cost |\n\
