@@ -37,7 +37,7 @@
 use std::collections::HashMap;
 
 use crate::check::{Cx, consts};
-use crate::diag::{Diagnostics, Span};
+use crate::diag::{Diagnostic, Diagnostics, Span};
 use crate::syntax::ast::{Item, Table};
 
 /// One tunable constant, or one tunable cell of a rule table.
@@ -112,33 +112,54 @@ pub fn tunables(source: &str) -> Result<Vec<Tunable>, Diagnostics> {
     }
     for item in &def.items {
         if let Item::Table(t) = item
-            && t.tune.is_some()
+            && let Some(at) = t.tune
         {
+            let n = t
+                .outputs
+                .iter()
+                .map(|o| terms_of(&def.items, &o.name).len())
+                .fold(1usize, usize::saturating_mul);
+            if n > MAX_CELL_CHOICES {
+                let mut d = Diagnostics::default();
+                d.0.push(Diagnostic::error(
+                    at,
+                    format!(
+                        "a tunable table's cell may take {n} combinations of its outputs' \
+                         terms; at most {MAX_CELL_CHOICES}"
+                    ),
+                    "tune the outputs' terms in tables of fewer outputs",
+                ));
+                return Err(d);
+            }
             out.extend(cells(&def.items, t));
         }
     }
     Ok(out)
 }
 
+/// The most combinations of its outputs' terms a tunable table's cell may
+/// take (each cell lists them all).
+pub const MAX_CELL_CHOICES: usize = 4096;
+
+/// The names of the terms of output `name`, in order (none if there is no
+/// such output).
+fn terms_of(items: &[Item], name: &str) -> Vec<String> {
+    items
+        .iter()
+        .find_map(|i| match i {
+            Item::Output(d) if d.name.name == name => {
+                Some(d.terms.iter().map(|t| t.name.name.clone()).collect())
+            }
+            _ => None,
+        })
+        .unwrap_or_default()
+}
+
 /// The cells of the tunable table `t`, each with every combination of its
 /// outputs' terms. A cell whose terms are not the outputs' is left out
 /// (the checker reports it).
 fn cells(items: &[Item], t: &Table) -> Vec<Tunable> {
-    let terms: Vec<Vec<String>> = t
-        .outputs
-        .iter()
-        .map(|o| {
-            items
-                .iter()
-                .find_map(|i| match i {
-                    Item::Output(d) if d.name.name == o.name => {
-                        Some(d.terms.iter().map(|t| t.name.name.clone()).collect())
-                    }
-                    _ => None,
-                })
-                .unwrap_or_default()
-        })
-        .collect();
+    let terms: Vec<Vec<String>> = t.outputs.iter().map(|o| terms_of(items, &o.name)).collect();
     if terms.iter().any(Vec::is_empty) {
         return Vec::new();
     }
@@ -310,6 +331,14 @@ mod tests {
             again.iter().map(|t| t.value).collect::<Vec<_>>(),
             [0.0, 5.0, 4.0]
         );
+        // A cell of 13^4 combinations is refused, not listed.
+        let many: String = (0..13).map(|k| format!("T{k} = {k}.0 ")).collect();
+        let wide = src
+            .replace("{ L = 0.0 H = 2.0 }", &format!("{{ {many} }}"))
+            .replace("{ L = 0.0 M = 1.0 H = 2.0 }", &format!("{{ {many} }}"))
+            .replace("rules (x, y)", "rules (x, y, x, y)");
+        let d = tunables(&wide).unwrap_err();
+        assert!(d.0[0].message.contains("at most 4096"), "{d:?}");
         // Without `tune`, no cell is.
         assert!(tunables(&src.replace(" tune {", " {")).unwrap().is_empty());
     }

@@ -240,9 +240,10 @@ pub(crate) fn timing(
             ),
             Target::Rust16 => format!(
                 "{what} Its locals take the narrowest types that hold their ranges and \
-                 min, max, clamp and >= are sign masks: built for the ATmega328P (avr-none) it \
-                 runs in constant time (the same cycle count for every input, checked in \
-                 simavr)."
+                 min, max, clamp and >= are sign masks: built for the ATmega328P (avr-none), \
+                 the paper's controller \
+                 (examples/p3dx.fz) runs in constant time with either strategy (the same \
+                 cycle count for every input, checked in simavr)."
             ),
             Target::Rust => format!(
                 "{what} On Cortex-M3 (thumbv7m) it runs in constant time (the same instruction \

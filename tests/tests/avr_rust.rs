@@ -30,7 +30,7 @@ mod emu;
 
 use std::io::{ErrorKind, Read, Write};
 use std::net::TcpListener;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
@@ -106,82 +106,10 @@ impl Tolerance {
     const PROGRESS: f32 = 0.05;
 }
 
-/// The firmware workspace.
-fn avr_dir() -> PathBuf {
-    emu::root().join("examples/firmware-avr")
-}
-
-/// Fails naming how to install `what` unless `ok`.
-fn require(ok: bool, what: &str, install: &str) {
-    assert!(
-        ok,
-        "{what} is missing: {install} (scripts/test.sh does this before the tests)"
-    );
-}
-
 /// Builds the AVR firmware (release) with the nightly toolchain; its ELF.
 fn build_firmware() -> PathBuf {
-    let rustup = Command::new("rustup").args(["toolchain", "list"]).output();
-    require(
-        rustup.as_ref().is_ok_and(|o| {
-            String::from_utf8_lossy(&o.stdout)
-                .lines()
-                .any(|l| l.starts_with("nightly"))
-        }),
-        "the nightly Rust toolchain",
-        "rustup toolchain install nightly --component rust-src",
-    );
-    let components = Command::new("rustup")
-        .args(["component", "list", "--toolchain", "nightly", "--installed"])
-        .output()
-        .unwrap();
-    require(
-        String::from_utf8_lossy(&components.stdout)
-            .lines()
-            .any(|l| l.trim() == "rust-src"),
-        "nightly's rust-src component (core is built from source for avr-none)",
-        "rustup component add rust-src --toolchain nightly",
-    );
-    emu::tool("avr-gcc", "gcc-avr");
-    require(
-        Path::new("/usr/lib/avr/lib/avr51/crtatmega1284p.o").exists(),
-        "avr-libc's start-up code for the ATmega1284P",
-        "apt-get install avr-libc",
-    );
-    let mut cmd = Command::new("timeout");
-    cmd.args([
-        "1200",
-        "rustup",
-        "run",
-        "nightly",
-        "cargo",
-        "build",
-        "--release",
-    ])
-    .current_dir(avr_dir());
-    // The outer build's settings are not the firmware's.
-    for v in [
-        "CARGO",
-        "CARGO_TARGET_DIR",
-        "CARGO_BUILD_TARGET",
-        "RUSTC",
-        "RUSTDOC",
-        "RUSTC_WRAPPER",
-        "RUSTFLAGS",
-        "CARGO_ENCODED_RUSTFLAGS",
-        "CARGO_BUILD_RUSTFLAGS",
-        "RUSTUP_TOOLCHAIN",
-    ] {
-        cmd.env_remove(v);
-    }
-    let out = cmd.output().unwrap();
-    assert!(
-        out.status.success(),
-        "building examples/firmware-avr failed (exit {:?}; 124 is the 20 min timeout):\n{}",
-        out.status.code(),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let elf = avr_dir().join("target/avr-none/release/follower-avr.elf");
+    let elf = emu::build_avr_rust("avr51/crtatmega1284p.o", &[], "examples/firmware-avr")
+        .join("follower-avr.elf");
     assert!(elf.exists(), "{} was not built", elf.display());
     elf
 }

@@ -281,84 +281,20 @@ fn the_harness_returns_the_programs_exit_code_and_fails_a_hang() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// Fails naming how to install `what` unless `ok`.
-fn require(ok: bool, what: &str, install: &str) {
-    assert!(
-        ok,
-        "{what} is missing: {install} (scripts/test.sh does this before the tests)"
-    );
-}
-
 /// Builds `examples/firmware-avr/golden` for the ATmega328P with the
 /// nightly toolchain; the directory of its two ELFs.
 fn build_rust_golden() -> PathBuf {
-    let toolchains = Command::new("rustup").args(["toolchain", "list"]).output();
-    require(
-        toolchains.as_ref().is_ok_and(|o| {
-            String::from_utf8_lossy(&o.stdout)
-                .lines()
-                .any(|l| l.starts_with("nightly"))
-        }),
-        "the nightly Rust toolchain",
-        "rustup toolchain install nightly --component rust-src",
-    );
-    let components = Command::new("rustup")
-        .args(["component", "list", "--toolchain", "nightly", "--installed"])
-        .output()
-        .unwrap();
-    require(
-        String::from_utf8_lossy(&components.stdout)
-            .lines()
-            .any(|l| l.trim() == "rust-src"),
-        "nightly's rust-src component (core is built from source for avr-none)",
-        "rustup component add rust-src --toolchain nightly",
-    );
-    emu::tool("avr-gcc", "gcc-avr");
-    require(
-        Path::new("/usr/lib/avr/lib/avr5/crtatmega328p.o").exists(),
-        "avr-libc's start-up code for the ATmega328P",
-        "apt-get install avr-libc",
-    );
-    let dir = emu::root().join("examples/firmware-avr");
-    let mut cmd = Command::new("timeout");
-    cmd.args([
-        "1200",
-        "rustup",
-        "run",
-        "nightly",
-        "cargo",
-        "build",
-        "--release",
-        "-p",
-        "fuzzy-golden-avr",
-        // After the workspace's ATmega1284P: the last -C target-cpu wins.
-        "--config",
-        r#"build.rustflags=["-C","target-cpu=atmega328p"]"#,
-    ])
-    .current_dir(&dir);
-    // The outer build's settings are not the firmware's.
-    for v in [
-        "CARGO",
-        "CARGO_TARGET_DIR",
-        "CARGO_BUILD_TARGET",
-        "RUSTC",
-        "RUSTDOC",
-        "RUSTC_WRAPPER",
-        "RUSTFLAGS",
-        "CARGO_ENCODED_RUSTFLAGS",
-        "CARGO_BUILD_RUSTFLAGS",
-        "RUSTUP_TOOLCHAIN",
-    ] {
-        cmd.env_remove(v);
-    }
-    let out = cmd.output().unwrap();
-    assert!(
-        out.status.success(),
-        "building examples/firmware-avr/golden failed (exit {:?}; 124 is the 20 min timeout):\n{}",
-        out.status.code(),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    dir.join("target/avr-none/release")
+    emu::build_avr_rust(
+        "avr5/crtatmega328p.o",
+        &[
+            "-p",
+            "fuzzy-golden-avr",
+            // After the workspace's ATmega1284P: the last -C target-cpu wins.
+            "--config",
+            r#"build.rustflags=["-C","target-cpu=atmega328p"]"#,
+        ],
+        "examples/firmware-avr/golden",
+    )
 }
 
 /// The evaluator's bytes in a Rust golden ELF, by `avr-nm -S`: the code

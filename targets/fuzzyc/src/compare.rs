@@ -52,7 +52,7 @@ impl Entry {
 
 /// A scenario and the set it belongs to.
 #[derive(Debug, Clone)]
-pub struct Judged {
+pub struct Case {
     /// `training` or `held out`.
     pub set: &'static str,
     /// The run.
@@ -152,16 +152,16 @@ pub fn held_out_scenarios(motion: Motion, seconds: f32) -> Vec<Scenario> {
 }
 
 /// The scenarios of the report: training, then held out.
-pub fn scenarios(motion: Motion) -> Vec<Judged> {
+pub fn scenarios(motion: Motion) -> Vec<Case> {
     let train = training_scenarios(motion, SECONDS)
         .into_iter()
-        .map(|scenario| Judged {
+        .map(|scenario| Case {
             set: "training",
             scenario,
         });
     let held = held_out_scenarios(motion, SECONDS)
         .into_iter()
-        .map(|scenario| Judged {
+        .map(|scenario| Case {
             set: "held out",
             scenario,
         });
@@ -202,8 +202,8 @@ fn evaluator(entry: &Entry, backend: Backend) -> Result<Evaluator, PaperError> {
     };
     let (plan, _) = plan_file::lower(&entry.source, &entry.controller, &opts, entry.plan.as_ref())
         .map_err(|e| PaperError::Evaluator(evaluators::EvaluatorError::Lower(e)))?;
-    // The shape check of every evaluator.
-    Evaluator::new(&entry.controller, Backend::Interp).map_err(PaperError::Evaluator)?;
+    // The shape check `Evaluator::new` makes.
+    evaluators::signals(&entry.controller).map_err(PaperError::Evaluator)?;
     Ok(Evaluator::Fixed(Box::new(plan)))
 }
 
@@ -224,7 +224,7 @@ pub struct Report {
     /// The controllers, in order.
     pub files: Vec<(String, String)>,
     /// The scenarios, in order.
-    pub scenarios: Vec<Judged>,
+    pub scenarios: Vec<Case>,
     /// `main[c][s]`: controller `c` on scenario `s`, [`Variant::MAIN`].
     pub main: Vec<Vec<Metrics>>,
     /// The tuned controllers' other variants (those with tunable
@@ -302,6 +302,13 @@ pub fn write_control(
     }
     let mut written = Vec::new();
     if let Some(last) = entries.last() {
+        // The last controller, and the corrected table for scale.
+        let shown: Vec<usize> = entries
+            .iter()
+            .position(|e| e.file.ends_with("p3dx-corrected.fz"))
+            .into_iter()
+            .chain([entries.len() - 1])
+            .collect();
         progress(&format!("drawing {} on Figs. 7-10", last.file));
         for fig in figures() {
             let opts = SimOptions {
@@ -309,14 +316,7 @@ pub fn write_control(
                 ..fig.options_with(Motion::Simulator)
             };
             let mut drawn = Vec::new();
-            // The last controller, and the corrected table for scale.
-            let shown: Vec<usize> = entries
-                .iter()
-                .position(|e| e.file.ends_with("p3dx-corrected.fz"))
-                .into_iter()
-                .chain([entries.len() - 1])
-                .collect();
-            for i in shown {
+            for &i in &shown {
                 let (ev, signals) = &evs[i];
                 let t = evaluators::simulate(ev.clone(), signals, &fig.path, &opts);
                 drawn.push(Run {

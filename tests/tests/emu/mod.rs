@@ -47,6 +47,86 @@ pub fn tool(name: &str, package: &str) -> PathBuf {
     PathBuf::from(String::from_utf8(found.stdout).unwrap().trim())
 }
 
+/// Fails naming how to install `what` unless `ok`.
+pub fn require(ok: bool, what: &str, install: &str) {
+    assert!(
+        ok,
+        "{what} is missing: {install} (scripts/test.sh does this before the tests)"
+    );
+}
+
+/// Builds `examples/firmware-avr` (release) with the nightly toolchain and
+/// `args` after `cargo build --release`, for a part whose avr-libc
+/// start-up code is `crt` (under `/usr/lib/avr/lib/`); `what` names the
+/// build in a failure. Fails naming what to install when nightly, its
+/// `rust-src` or avr-gcc and the start-up code are missing. Returns the
+/// directory of the ELFs.
+pub fn build_avr_rust(crt: &str, args: &[&str], what: &str) -> PathBuf {
+    let toolchains = Command::new("rustup").args(["toolchain", "list"]).output();
+    require(
+        toolchains.as_ref().is_ok_and(|o| {
+            String::from_utf8_lossy(&o.stdout)
+                .lines()
+                .any(|l| l.starts_with("nightly"))
+        }),
+        "the nightly Rust toolchain",
+        "rustup toolchain install nightly --component rust-src",
+    );
+    let components = Command::new("rustup")
+        .args(["component", "list", "--toolchain", "nightly", "--installed"])
+        .output()
+        .unwrap();
+    require(
+        String::from_utf8_lossy(&components.stdout)
+            .lines()
+            .any(|l| l.trim() == "rust-src"),
+        "nightly's rust-src component (core is built from source for avr-none)",
+        "rustup component add rust-src --toolchain nightly",
+    );
+    tool("avr-gcc", "gcc-avr");
+    require(
+        Path::new("/usr/lib/avr/lib").join(crt).exists(),
+        &format!("avr-libc's start-up code {crt}"),
+        "apt-get install avr-libc",
+    );
+    let dir = root().join("examples/firmware-avr");
+    let mut cmd = Command::new("timeout");
+    cmd.args([
+        "1200",
+        "rustup",
+        "run",
+        "nightly",
+        "cargo",
+        "build",
+        "--release",
+    ])
+    .args(args)
+    .current_dir(&dir);
+    // The outer build's settings are not the firmware's.
+    for v in [
+        "CARGO",
+        "CARGO_TARGET_DIR",
+        "CARGO_BUILD_TARGET",
+        "RUSTC",
+        "RUSTDOC",
+        "RUSTC_WRAPPER",
+        "RUSTFLAGS",
+        "CARGO_ENCODED_RUSTFLAGS",
+        "CARGO_BUILD_RUSTFLAGS",
+        "RUSTUP_TOOLCHAIN",
+    ] {
+        cmd.env_remove(v);
+    }
+    let out = cmd.output().unwrap();
+    assert!(
+        out.status.success(),
+        "building {what} failed (exit {:?}; 124 is the 20 min timeout):\n{}",
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    dir.join("target/avr-none/release")
+}
+
 /// The paper's controller.
 pub fn paper() -> fuzzy_dsl::ir::Controller {
     fuzzy_dsl::compile(&std::fs::read_to_string(root().join("examples/p3dx.fz")).unwrap())
